@@ -1,0 +1,18 @@
+# Source this file (bash): venv, the colcon workspace, and DDS kept on this host.
+_fql_ws=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
+if [[ ! -f $_fql_ws/install/setup.bash ]]; then
+  echo "env.sh: run $_fql_ws/setup.sh first" >&2
+  return 1
+fi
+# colcon's setup.bash reads unset variables: lift `set -u` while it runs.
+case $- in *u*) _fql_u=1; set +u ;; *) _fql_u= ;; esac
+# shellcheck disable=SC1091
+source "$_fql_ws/.venv/bin/activate"
+# shellcheck disable=SC1091
+source "$_fql_ws/install/setup.bash"
+[[ -n $_fql_u ]] && set -u
+export COLCON_DEFAULTS_FILE=$_fql_ws/colcon_defaults.yaml
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# The start scripts use the same default, so a second terminal sees their topics.
+export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-37}
+unset _fql_ws _fql_u

@@ -1,0 +1,1 @@
+"""CR-6 hexapod driver: protocols, gait, transport (core: ROS-free)."""

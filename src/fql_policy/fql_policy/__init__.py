@@ -1,0 +1,1 @@
+"""Fuzzy Q-learning agent and Q-table files (core: ROS-free)."""

@@ -1,0 +1,22 @@
+from setuptools import find_packages, setup
+
+package_name = 'fql_policy'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='FQL hexapod maintainers',
+    maintainer_email='maintainers@fql-hexapod.org',
+    description='Fuzzy Q-learning agent, Q-table files, learner node, train and evaluate.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [],
+    },
+)

@@ -1,0 +1,1 @@
+"""40x40 grid world with a particle robot and three sonars (core: ROS-free)."""

@@ -1,0 +1,5 @@
+"""Fuzzy sonar model of the FQL hexapod (ROS-free)."""
+
+from fql_sonar.actions import Action
+
+__all__ = ['Action']

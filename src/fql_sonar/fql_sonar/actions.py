@@ -1,0 +1,12 @@
+from enum import IntEnum
+
+
+class Action(IntEnum):
+    """The one action vocabulary shared by the agent, the sim and the driver."""
+
+    FORWARD = 0
+    TURN_LEFT = 1
+    TURN_RIGHT = 2
+
+
+ACTION_NAMES = tuple(a.name.lower() for a in Action)

@@ -1,0 +1,39 @@
+"""The colcon workspace: real ament_python packages that `ros2 run` can find."""
+
+import importlib.metadata
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+from ament_index_python.packages import get_package_prefix
+
+ROOT = Path(__file__).resolve().parents[1]
+WS = ROOT / 'ros2_ws'
+PACKAGES = ['cr6_driver', 'fql_policy', 'fql_sim', 'fql_sonar']
+
+
+def test_colcon_sees_four_ament_python_packages():
+    out = subprocess.run(
+        ['colcon', 'list', '--base-paths', '../src'],
+        cwd=WS, check=True, capture_output=True, text=True,
+    ).stdout
+    rows = sorted(line.split('\t') for line in out.splitlines())
+    assert [(r[0], r[2]) for r in rows] == [(p, '(ros.ament_python)') for p in PACKAGES]
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_package_is_in_the_ament_index(package):
+    assert Path(get_package_prefix(package)) == WS / 'install' / package
+
+
+@pytest.mark.parametrize('package', PACKAGES)
+def test_console_scripts_land_where_ros2_run_looks(package):
+    scripts = [
+        ep.name
+        for ep in importlib.metadata.distribution(package).entry_points
+        if ep.group == 'console_scripts'
+    ]
+    lib = WS / 'install' / package / 'lib' / package
+    for name in scripts:
+        assert os.access(lib / name, os.X_OK), f'{lib / name} missing or not executable'
