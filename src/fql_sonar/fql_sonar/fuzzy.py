@@ -75,4 +75,5 @@ def fuzzy_reward(d_cm):
     total = act.sum(axis=-1)
     if np.any(total == 0.0):
         raise ValueError('activations have a zero total: invalid scan')
-    return (act @ STATE_REWARDS) / total
+    # Elementwise, not a matmul: BLAS rounds a batch differently from one row.
+    return (act * STATE_REWARDS).sum(axis=-1) / total

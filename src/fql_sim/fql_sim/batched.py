@@ -1,0 +1,88 @@
+"""N independent grid worlds stepped at once with numpy, for the experiments.
+
+World n behaves exactly like `GridWorld(config, seed=seeds[n])` (or with
+`world_map=maps[n]`) that is reset whenever its episode ends: the batched world
+resets it in the same step (Gymnasium's same-step autoreset). `step` returns the
+observations to act on next; `info['final_obs']` holds those that ended episodes.
+"""
+
+import numpy as np
+from fql_sim.world import WorldConfig, make_map, observation_reward
+
+
+class BatchedGridWorld:
+    def __init__(self, config=None, seeds=(0,), maps=None):
+        self.config = config or WorldConfig()
+        self.rngs = [np.random.default_rng(s) for s in seeds]
+        self.n = len(self.rngs)
+        if maps is None:
+            maps = [make_map(self.config, rng) for rng in self.rngs]
+        if len(maps) != self.n:
+            raise ValueError(f'need one map per world: {len(maps)} maps for {self.n} worlds')
+        unique = {id(m): m for m in maps}
+        index = {key: k for k, key in enumerate(unique)}
+        self.maps = maps
+        self.map_index = np.array([index[id(m)] for m in maps])
+        shapes = {m.grid.shape for m in unique.values()}
+        if len(shapes) != 1:
+            raise ValueError(f'all maps must have one shape, got {sorted(shapes)}')
+        (self.h, self.w), self.k = shapes.pop(), self.config.headings
+        stack = list(unique.values())
+        # Flat tables indexed by ((map * K + heading) * H + i) * W + j.
+        self.sonar = np.stack([m.sonar_m.transpose(0, 2, 3, 1) for m in stack]).reshape(-1, 3)
+        self.blocked = np.stack([m.blocked for m in stack]).ravel()
+        self.moves = stack[0].moves
+        self.cells = np.zeros((self.n, 2), dtype=int)
+        self.headings = np.zeros(self.n, dtype=int)
+        self.steps = np.zeros(self.n, dtype=int)
+
+    def reset(self):
+        for n in range(self.n):
+            self._reset_one(n)
+        return self._observe(np.arange(self.n))
+
+    def _reset_one(self, n):
+        free = self.maps[n].free_cells
+        self.cells[n] = free[self.rngs[n].integers(len(free))]
+        self.headings[n] = self.rngs[n].integers(self.k)
+        self.steps[n] = 0
+
+    def _flat(self, idx):
+        return (
+            (self.map_index[idx] * self.k + self.headings[idx]) * self.h + self.cells[idx, 0]
+        ) * self.w + self.cells[idx, 1]
+
+    def _observe(self, idx):
+        obs = self.sonar[self._flat(idx)]
+        cfg = self.config
+        if cfg.noise_m > 0 or cfg.dropout > 0:
+            for row, n in enumerate(idx):
+                rng = self.rngs[n]
+                if cfg.noise_m > 0:
+                    obs[row] = np.maximum(obs[row] + rng.normal(0.0, cfg.noise_m, 3), 0.0)
+                if cfg.dropout > 0:
+                    obs[row, rng.random(3) < cfg.dropout] = np.inf
+        return obs
+
+    def step(self, actions):
+        """actions: (N,) ints. Returns obs (N, 3), reward (N,), terminated (N,),
+        truncated (N,), info with final_obs (N, 3), collision (N,), cells (N, 2)."""
+        actions = np.asarray(actions)
+        all_idx = np.arange(self.n)
+        fwd = actions == 0
+        collided = fwd & self.blocked[self._flat(all_idx)]
+        move = fwd & ~collided
+        self.cells[move] += self.moves[self.headings[move]]
+        self.headings = (self.headings + (actions == 1) - (actions == 2)) % self.k
+        self.steps += 1
+        final_obs = self._observe(all_idx)
+        reward = observation_reward(final_obs, collided, self.config)
+        truncated = ~collided & (self.steps >= self.config.max_steps)
+        info = {'final_obs': final_obs, 'collision': collided, 'cells': self.cells.copy()}
+        done = np.flatnonzero(collided | truncated)
+        obs = final_obs.copy()
+        for n in done:
+            self._reset_one(n)
+        if len(done):
+            obs[done] = self._observe(done)
+        return obs, reward, collided, truncated, info

@@ -1,0 +1,216 @@
+"""The 40x40 grid world of the paper, with a Gymnasium-style API (no gym needed).
+
+The robot is a particle on a cell centre with one of `360 / turn_deg` headings.
+Forward moves it `forward_cells` cells along the heading (rounded to the grid);
+turns rotate it in place. The sonar and contact distances come from a ray table
+computed once per map, so a step is a few lookups.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from fql_sonar import Action
+from fql_sonar.fuzzy import fuzzy_reward
+from fql_sonar.ranges import to_centimetres
+
+from fql_sim.maps import generate_map, load_map
+from fql_sim.rays import ray_table
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    size: int = 40
+    cell_m: float = 0.1
+    clusters: int = 8
+    cluster_radius: float = 3.0
+    density: float = 0.7
+    map_path: str | None = None
+    new_map_on_reset: bool = False
+    sonar_angles_deg: tuple[float, ...] = (45.0, 0.0, -45.0)  # left, front, right
+    cone_deg: float = 0.0  # 0: one ray per sonar; else min over 3 rays across the cone
+    min_range_m: float = 0.02
+    max_range_m: float = 2.5
+    noise_m: float = 0.0  # std dev of Gaussian range noise
+    dropout: float = 0.0  # probability that a reading is lost (+inf: no echo)
+    turn_deg: float = 45.0
+    forward_cells: int = 1
+    max_steps: int = 100
+    fuzzy_reward: bool = True
+    collision_penalty: float = -100.0
+
+    def __post_init__(self):
+        checks = [
+            (self.cell_m > 0, 'cell_m must be > 0'),
+            (0 <= self.min_range_m < self.max_range_m, 'need 0 <= min_range_m < max_range_m'),
+            (self.noise_m >= 0, 'noise_m must be >= 0'),
+            (0 <= self.dropout <= 1, 'dropout must be in [0, 1]'),
+            (0 < self.turn_deg <= 180, 'turn_deg must be in (0, 180]'),
+            (_whole(360.0 / self.turn_deg), 'turn_deg must divide 360'),
+            (self.forward_cells >= 1, 'forward_cells must be >= 1'),
+            (self.max_steps >= 1, 'max_steps must be >= 1'),
+            (self.cone_deg >= 0, 'cone_deg must be >= 0'),
+            (len(self.sonar_angles_deg) == 3, 'need three sonar angles (left, front, right)'),
+        ]
+        for ok, message in checks:
+            if not ok:
+                raise ValueError(f'WorldConfig: {message}')
+
+    @property
+    def headings(self):
+        return round(360.0 / self.turn_deg)
+
+
+def _whole(x):
+    return abs(x - round(x)) < 1e-9
+
+
+@dataclass
+class WorldMap:
+    """A grid and its ray tables; shared by worlds that use the same map."""
+
+    grid: np.ndarray
+    config: WorldConfig
+    sonar_m: np.ndarray = field(init=False)  # (headings, 3, H, W) ranges in metres
+    moves: np.ndarray = field(init=False)  # (headings, 2) cell offsets (di, dj)
+    blocked: np.ndarray = field(init=False)  # (headings, H, W) forward would collide
+
+    def __post_init__(self):
+        cfg = self.config
+        k = np.arange(cfg.headings)
+        heading = np.radians(cfg.turn_deg) * k
+        half = np.radians(cfg.cone_deg) / 2
+        cone = (-half, 0.0, half) if half > 0 else (0.0,)
+        offsets = np.radians(np.asarray(cfg.sonar_angles_deg))
+        # Absolute angles of every ray: sonars, their cone edges, and the heading.
+        angles = (heading[:, None, None] + offsets[None, :, None] + np.array(cone)).ravel()
+        angles = np.concatenate([angles, heading])
+        keys = np.round(np.mod(angles, 2 * np.pi), 9) % np.round(2 * np.pi, 9)
+        _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+        max_cells = cfg.max_range_m / cfg.cell_m
+        table = ray_table(self.grid, angles[first], max_cells + 2 * cfg.forward_cells)[inverse]
+        n_sonar = cfg.headings * 3 * len(cone)
+        sonar = table[:n_sonar].reshape(cfg.headings, 3, len(cone), *self.grid.shape).min(axis=2)
+        sonar_m = sonar * cfg.cell_m
+        self.sonar_m = np.where(sonar_m > cfg.max_range_m, np.inf, sonar_m)
+        self.moves = np.stack(
+            [np.rint(np.sin(heading) * cfg.forward_cells), np.rint(np.cos(heading) * cfg.forward_cells)],
+            axis=1,
+        ).astype(int)
+        step_len = np.hypot(self.moves[:, 0], self.moves[:, 1])
+        along = table[n_sonar:]
+        self.blocked = along < step_len[:, None, None]
+        self.free_cells = np.argwhere(self.grid == 0)
+
+
+def make_map(config, rng):
+    if config.map_path:
+        grid = load_map(config.map_path)
+    else:
+        grid = generate_map(rng, config.size, config.clusters, config.cluster_radius, config.density)
+    return WorldMap(grid, config)
+
+
+def observation_reward(obs_m, collided, config):
+    """Step rewards, shape obs.shape[:-1]: the collision penalty, else eq. 6-7 of
+    what the sonars read (or 0 without the fuzzy reward)."""
+    obs_m = np.asarray(obs_m, dtype=float)
+    if config.fuzzy_reward:
+        reward = fuzzy_reward(to_centimetres(obs_m, config.min_range_m, config.max_range_m))
+    else:
+        reward = np.zeros(obs_m.shape[:-1])
+    return np.where(collided, config.collision_penalty, reward)
+
+
+class GridWorld:
+    """One world. `reset(*, seed=None) -> (obs, info)`,
+    `step(action) -> (obs, reward, terminated, truncated, info)`; obs is the
+    (left, front, right) ranges in metres, shape (3,), +inf past max range."""
+
+    def __init__(self, config=None, seed=None, world_map=None):
+        self.config = config or WorldConfig()
+        self.rng = np.random.default_rng(seed)
+        self.map = world_map or make_map(self.config, self.rng)
+        self.cell = np.zeros(2, dtype=int)
+        self.heading = 0
+        self.steps = 0
+
+    @property
+    def grid(self):
+        return self.map.grid
+
+    def reset(self, *, seed=None, options=None):
+        if seed is not None:
+            self.rng = np.random.default_rng(seed)
+        if (options or {}).get('new_map') or self.config.new_map_on_reset:
+            self.map = make_map(self.config, self.rng)
+        free = self.map.free_cells
+        self.cell = free[self.rng.integers(len(free))].copy()
+        self.heading = int(self.rng.integers(self.config.headings))
+        self.steps = 0
+        return self._observe(), self._info(False)
+
+    def place(self, cell, heading):
+        """Put the robot on a free cell (i, j) with heading index `heading`."""
+        i, j = cell
+        if self.map.grid[i, j]:
+            raise ValueError(f'cell {cell} is an obstacle')
+        self.cell = np.array([i, j])
+        self.heading = int(heading) % self.config.headings
+        self.steps = 0
+        return self._observe()
+
+    def step(self, action):
+        cell, heading, collided = self._move(Action(action))
+        self.cell, self.heading = cell, heading
+        self.steps += 1
+        obs = self._observe()
+        reward = float(observation_reward(obs, collided, self.config))
+        truncated = not collided and self.steps >= self.config.max_steps
+        return obs, reward, collided, truncated, self._info(collided)
+
+    def peek(self, action):
+        """What `step(action)` would give, without moving: (obs, reward, terminated).
+
+        Used by the `paper_probe` agent, which tries actions in a copy of the world.
+        """
+        cell, heading, collided = self._move(Action(action))
+        obs = self._observe(cell, heading)
+        return obs, float(observation_reward(obs, collided, self.config)), collided
+
+    def _move(self, action):
+        i, j = self.cell
+        h = self.heading
+        if action == Action.TURN_LEFT:
+            return self.cell, (h + 1) % self.config.headings, False
+        if action == Action.TURN_RIGHT:
+            return self.cell, (h - 1) % self.config.headings, False
+        if self.map.blocked[h, i, j]:
+            return self.cell, h, True  # stops at contact
+        return self.cell + self.map.moves[h], h, False
+
+    def _observe(self, cell=None, heading=None):
+        i, j = self.cell if cell is None else cell
+        h = self.heading if heading is None else heading
+        obs = self.map.sonar_m[h, :, i, j].copy()
+        cfg = self.config
+        if cfg.noise_m > 0:
+            obs = np.maximum(obs + self.rng.normal(0.0, cfg.noise_m, 3), 0.0)
+        if cfg.dropout > 0:
+            obs[self.rng.random(3) < cfg.dropout] = np.inf
+        return obs
+
+    def pose(self, cell=None, heading=None):
+        """(x, y, heading) in metres and radians, REP 103 (x along columns)."""
+        i, j = self.cell if cell is None else cell
+        h = self.heading if heading is None else heading
+        c = self.config.cell_m
+        return (float((j + 0.5) * c), float((i + 0.5) * c), math.radians(self.config.turn_deg * h))
+
+    def _info(self, collided):
+        return {
+            'collision': bool(collided),
+            'pose': self.pose(),
+            'cell': (int(self.cell[0]), int(self.cell[1])),
+            'steps': self.steps,
+        }

@@ -1,0 +1,187 @@
+import math
+
+import numpy as np
+import pytest
+from fql_sonar import Action
+
+from fql_sim.batched import BatchedGridWorld
+from fql_sim.maps import generate_map, load_map, with_walls
+from fql_sim.world import GridWorld, WorldConfig, WorldMap
+
+EAST, NORTH_EAST = 0, 1  # heading indices for 45 degree turns
+
+
+def world(grid, **overrides):
+    cfg = WorldConfig(**overrides)
+    return GridWorld(cfg, seed=0, world_map=WorldMap(with_walls(grid), cfg))
+
+
+def test_rays_in_an_empty_room():
+    w = world(np.zeros((7, 7)))
+    obs = w.place((3, 3), EAST)
+    # front: 2.5 cells to the wall column; diagonals: 2.5 * sqrt(2) to the corner.
+    np.testing.assert_allclose(obs, [0.25 * math.sqrt(2), 0.25, 0.25 * math.sqrt(2)], rtol=1e-12)
+
+
+def test_ray_stops_at_the_first_obstacle():
+    grid = np.zeros((9, 9))
+    grid[4, 6] = 1  # two cells east of (4, 4)
+    grid[6, 4] = 1  # north of (4, 4): +y is +row
+    w = world(grid)
+    left, front, right = w.place((4, 4), EAST)
+    assert front == pytest.approx(0.15)
+    assert right == pytest.approx(0.35 * math.sqrt(2))  # the wall corner
+    left, front, right = w.place((4, 4), 2)  # facing north: the obstacle is in front
+    assert front == pytest.approx(0.15)
+    assert right == pytest.approx(0.35 * math.sqrt(2))  # north-east, to the wall corner
+
+
+def test_nothing_in_range_is_inf():
+    w = world(np.zeros((60, 60)))
+    obs = w.place((30, 30), EAST)
+    assert np.all(np.isinf(obs))
+
+
+def test_cone_takes_the_minimum():
+    grid = np.zeros((9, 9))
+    grid[5, 7] = 1  # 11 degrees left of the front ray from (4, 2)
+    narrow = world(grid).place((4, 2), EAST)
+    wide = world(grid, cone_deg=30.0).place((4, 2), EAST)
+    assert narrow[1] == pytest.approx(0.55)  # the wall
+    assert wide[1] == pytest.approx(0.45 / math.cos(math.radians(15)))  # the cone's edge
+
+
+def test_forward_turns_and_contact():
+    grid = np.zeros((7, 7))
+    grid[3, 5] = 1
+    w = world(grid)
+    w.place((3, 3), EAST)
+    _, _, term, _, info = w.step(Action.FORWARD)
+    assert (term, info['cell']) == (False, (3, 4))
+    _, reward, term, _, info = w.step(Action.FORWARD)
+    assert term and info['collision']
+    assert info['cell'] == (3, 4)  # stops at contact
+    assert reward == -100.0
+
+
+def test_turns_rotate_in_place():
+    w = world(np.zeros((7, 7)))
+    w.place((3, 3), EAST)
+    w.step(Action.TURN_LEFT)
+    assert w.heading == NORTH_EAST and w.pose()[2] == pytest.approx(math.pi / 4)
+    w.step(Action.TURN_RIGHT)
+    w.step(Action.TURN_RIGHT)
+    assert w.heading == 7 and tuple(w.cell) == (3, 3)
+
+
+def test_corner_between_two_obstacles_is_contact():
+    grid = np.zeros((7, 7))
+    grid[3, 4] = grid[4, 3] = 1
+    w = world(grid)
+    w.place((3, 3), NORTH_EAST)
+    assert w.step(Action.FORWARD)[2]
+
+
+def test_walls_stop_the_robot():
+    w = world(np.zeros((5, 5)))
+    w.place((2, 3), EAST)
+    assert w.step(Action.FORWARD)[2]
+    assert w.grid[0].all() and w.grid[-1].all() and w.grid[:, 0].all() and w.grid[:, -1].all()
+
+
+def test_truncation_at_the_step_limit():
+    w = world(np.zeros((7, 7)), max_steps=3)
+    w.place((3, 3), EAST)
+    flags = [w.step(Action.TURN_LEFT)[2:4] for _ in range(3)]
+    assert flags == [(False, False), (False, False), (False, True)]
+
+
+def test_fuzzy_reward_and_without():
+    grid = np.zeros((60, 60))
+    w = world(grid)
+    w.place((30, 30), EAST)
+    assert w.step(Action.TURN_LEFT)[1] == 20.0  # all far
+    w = world(grid, fuzzy_reward=False)
+    w.place((30, 30), EAST)
+    assert w.step(Action.TURN_LEFT)[1] == 0.0
+
+
+def test_same_seed_same_rollout():
+    def rollout(seed):
+        w = GridWorld(WorldConfig(noise_m=0.02, dropout=0.1), seed=seed)
+        out = [w.reset()[0]]
+        actions = np.random.default_rng(1).integers(3, size=300)
+        for a in actions:
+            obs, _, term, trunc, _ = w.step(a)
+            out.append(obs)
+            if term or trunc:
+                out.append(w.reset()[0])
+        return np.array(out), w.grid
+
+    (a, grid_a), (b, grid_b), (c, grid_c) = rollout(5), rollout(5), rollout(6)
+    assert np.array_equal(grid_a, grid_b) and np.array_equal(a, b, equal_nan=True)
+    assert not np.array_equal(grid_a, grid_c)
+
+
+def test_reset_starts_on_a_free_cell():
+    w = GridWorld(seed=2)
+    for _ in range(50):
+        _, info = w.reset()
+        assert w.grid[info['cell']] == 0
+
+
+@pytest.mark.parametrize('noisy', [False, True])
+def test_batched_equals_single_worlds(noisy):
+    cfg = WorldConfig(noise_m=0.01 if noisy else 0.0, dropout=0.05 if noisy else 0.0)
+    seeds = [3, 4, 5, 6]
+    singles = [GridWorld(cfg, seed=s) for s in seeds]
+    batch = BatchedGridWorld(cfg, seeds)
+    obs = batch.reset()
+    assert np.array_equal(obs, [w.reset()[0] for w in singles])
+    rng = np.random.default_rng(0)
+    for _ in range(1500):
+        actions = rng.integers(3, size=len(seeds))
+        obs, reward, term, trunc, info = batch.step(actions)
+        for n, w in enumerate(singles):
+            o, r, te, tr, _ = w.step(actions[n])
+            assert np.array_equal(info['final_obs'][n], o)
+            assert (r, te, tr) == (reward[n], term[n], trunc[n])
+            if te or tr:
+                o, _ = w.reset()
+            assert np.array_equal(obs[n], o)
+
+
+def test_generated_map_has_walls_and_clusters():
+    grid = generate_map(np.random.default_rng(0), clusters=8, cluster_radius=3, density=0.7)
+    assert grid.shape == (40, 40)
+    inner = grid[1:-1, 1:-1]
+    assert 0.02 < inner.mean() < 0.3
+    assert generate_map(np.random.default_rng(0), clusters=0)[1:-1, 1:-1].sum() == 0
+
+
+def test_load_map_text_and_npy(tmp_path):
+    text = tmp_path / 'm.txt'
+    text.write_text('# a room\n0000\n0010\n0000\n0000\n')
+    grid = load_map(text)
+    assert grid.shape == (4, 4) and grid[1, 2] == 1 and grid[0].all()
+    npy = tmp_path / 'm.npy'
+    np.save(npy, np.zeros((5, 6), dtype=int))
+    assert load_map(npy).shape == (5, 6)
+
+
+@pytest.mark.parametrize(
+    ('content', 'message'),
+    [('000\n01\n000\n', 'rows differ'), ('000\n020\n000\n', 'only 0'), ('0x0\n', 'cannot read')],
+)
+def test_load_map_refuses_bad_files(tmp_path, content, message):
+    path = tmp_path / 'bad.txt'
+    path.write_text(content)
+    with pytest.raises(ValueError, match=message):
+        load_map(path)
+
+
+def test_bad_config_is_refused():
+    with pytest.raises(ValueError, match='turn_deg must divide 360'):
+        WorldConfig(turn_deg=50)
+    with pytest.raises(ValueError, match='min_range_m'):
+        WorldConfig(min_range_m=3.0)
