@@ -7,6 +7,7 @@ observations to act on next; `info['final_obs']` holds those that ended episodes
 """
 
 import numpy as np
+
 from fql_sim.world import WorldConfig, make_map, observation_reward
 
 

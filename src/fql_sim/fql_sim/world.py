@@ -10,12 +10,12 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from fql_sonar import Action
-from fql_sonar.fuzzy import fuzzy_reward
-from fql_sonar.ranges import to_centimetres
 
 from fql_sim.maps import generate_map, load_map
 from fql_sim.rays import ray_table
+from fql_sonar import Action
+from fql_sonar.fuzzy import fuzzy_reward
+from fql_sonar.ranges import to_centimetres
 
 
 @dataclass(frozen=True)
@@ -93,10 +93,8 @@ class WorldMap:
         sonar = table[:n_sonar].reshape(cfg.headings, 3, len(cone), *self.grid.shape).min(axis=2)
         sonar_m = sonar * cfg.cell_m
         self.sonar_m = np.where(sonar_m > cfg.max_range_m, np.inf, sonar_m)
-        self.moves = np.stack(
-            [np.rint(np.sin(heading) * cfg.forward_cells), np.rint(np.cos(heading) * cfg.forward_cells)],
-            axis=1,
-        ).astype(int)
+        steps = cfg.forward_cells * np.stack([np.sin(heading), np.cos(heading)], axis=1)
+        self.moves = np.rint(steps).astype(int)
         step_len = np.hypot(self.moves[:, 0], self.moves[:, 1])
         along = table[n_sonar:]
         self.blocked = along < step_len[:, None, None]
@@ -107,7 +105,8 @@ def make_map(config, rng):
     if config.map_path:
         grid = load_map(config.map_path)
     else:
-        grid = generate_map(rng, config.size, config.clusters, config.cluster_radius, config.density)
+        c = config
+        grid = generate_map(rng, c.size, c.clusters, c.cluster_radius, c.density)
     return WorldMap(grid, config)
 
 

@@ -2,11 +2,11 @@ import math
 
 import numpy as np
 import pytest
-from fql_sonar import Action
 
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.maps import generate_map, load_map, with_walls
 from fql_sim.world import GridWorld, WorldConfig, WorldMap
+from fql_sonar import Action
 
 EAST, NORTH_EAST = 0, 1  # heading indices for 45 degree turns
 
@@ -118,7 +118,7 @@ def test_same_seed_same_rollout():
                 out.append(w.reset()[0])
         return np.array(out), w.grid
 
-    (a, grid_a), (b, grid_b), (c, grid_c) = rollout(5), rollout(5), rollout(6)
+    (a, grid_a), (b, grid_b), (_, grid_c) = rollout(5), rollout(5), rollout(6)
     assert np.array_equal(grid_a, grid_b) and np.array_equal(a, b, equal_nan=True)
     assert not np.array_equal(grid_a, grid_c)
 
