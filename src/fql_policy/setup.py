@@ -17,6 +17,9 @@ setup(
     description='Fuzzy Q-learning agent, Q-table files, learner node, train and evaluate.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [],
+        'console_scripts': [
+            'train = fql_policy.train:main',
+            'evaluate = fql_policy.evaluate:main',
+        ],
     },
 )

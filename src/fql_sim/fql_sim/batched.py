@@ -32,6 +32,7 @@ class BatchedGridWorld:
         # Flat tables indexed by ((map * K + heading) * H + i) * W + j.
         self.sonar = np.stack([m.sonar_m.transpose(0, 2, 3, 1) for m in stack]).reshape(-1, 3)
         self.blocked = np.stack([m.blocked for m in stack]).ravel()
+        self.rewards = np.stack([m.reward for m in stack]).ravel()
         self.moves = stack[0].moves
         self.cells = np.zeros((self.n, 2), dtype=int)
         self.headings = np.zeros(self.n, dtype=int)
@@ -67,7 +68,8 @@ class BatchedGridWorld:
 
     def step(self, actions):
         """actions: (N,) ints. Returns obs (N, 3), reward (N,), terminated (N,),
-        truncated (N,), info with final_obs (N, 3), collision (N,), cells (N, 2)."""
+        truncated (N,), info with final_obs (N, 3), collision (N,), and the cells (N, 2)
+        and headings (N,) reached before any reset."""
         actions = np.asarray(actions)
         all_idx = np.arange(self.n)
         fwd = actions == 0
@@ -77,9 +79,16 @@ class BatchedGridWorld:
         self.headings = (self.headings + (actions == 1) - (actions == 2)) % self.k
         self.steps += 1
         final_obs = self._observe(all_idx)
-        reward = observation_reward(final_obs, collided, self.config)
+        cfg = self.config
+        if cfg.noise_m > 0 or cfg.dropout > 0:
+            reward = observation_reward(final_obs, collided, cfg)
+        else:
+            reward = np.where(collided, cfg.collision_penalty, self.rewards[self._flat(all_idx)])
         truncated = ~collided & (self.steps >= self.config.max_steps)
-        info = {'final_obs': final_obs, 'collision': collided, 'cells': self.cells.copy()}
+        info = {
+            'final_obs': final_obs, 'collision': collided,
+            'cells': self.cells.copy(), 'headings': self.headings.copy(),
+        }
         done = np.flatnonzero(collided | truncated)
         obs = final_obs.copy()
         for n in done:

@@ -99,6 +99,16 @@ class WorldMap:
         along = table[n_sonar:]
         self.blocked = along < step_len[:, None, None]
         self.free_cells = np.argwhere(self.grid == 0)
+        # Without noise a pose always reads the same, so its reward is a lookup.
+        self.reward = observation_reward(self.sonar_m.transpose(0, 2, 3, 1), False, cfg)
+
+    def step_reward(self, obs_m, collided, heading, i, j):
+        cfg = self.config
+        if collided:
+            return cfg.collision_penalty
+        if cfg.noise_m > 0 or cfg.dropout > 0:
+            return observation_reward(obs_m, False, cfg)
+        return self.reward[heading, i, j]
 
 
 def make_map(config, rng):
@@ -164,7 +174,7 @@ class GridWorld:
         self.cell, self.heading = cell, heading
         self.steps += 1
         obs = self._observe()
-        reward = float(observation_reward(obs, collided, self.config))
+        reward = float(self.map.step_reward(obs, collided, heading, *cell))
         truncated = not collided and self.steps >= self.config.max_steps
         return obs, reward, collided, truncated, self._info(collided)
 
@@ -175,7 +185,7 @@ class GridWorld:
         """
         cell, heading, collided = self._move(Action(action))
         obs = self._observe(cell, heading)
-        return obs, float(observation_reward(obs, collided, self.config)), collided
+        return obs, float(self.map.step_reward(obs, collided, heading, *cell)), collided
 
     def _move(self, action):
         i, j = self.cell

@@ -1,0 +1,120 @@
+"""Greedy evaluation of a Q-table, or of a baseline, on maps unseen in training.
+
+    evaluate --table params/q_table.yaml --episodes 200 --json
+    evaluate --baseline fuzzy
+    evaluate --table params/q_table.yaml --plot trajectory.png
+
+Each episode runs on a new random map from a random free start, until a
+collision or --max-steps. A policy that only spins never collides, so the
+forward fraction and the cells visited are reported next to survival.
+"""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from fql_policy.agent import VARIANTS
+from fql_policy.cli import add_world_options, positive_int, world_config
+from fql_policy.fuzzify import phi as fuzzify
+from fql_policy.policies import BASELINES, greedy
+from fql_policy.qtable import QTableError, load_q_table
+from fql_sim.batched import BatchedGridWorld
+from fql_sim.world import make_map
+
+EVAL_SEED = 10_000  # training uses small seeds; these maps are unseen
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(prog='evaluate', description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    who = p.add_mutually_exclusive_group(required=True)
+    who.add_argument('--table', type=Path, help='a Q-table file written by train or learner')
+    who.add_argument('--baseline', choices=sorted(BASELINES))
+    p.add_argument('--variant', choices=VARIANTS, help="fusion to act with (default: the file's)")
+    p.add_argument('--episodes', type=positive_int, default=200)
+    p.add_argument('--max-steps', type=positive_int, default=500)
+    p.add_argument('--seed', type=int, default=EVAL_SEED)
+    p.add_argument('--json', action='store_true', help='print the figures as one JSON object')
+    p.add_argument('--plot', type=Path, help='draw the first episode as a PNG (as Fig. 6)')
+    add_world_options(p)
+    return p.parse_args(argv)
+
+
+def make_policy(args):
+    """A function phi (N, 27), rng -> actions (N,), and its name."""
+    if args.baseline:
+        return BASELINES[args.baseline], args.baseline
+    q, meta = load_q_table(args.table)
+    variant = args.variant or meta.get('fusion', 'paper')
+    return (lambda phi, rng: greedy(q, variant, phi)), f'{args.table} ({variant})'
+
+
+def run_episodes(policy, config, seeds, rng):
+    """One episode per seed (its own map and start). Returns per-episode arrays
+    and the first episode's trajectory as a list of (cell, heading)."""
+    world = BatchedGridWorld(config, seeds)
+    obs = world.reset()
+    n = world.n
+    alive = np.ones(n, dtype=bool)
+    steps = np.zeros(n, dtype=int)
+    forward = np.zeros(n, dtype=int)
+    collided = np.zeros(n, dtype=bool)
+    visited = np.zeros((n, world.h, world.w), dtype=bool)
+    rows = np.arange(n)
+    visited[rows, world.cells[:, 0], world.cells[:, 1]] = True
+    path = [(tuple(world.cells[0]), int(world.headings[0]))]
+    while alive.any():
+        actions = policy(fuzzify(obs), rng)
+        obs, _, terminated, truncated, info = world.step(actions)
+        steps += alive
+        forward += alive & (actions == 0)
+        collided |= alive & terminated
+        live = rows[alive]
+        visited[live, info['cells'][live, 0], info['cells'][live, 1]] = True
+        if alive[0]:
+            path.append((tuple(info['cells'][0]), int(info['headings'][0])))
+        alive &= ~(terminated | truncated)
+    return {
+        'steps': steps, 'collided': collided, 'forward': forward,
+        'cells': visited.sum(axis=(1, 2)),
+    }, path
+
+
+def summarise(result):
+    steps = result['steps']
+    return {
+        'episodes': int(len(steps)),
+        'survival_rate': float(1.0 - result['collided'].mean()),
+        'mean_steps_before_collision': float(steps.mean()),
+        'forward_fraction': float(result['forward'].sum() / steps.sum()),
+        'mean_cells_visited': float(result['cells'].mean()),
+    }
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    try:
+        policy, name = make_policy(args)
+        config = world_config(args, max_steps=args.max_steps)
+    except (QTableError, ValueError) as err:
+        sys.exit(f'evaluate: {err}')
+    seeds = [args.seed + k for k in range(args.episodes)]
+    result, path = run_episodes(policy, config, seeds, np.random.default_rng(args.seed))
+    figures = {'policy': name, 'max_steps': args.max_steps, **summarise(result)}
+    if args.plot:
+        from fql_policy.plots import plot_trajectory
+
+        world_map = make_map(config, np.random.default_rng(seeds[0]))  # episode 0's map
+        plot_trajectory(args.plot, world_map, path, bool(result['collided'][0]), name)
+    if args.json:
+        print(json.dumps(figures))
+    else:
+        for key, value in figures.items():
+            print(f'{key:28s} {value:.3f}' if isinstance(value, float) else f'{key:28s} {value}')
+
+
+if __name__ == '__main__':
+    main()

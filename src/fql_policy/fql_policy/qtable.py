@@ -1,0 +1,113 @@
+"""Q-tables as ROS 2 parameter files that `--ros-args --params-file` loads as they are.
+
+The file carries what is needed to refuse a table that does not fit: its
+shape, the action names and the membership model.
+"""
+
+import math
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from fql_policy.agent import N_ACTIONS
+from fql_sonar.actions import ACTION_NAMES
+from fql_sonar.fuzzy import CENTRES_CM, N_STATES, SPREAD
+
+NODE = 'learner'
+MODEL = {
+    'q_table_shape': [N_STATES, N_ACTIONS],
+    'actions': list(ACTION_NAMES),
+    'membership_centres_cm': [float(c) for c in CENTRES_CM],
+    'membership_spread': float(SPREAD),
+}
+
+
+class QTableError(ValueError):
+    """A Q-table file that is unreadable or does not fit this model."""
+
+
+def save_q_table(path, q, node=NODE, **meta):
+    """Write q (27, 3) and meta atomically: a crash leaves the previous file."""
+    q = np.asarray(q, dtype=float)
+    if q.shape != (N_STATES, N_ACTIONS):
+        raise QTableError(f'q_table must be {N_STATES}x{N_ACTIONS}, got {q.shape}')
+    if not np.isfinite(q).all():
+        raise QTableError('q_table holds NaN or inf')
+    params = {'q_table': [float(v) for v in q.ravel()], **MODEL}
+    for key, value in meta.items():
+        if key in params:
+            raise QTableError(f'{key} is written by save_q_table itself')
+        params[key] = _param_value(key, value)
+    text = yaml.safe_dump({node: {'ros__parameters': params}}, default_flow_style=None,
+                          sort_keys=False, width=100)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
+    try:
+        with os.fdopen(fd, 'w') as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+    dir_fd = os.open(path.parent, os.O_RDONLY)
+    try:
+        os.fsync(dir_fd)
+    finally:
+        os.close(dir_fd)
+
+
+def _param_value(key, value):
+    """ROS parameters are scalars or lists of one type."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, bool | int | str):
+        return value
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise QTableError(f'{key} is not finite: {value}')
+        return value
+    raise QTableError(f'{key} must be a bool, int, float or str, got {type(value).__name__}')
+
+
+def load_q_table(path):
+    """(q (27, 3), meta dict) from a file written by save_q_table.
+
+    Raises QTableError naming the field that is missing, corrupt or mismatched.
+    """
+    path = Path(path)
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except (OSError, UnicodeDecodeError, yaml.YAMLError) as err:
+        raise QTableError(f'cannot read Q-table {path}: {err}') from err
+    if not isinstance(doc, dict) or len(doc) != 1:
+        raise QTableError(f'{path}: expected one node name at the top, like "{NODE}:"')
+    (node, body), = doc.items()
+    params = body.get('ros__parameters') if isinstance(body, dict) else None
+    if not isinstance(params, dict):
+        raise QTableError(f'{path}: {node} has no ros__parameters mapping')
+    for key, expected in MODEL.items():
+        if key not in params:
+            raise QTableError(f'{path}: missing {key}')
+        if params[key] != expected:
+            raise QTableError(
+                f'{path}: {key} is {params[key]!r}, this model needs {expected!r}'
+            )
+    values = params.get('q_table')
+    if not isinstance(values, list) or not all(isinstance(v, float) for v in values):
+        raise QTableError(f'{path}: q_table must be a list of floats')
+    if len(values) != N_STATES * N_ACTIONS:
+        raise QTableError(
+            f'{path}: q_table has {len(values)} values, q_table_shape needs {N_STATES * N_ACTIONS}'
+        )
+    q = np.array(values).reshape(N_STATES, N_ACTIONS)
+    if not np.isfinite(q).all():
+        raise QTableError(f'{path}: q_table holds NaN or inf')
+    meta = {k: v for k, v in params.items() if k != 'q_table' and k not in MODEL}
+    return q, meta
+

@@ -1,0 +1,133 @@
+"""Headless training: one grid world, one agent, a loop that reads top to bottom.
+
+    train --episodes 400 --out params/q_table.yaml --log runs/train.csv
+"""
+
+import argparse
+import csv
+import sys
+import time
+from collections import deque
+from pathlib import Path
+
+import numpy as np
+
+from fql_policy.agent import VARIANTS, Agent, AgentConfig, probe
+from fql_policy.cli import add_world_options, positive_int, world_config
+from fql_policy.fuzzify import Fuzzifier
+from fql_policy.qtable import save_q_table
+
+LOG_FIELDS = ['episode', 'reward', 'steps', 'collision', 'alpha', 'epsilon']
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(prog='train', description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument('--variant', choices=VARIANTS, default=AgentConfig.variant)
+    p.add_argument('--episodes', type=positive_int, default=400)
+    p.add_argument('--steps-per-episode', type=positive_int, default=100)
+    p.add_argument('--alpha0', type=float, default=AgentConfig.alpha0)
+    p.add_argument('--epsilon0', type=float, default=AgentConfig.epsilon0)
+    p.add_argument('--gamma', type=float, default=AgentConfig.gamma)
+    p.add_argument('--clock', choices=('episode', 'total'), default=AgentConfig.clock,
+                   help='what t in eq. 8 counts (default %(default)s)')
+    p.add_argument('--no-fuzzy-reward', action='store_true',
+                   help='0 per step, only the collision penalty (the Fig. 5 baseline)')
+    p.add_argument('--collision-penalty', type=float, default=-100.0)
+    p.add_argument('--seed', type=int, default=0)
+    p.add_argument('--out', type=Path, default=Path('q_table.yaml'), help='Q-table file')
+    p.add_argument('--log', type=Path, help='CSV, one row per episode')
+    p.add_argument('--save-every', type=positive_int, default=50,
+                   help='episodes between saves of --out (default %(default)s)')
+    p.add_argument('--quiet', action='store_true', help='no progress lines')
+    add_world_options(p)
+    return p.parse_args(argv)
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    try:
+        agent_cfg = AgentConfig(variant=args.variant, alpha0=args.alpha0,
+                                epsilon0=args.epsilon0, gamma=args.gamma, clock=args.clock)
+        world_cfg = world_config(args, max_steps=args.steps_per_episode,
+                                 fuzzy_reward=not args.no_fuzzy_reward,
+                                 collision_penalty=args.collision_penalty)
+    except ValueError as err:
+        sys.exit(f'train: {err}')
+    agent, rows = train(agent_cfg, world_cfg, args)
+    print(f'train: wrote {args.out} after {len(rows)} episodes, {agent.steps} steps')
+
+
+def train(agent_cfg, world_cfg, args):
+    from fql_sim.world import GridWorld
+
+    world = GridWorld(world_cfg, seed=args.seed)
+    agent = Agent(agent_cfg, seed=args.seed + 1)
+    fuzzify = Fuzzifier(world_cfg.min_range_m, world_cfg.max_range_m, agent_cfg.active_threshold)
+    log = _open_log(args.log)
+    recent = deque(maxlen=20)
+    rows = []
+    started = last_print = time.monotonic()
+
+    def save():
+        save_q_table(args.out, agent.q, fusion=agent_cfg.variant, episodes=len(rows),
+                     steps=agent.steps, seed=args.seed)
+
+    try:
+        for episode in range(1, args.episodes + 1):
+            obs, _ = world.reset()
+            agent.begin_episode()
+            phi = fuzzify(obs)
+            total, done, collision = 0.0, False, False
+            while not done:
+                if agent_cfg.variant == 'paper_probe':
+                    probe(agent, phi, world, fuzzify)
+                choice = agent.act(phi)
+                obs, reward, terminated, truncated, info = world.step(choice.action)
+                phi_next = fuzzify(obs)
+                agent.update(phi, choice, reward, phi_next, terminated)
+                phi, total, done = phi_next, total + reward, terminated or truncated
+                collision = info['collision']
+            row = dict(episode=episode, reward=total, steps=world.steps, collision=int(collision),
+                       alpha=agent.alpha, epsilon=agent.epsilon)
+            rows.append(row)
+            recent.append(row)
+            if log:
+                log[1].writerow(row)
+            if episode % args.save_every == 0:
+                save()
+            now = time.monotonic()
+            if not args.quiet and (now - last_print > 1.0 or episode == args.episodes):
+                last_print = now
+                print(_progress(episode, args.episodes, recent, agent.steps / (now - started)),
+                      flush=True)
+    except KeyboardInterrupt:
+        print('train: interrupted, saving what was learned', file=sys.stderr)
+    finally:
+        save()
+        if log:
+            log[0].close()
+    return agent, rows
+
+
+def _progress(episode, episodes, recent, rate):
+    reward = np.mean([r['reward'] for r in recent])
+    collisions = np.mean([r['collision'] for r in recent])
+    steps = np.mean([r['steps'] for r in recent])
+    return (f'episode {episode:5d}/{episodes}  mean reward {reward:8.1f}  '
+            f'mean steps {steps:5.1f}  collision rate {collisions:4.2f}  '
+            f'({len(recent)} ep.)  {rate:,.0f} steps/s')
+
+
+def _open_log(path):
+    if path is None:
+        return None
+    path.parent.mkdir(parents=True, exist_ok=True)
+    f = path.open('w', newline='')
+    writer = csv.DictWriter(f, fieldnames=LOG_FIELDS)
+    writer.writeheader()
+    return f, writer
+
+
+if __name__ == '__main__':
+    main()

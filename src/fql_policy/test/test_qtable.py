@@ -1,0 +1,141 @@
+import signal
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+import yaml
+
+from fql_policy.qtable import QTableError, load_q_table, save_q_table
+
+
+def table(seed=0):
+    return np.random.default_rng(seed).normal(size=(27, 3))
+
+
+def test_round_trip_is_exact(tmp_path):
+    q = table()
+    path = tmp_path / 'q.yaml'
+    save_q_table(path, q, fusion='paper', episodes=412, steps=183000)
+    q2, meta = load_q_table(path)
+    assert np.array_equal(q, q2)
+    assert meta == {'fusion': 'paper', 'episodes': 412, 'steps': 183000}
+    params = yaml.safe_load(path.read_text())['learner']['ros__parameters']
+    assert params['q_table_shape'] == [27, 3]
+    assert params['actions'] == ['forward', 'turn_left', 'turn_right']
+    assert all(isinstance(v, float) for v in params['q_table'])
+
+
+def test_integral_values_are_still_written_as_floats(tmp_path):
+    path = tmp_path / 'q.yaml'
+    save_q_table(path, np.zeros((27, 3)))
+    assert 'q_table: [0.0, 0.0' in path.read_text()
+
+
+def test_loads_through_a_real_rclpy_node(tmp_path):
+    rclpy = pytest.importorskip('rclpy')
+    from rclpy.context import Context
+    from rclpy.node import Node
+
+    q = table(1)
+    path = tmp_path / 'q.yaml'
+    save_q_table(path, q, fusion='fql', episodes=3)
+    ctx = Context()
+    rclpy.init(args=['--ros-args', '--params-file', str(path)], context=ctx)
+    try:
+        node = Node('learner', context=ctx, automatically_declare_parameters_from_overrides=True)
+        assert list(node.get_parameter('q_table').value) == q.ravel().tolist()
+        assert node.get_parameter('fusion').value == 'fql'
+        assert node.get_parameter('episodes').value == 3
+        node.destroy_node()
+    finally:
+        rclpy.shutdown(context=ctx)
+
+
+def rewrite(path, **changes):
+    doc = yaml.safe_load(path.read_text())
+    doc['learner']['ros__parameters'].update(changes)
+    path.write_text(yaml.safe_dump(doc))
+
+
+@pytest.mark.parametrize(
+    ('changes', 'message'),
+    [
+        ({'q_table_shape': [27, 4]}, 'q_table_shape is'),
+        ({'actions': ['forward', 'left', 'right']}, 'actions is'),
+        ({'membership_spread': 1000.0}, 'membership_spread is'),
+        ({'membership_centres_cm': [0.0, 100.0, 200.0]}, 'membership_centres_cm is'),
+        ({'q_table': [0.0] * 80}, 'has 80 values'),
+        ({'q_table': [0] * 81}, 'list of floats'),
+        ({'q_table': 'zeros'}, 'list of floats'),
+        ({'q_table': [float('nan')] * 81}, 'NaN or inf'),
+    ],
+)
+def test_mismatch_is_refused_naming_the_field(tmp_path, changes, message):
+    path = tmp_path / 'q.yaml'
+    save_q_table(path, table())
+    rewrite(path, **changes)
+    with pytest.raises(QTableError, match=message):
+        load_q_table(path)
+
+
+@pytest.mark.parametrize(
+    ('text', 'message'),
+    [
+        ('learner: [unclosed', 'cannot read'),
+        ('', 'one node name'),
+        ('a: 1\nb: 2\n', 'one node name'),
+        ('learner: {x: 1}\n', 'no ros__parameters'),
+        ('learner:\n  ros__parameters: {q_table: []}\n', 'missing q_table_shape'),
+        ('!!python/object/apply:os.system ["true"]\n', 'cannot read'),
+    ],
+)
+def test_corrupt_files_are_refused(tmp_path, text, message):
+    path = tmp_path / 'q.yaml'
+    path.write_text(text)
+    with pytest.raises(QTableError, match=message):
+        load_q_table(path)
+
+
+def test_missing_file_is_refused(tmp_path):
+    with pytest.raises(QTableError, match='cannot read'):
+        load_q_table(tmp_path / 'nope.yaml')
+
+
+def test_save_refuses_bad_tables(tmp_path):
+    with pytest.raises(QTableError, match='27x3'):
+        save_q_table(tmp_path / 'q.yaml', np.zeros(81))
+    with pytest.raises(QTableError, match='NaN or inf'):
+        save_q_table(tmp_path / 'q.yaml', np.full((27, 3), np.inf))
+    with pytest.raises(QTableError, match='must be a bool'):
+        save_q_table(tmp_path / 'q.yaml', np.zeros((27, 3)), seeds=[1, 2])
+    assert not (tmp_path / 'q.yaml').exists()
+
+
+SAVER = textwrap.dedent('''
+    import sys
+    import numpy as np
+    from fql_policy.qtable import save_q_table
+    path = sys.argv[1]
+    k = 0
+    while True:
+        k += 1
+        save_q_table(path, np.full((27, 3), float(k)), episodes=k)
+        print(k, flush=True)
+''')
+
+
+def test_a_kill_during_saves_leaves_a_whole_table(tmp_path):
+    path = tmp_path / 'q.yaml'
+    for round_ in range(5):
+        proc = subprocess.Popen([sys.executable, '-c', SAVER, str(path)], stdout=subprocess.PIPE)
+        for _ in range(1 + 7 * round_):  # kill at a different point each round
+            assert proc.stdout.readline().strip().isdigit()
+        proc.send_signal(signal.SIGKILL)
+        proc.wait()
+        proc.stdout.close()
+        q, meta = load_q_table(path)
+        assert np.all(q == float(meta['episodes']))
+    leftovers = [p.name for p in tmp_path.iterdir() if p.name != 'q.yaml']
+    assert all(name.endswith('.tmp') for name in leftovers)

@@ -1,0 +1,83 @@
+"""`train` and `evaluate` as a user runs them: the installed console scripts."""
+
+import csv
+import json
+import signal
+import subprocess
+from pathlib import Path
+
+import pytest
+from ament_index_python.packages import get_package_prefix
+
+LIB = Path(get_package_prefix('fql_policy')) / 'lib' / 'fql_policy'
+
+
+def run(tool, *args, check=True):
+    return subprocess.run([str(LIB / tool), *map(str, args)], capture_output=True, text=True,
+                          check=check, timeout=300)
+
+
+@pytest.fixture(scope='module')
+def trained(tmp_path_factory):
+    d = tmp_path_factory.mktemp('train')
+    out = run('train', '--episodes', 150, '--seed', 3,
+              '--out', d / 'q.yaml', '--log', d / 'log.csv')
+    return d, out
+
+
+def test_train_writes_table_log_and_progress(trained):
+    d, out = trained
+    assert (d / 'q.yaml').is_file()
+    rows = list(csv.DictReader((d / 'log.csv').open()))
+    assert len(rows) == 150
+    assert list(rows[0]) == ['episode', 'reward', 'steps', 'collision', 'alpha', 'epsilon']
+    assert 'episode   150/150' in out.stdout and 'collision rate' in out.stdout
+
+
+def evaluate(*args):
+    return json.loads(run('evaluate', '--episodes', 60, '--json', *args).stdout)
+
+
+def test_trained_table_beats_random_and_moves(trained):
+    d, _ = trained
+    learned = evaluate('--table', d / 'q.yaml')
+    rand = evaluate('--baseline', 'random')
+    assert learned['survival_rate'] > rand['survival_rate'] + 0.5
+    assert learned['mean_steps_before_collision'] > 3 * rand['mean_steps_before_collision']
+    assert learned['forward_fraction'] > 0.3
+    assert learned['mean_cells_visited'] > 20
+
+
+def test_plot_writes_a_png(trained, tmp_path):
+    d, _ = trained
+    run('evaluate', '--table', d / 'q.yaml', '--episodes', 2, '--plot', tmp_path / 't.png')
+    assert (tmp_path / 't.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+def test_evaluate_refuses_a_corrupt_table(tmp_path):
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('learner:\n  ros__parameters:\n    q_table: [1.0]\n')
+    out = run('evaluate', '--table', bad, check=False)
+    assert out.returncode != 0
+    assert 'missing q_table_shape' in out.stderr and 'Traceback' not in out.stderr
+
+
+def test_train_refuses_bad_options(tmp_path):
+    out = run('train', '--gamma', 2, '--out', tmp_path / 'q.yaml', check=False)
+    assert out.returncode != 0 and 'gamma must be in' in out.stderr
+    out = run('train', '--episodes', 0, check=False)
+    assert out.returncode != 0 and 'must be >= 1' in out.stderr
+
+
+def test_ctrl_c_saves_what_was_learned(tmp_path):
+    out = tmp_path / 'q.yaml'
+    proc = subprocess.Popen([str(LIB / 'train'), '--episodes', '100000', '--out', str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout.readline().startswith('episode')  # training is under way
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 0 and 'interrupted, saving' in err
+    from fql_policy.qtable import load_q_table
+
+    q, meta = load_q_table(out)
+    assert meta['episodes'] > 0 and q.any()
