@@ -59,6 +59,8 @@ class Agent:
             raise ValueError(f'Q-table must be {N_STATES}x{N_ACTIONS}, got {self.q.shape}')
         self.steps = 0
         self.episode_steps = 0
+        self._act = _ACT[self.config.variant]
+        self._update = _UPDATE[self.config.variant]
 
     def begin_episode(self):
         self.episode_steps = 0
@@ -76,13 +78,12 @@ class Agent:
         return self.config.epsilon0 / (0.01 * self.t + 1)
 
     def act(self, phi, explore=True):
-        eps = self.epsilon if explore else 0.0
-        return _ACT[self.config.variant](self, phi, eps)
+        return self._act(self, phi, self.epsilon if explore else 0.0)
 
     def update(self, phi, choice, reward, phi_next, terminated):
         """One learning step; returns the TD error (per active state for `paper`).
         Advances the eq. 8 clock."""
-        delta = _UPDATE[self.config.variant](self, phi, choice, reward, phi_next, terminated)
+        delta = self._update(self, phi, choice, reward, phi_next, terminated)
         self.steps += 1
         self.episode_steps += 1
         return delta

@@ -8,7 +8,7 @@ observations to act on next; `info['final_obs']` holds those that ended episodes
 
 import numpy as np
 
-from fql_sim.world import WorldConfig, make_map, observation_reward
+from fql_sim.world import WorldConfig, make_map, observation_reward, random_start
 
 
 class BatchedGridWorld:
@@ -41,24 +41,27 @@ class BatchedGridWorld:
     def reset(self):
         for n in range(self.n):
             self._reset_one(n)
-        return self._observe(np.arange(self.n))
+        return self._observe(slice(None))
 
     def _reset_one(self, n):
         free = self.maps[n].free_cells
-        self.cells[n] = free[self.rngs[n].integers(len(free))]
-        self.headings[n] = self.rngs[n].integers(self.k)
+        self.cells[n], self.headings[n] = random_start(self.rngs[n], free, self.k)
         self.steps[n] = 0
 
     def _flat(self, idx):
-        return (
-            (self.map_index[idx] * self.k + self.headings[idx]) * self.h + self.cells[idx, 0]
-        ) * self.w + self.cells[idx, 1]
+        """Row in the flat tables of the worlds `idx` (a slice or an index array)."""
+        cells = self.cells[idx]
+        base = (self.map_index[idx] * self.k + self.headings[idx]) * self.h
+        return (base + cells[:, 0]) * self.w + cells[:, 1]
 
-    def _observe(self, idx):
-        obs = self.sonar[self._flat(idx)]
-        cfg = self.config
-        if cfg.noise_m > 0 or cfg.dropout > 0:
-            for row, n in enumerate(idx):
+    def _noisy(self):
+        return self.config.noise_m > 0 or self.config.dropout > 0
+
+    def _observe(self, idx, flat=None):
+        obs = self.sonar[self._flat(idx) if flat is None else flat]
+        if self._noisy():
+            cfg = self.config
+            for row, n in enumerate(np.arange(self.n)[idx]):
                 rng = self.rngs[n]
                 if cfg.noise_m > 0:
                     obs[row] = np.maximum(obs[row] + rng.normal(0.0, cfg.noise_m, 3), 0.0)
@@ -71,20 +74,21 @@ class BatchedGridWorld:
         truncated (N,), info with final_obs (N, 3), collision (N,), and the cells (N, 2)
         and headings (N,) reached before any reset."""
         actions = np.asarray(actions)
-        all_idx = np.arange(self.n)
+        everyone = slice(None)
         fwd = actions == 0
-        collided = fwd & self.blocked[self._flat(all_idx)]
+        collided = fwd & self.blocked[self._flat(everyone)]
         move = fwd & ~collided
         self.cells[move] += self.moves[self.headings[move]]
-        self.headings = (self.headings + (actions == 1) - (actions == 2)) % self.k
+        self.headings = (self.headings + _TURN[actions]) % self.k
         self.steps += 1
-        final_obs = self._observe(all_idx)
+        flat = self._flat(everyone)
+        final_obs = self._observe(everyone, flat)
         cfg = self.config
-        if cfg.noise_m > 0 or cfg.dropout > 0:
+        if self._noisy():
             reward = observation_reward(final_obs, collided, cfg)
         else:
-            reward = np.where(collided, cfg.collision_penalty, self.rewards[self._flat(all_idx)])
-        truncated = ~collided & (self.steps >= self.config.max_steps)
+            reward = np.where(collided, cfg.collision_penalty, self.rewards[flat])
+        truncated = ~collided & (self.steps >= cfg.max_steps)
         info = {
             'final_obs': final_obs, 'collision': collided,
             'cells': self.cells.copy(), 'headings': self.headings.copy(),
@@ -96,3 +100,6 @@ class BatchedGridWorld:
         if len(done):
             obs[done] = self._observe(done)
         return obs, reward, collided, truncated, info
+
+
+_TURN = np.array([0, 1, -1])  # heading change of forward, turn left, turn right

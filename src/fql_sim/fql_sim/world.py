@@ -131,6 +131,12 @@ def observation_reward(obs_m, collided, config):
     return np.where(collided, config.collision_penalty, reward)
 
 
+def random_start(rng, free_cells, headings):
+    """A free cell and a heading index, uniform. Scaled floats: a quarter of
+    the cost of `rng.integers`, which dominates the batched world's resets."""
+    return free_cells[int(rng.random() * len(free_cells))], int(rng.random() * headings)
+
+
 class GridWorld:
     """One world. `reset(*, seed=None) -> (obs, info)`,
     `step(action) -> (obs, reward, terminated, truncated, info)`; obs is the
@@ -140,9 +146,20 @@ class GridWorld:
         self.config = config or WorldConfig()
         self.rng = np.random.default_rng(seed)
         self.map = world_map or make_map(self.config, self.rng)
-        self.cell = np.zeros(2, dtype=int)
+        self.cell = (0, 0)
         self.heading = 0
         self.steps = 0
+
+    @property
+    def map(self):
+        return self._map
+
+    @map.setter
+    def map(self, world_map):
+        # Python scalars and row-major views: a step is a handful of lookups.
+        self._map = world_map
+        self._sonar = np.ascontiguousarray(world_map.sonar_m.transpose(0, 2, 3, 1))
+        self._moves = [tuple(int(v) for v in m) for m in world_map.moves]
 
     @property
     def grid(self):
@@ -153,27 +170,26 @@ class GridWorld:
             self.rng = np.random.default_rng(seed)
         if (options or {}).get('new_map') or self.config.new_map_on_reset:
             self.map = make_map(self.config, self.rng)
-        free = self.map.free_cells
-        self.cell = free[self.rng.integers(len(free))].copy()
-        self.heading = int(self.rng.integers(self.config.headings))
+        cell, self.heading = random_start(self.rng, self.map.free_cells, self.config.headings)
+        self.cell = (int(cell[0]), int(cell[1]))
         self.steps = 0
-        return self._observe(), self._info(False)
+        return self._observe(self.cell, self.heading), self._info(False)
 
     def place(self, cell, heading):
         """Put the robot on a free cell (i, j) with heading index `heading`."""
-        i, j = cell
+        i, j = int(cell[0]), int(cell[1])
         if self.map.grid[i, j]:
             raise ValueError(f'cell {cell} is an obstacle')
-        self.cell = np.array([i, j])
+        self.cell = (i, j)
         self.heading = int(heading) % self.config.headings
         self.steps = 0
-        return self._observe()
+        return self._observe(self.cell, self.heading)
 
     def step(self, action):
-        cell, heading, collided = self._move(Action(action))
+        cell, heading, collided = self._move(action)
         self.cell, self.heading = cell, heading
         self.steps += 1
-        obs = self._observe()
+        obs = self._observe(cell, heading)
         reward = float(self.map.step_reward(obs, collided, heading, *cell))
         truncated = not collided and self.steps >= self.config.max_steps
         return obs, reward, collided, truncated, self._info(collided)
@@ -183,25 +199,26 @@ class GridWorld:
 
         Used by the `paper_probe` agent, which tries actions in a copy of the world.
         """
-        cell, heading, collided = self._move(Action(action))
+        cell, heading, collided = self._move(action)
         obs = self._observe(cell, heading)
         return obs, float(self.map.step_reward(obs, collided, heading, *cell)), collided
 
     def _move(self, action):
-        i, j = self.cell
         h = self.heading
         if action == Action.TURN_LEFT:
             return self.cell, (h + 1) % self.config.headings, False
         if action == Action.TURN_RIGHT:
             return self.cell, (h - 1) % self.config.headings, False
+        if action != Action.FORWARD:
+            raise ValueError(f'unknown action {action!r}')
+        i, j = self.cell
         if self.map.blocked[h, i, j]:
             return self.cell, h, True  # stops at contact
-        return self.cell + self.map.moves[h], h, False
+        di, dj = self._moves[h]
+        return (i + di, j + dj), h, False
 
-    def _observe(self, cell=None, heading=None):
-        i, j = self.cell if cell is None else cell
-        h = self.heading if heading is None else heading
-        obs = self.map.sonar_m[h, :, i, j].copy()
+    def _observe(self, cell, heading):
+        obs = self._sonar[heading, cell[0], cell[1]].copy()
         cfg = self.config
         if cfg.noise_m > 0:
             obs = np.maximum(obs + self.rng.normal(0.0, cfg.noise_m, 3), 0.0)
@@ -209,17 +226,11 @@ class GridWorld:
             obs[self.rng.random(3) < cfg.dropout] = np.inf
         return obs
 
-    def pose(self, cell=None, heading=None):
+    def pose(self):
         """(x, y, heading) in metres and radians, REP 103 (x along columns)."""
-        i, j = self.cell if cell is None else cell
-        h = self.heading if heading is None else heading
+        i, j = self.cell
         c = self.config.cell_m
-        return (float((j + 0.5) * c), float((i + 0.5) * c), math.radians(self.config.turn_deg * h))
+        return ((j + 0.5) * c, (i + 0.5) * c, math.radians(self.config.turn_deg * self.heading))
 
     def _info(self, collided):
-        return {
-            'collision': bool(collided),
-            'pose': self.pose(),
-            'cell': (int(self.cell[0]), int(self.cell[1])),
-            'steps': self.steps,
-        }
+        return {'collision': collided, 'pose': self.pose(), 'cell': self.cell, 'steps': self.steps}

@@ -1,0 +1,72 @@
+"""Core speed: one world + agent in a plain loop, the batched world, default training.
+
+    source ros2_ws/env.sh && python tests/bench/bench_core.py
+
+Not part of the test command: the machine is shared, so the figures are printed
+for a person to read, not asserted.
+"""
+
+import os
+
+os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')  # "on one core"
+os.environ.setdefault('OMP_NUM_THREADS', '1')
+
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+from fql_policy.agent import Agent, AgentConfig  # noqa: E402
+from fql_policy.fuzzify import Fuzzifier  # noqa: E402
+from fql_policy.train import main as train_main  # noqa: E402
+from fql_sim.batched import BatchedGridWorld  # noqa: E402
+from fql_sim.world import GridWorld, WorldConfig, make_map  # noqa: E402
+
+
+def plain_loop(variant, steps=100_000):
+    world = GridWorld(WorldConfig(), seed=0)
+    agent = Agent(AgentConfig(variant=variant), seed=1)
+    fuzzify = Fuzzifier()
+    obs, _ = world.reset()
+    phi = fuzzify(obs)
+    for _ in range(2_000):  # warm the activation cache
+        world.step(agent.act(phi).action)
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        choice = agent.act(phi)
+        obs, reward, terminated, truncated, _ = world.step(choice.action)
+        phi_next = fuzzify(obs)
+        agent.update(phi, choice, reward, phi_next, terminated)
+        phi = phi_next
+        if terminated or truncated:
+            obs, _ = world.reset()
+            agent.begin_episode()
+            phi = fuzzify(obs)
+    return steps / (time.perf_counter() - t0)
+
+
+def batched(forward_share, n=1024, maps=16, steps=300):
+    cfg = WorldConfig()
+    shared = [make_map(cfg, np.random.default_rng(s)) for s in range(maps)]
+    world = BatchedGridWorld(cfg, range(n), maps=[shared[k % maps] for k in range(n)])
+    world.reset()
+    turn = (1 - forward_share) / 2
+    actions = np.random.default_rng(0).choice(3, p=[forward_share, turn, turn], size=(steps, n))
+    t0 = time.perf_counter()
+    for a in actions:
+        world.step(a)
+    return steps * n / (time.perf_counter() - t0)
+
+
+def timed_train():
+    t0 = time.perf_counter()
+    train_main(['--out', '/tmp/fql_bench_q.yaml', '--quiet'])
+    return time.perf_counter() - t0
+
+
+if __name__ == '__main__':
+    for variant in ('paper', 'fql', 'crisp'):
+        print(f'plain loop, {variant:5s}: {plain_loop(variant):10,.0f} steps/s   (target 50,000)')
+    for share in (1 / 3, 0.8):
+        print(f'batched, 1024 worlds, random actions, {share:.0%} forward: '
+              f'{batched(share):12,.0f} env-steps/s (target 2,000,000)')
+    print(f'train with defaults:  {timed_train():12.2f} s')
