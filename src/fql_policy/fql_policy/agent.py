@@ -25,7 +25,8 @@ CLOCKS = ('episode', 'total')
 
 @dataclass(frozen=True)
 class AgentConfig:
-    variant: str = 'paper'
+    # fql, not the paper's fusion: see docs/results.md for why `paper` is not the default.
+    variant: str = 'fql'
     alpha0: float = 0.05  # eq. 8
     epsilon0: float = 0.02  # eq. 8 (the text also says 0.1)
     gamma: float = 0.9  # not given in the paper

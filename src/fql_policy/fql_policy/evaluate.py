@@ -87,7 +87,7 @@ def summarise(result):
     steps = result['steps']
     return {
         'episodes': int(len(steps)),
-        'survival_rate': float(1.0 - result['collided'].mean()),
+        'survival_rate': float(np.mean(~result['collided'])),
         'mean_steps_before_collision': float(steps.mean()),
         'forward_fraction': float(result['forward'].sum() / steps.sum()),
         'mean_cells_visited': float(result['cells'].mean()),

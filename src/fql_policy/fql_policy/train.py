@@ -16,6 +16,7 @@ from fql_policy.agent import VARIANTS, Agent, AgentConfig, probe
 from fql_policy.cli import add_world_options, positive_int, world_config
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.qtable import save_q_table
+from fql_sim.world import GridWorld, WorldConfig
 
 LOG_FIELDS = ['episode', 'reward', 'steps', 'collision', 'alpha', 'epsilon']
 
@@ -33,7 +34,9 @@ def parse_args(argv=None):
                    help='what t in eq. 8 counts (default %(default)s)')
     p.add_argument('--no-fuzzy-reward', action='store_true',
                    help='0 per step, only the collision penalty (the Fig. 5 baseline)')
-    p.add_argument('--collision-penalty', type=float, default=-100.0)
+    p.add_argument('--collision-penalty', type=float, default=WorldConfig.collision_penalty)
+    p.add_argument('--turn-cost', type=float, default=WorldConfig.turn_cost,
+                   help='subtracted from the reward of a turn (default %(default)s; 0: the paper)')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--out', type=Path, default=Path('q_table.yaml'), help='Q-table file')
     p.add_argument('--log', type=Path, help='CSV, one row per episode')
@@ -51,7 +54,8 @@ def main(argv=None):
                                 epsilon0=args.epsilon0, gamma=args.gamma, clock=args.clock)
         world_cfg = world_config(args, max_steps=args.steps_per_episode,
                                  fuzzy_reward=not args.no_fuzzy_reward,
-                                 collision_penalty=args.collision_penalty)
+                                 collision_penalty=args.collision_penalty,
+                                 turn_cost=args.turn_cost)
     except ValueError as err:
         sys.exit(f'train: {err}')
     agent, rows = train(agent_cfg, world_cfg, args)
@@ -59,8 +63,6 @@ def main(argv=None):
 
 
 def train(agent_cfg, world_cfg, args):
-    from fql_sim.world import GridWorld
-
     world = GridWorld(world_cfg, seed=args.seed)
     agent = Agent(agent_cfg, seed=args.seed + 1)
     fuzzify = Fuzzifier(world_cfg.min_range_m, world_cfg.max_range_m, agent_cfg.active_threshold)

@@ -100,8 +100,8 @@ def test_variants_reduce_to_tabular_q_learning_at_the_set_centres():
 
 
 def test_schedules_eq_8_and_their_clock():
-    a = Agent(AgentConfig(alpha0=0.05, epsilon0=0.02, clock='episode'))
-    b = Agent(AgentConfig(alpha0=0.05, epsilon0=0.02, clock='total'))
+    a = Agent(AgentConfig('crisp', alpha0=0.05, epsilon0=0.02, clock='episode'))
+    b = Agent(AgentConfig('crisp', alpha0=0.05, epsilon0=0.02, clock='total'))
     for ag in (a, b):
         for _ in range(100):
             ag.update(one_hot('222'), Choice(0), 1.0, one_hot('222'), False)

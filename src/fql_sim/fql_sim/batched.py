@@ -88,6 +88,7 @@ class BatchedGridWorld:
             reward = observation_reward(final_obs, collided, cfg)
         else:
             reward = np.where(collided, cfg.collision_penalty, self.rewards[flat])
+        reward = reward - cfg.turn_cost * (actions != 0)
         truncated = ~collided & (self.steps >= cfg.max_steps)
         info = {
             'final_obs': final_obs, 'collision': collided,

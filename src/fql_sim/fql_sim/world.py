@@ -38,6 +38,9 @@ class WorldConfig:
     max_steps: int = 100
     fuzzy_reward: bool = True
     collision_penalty: float = -100.0
+    # Subtracted from a turn's reward. 0 is the paper's reward, under which spinning in
+    # place is optimal (see docs/results.md); 2 makes the learned policies move.
+    turn_cost: float = 2.0
 
     def __post_init__(self):
         checks = [
@@ -50,6 +53,7 @@ class WorldConfig:
             (self.forward_cells >= 1, 'forward_cells must be >= 1'),
             (self.max_steps >= 1, 'max_steps must be >= 1'),
             (self.cone_deg >= 0, 'cone_deg must be >= 0'),
+            (self.turn_cost >= 0, 'turn_cost must be >= 0'),
             (len(self.sonar_angles_deg) == 3, 'need three sonar angles (left, front, right)'),
         ]
         for ok, message in checks:
@@ -191,6 +195,8 @@ class GridWorld:
         self.steps += 1
         obs = self._observe(cell, heading)
         reward = float(self.map.step_reward(obs, collided, heading, *cell))
+        if action != Action.FORWARD and not collided:
+            reward -= self.config.turn_cost
         truncated = not collided and self.steps >= self.config.max_steps
         return obs, reward, collided, truncated, self._info(collided)
 
@@ -201,7 +207,10 @@ class GridWorld:
         """
         cell, heading, collided = self._move(action)
         obs = self._observe(cell, heading)
-        return obs, float(self.map.step_reward(obs, collided, heading, *cell)), collided
+        reward = float(self.map.step_reward(obs, collided, heading, *cell))
+        if action != Action.FORWARD and not collided:
+            reward -= self.config.turn_cost
+        return obs, reward, collided
 
     def _move(self, action):
         h = self.heading

@@ -98,12 +98,21 @@ def test_truncation_at_the_step_limit():
 
 def test_fuzzy_reward_and_without():
     grid = np.zeros((60, 60))
-    w = world(grid)
+    w = world(grid, turn_cost=0.0)
     w.place((30, 30), EAST)
     assert w.step(Action.TURN_LEFT)[1] == 20.0  # all far
-    w = world(grid, fuzzy_reward=False)
+    assert w.step(Action.FORWARD)[1] == 20.0
+    w = world(grid, fuzzy_reward=False, turn_cost=0.0)
     w.place((30, 30), EAST)
     assert w.step(Action.TURN_LEFT)[1] == 0.0
+
+
+def test_turn_cost_lowers_turns_only():
+    w = world(np.zeros((60, 60)), turn_cost=2.0)
+    w.place((30, 30), EAST)
+    assert w.step(Action.TURN_RIGHT)[1] == 18.0
+    assert w.step(Action.FORWARD)[1] == 20.0
+    assert w.peek(Action.TURN_LEFT)[1] == 18.0
 
 
 def test_same_seed_same_rollout():
