@@ -91,23 +91,30 @@ def load_q_table(path):
     params = body.get('ros__parameters') if isinstance(body, dict) else None
     if not isinstance(params, dict):
         raise QTableError(f'{path}: {node} has no ros__parameters mapping')
-    for key, expected in MODEL.items():
-        if key not in params:
-            raise QTableError(f'{path}: missing {key}')
-        if params[key] != expected:
-            raise QTableError(
-                f'{path}: {key} is {params[key]!r}, this model needs {expected!r}'
-            )
-    values = params.get('q_table')
-    if not isinstance(values, list) or not all(isinstance(v, float) for v in values):
-        raise QTableError(f'{path}: q_table must be a list of floats')
-    if len(values) != N_STATES * N_ACTIONS:
-        raise QTableError(
-            f'{path}: q_table has {len(values)} values, q_table_shape needs {N_STATES * N_ACTIONS}'
-        )
-    q = np.array(values).reshape(N_STATES, N_ACTIONS)
-    if not np.isfinite(q).all():
-        raise QTableError(f'{path}: q_table holds NaN or inf')
+    q = q_from_params(params, f'{path}: ')
     meta = {k: v for k, v in params.items() if k != 'q_table' and k not in MODEL}
     return q, meta
 
+
+def q_from_params(params, where=''):
+    """The Q-table in a parameter dict (as a file or a node holds them).
+
+    Raises QTableError naming the field that is missing, corrupt or mismatched.
+    """
+    for key, expected in MODEL.items():
+        if key not in params:
+            raise QTableError(f'{where}missing {key}')
+        value = params[key]
+        if (list(value) if isinstance(value, list | tuple) else value) != expected:
+            raise QTableError(f'{where}{key} is {value!r}, this model needs {expected!r}')
+    values = params.get('q_table')
+    if not isinstance(values, list | tuple) or not all(isinstance(v, float) for v in values):
+        raise QTableError(f'{where}q_table must be a list of floats')
+    if len(values) != N_STATES * N_ACTIONS:
+        raise QTableError(
+            f'{where}q_table has {len(values)} values, q_table_shape needs {N_STATES * N_ACTIONS}'
+        )
+    q = np.array(values, dtype=float).reshape(N_STATES, N_ACTIONS)
+    if not np.isfinite(q).all():
+        raise QTableError(f'{where}q_table holds NaN or inf')
+    return q

@@ -83,6 +83,7 @@ class BatchedGridWorld:
         self.steps += 1
         flat = self._flat(everyone)
         final_obs = self._observe(everyone, flat)
+        final_obs[np.ix_(collided, self.maps[0].contact)] = 0.0
         cfg = self.config
         if self._noisy():
             reward = observation_reward(final_obs, collided, cfg)

@@ -103,6 +103,8 @@ class WorldMap:
         along = table[n_sonar:]
         self.blocked = along < step_len[:, None, None]
         self.free_cells = np.argwhere(self.grid == 0)
+        # At contact the sonars that look along the heading read 0 (too close).
+        self.contact = np.abs(np.asarray(cfg.sonar_angles_deg)) < 1e-9
         # Without noise a pose always reads the same, so its reward is a lookup.
         self.reward = observation_reward(self.sonar_m.transpose(0, 2, 3, 1), False, cfg)
 
@@ -190,13 +192,8 @@ class GridWorld:
         return self._observe(self.cell, self.heading)
 
     def step(self, action):
-        cell, heading, collided = self._move(action)
-        self.cell, self.heading = cell, heading
+        self.cell, self.heading, obs, reward, collided = self._transition(action)
         self.steps += 1
-        obs = self._observe(cell, heading)
-        reward = float(self.map.step_reward(obs, collided, heading, *cell))
-        if action != Action.FORWARD and not collided:
-            reward -= self.config.turn_cost
         truncated = not collided and self.steps >= self.config.max_steps
         return obs, reward, collided, truncated, self._info(collided)
 
@@ -205,12 +202,18 @@ class GridWorld:
 
         Used by the `paper_probe` agent, which tries actions in a copy of the world.
         """
+        _, _, obs, reward, collided = self._transition(action)
+        return obs, reward, collided
+
+    def _transition(self, action):
         cell, heading, collided = self._move(action)
         obs = self._observe(cell, heading)
+        if collided:
+            obs[self.map.contact] = 0.0
         reward = float(self.map.step_reward(obs, collided, heading, *cell))
         if action != Action.FORWARD and not collided:
             reward -= self.config.turn_cost
-        return obs, reward, collided
+        return cell, heading, obs, reward, collided
 
     def _move(self, action):
         h = self.heading

@@ -58,9 +58,10 @@ def test_forward_turns_and_contact():
     w.place((3, 3), EAST)
     _, _, term, _, info = w.step(Action.FORWARD)
     assert (term, info['cell']) == (False, (3, 4))
-    _, reward, term, _, info = w.step(Action.FORWARD)
+    obs, reward, term, _, info = w.step(Action.FORWARD)
     assert term and info['collision']
     assert info['cell'] == (3, 4)  # stops at contact
+    assert obs[1] == 0.0  # the front sonar touches the obstacle
     assert reward == -100.0
 
 
