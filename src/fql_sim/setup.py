@@ -17,6 +17,8 @@ setup(
     description='Grid world with a particle robot and three sonars, and the sim node.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [],
+        'console_scripts': [
+            'sim = fql_sim.sim_node:main',
+        ],
     },
 )

@@ -1,0 +1,223 @@
+"""The `learner` node: sonar scans in, cmd_vel out, the Q-table learned online.
+
+    ros2 run fql_policy learner --ros-args --params-file params/learner.yaml
+    ros2 run fql_policy learner --ros-args --params-file params/q_table.yaml -p learning:=false
+"""
+
+import time
+
+from geometry_msgs.msg import Twist
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.task import Future
+from sensor_msgs.msg import Range
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+from std_srvs.srv import Trigger
+
+from fql_policy.agent import AgentConfig
+from fql_policy.online import OnlineConfig, OnlineLearner
+from fql_policy.qtable import MODEL, QTableError, q_from_params, save_q_table
+from fql_sonar.lifecycle import run
+from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
+from fql_sonar.ros_params import Param, declare
+
+STATS_LABELS = ('episodes', 'mean_reward', 'collision_rate', 'mean_steps', 'steps_per_s')
+AGENT = AgentConfig()
+ONLINE = OnlineConfig()
+PARAMS = [
+    Param('fusion', AGENT.variant, 'agent variant: paper, fql or crisp'),
+    Param('alpha0', AGENT.alpha0, 'eq. 8 initial learning rate', 0.0, 1.0),
+    Param('epsilon0', AGENT.epsilon0, 'eq. 8 initial exploration rate', 0.0, 1.0),
+    Param('gamma', AGENT.gamma, 'discount factor', 0.0, 1.0),
+    Param('clock', AGENT.clock, 'what t in eq. 8 counts: episode or total steps'),
+    Param('active_threshold', AGENT.active_threshold,
+          'normalised activation below which a state is inactive', 0.0, 0.5),
+    Param('learning', True, 'learn online; false runs the table greedily'),
+    Param('fuzzy_reward', ONLINE.fuzzy_reward, 'eq. 6-7 reward; false: 0 per step'),
+    Param('collision_penalty', ONLINE.collision_penalty, 'reward of a collision', -1e6, 0.0),
+    Param('turn_cost', ONLINE.turn_cost, 'subtracted from the reward of a turn', 0.0, 100.0),
+    Param('collision_distance', ONLINE.collision_distance,
+          'm: a reading below this is a collision', 0.0, 10.0),
+    Param('clear_distance', ONLINE.clear_distance,
+          'm: without a reset service, turn away until every reading is above this', 0.0, 10.0),
+    Param('steps_per_episode', ONLINE.steps_per_episode, 'episode length (truncation)', 1, 10**9),
+    Param('max_episodes', 0, 'save and exit after this many episodes; 0 runs forever', 0, 10**9),
+    Param('sensor_timeout', 0.5, 's without a scan before the robot is stopped', 0.01, 60.0),
+    Param('stamp_tolerance', 0.0, 's between the stamps of one scan (0: equal stamps)',
+          0.0, 1.0),
+    Param('linear_speed', 0.1, 'm/s of forward', 0.0, 10.0),
+    Param('angular_speed', 0.8, 'rad/s of a turn', 0.0, 10.0),
+    Param('reset_service', '/sim/reset', 'std_srvs/Trigger that starts a new episode, if any'),
+    Param('save_path', 'q_table.yaml', 'where the Q-table is saved'),
+    Param('autosave_steps', 5000, 'learning steps between saves; 0 saves only on exit', 0,
+          10**9),
+    Param('log_every', 10, 'episodes between progress lines', 1, 10**6),
+    Param('seed', 0, 'seed of the exploration', 0, 2**31 - 1),
+    Param('episodes', 0, 'episodes behind the loaded table (counts on)', 0, 2**62),
+    Param('steps', 0, 'learning steps behind the loaded table (counts on)', 0, 2**62),
+]
+
+
+class LearnerNode(Node):
+    def __init__(self):
+        super().__init__('learner', allow_undeclared_parameters=False)
+        v = declare(self, PARAMS)
+        self.q_params = self._declare_table()
+        if v['fusion'] == 'paper_probe':
+            raise ValueError('fusion paper_probe needs a world to probe: use `train`')
+        agent = AgentConfig(variant=v['fusion'], alpha0=v['alpha0'], epsilon0=v['epsilon0'],
+                            gamma=v['gamma'], clock=v['clock'],
+                            active_threshold=v['active_threshold'])
+        config = OnlineConfig(agent, v['learning'], v['fuzzy_reward'], v['collision_penalty'],
+                              v['turn_cost'], v['collision_distance'], v['clear_distance'],
+                              v['steps_per_episode'])
+        q = q_from_params(self.q_params, 'parameters: ') if self.q_params['q_table'] else None
+        self.learner = OnlineLearner(config, q=q, seed=v['seed'])
+        self.v = v
+        self.base_episodes, self.base_steps = v['episodes'], v['steps']
+
+        self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', CMD_VEL_QOS)
+        self.stats_pub = self.create_publisher(Float64MultiArray, '~/stats', 10)
+        for k, topic in enumerate(SONAR_TOPICS):
+            self.create_subscription(Range, topic, lambda m, k=k: self.on_range(k, m), SONAR_QOS)
+        self.create_service(Trigger, '~/save', self.on_save)
+        self.reset_client = self.create_client(Trigger, v['reset_service'])
+        self.create_timer(v['sensor_timeout'] / 2, self.on_watchdog)
+        self.finished = Future()
+
+        self.pending = [None, None, None]
+        self.last_stamp = None
+        self.last_scan_time = time.monotonic()
+        self.last_twist = Twist()
+        self.waiting_reset = False
+        self.held_scan = None  # the first scan that arrived while a reset was pending
+        self.saved_steps = 0
+        self.started = time.monotonic()
+        what = 'learning' if v['learning'] else 'running (no learning)'
+        source = 'a loaded table' if q is not None else 'a zero table'
+        self.get_logger().info(f'{what} with fusion {v["fusion"]} from {source}')
+
+    def _declare_table(self):
+        """The Q-table and its model, from a params file when one is given."""
+        declared = self.declare_parameter('q_table', Parameter.Type.DOUBLE_ARRAY)
+        params = {'q_table': declared.value or []}  # None when no file gives one
+        for key, default in MODEL.items():
+            try:
+                params[key] = self.declare_parameter(key, default).value
+            except Exception as err:  # a wrong type in the file
+                raise QTableError(f'parameters: {key}: {err}') from err
+        if params['q_table']:
+            q_from_params(params, 'parameters: ')  # refuse a mismatch now, naming the field
+        return params
+
+    def on_range(self, k, msg):
+        self.pending[k] = msg
+        if any(m is None for m in self.pending):
+            return
+        stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in self.pending]
+        if max(stamps) - min(stamps) > self.v['stamp_tolerance']:
+            return  # not one scan yet: wait for the rest of the newest
+        scan, self.pending = self.pending, [None, None, None]
+        self.last_scan_time = time.monotonic()
+        stamp = max(stamps)
+        if stamp == self.last_stamp:
+            self.cmd_pub.publish(self.last_twist)  # a resent scan: our answer was lost
+            return
+        if self.waiting_reset:
+            self.held_scan = self.held_scan or (stamp, scan)
+            return
+        self.process(stamp, scan)
+
+    def process(self, stamp, scan):
+        self.last_stamp = stamp
+        ranges = [m.range for m in scan]
+        decision = self.learner.on_scan(ranges, scan[1].min_range, scan[1].max_range,
+                                        self.reset_client.service_is_ready())
+        if decision.event == 'invalid':
+            self.get_logger().warning(f'invalid scan {ranges}: stopping, not learning',
+                                      throttle_duration_sec=2.0)
+        if decision.event in ('collision', 'truncated'):
+            self.on_episode_end()
+        if self.waiting_reset:
+            return
+        self.last_twist = action_to_twist(decision.action, self.v['linear_speed'],
+                                          self.v['angular_speed'])
+        self.cmd_pub.publish(self.last_twist)
+        self.autosave()
+
+    def on_episode_end(self):
+        episodes = len(self.learner.finished)
+        last = self.v['max_episodes'] and episodes >= self.v['max_episodes']
+        if last or episodes % self.v['log_every'] == 0:
+            self.log_stats()
+        if last:
+            self.finished.set_result(True)  # main() saves on the way out
+            return
+        if self.reset_client.service_is_ready():
+            self.waiting_reset = True
+            self.held_scan = None
+            self.reset_client.call_async(Trigger.Request()).add_done_callback(self.on_reset_done)
+
+    def on_reset_done(self, future):
+        self.waiting_reset = False
+        if future.exception() is not None:
+            self.get_logger().warning(f'reset failed: {future.exception()}')
+        held, self.held_scan = self.held_scan, None
+        if held and held[0] != self.last_stamp:
+            self.process(*held)
+
+    def on_watchdog(self):
+        if self.waiting_reset or time.monotonic() - self.last_scan_time < self.v['sensor_timeout']:
+            return
+        self.learner.interrupt()
+        self.last_twist = Twist()
+        self.cmd_pub.publish(self.last_twist)
+        self.get_logger().warning(
+            f'no sonar scan for {self.v["sensor_timeout"]} s: stopping the robot',
+            throttle_duration_sec=5.0)
+
+    def stats(self):
+        episodes, reward, collisions, steps = self.learner.stats()
+        rate = self.learner.agent.steps / max(time.monotonic() - self.started, 1e-9)
+        return [float(episodes), reward, collisions, steps, rate]
+
+    def log_stats(self):
+        values = self.stats()
+        self.get_logger().info(
+            'episodes {:.0f}  mean reward {:.1f}  collision rate {:.2f}  mean steps {:.1f}  '
+            '{:.0f} steps/s'.format(*values))
+        msg = Float64MultiArray(data=values)
+        msg.layout.dim = [MultiArrayDimension(label=','.join(STATS_LABELS),
+                                              size=len(values), stride=len(values))]
+        self.stats_pub.publish(msg)
+
+    def autosave(self):
+        every = self.v['autosave_steps']
+        if every and self.v['learning'] and self.learner.agent.steps - self.saved_steps >= every:
+            self.save()
+
+    def save(self):
+        agent = self.learner.agent
+        save_q_table(self.v['save_path'], agent.q, fusion=self.v['fusion'],
+                     episodes=self.base_episodes + len(self.learner.finished),
+                     steps=self.base_steps + agent.steps)
+        self.saved_steps = agent.steps
+        self.get_logger().info(f'saved the Q-table to {self.v["save_path"]}',
+                               throttle_duration_sec=10.0)
+
+    def on_save(self, request, response):
+        try:
+            self.save()
+            response.success, response.message = True, f'saved {self.v["save_path"]}'
+        except OSError as err:
+            response.success, response.message = False, f'cannot save: {err}'
+        return response
+
+
+def main(args=None):
+    run('learner', LearnerNode, args, errors=(ValueError, QTableError), on_exit=_save_on_exit)
+
+
+def _save_on_exit(node):
+    if node.v['learning']:
+        node.save()  # Ctrl-C and SIGTERM lose nothing

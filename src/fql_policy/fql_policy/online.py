@@ -1,0 +1,132 @@
+"""Online learning from a stream of sonar scans, as the learner node runs it (ROS-free).
+
+Each scan closes the previous step (reward, eq. 4 update) and opens the next
+(an action). A collision is a reading below `collision_distance`; it ends the
+episode as terminal. With a reset service (the sim) an ended episode waits for
+the reset; without one (the robot) the learner turns away until clear and does
+not learn from the recovery.
+"""
+
+import math
+from dataclasses import dataclass, field
+from typing import NamedTuple
+
+import numpy as np
+
+from fql_policy.agent import Agent, AgentConfig
+from fql_policy.fuzzify import phi as fuzzify
+from fql_sonar import Action
+from fql_sonar.fuzzy import fuzzy_reward
+from fql_sonar.ranges import to_centimetres
+
+
+@dataclass(frozen=True)
+class OnlineConfig:
+    agent: AgentConfig = field(default_factory=AgentConfig)
+    learning: bool = True
+    fuzzy_reward: bool = True
+    collision_penalty: float = -100.0
+    turn_cost: float = 2.0
+    collision_distance: float = 0.02  # m: a reading below this is contact
+    clear_distance: float = 0.15  # m: recovery ends when every reading is above this
+    steps_per_episode: int = 100
+
+    def __post_init__(self):
+        if self.collision_distance >= self.clear_distance:
+            raise ValueError('collision_distance must be below clear_distance')
+        if self.steps_per_episode < 1:
+            raise ValueError('steps_per_episode must be >= 1')
+
+
+class Decision(NamedTuple):
+    action: Action | None  # None: stop
+    event: str  # step, invalid, collision, truncated, recovering
+
+
+@dataclass
+class Episode:
+    reward: float = 0.0
+    steps: int = 0
+    collision: bool = False
+
+
+class OnlineLearner:
+    def __init__(self, config=None, q=None, seed=None):
+        self.config = config or OnlineConfig()
+        self.agent = Agent(self.config.agent, seed=seed, q=q)
+        self.episode = Episode()
+        self.finished = []  # Episode per ended episode
+        self.previous = None  # (phi, choice) awaiting its reward
+        self.recovering = False
+
+    def interrupt(self):
+        """Stale or invalid input: the next scan does not close a step."""
+        self.previous = None
+
+    def on_scan(self, ranges_m, min_range_m, max_range_m, can_reset):
+        """ranges_m: (left, front, right) in metres, REP 117. Returns a Decision."""
+        ranges = np.asarray(ranges_m, dtype=float)
+        if np.isnan(ranges).any():
+            self.interrupt()
+            return Decision(None, 'invalid')
+        cfg = self.config
+        phi = fuzzify(ranges, min_range_m, max_range_m, cfg.agent.active_threshold)
+        nearest = float(np.min(np.maximum(ranges, 0.0)))  # -inf: too close, so 0
+        collided = nearest < cfg.collision_distance
+        if self.recovering:
+            if nearest <= cfg.clear_distance:
+                return Decision(_away(ranges), 'recovering')
+            self.recovering = False
+        if self.previous is not None:
+            reward = self._reward(ranges, min_range_m, max_range_m, collided)
+            if cfg.learning:
+                self.agent.update(*self.previous, reward, phi, collided)
+            self.episode.reward += reward
+            self.episode.steps += 1
+            self.previous = None
+        if collided:
+            if self.episode.steps:
+                self._end(collision=True)
+            if can_reset:
+                return Decision(None, 'collision')
+            self.recovering = True
+            return Decision(_away(ranges), 'collision')
+        if self.episode.steps >= cfg.steps_per_episode:
+            self._end(collision=False)
+            if can_reset:
+                return Decision(None, 'truncated')
+        choice = self.agent.act(phi, explore=cfg.learning)
+        self.previous = (phi, choice)
+        return Decision(Action(choice.action), 'step')
+
+    def _reward(self, ranges, min_range_m, max_range_m, collided):
+        cfg = self.config
+        if collided:
+            return cfg.collision_penalty
+        reward = 0.0
+        if cfg.fuzzy_reward:
+            reward = float(fuzzy_reward(to_centimetres(ranges, min_range_m, max_range_m)))
+        if self.previous[1].action != Action.FORWARD:
+            reward -= cfg.turn_cost
+        return reward
+
+    def _end(self, collision):
+        self.episode.collision = collision
+        self.finished.append(self.episode)
+        self.episode = Episode()
+        self.agent.begin_episode()
+        self.previous = None
+
+    def stats(self, window=20):
+        """(episodes, mean reward, collision rate, mean steps) over the last `window`."""
+        recent = self.finished[-window:]
+        if not recent:
+            return len(self.finished), math.nan, math.nan, math.nan
+        return (len(self.finished), float(np.mean([e.reward for e in recent])),
+                float(np.mean([e.collision for e in recent])),
+                float(np.mean([e.steps for e in recent])))
+
+
+def _away(ranges):
+    """Turn toward the more open side."""
+    return Action.TURN_LEFT if ranges[0] >= ranges[2] else Action.TURN_RIGHT

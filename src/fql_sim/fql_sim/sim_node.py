@@ -1,0 +1,176 @@
+"""The `sim` node: the grid world on the driver's topics.
+
+lockstep (training): publish a scan, wait for cmd_vel, step, publish the next
+scan; a scan with no answer within `lockstep_timeout` is published again, so a
+late learner never deadlocks it. realtime: step at `rate_hz` on the latest command.
+"""
+
+import dataclasses
+
+import numpy as np
+from geometry_msgs.msg import PoseStamped, Twist
+from nav_msgs.msg import OccupancyGrid
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile
+from sensor_msgs.msg import Range
+from std_srvs.srv import Trigger
+
+from fql_sim.world import GridWorld, WorldConfig
+from fql_sonar.lifecycle import run
+from fql_sonar.messages import (
+    CMD_VEL_QOS,
+    SONAR_QOS,
+    SONAR_TOPICS,
+    scan_ranges,
+    twist_to_action,
+)
+from fql_sonar.ros_params import Param, declare
+
+WORLD = WorldConfig()
+PARAMS = [
+    Param('mode', 'lockstep', 'lockstep (wait for each command) or realtime (step at rate_hz)'),
+    Param('rate_hz', 10.0, 'realtime mode: steps per second', 0.1, 1000.0),
+    Param('lockstep_timeout', 0.2, 'lockstep: seconds before an unanswered scan is resent',
+          0.001, 60.0),
+    Param('seed', 0, 'seed of the map and of the starts', 0, 2**31 - 1),
+    Param('field_of_view', 0.26, 'Range.field_of_view in radians', 0.0, 3.14),
+    Param('frame_id', 'map', 'frame of the map and the pose'),
+    Param('size', WORLD.size, 'cells per side of a random map', 3, 1000),
+    Param('cell_m', WORLD.cell_m, 'cell size in metres', 0.001, 10.0),
+    Param('clusters', WORLD.clusters, 'obstacle blobs in a random map', 0, 1000),
+    Param('cluster_radius', WORLD.cluster_radius, 'blob radius in cells', 0.0, 100.0),
+    Param('density', WORLD.density, 'fill probability inside a blob', 0.0, 1.0),
+    Param('map_path', '', 'a fixed map (.npy or 0/1 text); empty for a random one'),
+    Param('new_map_on_reset', False, '~/reset also draws a new random map'),
+    Param('sonar_angles_deg', list(WORLD.sonar_angles_deg),
+          'left, front, right sonar directions (degrees, +left)'),
+    Param('cone_deg', WORLD.cone_deg, 'sonar cone; 0 for one ray per sonar', 0.0, 90.0),
+    Param('min_range_m', WORLD.min_range_m, 'sonar min range', 0.0, 10.0),
+    Param('max_range_m', WORLD.max_range_m, 'sonar max range', 0.01, 100.0),
+    Param('noise_m', WORLD.noise_m, 'std dev of Gaussian range noise', 0.0, 10.0),
+    Param('dropout', WORLD.dropout, 'probability that a reading is lost (+inf)', 0.0, 1.0),
+    Param('turn_deg', WORLD.turn_deg, 'rotation of one turn', 1.0, 180.0),
+    Param('forward_cells', WORLD.forward_cells, 'cells of one forward step', 1, 100),
+]
+WORLD_FIELDS = {f.name for f in dataclasses.fields(WorldConfig)}
+
+
+@dataclasses.dataclass(frozen=True)
+class SimSettings:
+    mode: str
+    rate_hz: float
+    lockstep_timeout: float
+    seed: int
+    field_of_view: float
+    frame_id: str
+
+
+class SimNode(Node):
+    def __init__(self):
+        super().__init__('sim')
+        values = declare(self, PARAMS)
+        world_values = {k: v for k, v in values.items() if k in WORLD_FIELDS}
+        world_values['map_path'] = world_values['map_path'] or None
+        world_values['sonar_angles_deg'] = tuple(world_values['sonar_angles_deg'])
+        self.config = WorldConfig(**world_values)
+        self.settings = SimSettings(**{f.name: values[f.name]
+                                       for f in dataclasses.fields(SimSettings)})
+        if self.settings.mode not in ('lockstep', 'realtime'):
+            raise ValueError(f"parameter mode must be lockstep or realtime, got {values['mode']!r}")
+        self.world = GridWorld(self.config, seed=self.settings.seed)
+
+        self.sonar_pubs = [self.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+        latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+        self.map_pub = self.create_publisher(OccupancyGrid, 'map', latched)
+        self.pose_pub = self.create_publisher(PoseStamped, '~/pose', 10)
+        self.create_subscription(Twist, 'cmd_vel', self.on_cmd_vel, CMD_VEL_QOS)
+        self.create_service(Trigger, '~/reset', self.on_reset)
+        if self.settings.mode == 'lockstep':
+            self.timer = self.create_timer(self.settings.lockstep_timeout, self.on_timeout)
+        else:
+            self.timer = self.create_timer(1.0 / self.settings.rate_hz, self.on_tick)
+        self.command = None  # realtime: the latest action
+        self.answered = True
+        self.collisions = 0
+        self.obs, _ = self.world.reset()
+        self.publish_map()
+        self.publish_scan()
+        self.get_logger().info(
+            f'{self.settings.mode} sim on a {self.world.grid.shape[0]}x{self.world.grid.shape[1]}'
+            f' map, start cell {self.world.cell}')
+
+    def on_cmd_vel(self, msg):
+        try:
+            action = twist_to_action(msg)
+        except ValueError as err:
+            self.get_logger().warning(f'cmd_vel rejected, not moving: {err}',
+                                      throttle_duration_sec=1.0)
+            return
+        if self.settings.mode == 'realtime':
+            self.command = action
+            return
+        self.step(action)
+        self.timer.reset()
+
+    def on_tick(self):
+        self.step(self.command)
+
+    def on_timeout(self):
+        if not self.answered:
+            for pub, msg in zip(self.sonar_pubs, self.scan, strict=True):
+                pub.publish(msg)  # the same scan, with its stamp
+        self.answered = False
+
+    def step(self, action):
+        if action is not None:
+            self.obs, _, _, _, info = self.world.step(action)
+            if info['collision']:
+                self.collisions += 1
+                self.get_logger().info(f'collision at cell {info["cell"]}',
+                                       throttle_duration_sec=1.0)
+        self.publish_scan()
+
+    def on_reset(self, request, response):
+        new_map = self.config.new_map_on_reset
+        self.obs, _ = self.world.reset(options={'new_map': new_map})
+        if new_map:
+            self.publish_map()
+        self.publish_scan()
+        self.timer.reset()
+        response.success = True
+        response.message = f'start cell {self.world.cell}, heading {self.world.heading}'
+        return response
+
+    def publish_scan(self):
+        stamp = self.get_clock().now().to_msg()
+        self.scan = scan_ranges(stamp, self.obs, self.config.min_range_m, self.config.max_range_m,
+                                self.settings.field_of_view)
+        for pub, msg in zip(self.sonar_pubs, self.scan, strict=True):
+            pub.publish(msg)
+        self.answered = True
+        self.publish_pose(stamp)
+
+    def publish_pose(self, stamp):
+        x, y, heading = self.world.pose()
+        msg = PoseStamped()
+        msg.header.stamp = stamp
+        msg.header.frame_id = self.settings.frame_id
+        msg.pose.position.x, msg.pose.position.y = x, y
+        msg.pose.orientation.z = float(np.sin(heading / 2))
+        msg.pose.orientation.w = float(np.cos(heading / 2))
+        self.pose_pub.publish(msg)
+
+    def publish_map(self):
+        grid = self.world.grid
+        msg = OccupancyGrid()
+        msg.header.stamp = self.get_clock().now().to_msg()
+        msg.header.frame_id = self.settings.frame_id
+        msg.info.resolution = float(self.config.cell_m)
+        msg.info.height, msg.info.width = grid.shape
+        msg.info.origin.orientation.w = 1.0
+        msg.data = (grid.astype(np.int8) * 100).ravel().tolist()  # row-major from (0, 0)
+        self.map_pub.publish(msg)
+
+
+def main(args=None):
+    run('sim', SimNode, args)

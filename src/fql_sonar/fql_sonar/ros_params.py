@@ -1,0 +1,43 @@
+"""Declare a node's parameters from one table, with descriptions and ranges."""
+
+from dataclasses import dataclass
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    default: object
+    description: str
+    low: float | None = None
+    high: float | None = None
+
+
+def _descriptor(p):
+    d = ParameterDescriptor(description=p.description)
+    if p.low is not None:
+        if isinstance(p.default, bool) or not isinstance(p.default, int | float):
+            raise TypeError(f'{p.name}: a range needs a number')
+        if isinstance(p.default, int):
+            d.integer_range = [IntegerRange(from_value=int(p.low), to_value=int(p.high), step=0)]
+        else:
+            d.floating_point_range = [FloatingPointRange(
+                from_value=float(p.low), to_value=float(p.high), step=0.0)]
+    return d
+
+
+def declare(node, params):
+    """Declare every Param; returns {name: value}.
+
+    Raises ValueError naming the parameter when an override has the wrong type
+    or is out of range, so main() can say so and exit.
+    """
+    values = {}
+    for p in params:
+        try:
+            values[p.name] = node.declare_parameter(p.name, p.default, _descriptor(p)).value
+        except (InvalidParameterTypeException, InvalidParameterValueException) as err:
+            raise ValueError(f'parameter {p.name}: {err}') from err
+    return values

@@ -1,0 +1,68 @@
+import math
+
+import pytest
+
+pytest.importorskip('rclpy')
+
+from builtin_interfaces.msg import Time  # noqa: E402
+from geometry_msgs.msg import Twist  # noqa: E402
+from rclpy.qos import ReliabilityPolicy  # noqa: E402
+from sensor_msgs.msg import Range  # noqa: E402
+
+from fql_sonar import Action  # noqa: E402
+from fql_sonar.messages import (  # noqa: E402
+    CMD_VEL_QOS,
+    SONAR_QOS,
+    action_to_twist,
+    make_range,
+    scan_ranges,
+    twist_to_action,
+)
+
+
+def test_range_fields_and_rep117():
+    stamp = Time(sec=3, nanosec=5)
+    msg = make_range(stamp, 'sonar_front_link', 1.2, 0.02, 2.5)
+    assert msg.radiation_type == Range.ULTRASOUND
+    assert msg.field_of_view == pytest.approx(0.26)
+    assert (msg.min_range, msg.max_range) == pytest.approx((0.02, 2.5))
+    assert msg.range == pytest.approx(1.2)
+    assert make_range(stamp, 'f', math.inf, 0.02, 2.5).range == math.inf
+    assert make_range(stamp, 'f', 3.0, 0.02, 2.5).range == math.inf
+    assert make_range(stamp, 'f', 0.0, 0.02, 2.5).range == -math.inf
+    assert math.isnan(make_range(stamp, 'f', math.nan, 0.02, 2.5).range)
+
+
+def test_scan_shares_one_stamp_and_has_a_frame_per_sensor():
+    msgs = scan_ranges(Time(sec=7), [0.5, 1.0, 1.5], 0.02, 2.5)
+    assert [m.header.frame_id for m in msgs] == [
+        'sonar_left_link', 'sonar_front_link', 'sonar_right_link']
+    assert len({(m.header.stamp.sec, m.header.stamp.nanosec) for m in msgs}) == 1
+
+
+def test_qos():
+    assert SONAR_QOS.reliability == ReliabilityPolicy.BEST_EFFORT and SONAR_QOS.depth == 5
+    assert CMD_VEL_QOS.reliability == ReliabilityPolicy.RELIABLE
+
+
+@pytest.mark.parametrize('action', list(Action) + [None])
+def test_twist_round_trip(action):
+    assert twist_to_action(action_to_twist(action, 0.1, 0.8)) == action
+
+
+def test_rep103_left_is_positive():
+    assert action_to_twist(Action.TURN_LEFT, 0.1, 0.8).angular.z == pytest.approx(0.8)
+
+
+@pytest.mark.parametrize(('field', 'value', 'message'), [
+    ('linear.x', math.nan, 'NaN or inf'),
+    ('angular.z', math.inf, 'NaN or inf'),
+    ('linear.x', -0.1, 'cannot make'),
+    ('linear.y', 0.1, 'cannot make'),
+])
+def test_bad_twists_are_refused(field, value, message):
+    msg = Twist()
+    part, axis = field.split('.')
+    setattr(getattr(msg, part), axis, value)
+    with pytest.raises(ValueError, match=message):
+        twist_to_action(msg)
