@@ -30,6 +30,11 @@ def run(name, make_node, args=None, errors=(ValueError,), on_exit=None):
             rclpy.spin_until_future_complete(node, finished)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception:
+        # A signal between two waits makes rclpy raise RCLError ("context is not
+        # valid") instead of ExternalShutdownException: that is a shutdown too.
+        if rclpy.ok():
+            raise
     finally:
         if on_exit:
             on_exit(node)

@@ -1,0 +1,28 @@
+# Parameters of the learner node (fql_policy/learner). Pass with
+#   --ros-args --params-file params/learner.yaml
+# A trained table (params/q_table.yaml) can be given as a second --params-file.
+learner:
+  ros__parameters:
+    fusion: fql               # agent variant: paper, fql or crisp (docs/results.md compares them)
+    alpha0: 0.05              # eq. 8: initial learning rate
+    epsilon0: 0.02            # eq. 8: initial exploration rate
+    gamma: 0.9                # discount factor (the paper gives none)
+    clock: episode            # what t in eq. 8 counts: episode (steps this episode) or total
+    active_threshold: 0.001   # normalised activation below which a fuzzy state is inactive
+    learning: true            # false: run the table greedily, no exploration, no updates
+    fuzzy_reward: true        # eq. 6-7 reward per step; false: 0 per step (the Fig. 5 baseline)
+    collision_penalty: -100.0 # reward of a collision (terminal)
+    turn_cost: 2.0            # subtracted from a turn's reward; 0 is the paper's reward
+    collision_distance: 0.02  # m: a reading below this (or -inf) is a collision
+    clear_distance: 0.15      # m: on the robot, turn away after a collision until all are above
+    steps_per_episode: 100    # episode length; reaching it is truncation, not failure
+    max_episodes: 0           # save and exit after this many episodes; 0 runs until Ctrl-C
+    sensor_timeout: 0.5       # s without a whole scan before the robot is stopped
+    stamp_tolerance: 0.0      # s allowed between the three stamps of one scan (sim: equal)
+    linear_speed: 0.1         # m/s published for forward
+    angular_speed: 0.8        # rad/s published for a turn (+ is left, REP 103)
+    reset_service: /sim/reset # Trigger called at episode ends; absent on the robot
+    save_path: q_table.yaml   # where the Q-table is saved (autosave, ~/save, Ctrl-C, SIGTERM)
+    autosave_steps: 5000      # learning steps between saves; 0 saves only on exit
+    log_every: 10             # episodes between progress lines and ~/stats messages
+    seed: 0                   # seed of the exploration
