@@ -178,7 +178,7 @@ class LearnerNode(Node):
 
     def stats(self):
         episodes, reward, collisions, steps = self.learner.stats()
-        rate = self.learner.agent.steps / max(time.monotonic() - self.started, 1e-9)
+        rate = self.learner.steps / max(time.monotonic() - self.started, 1e-9)
         return [float(episodes), reward, collisions, steps, rate]
 
     def log_stats(self):

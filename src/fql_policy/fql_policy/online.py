@@ -58,6 +58,7 @@ class OnlineLearner:
         self.finished = []  # Episode per ended episode
         self.previous = None  # (phi, choice) awaiting its reward
         self.recovering = False
+        self.steps = 0  # closed steps, learning or not
 
     def interrupt(self):
         """Stale or invalid input: the next scan does not close a step."""
@@ -83,6 +84,7 @@ class OnlineLearner:
                 self.agent.update(*self.previous, reward, phi, collided)
             self.episode.reward += reward
             self.episode.steps += 1
+            self.steps += 1
             self.previous = None
         if collided:
             if self.episode.steps:

@@ -1,0 +1,129 @@
+import math
+
+import numpy as np
+import pytest
+from fql_sonar import Action
+from fql_sonar.fuzzy import STATE_CODES
+
+from fql_policy.agent import AgentConfig
+from fql_policy.online import OnlineConfig, OnlineLearner
+
+FAR = [2.5, 2.5, 2.5]  # state 222, one-hot
+S222 = STATE_CODES.index('222')
+LIMITS = (0.02, 2.5)
+
+
+def learner(q=None, **kw):
+    cfg = OnlineConfig(agent=AgentConfig('fql', alpha0=0.05, epsilon0=0.0), **kw)
+    return OnlineLearner(cfg, q=q, seed=0)
+
+
+def scan(lrn, ranges, can_reset=True):
+    return lrn.on_scan(ranges, *LIMITS, can_reset)
+
+
+def test_a_scan_closes_the_previous_step_with_eq_4():
+    lrn = learner()
+    assert scan(lrn, FAR) == (Action.FORWARD, 'step')
+    assert lrn.agent.q.sum() == 0.0  # nothing to learn from yet
+    scan(lrn, FAR)
+    # r = 20 (all far, forward); target = 20 + 0.9 * 0; alpha(t=0) = 0.05
+    assert lrn.agent.q[S222, Action.FORWARD] == pytest.approx(1.0)
+    assert lrn.episode.reward == 20.0 and lrn.episode.steps == 1
+
+
+def test_turns_pay_the_turn_cost():
+    q = np.zeros((27, 3))
+    q[S222, Action.TURN_LEFT] = 1.0
+    lrn = learner(q=q)
+    assert scan(lrn, FAR).action == Action.TURN_LEFT
+    scan(lrn, FAR)
+    assert lrn.episode.reward == 18.0
+
+
+def test_collision_is_terminal_and_asks_for_a_reset():
+    lrn = learner()
+    scan(lrn, FAR)
+    decision = scan(lrn, [2.5, -math.inf, 2.5])  # too close: contact
+    assert decision == (None, 'collision')
+    # terminal: target = -100, no bootstrap
+    assert lrn.agent.q[S222, Action.FORWARD] == pytest.approx(0.05 * -100.0)
+    (episode,) = lrn.finished
+    assert (episode.collision, episode.steps, episode.reward) == (True, 1, -100.0)
+    # After the reset, a fresh episode; forward in 222 has learned its lesson.
+    assert scan(lrn, FAR) == (Action.TURN_LEFT, 'step')
+    assert lrn.episode.steps == 0
+
+
+def test_truncation_bootstraps_and_ends_the_episode():
+    q = np.zeros((27, 3))
+    q[S222, Action.FORWARD] = 10.0
+    lrn = learner(q=q, steps_per_episode=2)
+    scan(lrn, FAR)
+    scan(lrn, FAR)
+    assert scan(lrn, FAR) == (None, 'truncated')
+    assert lrn.finished[0].collision is False and lrn.finished[0].steps == 2
+
+
+def test_without_reset_truncation_goes_on_acting():
+    lrn = learner(steps_per_episode=1)
+    scan(lrn, FAR, can_reset=False)
+    assert scan(lrn, FAR, can_reset=False) == (Action.FORWARD, 'step')
+    assert len(lrn.finished) == 1
+
+
+def test_without_reset_a_collision_turns_away_until_clear_without_learning():
+    lrn = learner()
+    scan(lrn, FAR, can_reset=False)
+    assert scan(lrn, [0.5, 0.0, 2.0], can_reset=False) == (Action.TURN_RIGHT, 'collision')
+    q = lrn.agent.q.copy()
+    assert scan(lrn, [2.0, 0.1, 0.5], can_reset=False) == (Action.TURN_LEFT, 'recovering')
+    assert scan(lrn, [0.1, 2.0, 2.0], can_reset=False) == (Action.TURN_RIGHT, 'recovering')
+    np.testing.assert_array_equal(lrn.agent.q, q)
+    assert scan(lrn, FAR, can_reset=False).event == 'step'
+    assert lrn.episode.steps == 0 and len(lrn.finished) == 1
+
+
+def test_nan_stops_and_the_next_scan_learns_nothing():
+    lrn = learner()
+    scan(lrn, FAR)
+    assert scan(lrn, [2.5, math.nan, 2.5]) == (None, 'invalid')
+    assert scan(lrn, FAR).event == 'step'
+    assert lrn.agent.q.sum() == 0.0 and lrn.episode.steps == 0
+
+
+def test_interrupt_drops_the_open_step():
+    lrn = learner()
+    scan(lrn, FAR)
+    lrn.interrupt()
+    scan(lrn, FAR)
+    assert lrn.agent.q.sum() == 0.0
+
+
+def test_no_learning_leaves_the_table_alone():
+    q = np.random.default_rng(0).normal(size=(27, 3))
+    lrn = OnlineLearner(OnlineConfig(learning=False), q=q.copy())
+    for ranges in ([0.6, 1.2, 2.0], [1.0, 0.3, 0.2], FAR):
+        lrn.on_scan(ranges, *LIMITS, True)
+    np.testing.assert_array_equal(lrn.agent.q, q)
+    assert lrn.steps == 2
+
+
+def test_fuzzy_reward_off_is_zero_per_step():
+    lrn = learner(fuzzy_reward=False)
+    scan(lrn, FAR)
+    scan(lrn, FAR)
+    assert lrn.episode.reward == 0.0
+
+
+def test_stats_over_recent_episodes():
+    lrn = learner()
+    assert math.isnan(lrn.stats()[1])
+    scan(lrn, FAR)
+    scan(lrn, [2.5, 0.0, 2.5])
+    assert lrn.stats() == (1, -100.0, 1.0, 1.0)
+
+
+def test_bad_config_is_refused():
+    with pytest.raises(ValueError, match='collision_distance'):
+        OnlineConfig(collision_distance=0.5, clear_distance=0.2)
