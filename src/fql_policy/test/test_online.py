@@ -2,11 +2,11 @@ import math
 
 import numpy as np
 import pytest
-from fql_sonar import Action
-from fql_sonar.fuzzy import STATE_CODES
 
 from fql_policy.agent import AgentConfig
 from fql_policy.online import OnlineConfig, OnlineLearner
+from fql_sonar import Action
+from fql_sonar.fuzzy import STATE_CODES
 
 FAR = [2.5, 2.5, 2.5]  # state 222, one-hot
 S222 = STATE_CODES.index('222')
