@@ -5,7 +5,10 @@
 """
 
 import time
+from collections import deque
+from math import nan
 
+import numpy as np
 from geometry_msgs.msg import Twist
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -21,7 +24,8 @@ from fql_sonar.lifecycle import run
 from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
 from fql_sonar.ros_params import Param, declare
 
-STATS_LABELS = ('episodes', 'mean_reward', 'collision_rate', 'mean_steps', 'steps_per_s')
+STATS_LABELS = ('episodes', 'mean_reward', 'collision_rate', 'mean_steps', 'steps_per_s',
+                'steps', 'decision_p50_ms', 'decision_p99_ms')
 AGENT = AgentConfig()
 ONLINE = OnlineConfig()
 PARAMS = [
@@ -93,6 +97,7 @@ class LearnerNode(Node):
         self.held_scan = None  # the first scan that arrived while a reset was pending
         self.saved_steps = 0
         self.started = time.monotonic()
+        self.latencies = deque(maxlen=2000)  # s, last Range in to Twist out
         what = 'learning' if v['learning'] else 'running (no learning)'
         source = 'a loaded table' if q is not None else 'a zero table'
         self.get_logger().info(f'{what} with fusion {v["fusion"]} from {source}')
@@ -118,7 +123,7 @@ class LearnerNode(Node):
         if max(stamps) - min(stamps) > self.v['stamp_tolerance']:
             return  # not one scan yet: wait for the rest of the newest
         scan, self.pending = self.pending, [None, None, None]
-        self.last_scan_time = time.monotonic()
+        self.last_scan_time = received = time.monotonic()
         stamp = max(stamps)
         if stamp == self.last_stamp:
             self.cmd_pub.publish(self.last_twist)  # a resent scan: our answer was lost
@@ -126,9 +131,12 @@ class LearnerNode(Node):
         if self.waiting_reset:
             self.held_scan = self.held_scan or (stamp, scan)
             return
-        self.process(stamp, scan)
+        published = self.process(stamp, scan)
+        if published:
+            self.latencies.append(published - received)
 
     def process(self, stamp, scan):
+        """Act on one scan; returns when the Twist went out, or None."""
         self.last_stamp = stamp
         ranges = [m.range for m in scan]
         decision = self.learner.on_scan(ranges, scan[1].min_range, scan[1].max_range,
@@ -139,11 +147,13 @@ class LearnerNode(Node):
         if decision.event in ('collision', 'truncated'):
             self.on_episode_end()
         if self.waiting_reset:
-            return
+            return None
         self.last_twist = action_to_twist(decision.action, self.v['linear_speed'],
                                           self.v['angular_speed'])
         self.cmd_pub.publish(self.last_twist)
+        published = time.monotonic()
         self.autosave()
+        return published
 
     def on_episode_end(self):
         episodes = len(self.learner.finished)
@@ -179,13 +189,16 @@ class LearnerNode(Node):
     def stats(self):
         episodes, reward, collisions, steps = self.learner.stats()
         rate = self.learner.steps / max(time.monotonic() - self.started, 1e-9)
-        return [float(episodes), reward, collisions, steps, rate]
+        p50, p99 = np.percentile(self.latencies, [50, 99]) * 1e3 if self.latencies else (nan, nan)
+        return [float(episodes), reward, collisions, steps, rate, float(self.learner.steps),
+                float(p50), float(p99)]
 
     def log_stats(self):
         values = self.stats()
         self.get_logger().info(
             'episodes {:.0f}  mean reward {:.1f}  collision rate {:.2f}  mean steps {:.1f}  '
-            '{:.0f} steps/s'.format(*values))
+            '{:.0f} steps/s  decision p50 {:.2f} ms p99 {:.2f} ms'.format(
+                *values[:5], *values[6:]))
         msg = Float64MultiArray(data=values)
         msg.layout.dim = [MultiArrayDimension(label=','.join(STATS_LABELS),
                                               size=len(values), stride=len(values))]
