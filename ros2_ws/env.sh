@@ -11,6 +11,8 @@ source "$_fql_ws/.venv/bin/activate"
 # shellcheck disable=SC1091
 source "$_fql_ws/install/setup.bash"
 [[ -n $_fql_u ]] && set -u
+# `ros2` subset (run, topic, param dump) only where no real ros2cli is installed.
+command -v ros2 >/dev/null || export PATH=$_fql_ws/bin:$PATH
 export COLCON_DEFAULTS_FILE=$_fql_ws/colcon_defaults.yaml
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 # The start scripts use the same default, so a second terminal sees their topics.

@@ -156,6 +156,8 @@ class LearnerNode(Node):
         return published
 
     def on_episode_end(self):
+        if self.v['learning']:
+            self.update_table_params()
         episodes = len(self.learner.finished)
         last = self.v['max_episodes'] and episodes >= self.v['max_episodes']
         if last or episodes % self.v['log_every'] == 0:
@@ -209,12 +211,25 @@ class LearnerNode(Node):
         if every and self.v['learning'] and self.learner.agent.steps - self.saved_steps >= every:
             self.save()
 
+    def counts(self):
+        return (self.base_episodes + len(self.learner.finished),
+                self.base_steps + self.learner.agent.steps)
+
+    def update_table_params(self):
+        """Keep q_table current, so `ros2 param dump /learner` is a loadable table."""
+        episodes, steps = self.counts()
+        self.set_parameters([
+            Parameter('q_table', Parameter.Type.DOUBLE_ARRAY,
+                      self.learner.agent.q.ravel().tolist()),
+            Parameter('episodes', Parameter.Type.INTEGER, episodes),
+            Parameter('steps', Parameter.Type.INTEGER, steps),
+        ])
+
     def save(self):
-        agent = self.learner.agent
-        save_q_table(self.v['save_path'], agent.q, fusion=self.v['fusion'],
-                     episodes=self.base_episodes + len(self.learner.finished),
-                     steps=self.base_steps + agent.steps)
-        self.saved_steps = agent.steps
+        episodes, steps = self.counts()
+        save_q_table(self.v['save_path'], self.learner.agent.q, fusion=self.v['fusion'],
+                     episodes=episodes, steps=steps)
+        self.saved_steps = self.learner.agent.steps
         self.get_logger().info(f'saved the Q-table to {self.v["save_path"]}',
                                throttle_duration_sec=10.0)
 

@@ -1,0 +1,55 @@
+"""ros2 run: an executable from the ament index, as ros2run finds it."""
+
+import argparse
+import os
+import shlex
+import subprocess
+from pathlib import Path
+
+
+def add_parser(verbs, why):
+    p = verbs.add_parser('run', help='Run a package specific executable',
+                         description='Run a package specific executable\n\n' + why,
+                         formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument('--prefix', help='Prefix command, which should go before the executable. '
+                   "Command must be wrapped in quotes if it contains spaces "
+                   "(e.g. --prefix 'gdb -ex run --args').")
+    p.add_argument('package_name', help='Name of the ROS package')
+    p.add_argument('executable_name', help='Name of the executable')
+    p.add_argument('argv', nargs=argparse.REMAINDER,
+                   help='Pass arbitrary arguments to the executable')
+    p.set_defaults(main=main)
+
+
+def package_prefix(name):
+    """The prefix holding the package in the ament index, or None."""
+    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
+        marker = Path(prefix) / 'share' / 'ament_index' / 'resource_index' / 'packages' / name
+        if prefix and marker.is_file():
+            return Path(prefix)
+    return None
+
+
+def executables(prefix, package):
+    lib = prefix / 'lib' / package
+    if not lib.is_dir():
+        return []
+    return sorted(p.name for p in lib.iterdir() if p.is_file() and os.access(p, os.X_OK))
+
+
+def main(args):
+    prefix = package_prefix(args.package_name)
+    if prefix is None:
+        raise RuntimeError(f"Package '{args.package_name}' not found")
+    found = executables(prefix, args.package_name)
+    if args.executable_name not in found:
+        choices = ''.join(f'\n- {name}' for name in found) or '\n(none)'
+        return f'No executable found\nExecutables of {args.package_name}:{choices}'
+    path = prefix / 'lib' / args.package_name / args.executable_name
+    cmd = [*shlex.split(args.prefix or ''), str(path), *args.argv]
+    proc = subprocess.Popen(cmd)
+    while True:
+        try:
+            return proc.wait()
+        except KeyboardInterrupt:
+            pass  # as ros2run: the child got the signal too, and shuts down itself
