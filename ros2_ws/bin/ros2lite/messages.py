@@ -64,7 +64,7 @@ def fill(msg, values, where=''):
     fields = msg.get_fields_and_field_types()
     for name, value in values.items():
         if name not in fields:
-            raise ValueError(f'{msg.__class__.__name__} has no field {where}{name!r}; '
+            raise ValueError(f"{msg.__class__.__name__} has no field '{where}{name}'; "
                              f'it has {", ".join(fields)}')
         current = getattr(msg, name)
         if hasattr(current, 'get_fields_and_field_types'):

@@ -3,6 +3,7 @@
 import argparse
 import os
 import shlex
+import signal
 import subprocess
 from pathlib import Path
 
@@ -47,9 +48,9 @@ def main(args):
         return f'No executable found\nExecutables of {args.package_name}:{choices}'
     path = prefix / 'lib' / args.package_name / args.executable_name
     cmd = [*shlex.split(args.prefix or ''), str(path), *args.argv]
-    proc = subprocess.Popen(cmd)
-    while True:
-        try:
-            return proc.wait()
-        except KeyboardInterrupt:
-            pass  # as ros2run: the child got the signal too, and shuts down itself
+    # Its own session: a terminal's Ctrl-C reaches only us, and we pass it on once,
+    # so a node that saves on SIGINT is not interrupted a second time while saving.
+    proc = subprocess.Popen(cmd, start_new_session=True)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda s, _frame: proc.send_signal(s))
+    return proc.wait()

@@ -115,6 +115,10 @@ def subscribe(node, topic, type_name, callback, args=None):
     type_name = type_name or topic_type(node, topic)
     if type_name is None:
         raise RuntimeError(f'Could not determine the type for the passed topic {topic}')
+    # Choose the QoS from the publishers, so wait until discovery shows some: a
+    # reliable reader would never hear the best-effort sonar.
+    deadline = time.monotonic() + 3.0
+    spin(node, until=lambda: node.count_publishers(topic) or time.monotonic() > deadline)
     qos = matching_qos(node, topic, getattr(args, 'qos_reliability', None),
                        getattr(args, 'qos_durability', None))
     return node.create_subscription(message_class(type_name), topic, callback, qos,

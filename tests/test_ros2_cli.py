@@ -1,0 +1,124 @@
+"""The ros2 subset in ros2_ws/bin, run as a user runs it, against real nodes."""
+
+import re
+import signal
+import subprocess
+
+import pytest
+from geometry_msgs.msg import Twist
+from helpers import PARAMS, ROOT, wait_for
+
+from fql_policy.qtable import load_q_table
+from fql_sonar.messages import CMD_VEL_QOS
+
+pytestmark = pytest.mark.ros
+ROS2 = str(ROOT / 'ros2_ws' / 'bin' / 'ros2')
+
+
+def ros2(*args, timeout=30, cwd=None):
+    return subprocess.run([ROS2, *map(str, args)], capture_output=True, text=True,
+                          timeout=timeout, cwd=cwd)
+
+
+@pytest.fixture
+def sim_20hz(tmp_path):
+    p = subprocess.Popen([ROS2, 'run', 'fql_sim', 'sim', '--ros-args', '-p', 'mode:=realtime',
+                          '-p', 'rate_hz:=20.0', '-p', 'seed:=5'],
+                         stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path,
+                         start_new_session=True)
+    yield p
+    p.send_signal(signal.SIGINT)
+    p.wait(10)
+
+
+def test_help_says_it_is_a_subset():
+    out = ros2('--help')
+    assert out.returncode == 0 and 'subset of ros2cli' in out.stdout
+    assert 'subset of ros2cli' in ros2('topic', '--help').stdout
+
+
+def test_echo_once_prints_one_range_in_ros2cli_layout(sim_20hz):
+    out = ros2('topic', 'echo', '/sonar/front', '--once', timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.count('---') == 1
+    assert re.search(r'^header:\n  stamp:\n    sec: \d+\n    nanosec: \d+\n'
+                     r'  frame_id: sonar_front_link\nradiation_type: 0\n', out.stdout, re.M)
+    assert 'max_range: 2.5\n' in out.stdout
+
+
+def test_echo_streams_until_stopped(sim_20hz, tmp_path):
+    log = tmp_path / 'echo.txt'
+    with log.open('w') as f:
+        p = subprocess.Popen([ROS2, 'topic', 'echo', 'sonar/left', 'sensor_msgs/msg/Range',
+                              '--csv'], stdout=f, stderr=subprocess.STDOUT)
+        wait_for(lambda: log.read_text().count('\n') >= 5, what='five csv lines')
+        p.send_signal(signal.SIGINT)
+        assert p.wait(10) == 0
+    first = log.read_text().splitlines()[0].split(',')
+    assert first[2] == 'sonar_left_link' and len(first) == 9
+
+
+def test_hz_reports_the_published_rate(sim_20hz, tmp_path):
+    log = tmp_path / 'hz.txt'
+    with log.open('w') as f:
+        p = subprocess.Popen([ROS2, 'topic', 'hz', '/sonar/front'], stdout=f)
+        wait_for(lambda: log.read_text().count('average rate') >= 3, what='three hz reports')
+        p.send_signal(signal.SIGINT)
+        p.wait(10)
+    rates = [float(r) for r in re.findall(r'average rate: ([\d.]+)', log.read_text())]
+    assert 15.0 < rates[-1] < 25.0
+    assert re.search(r'\tmin: [\d.]+s max: [\d.]+s std dev: [\d.]+s window: \d+',
+                     log.read_text())
+
+
+def test_list_shows_topics_with_types(sim_20hz):
+    out = ros2('topic', 'list', '-t')
+    assert '/sonar/front [sensor_msgs/msg/Range]' in out.stdout
+    assert '/cmd_vel [geometry_msgs/msg/Twist]' in out.stdout
+
+
+def test_pub_drives_a_subscriber(probe):
+    got = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
+    out = ros2('topic', 'pub', '--once', '/cmd_vel', 'geometry_msgs/msg/Twist',
+               '{linear: {x: 0.1}, angular: {z: -0.5}}')
+    assert out.returncode == 0, out.stderr
+    (msg,) = wait_for(lambda: got, what='the published Twist')
+    assert (msg.linear.x, msg.angular.z) == (0.1, -0.5)
+
+
+def test_pub_names_a_bad_field():
+    out = ros2('topic', 'pub', '--once', '/cmd_vel', 'geometry_msgs/msg/Twist',
+               '{linear: {w: 1}}')
+    assert out.returncode == 1 and "no field 'linear.w'" in out.stderr
+
+
+def test_run_passes_parameters_and_param_dump_shows_them(sim_20hz):
+    out = ros2('param', 'dump', '/sim')
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith('/sim:\n  ros__parameters:\n')
+    assert '    seed: 5\n' in out.stdout and '    mode: realtime\n' in out.stdout
+
+
+def test_run_errors_match_ros2run():
+    out = ros2('run', 'no_such_package', 'x')
+    assert (out.returncode, out.stderr.strip()) == (1, "Package 'no_such_package' not found")
+    out = ros2('run', 'fql_policy', 'lerner')
+    assert out.returncode == 1 and out.stderr.startswith('No executable found')
+    assert '- learner' in out.stderr and '- train' in out.stderr
+
+
+def test_param_dump_of_a_learner_loads_back(launch, tmp_path):
+    launch('fql_sim', 'sim', '--params-file', PARAMS / 'sim.yaml')
+    learner = launch('fql_policy', 'learner', '--params-file', PARAMS / 'learner.yaml',
+                     '-p', f'save_path:={tmp_path / "q.yaml"}')
+    learner.wait_output('episodes 10')
+    out = ros2('param', 'dump', '/learner')
+    assert out.returncode == 0, out.stderr
+    dump = tmp_path / 'dump.yaml'
+    dump.write_text(out.stdout)
+    q, meta = load_q_table(dump)
+    assert meta['episodes'] >= 10 and q.any()
+    again = launch('fql_policy', 'learner', '--params-file', dump, '-p', 'learning:=false',
+                   '-p', 'max_episodes:=1', '-r', '__node:=learner', log='again')
+    assert again.wait(60) == 0, again.output()
+    assert 'from a loaded table' in again.output()
