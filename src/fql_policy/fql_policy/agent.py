@@ -127,21 +127,24 @@ def _update_crisp(agent, phi, choice, reward, phi_next, terminated):
     return float(delta)
 
 
+_STATES = np.arange(N_STATES)
+
+
 def _act_fql(agent, phi, eps):
-    local = np.argmax(agent.q, axis=1)
+    local = agent.q.argmax(axis=1)
     if eps > 0:
         explore = agent.rng.random(N_STATES) < eps
         local = np.where(explore, agent.rng.integers(N_ACTIONS, size=N_STATES), local)
     votes = np.bincount(local, weights=phi, minlength=N_ACTIONS)
-    return Choice(int(np.argmax(votes)), local)
+    return Choice(int(votes.argmax()), local)
 
 
 def _update_fql(agent, phi, choice, reward, phi_next, terminated):
-    states = np.arange(N_STATES)
-    q_now = np.dot(phi, agent.q[states, choice.local])
-    target = agent._target(reward, np.dot(phi_next, agent.q.max(axis=1)), terminated)
+    q = agent.q
+    q_now = phi.dot(q[_STATES, choice.local])
+    target = agent._target(reward, phi_next.dot(q.max(axis=1)), terminated)
     delta = target - q_now
-    agent.q[states, choice.local] += agent.alpha * delta * phi
+    q[_STATES, choice.local] += agent.alpha * delta * phi
     return float(delta)
 
 
