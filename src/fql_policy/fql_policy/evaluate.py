@@ -52,10 +52,10 @@ def make_policy(args):
     return (lambda phi, rng: greedy(q, variant, phi)), f'{args.table} ({variant})'
 
 
-def run_episodes(policy, config, seeds, rng):
-    """One episode per seed (its own map and start). Returns per-episode arrays
-    and the first episode's trajectory as a list of (cell, heading)."""
-    world = BatchedGridWorld(config, seeds)
+def run_episodes(policy, config, seeds, rng, maps=None):
+    """One episode per seed (its own map and start, or maps[k]). Returns per-episode
+    arrays and the first episode's trajectory as a list of (cell, heading)."""
+    world = BatchedGridWorld(config, seeds, maps=maps)
     obs = world.reset()
     n = world.n
     alive = np.ones(n, dtype=bool)

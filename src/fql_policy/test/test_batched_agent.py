@@ -1,0 +1,42 @@
+import numpy as np
+import pytest
+
+from fql_policy.agent import Agent, AgentConfig
+from fql_policy.batched_agent import BatchedAgent
+from fql_policy.fuzzify import phi as fuzzify
+
+
+@pytest.mark.parametrize('variant', ['paper', 'fql', 'crisp'])
+def test_batch_equals_single_agents_without_exploration(variant):
+    cfg = AgentConfig(variant, alpha0=0.3, epsilon0=0.0)
+    n = 4
+    batch = BatchedAgent(cfg, n)
+    singles = [Agent(cfg) for _ in range(n)]
+    rng = np.random.default_rng(0)
+    for _ in range(300):
+        p = fuzzify(rng.uniform(0, 2.6, size=(n, 3)))
+        p_next = fuzzify(rng.uniform(0, 2.6, size=(n, 3)))
+        reward, term = rng.normal(size=n), rng.random(n) < 0.1
+        actions, local = batch.act(p)
+        for k, agent in enumerate(singles):
+            choice = agent.act(p[k])
+            assert choice.action == actions[k]
+            agent.update(p[k], choice, reward[k], p_next[k], term[k])
+            if term[k]:
+                agent.begin_episode()
+        batch.update(p, actions, local, reward, p_next, term)
+        batch.begin_episodes(term)
+    for k, agent in enumerate(singles):
+        np.testing.assert_allclose(batch.q[k], agent.q, rtol=1e-12, atol=1e-12)
+
+
+def test_exploration_rate_follows_epsilon():
+    batch = BatchedAgent(AgentConfig('crisp', epsilon0=0.6), 4000, seed=1)
+    batch.q[:, :, 0] = 1.0  # greedy: forward
+    actions, _ = batch.act(fuzzify(np.full((4000, 3), 2.5)))
+    assert np.mean(actions != 0) == pytest.approx(0.6 * 2 / 3, abs=0.03)
+
+
+def test_probe_variant_is_refused():
+    with pytest.raises(ValueError, match='batched variants'):
+        BatchedAgent(AgentConfig('paper_probe'), 2)
