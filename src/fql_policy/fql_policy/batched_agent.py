@@ -7,9 +7,9 @@ Variants: paper, fql, crisp (paper_probe needs a world per probe: use `train`).
 """
 
 import numpy as np
-from fql_sonar.fuzzy import N_STATES
 
 from fql_policy.agent import N_ACTIONS
+from fql_sonar.fuzzy import N_STATES
 
 BATCHED_VARIANTS = ('paper', 'fql', 'crisp')
 
@@ -75,7 +75,8 @@ class BatchedAgent:
             if self.config.variant == 'paper':
                 active = phi > 0
                 current = q[rows, :, actions]  # (N, 27)
-                q[rows, :, actions] = current + active * alpha[:, None] * (target[:, None] - current)
+                step = active * alpha[:, None] * (target[:, None] - current)
+                q[rows, :, actions] = current + step
             else:
                 s = phi.argmax(axis=1)
                 q[rows, s, actions] += alpha * (target - q[rows, s, actions])
