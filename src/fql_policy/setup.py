@@ -20,6 +20,7 @@ setup(
         'console_scripts': [
             'train = fql_policy.train:main',
             'evaluate = fql_policy.evaluate:main',
+            'experiments = fql_policy.experiments:main',
             'learner = fql_policy.learner_node:main',
         ],
     },

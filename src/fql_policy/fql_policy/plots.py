@@ -36,3 +36,74 @@ def plot_trajectory(png, world_map, path, collided, title, rays_at=5):
     png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(png, dpi=110)
     plt.close(fig)
+
+
+METRIC_LABELS = {
+    'reward': 'episode reward', 'steps': 'steps survived', 'collision': 'collision rate',
+    'forward': 'forward fraction',
+    'survival_rate': 'survival rate', 'mean_steps_before_collision': 'steps before collision',
+    'forward_fraction': 'forward fraction', 'mean_cells_visited': 'cells visited',
+}
+
+
+def plot_curves(png, curves, title, seeds, smooth=10):
+    """curves: {label: {metric: (mean, ci95 half-width) per episode}}, smoothed."""
+    metrics = list(next(iter(curves.values())))
+    fig, axes = plt.subplots(1, len(metrics), figsize=(5 * len(metrics), 4))
+    smooth = max(1, min(smooth, len(next(iter(curves.values()))[metrics[0]][0])))
+    kernel = np.ones(smooth) / smooth
+    for ax, metric in zip(np.atleast_1d(axes), metrics, strict=True):
+        for label, data in curves.items():
+            mean, half = (np.convolve(v, kernel, mode='valid') for v in data[metric])
+            x = np.arange(len(mean)) + smooth
+            ax.plot(x, mean, label=label)
+            ax.fill_between(x, mean - half, mean + half, alpha=0.25)
+        ax.set(xlabel='episode', ylabel=METRIC_LABELS[metric])
+        ax.grid(alpha=0.3)
+    np.atleast_1d(axes)[0].legend(fontsize=8)
+    fig.suptitle(f'{title} (mean of {seeds} seeds, 95% band, {smooth}-episode moving mean)')
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
+
+
+def plot_q_table(png, q, title):
+    from fql_sonar.fuzzy import STATE_CODES
+
+    fig, ax = plt.subplots(figsize=(4.5, 9))
+    im = ax.imshow(q, cmap='RdYlGn', aspect='auto')
+    for s, row in enumerate(q):
+        best = int(np.argmax(row))
+        for a, v in enumerate(row):
+            ax.text(a, s, f'{v:.0f}', ha='center', va='center', fontsize=7,
+                    fontweight='bold' if a == best else 'normal')
+    ax.set_xticks(range(3), ['forward', 'left', 'right'])
+    ax.set_yticks(range(27), [f'{c}  (L F R)' if k == 0 else c
+                              for k, c in enumerate(STATE_CODES)], fontsize=7)
+    ax.set_ylabel('state: left, front, right (0 near, 1 middle, 2 far)')
+    ax.set_title(title + '\nbold: the greedy action', fontsize=9)
+    fig.colorbar(im, ax=ax, fraction=0.05)
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+    plt.close(fig)
+
+
+def plot_baselines(png, rows, metrics):
+    densities = list(dict.fromkeys(r['density'] for r in rows))
+    policies = list(dict.fromkeys(r['policy'] for r in rows))
+    fig, axes = plt.subplots(1, len(metrics), figsize=(5 * len(metrics), 4.5))
+    width = 0.8 / len(policies)
+    for ax, metric in zip(axes, metrics, strict=True):
+        for k, policy in enumerate(policies):
+            got = [next(r for r in rows if r['policy'] == policy and r['density'] == d)
+                   for d in densities]
+            ax.bar(np.arange(len(densities)) + k * width, [g[metric] for g in got], width,
+                   yerr=[g[f'{metric}_ci95'] for g in got], capsize=2, label=policy)
+        ax.set_xticks(np.arange(len(densities)) + 0.4 - width / 2, densities)
+        ax.set(title=METRIC_LABELS[metric])
+        ax.grid(axis='y', alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.suptitle('Held-out maps at three obstacle densities (95% intervals)')
+    fig.tight_layout()
+    fig.savefig(png, dpi=100)
+    plt.close(fig)

@@ -1,0 +1,267 @@
+"""The paper's experiments and the baselines, over many seeds, with figures.
+
+    experiments all --seeds 20 --episodes 400 --out results/
+    experiments fig5 --seeds 2 --episodes 5 --out /tmp/smoke
+
+Each learning curve is the mean over seeds with a 95% band (1.96 standard errors).
+Paper settings (variant paper, eq. 8 with alpha0 0.05 and epsilon0 0.02, no turn
+cost) reproduce Figs. 5, 7 and 8; the product defaults (fql, turn cost 2) are
+compared in the baselines. Every figure is a PNG with its data in a CSV beside it.
+"""
+
+import argparse
+import csv
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from fql_policy import plots
+from fql_policy.agent import Agent, AgentConfig, probe
+from fql_policy.batched_agent import BatchedAgent
+from fql_policy.cli import positive_int
+from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
+from fql_policy.fuzzify import Fuzzifier
+from fql_policy.fuzzify import phi as fuzzify
+from fql_policy.policies import BASELINES, greedy
+from fql_sim.batched import BatchedGridWorld
+from fql_sim.world import GridWorld, WorldConfig, make_map
+
+PAPER = AgentConfig('paper', alpha0=0.05, epsilon0=0.02)
+PAPER_WORLD = WorldConfig(turn_cost=0.0)
+CURVE_METRICS = ('reward', 'steps', 'collision', 'forward')
+DENSITIES = {'sparse': 4, 'medium': 8, 'dense': 14}  # obstacle blobs per map
+
+
+def learn(world_cfg, agent_cfg, seeds, episodes, progress):
+    """Train one agent per seed. Returns {reward, steps, collision, forward}
+    arrays of shape (seeds, episodes) and the final Q-tables (seeds, 27, 3)."""
+    n = len(seeds)
+    world = BatchedGridWorld(world_cfg, seeds)
+    agent = BatchedAgent(agent_cfg, n, seed=seeds[0] + 7919)
+    out = {k: np.zeros((n, episodes)) for k in CURVE_METRICS}
+    done_count = np.zeros(n, dtype=int)
+    total = np.zeros(n)
+    length = np.zeros(n, dtype=int)
+    forward = np.zeros(n, dtype=int)
+    obs = world.reset()
+    phi = fuzzify(obs)
+    while done_count.min() < episodes:
+        actions, local = agent.act(phi)
+        obs, reward, terminated, truncated, info = world.step(actions)
+        agent.update(phi, actions, local, reward, fuzzify(info['final_obs']), terminated)
+        total += reward
+        length += 1
+        forward += actions == 0
+        for k in np.flatnonzero(terminated | truncated):
+            if done_count[k] < episodes:
+                e = done_count[k]
+                out['reward'][k, e], out['steps'][k, e] = total[k], length[k]
+                out['collision'][k, e] = terminated[k]
+                out['forward'][k, e] = forward[k] / length[k]
+                done_count[k] += 1
+            total[k], length[k], forward[k] = 0.0, 0, 0
+        agent.begin_episodes(terminated | truncated)
+        phi = fuzzify(obs)
+        progress(done_count.min(), episodes)
+    return out, agent.q
+
+
+def learn_probe(world_cfg, agent_cfg, seeds, episodes, progress):
+    """paper_probe needs `peek` on a single world: one seed after another."""
+    tables = []
+    for i, seed in enumerate(seeds):
+        world = GridWorld(world_cfg, seed=seed)
+        agent = Agent(agent_cfg, seed=seed + 7919)
+        fz = Fuzzifier(threshold=agent_cfg.active_threshold)
+        for e in range(episodes):
+            obs, _ = world.reset()
+            agent.begin_episode()
+            phi, done = fz(obs), False
+            while not done:
+                probe(agent, phi, world, fz)
+                choice = agent.act(phi)
+                obs, reward, terminated, truncated, _ = world.step(choice.action)
+                phi, done = fz(obs), terminated or truncated
+            progress(i * episodes + e + 1, len(seeds) * episodes)
+        tables.append(agent.q.copy())
+    return np.array(tables)
+
+
+def band(x):
+    """Mean and 95% half-width over axis 0."""
+    x = np.asarray(x, dtype=float)
+    half = 1.96 * x.std(axis=0, ddof=1) / np.sqrt(len(x)) if len(x) > 1 else np.zeros(x.shape[1:])
+    return x.mean(axis=0), half
+
+
+def write_curves(path, curves):
+    """curves: {label: {metric: (seeds, episodes)}} -> one CSV row per label and episode."""
+    with path.open('w', newline='') as f:
+        w = csv.writer(f)
+        metrics = list(next(iter(curves.values())))
+        w.writerow(['label', 'episode'] + [f'{m}_{s}' for m in metrics for s in ('mean', 'ci95')])
+        for label, data in curves.items():
+            stats = [band(data[m]) for m in metrics]
+            for e in range(stats[0][0].shape[0]):
+                w.writerow([label, e + 1] + [f'{v[e]:.6g}' for pair in stats for v in pair])
+
+
+def curves_figure(name, args, configs, title):
+    """configs: {label: (world_cfg, agent_cfg)}; one learning run per label."""
+    curves = {}
+    seeds = list(range(args.seeds))
+    for i, (label, (wc, ac)) in enumerate(configs.items()):
+        data, _ = learn(wc, ac, seeds, args.episodes, args.progress(f'{name} {label}',
+                                                                       i, len(configs)))
+        curves[label] = data
+    write_curves(args.out / f'{name}.csv', curves)
+    summary = {label: {m: band(v) for m, v in data.items()} for label, data in curves.items()}
+    plots.plot_curves(args.out / f'{name}.png', summary, title, args.seeds)
+    return curves
+
+
+def fig5(args):
+    configs = {'with fuzzy reward': (PAPER_WORLD, PAPER),
+               'without fuzzy reward': (WorldConfig(turn_cost=0.0, fuzzy_reward=False), PAPER)}
+    return curves_figure('fig5', args, configs, 'Fig. 5: with and without the fuzzy reward')
+
+
+def fig7(args):
+    configs = {f'{s} steps per episode': (WorldConfig(turn_cost=0.0, max_steps=s), PAPER)
+               for s in (100, 500)}
+    return curves_figure('fig7', args, configs, 'Fig. 7: 100 vs 500 steps per episode')
+
+
+def fig8(args):
+    configs = {f'alpha0 = {a}': (PAPER_WORLD, AgentConfig('paper', alpha0=a, epsilon0=0.02))
+               for a in (0.01, 0.08, 0.20)}
+    return curves_figure('fig8', args, configs, 'Fig. 8: learning rates')
+
+
+def default_table(args):
+    _, q = learn(WorldConfig(), AgentConfig(), [0], args.episodes, lambda *_: None)
+    return q[0]
+
+
+def fig6(args):
+    q = default_table(args)
+    cfg = WorldConfig(max_steps=500)
+    seed = EVAL_SEED + 500  # a map no table was trained on
+    world_map = make_map(cfg, np.random.default_rng(seed))
+    result, path = run_episodes(lambda p, rng: greedy(q, 'fql', p), cfg, [seed],
+                                np.random.default_rng(0), maps=[world_map])
+    collided = bool(result['collided'][0])
+    plots.plot_trajectory(args.out / 'fig6.png', world_map, path, collided,
+                          f'Fig. 6: trained table (fql) on a new map, {len(path) - 1} steps')
+    with (args.out / 'fig6.csv').open('w', newline='') as f:
+        w = csv.writer(f)
+        w.writerow(['step', 'row', 'col', 'heading', 'collided'])
+        for k, ((i, j), h) in enumerate(path):
+            w.writerow([k, i, j, h, int(collided and k == len(path) - 1)])
+    return path
+
+
+def heatmap(args):
+    q = default_table(args)
+    plots.plot_q_table(args.out / 'heatmap.png', q, 'Learned Q-table (fql, turn cost 2)')
+    from fql_sonar.fuzzy import STATE_CODES
+
+    with (args.out / 'heatmap.csv').open('w', newline='') as f:
+        w = csv.writer(f)
+        w.writerow(['state', 'forward', 'turn_left', 'turn_right', 'greedy'])
+        for code, row in zip(STATE_CODES, q, strict=True):
+            w.writerow([code, *(f'{v:.4g}' for v in row), ('F', 'L', 'R')[int(row.argmax())]])
+    return q
+
+
+BASELINE_ROWS = [
+    ('paper (paper settings)', PAPER_WORLD, PAPER),
+    ('paper', WorldConfig(), AgentConfig('paper')),
+    ('fql (default)', WorldConfig(), AgentConfig('fql')),
+    ('crisp', WorldConfig(), AgentConfig('crisp')),
+    ('paper_probe', WorldConfig(), AgentConfig('paper_probe')),
+]
+METRICS = ('survival_rate', 'mean_steps_before_collision', 'forward_fraction',
+           'mean_cells_visited')
+
+
+def baselines(args, maps_per_density=20, max_steps=500):
+    seeds = list(range(args.seeds))
+    eval_cfgs = {d: WorldConfig(clusters=c, max_steps=max_steps) for d, c in DENSITIES.items()}
+    eval_seeds = [EVAL_SEED + 1000 + k for k in range(maps_per_density)]
+    maps = {d: [make_map(c, np.random.default_rng(s)) for s in eval_seeds]
+            for d, c in eval_cfgs.items()}
+    policies = {}
+    for i, (label, wc, ac) in enumerate(BASELINE_ROWS):
+        report = args.progress(f'baselines: training {label}', i, len(BASELINE_ROWS))
+        if ac.variant == 'paper_probe':
+            tables = learn_probe(wc, ac, seeds, args.episodes, report)
+        else:
+            tables = learn(wc, ac, seeds, args.episodes, report)[1]
+        policies[label] = [lambda p, rng, q=q, v=ac.variant: greedy(q, v, p) for q in tables]
+    for name, fn in BASELINES.items():
+        policies[f'{name} (baseline)'] = [fn] * args.seeds
+    rows = []
+    for label, fns in policies.items():
+        for density, cfg in eval_cfgs.items():
+            per_seed = [summarise(run_episodes(fn, cfg, eval_seeds, np.random.default_rng(k),
+                                               maps=maps[density])[0])
+                        for k, fn in enumerate(fns)]
+            row = {'policy': label, 'density': density,
+                   'obstacle_fraction': float(np.mean([m.grid[1:-1, 1:-1].mean()
+                                                       for m in maps[density]]))}
+            for m in METRICS:
+                mean, half = band(np.array([[s[m]] for s in per_seed]))
+                row[m], row[f'{m}_ci95'] = float(mean[0]), float(half[0])
+            rows.append(row)
+    with (args.out / 'baselines.csv').open('w', newline='') as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    plots.plot_baselines(args.out / 'baselines.png', rows, METRICS)
+    return rows
+
+
+EXPERIMENTS = {'fig5': fig5, 'fig6': fig6, 'fig7': fig7, 'fig8': fig8,
+               'baselines': baselines, 'heatmap': heatmap}
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(prog='experiments', description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument('which', choices=[*EXPERIMENTS, 'all'])
+    p.add_argument('--seeds', type=positive_int, default=20)
+    p.add_argument('--episodes', type=positive_int, default=400)
+    p.add_argument('--out', type=Path, default=Path('results'))
+    p.add_argument('--quiet', action='store_true')
+    return p.parse_args(argv)
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    started = time.monotonic()
+    last = [0.0]
+
+    def progress(name, index, count):
+        def report(done, total):
+            now = time.monotonic()
+            if not args.quiet and (now - last[0] > 2.0 or done == total):
+                last[0] = now
+                print(f'[{now - started:6.1f} s] {name} ({index + 1}/{count}): '
+                      f'{done}/{total} episodes', flush=True)
+        return report
+
+    args.progress = progress
+    chosen = list(EXPERIMENTS) if args.which == 'all' else [args.which]
+    for name in chosen:
+        t0 = time.monotonic()
+        EXPERIMENTS[name](args)
+        print(f'{name}: {time.monotonic() - t0:.1f} s -> {args.out}/{name}.*', flush=True)
+    print(f'experiments: done in {time.monotonic() - started:.1f} s', file=sys.stderr)
+
+
+if __name__ == '__main__':
+    main()

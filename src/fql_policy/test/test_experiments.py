@@ -1,0 +1,56 @@
+"""A tiny configuration of every experiment: outputs, columns, and one property."""
+
+import csv
+
+import pytest
+
+from fql_policy import experiments
+
+
+@pytest.fixture(scope='module')
+def out(tmp_path_factory):
+    d = tmp_path_factory.mktemp('experiments')
+    experiments.main(['all', '--seeds', '2', '--episodes', '30', '--out', str(d), '--quiet'])
+    return d
+
+
+def rows(path):
+    with path.open() as f:
+        return list(csv.DictReader(f))
+
+
+@pytest.mark.parametrize('name', ['fig5', 'fig7', 'fig8'])
+def test_learning_curves_have_every_episode_and_label(out, name):
+    assert (out / f'{name}.png').read_bytes()[:4] == b'\x89PNG'
+    data = rows(out / f'{name}.csv')
+    assert list(data[0]) == ['label', 'episode', 'reward_mean', 'reward_ci95', 'steps_mean',
+                             'steps_ci95', 'collision_mean', 'collision_ci95',
+                             'forward_mean', 'forward_ci95']
+    labels = {r['label'] for r in data}
+    assert len(labels) == {'fig5': 2, 'fig7': 2, 'fig8': 3}[name]
+    assert len(data) == 30 * len(labels)
+
+
+def test_trajectory_and_heatmap(out):
+    assert (out / 'fig6.png').is_file() and (out / 'heatmap.png').is_file()
+    path = rows(out / 'fig6.csv')
+    assert list(path[0]) == ['step', 'row', 'col', 'heading', 'collided']
+    table = rows(out / 'heatmap.csv')
+    assert len(table) == 27 and table[0]['state'] == '000'
+    assert {r['greedy'] for r in table} <= {'F', 'L', 'R'}
+
+
+def test_baselines_table_and_a_trained_table_outlives_random(out):
+    table = rows(out / 'baselines.csv')
+    assert list(table[0])[:3] == ['policy', 'density', 'obstacle_fraction']
+    assert {r['density'] for r in table} == {'sparse', 'medium', 'dense'}
+    assert len(table) == 7 * 3
+    for density in ('sparse', 'medium', 'dense'):
+        def steps(policy, density=density):
+            (r,) = [r for r in table if r['policy'] == policy and r['density'] == density]
+            return float(r['mean_steps_before_collision'])
+
+        assert steps('fql (default)') > 2 * steps('random (baseline)')
+    fractions = [float(next(r for r in table if r['density'] == d)['obstacle_fraction'])
+                 for d in ('sparse', 'medium', 'dense')]
+    assert fractions == sorted(fractions)
