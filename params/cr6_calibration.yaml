@@ -1,0 +1,41 @@
+# CR-6 hexapod calibration: leg geometry and the servo behind every joint.
+# Body frame: x forward, y left, z up, metres; angles in degrees, yaw counter-clockwise.
+# Fit your robot: measure the segments, then for each joint find the pulse (us) at which
+# the joint sits at 0 degrees (coxa straight out along mount_yaw, femur horizontal,
+# tibia straight down from the femur is -90 degrees), and whether a bigger pulse turns it
+# the positive way (direction 1) or the other (-1). A tibia's 0 (in line with the femur)
+# lies at the end of its servo's travel, hence zero_us 2500 / 500 there; pulses must stay
+# within 500-2500 us in every pose the gait uses, and the tests check that they do.
+geometry:
+  coxa_m: 0.03       # coxa pivot to femur pivot
+  femur_m: 0.08      # femur pivot to tibia pivot
+  tibia_m: 0.12      # tibia pivot to foot tip
+  stand_height_m: 0.09   # body above the ground when standing
+  stand_reach_m: 0.12    # foot distance from its coxa pivot, horizontally, when standing
+us_per_degree: 11.11     # SSC-32: 2000 us over 180 degrees
+legs:                    # mount position (m) and yaw (deg) of each coxa pivot
+  left_front:   {x: 0.08,  y: 0.06,  yaw: 45.0}
+  left_middle:  {x: 0.0,   y: 0.08,  yaw: 90.0}
+  left_rear:    {x: -0.08, y: 0.06,  yaw: 135.0}
+  right_front:  {x: 0.08,  y: -0.06, yaw: -45.0}
+  right_middle: {x: 0.0,   y: -0.08, yaw: -90.0}
+  right_rear:   {x: -0.08, y: -0.06, yaw: -135.0}
+joints:                  # SSC-32 channel, pulse at 0 degrees, direction, limits (deg)
+  left_front:   {coxa: {channel: 0,  zero_us: 1500, direction: 1, min: -60, max: 60},
+                 femur: {channel: 1, zero_us: 1500, direction: 1, min: -80, max: 80},
+                 tibia: {channel: 2, zero_us: 2500, direction: 1, min: -150, max: -20}}
+  left_middle:  {coxa: {channel: 4,  zero_us: 1500, direction: 1, min: -60, max: 60},
+                 femur: {channel: 5, zero_us: 1500, direction: 1, min: -80, max: 80},
+                 tibia: {channel: 6, zero_us: 2500, direction: 1, min: -150, max: -20}}
+  left_rear:    {coxa: {channel: 8,  zero_us: 1500, direction: 1, min: -60, max: 60},
+                 femur: {channel: 9, zero_us: 1500, direction: 1, min: -80, max: 80},
+                 tibia: {channel: 10, zero_us: 2500, direction: 1, min: -150, max: -20}}
+  right_front:  {coxa: {channel: 16, zero_us: 1500, direction: -1, min: -60, max: 60},
+                 femur: {channel: 17, zero_us: 1500, direction: -1, min: -80, max: 80},
+                 tibia: {channel: 18, zero_us: 500, direction: -1, min: -150, max: -20}}
+  right_middle: {coxa: {channel: 20, zero_us: 1500, direction: -1, min: -60, max: 60},
+                 femur: {channel: 21, zero_us: 1500, direction: -1, min: -80, max: 80},
+                 tibia: {channel: 22, zero_us: 500, direction: -1, min: -150, max: -20}}
+  right_rear:   {coxa: {channel: 24, zero_us: 1500, direction: -1, min: -60, max: 60},
+                 femur: {channel: 25, zero_us: 1500, direction: -1, min: -80, max: 80},
+                 tibia: {channel: 26, zero_us: 500, direction: -1, min: -150, max: -20}}
