@@ -17,6 +17,9 @@ setup(
     description='CR-6 hexapod driver: SSC-32, tripod gait, sonar protocol, emulator.',
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [],
+        'console_scripts': [
+            'driver = cr6_driver.driver_node:main',
+            'emulator = cr6_driver.emulator:main',
+        ],
     },
 )

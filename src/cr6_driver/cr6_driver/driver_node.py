@@ -1,0 +1,175 @@
+"""The `cr6_driver` node: sonar lines in, Range out; cmd_vel in, tripod gait out.
+
+    ros2 run cr6_driver driver --ros-args --params-file params/cr6.yaml -p port:=/dev/ttyUSB0
+"""
+
+import contextlib
+import time
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Twist
+from rclpy.node import Node
+from sensor_msgs.msg import Range
+from std_msgs.msg import Bool
+
+from cr6_driver.emulator import DEFAULT_CAL
+from cr6_driver.gait import GaitConfig, phases
+from cr6_driver.kinematics import load_calibration
+from cr6_driver.sonar_line import SonarReader
+from cr6_driver.ssc32 import encode_group_move
+from cr6_driver.transport import Port
+from fql_sonar.lifecycle import run
+from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, scan_ranges, twist_to_action
+from fql_sonar.ros_params import Param, declare
+
+GAIT = GaitConfig()
+PARAMS = [
+    Param('port', '/dev/ttyUSB0', 'pyserial URL of the robot (servo board and sonar)'),
+    Param('servo_port', '', 'SSC-32 port if it has its own cable; empty: port'),
+    Param('sonar_port', '', 'sonar board port if it has its own cable; empty: port'),
+    Param('baud', 115200, 'baud rate of both boards', 300, 4000000),
+    Param('calibration_path', str(DEFAULT_CAL), 'leg geometry and servo channels (YAML)'),
+    Param('cmd_vel_timeout', 0.5, 's without cmd_vel before the robot stands', 0.05, 60.0),
+    Param('stride_m', GAIT.stride_m, 'forward step of the gait', 0.0, 0.2),
+    Param('turn_deg', GAIT.turn_deg, 'yaw of one turning step', 0.0, 45.0),
+    Param('lift_m', GAIT.lift_m, 'foot lift of the swinging tripod', 0.0, 0.1),
+    Param('phase_ms', GAIT.phase_ms, 'duration of one gait phase (one SSC-32 move)', 20, 5000),
+    Param('min_range_m', 0.02, 'sonar min range (HC-SR04: 2 cm)', 0.0, 10.0),
+    Param('max_range_m', 2.5, 'sonar max range used by the learner', 0.01, 10.0),
+    Param('field_of_view', 0.26, 'Range.field_of_view in radians', 0.0, 3.14),
+]
+
+
+class DriverNode(Node):
+    def __init__(self):
+        super().__init__('cr6_driver')
+        v = declare(self, PARAMS)
+        self.v = v
+        self.cal = load_calibration(v['calibration_path'])
+        self.gait = GaitConfig(v['stride_m'], v['turn_deg'], v['lift_m'], v['phase_ms'])
+        self.cycles = {a: phases(self.cal, a, self.gait) for a in (None, 0, 1, 2)}
+        self.reader = SonarReader()
+        self.sonar_pubs = [self.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+        self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_subscription(Twist, 'cmd_vel', self.on_cmd_vel, CMD_VEL_QOS)
+        self.create_subscription(Bool, 'e_stop', self.on_e_stop, 10)
+        servo_url = v['servo_port'] or v['port']
+        sonar_url = v['sonar_port'] or v['port']
+        self.servo = Port(servo_url, v['baud'], self.on_servo_data, self.on_port_state)
+        self.sonar = self.servo if sonar_url == servo_url else Port(
+            sonar_url, v['baud'], self.on_sonar_data, self.on_port_state)
+        self.action = None  # what the gait is doing; None stands
+        self.phase = 0
+        self.last_cmd = 0.0
+        self.e_stop = False
+        self.scan_times = []
+        self.latency = None  # s from the last new command to its first servo move
+        self.create_timer(v['phase_ms'] / 1000.0, self.on_phase)
+        self.create_timer(0.1, self.on_reconnect)
+        self.create_timer(1.0, self.publish_diagnostics)
+        self.on_reconnect()
+
+    # Serial side (ReaderThread): decode, publish; never raise.
+    def on_servo_data(self, data):
+        if self.sonar is self.servo:  # one cable: the sonar lines come in here
+            self.on_sonar_data(data)
+
+    def on_sonar_data(self, data):
+        for scan in self.reader.feed(data):
+            self.publish_scan(scan)
+
+    def publish_scan(self, scan):
+        stamp = self.get_clock().now().to_msg()
+        ranges = (scan.left, scan.front, scan.right)
+        for pub, msg in zip(self.sonar_pubs, scan_ranges(
+                stamp, ranges, self.v['min_range_m'], self.v['max_range_m'],
+                self.v['field_of_view']), strict=True):
+            pub.publish(msg)
+        self.scan_times = [t for t in self.scan_times if time.monotonic() - t < 5.0]
+        self.scan_times.append(time.monotonic())
+
+    def on_port_state(self, url, state, detail):
+        text = f'port {url} {state}' + (f': {detail}' if detail else '')
+        (self.get_logger().info if state == 'open' else self.get_logger().warning)(text)
+
+    # ROS side.
+    def on_cmd_vel(self, msg):
+        try:
+            action = twist_to_action(msg)
+        except ValueError as err:
+            self.get_logger().warning(f'cmd_vel rejected, standing: {err}',
+                                      throttle_duration_sec=1.0)
+            action = None
+        self.last_cmd = time.monotonic()
+        self.set_action(action)
+
+    def on_e_stop(self, msg):
+        if msg.data != self.e_stop:
+            self.e_stop = msg.data
+            self.get_logger().warning('e-stop latched: standing' if msg.data
+                                      else 'e-stop released')
+        if self.e_stop:
+            self.set_action(None)
+
+    def set_action(self, action):
+        if self.e_stop:
+            action = None
+        if action != self.action:
+            self.action, self.phase = action, 0
+            started = time.monotonic()
+            if self.send_phase():  # start the new gait now, not at the next tick
+                self.latency = time.monotonic() - started
+
+    def on_phase(self):
+        if self.action is not None and time.monotonic() - self.last_cmd > self.v['cmd_vel_timeout']:
+            self.get_logger().warning('no cmd_vel: standing', throttle_duration_sec=5.0)
+            self.set_action(None)
+            return
+        if self.action is not None:
+            self.send_phase()
+
+    def send_phase(self):
+        cycle = self.cycles[self.action]
+        pulses, _ = cycle[self.phase % len(cycle)]
+        self.phase += 1
+        return self.servo.write(encode_group_move(pulses, self.v['phase_ms']))
+
+    def on_reconnect(self):
+        was_up = self.servo.up
+        self.servo.reconnect()
+        if self.sonar is not self.servo:
+            self.sonar.reconnect()
+        if self.servo.up and not was_up:
+            self.send_phase()  # a fresh port: put the robot where the gait thinks it is
+
+    def publish_diagnostics(self):
+        rate = len(self.scan_times) / 5.0
+        watchdog = 'e-stop' if self.e_stop else ('walking' if self.action is not None
+                                                 else 'standing')
+        values = {'servo port': f'{self.servo.url} {self.servo.state}',
+                  'sonar port': f'{self.sonar.url} {self.sonar.state}',
+                  'scans': str(self.reader.scans), 'scan rate (Hz)': f'{rate:.1f}',
+                  'watchdog': watchdog,
+                  'twist to servo (ms)': f'{(self.latency or 0.0) * 1e3:.2f}',
+                  **{f'dropped {k}': str(n) for k, n in self.reader.dropped.items()}}
+        up = self.servo.up and self.sonar.up
+        status = DiagnosticStatus(
+            level=DiagnosticStatus.OK if up else DiagnosticStatus.ERROR,
+            name='cr6_driver', hardware_id=self.v['port'],
+            message='running' if up else 'port down',
+            values=[KeyValue(key=k, value=val) for k, val in values.items()])
+        msg = DiagnosticArray(status=[status])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(msg)
+
+    def stand_and_close(self):
+        self.action = None
+        self.phase = 0
+        with contextlib.suppress(Exception):
+            self.send_phase()
+        self.servo.close()
+        self.sonar.close()
+
+
+def main(args=None):
+    run('cr6_driver', DriverNode, args, on_exit=lambda node: node.stand_and_close())

@@ -1,0 +1,172 @@
+"""Plays the CR-6's controllers on a pseudo-terminal, for tests and demos without a robot.
+
+    emulator --link /tmp/cr6    # prints the pty path; /tmp/cr6 links to it
+
+It reads SSC-32 commands as the board would (group moves, `Q`), infers the body's
+motion from the gait it receives, moves a particle in an fql_sim world, and sends
+sonar lines from that world at --rate Hz. Faults on request: garbage bytes, bad
+checksums, sensor faults, and a hang-up (the pty closes, and comes back on --link).
+"""
+
+import argparse
+import math
+import os
+import select
+import sys
+import time
+from pathlib import Path
+
+from cr6_driver.gait import body_motion
+from cr6_driver.kinematics import load_calibration
+from cr6_driver.sonar_line import encode_sonar
+from cr6_driver.ssc32 import DONE, MOVING, decode_group_move
+from fql_sim.world import GridWorld, WorldConfig
+from fql_sonar import Action
+
+DEFAULT_CAL = Path(__file__).resolve().parents[3] / 'params' / 'cr6_calibration.yaml'
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(prog='emulator', description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument('--link', type=Path, help='keep a symlink to the current pty here')
+    p.add_argument('--calibration', type=Path, default=DEFAULT_CAL)
+    p.add_argument('--rate', type=float, default=10.0, help='sonar lines per second')
+    p.add_argument('--seed', type=int, default=1)
+    p.add_argument('--garbage-every', type=int, default=0, help='garbage after every N lines')
+    p.add_argument('--bad-checksum-every', type=int, default=0)
+    p.add_argument('--fault-every', type=int, default=0, help='a sensor fault every N lines')
+    p.add_argument('--hangup-after', type=float, default=0.0, help='s before the pty closes')
+    p.add_argument('--hangup-for', type=float, default=1.0, help='s before it comes back')
+    return p.parse_args(argv)
+
+
+class Robot:
+    """The particle behind the gait: continuous motion accumulated into grid steps."""
+
+    def __init__(self, cal, world):
+        self.cal, self.world = cal, world
+        self.obs, _ = world.reset()
+        self.pulses = None
+        self.dx = self.dyaw = 0.0
+        self.collisions = 0
+        self.move_end = 0.0
+
+    def on_move(self, move):
+        pulses = {**(self.pulses or {}), **move.pulses}
+        if self.pulses is not None and len(pulses) == 18:
+            dx, dyaw = body_motion(self.cal, self.pulses, pulses)
+            self.dx += dx
+            self.dyaw += dyaw
+            self._integrate()
+        self.pulses = pulses
+        self.move_end = time.monotonic() + (move.time_ms or 0) / 1000.0
+
+    def _integrate(self):
+        turn = math.radians(self.world.config.turn_deg)
+        while abs(self.dyaw) >= turn:
+            action = Action.TURN_LEFT if self.dyaw > 0 else Action.TURN_RIGHT
+            self._step(action)
+            self.dyaw -= math.copysign(turn, self.dyaw)
+        cell = self.world.config.cell_m * self.world.config.forward_cells
+        while self.dx >= cell:
+            self._step(Action.FORWARD)
+            self.dx -= cell
+
+    def _step(self, action):
+        self.obs, _, _, _, info = self.world.step(action)
+        if info['collision']:
+            self.collisions += 1
+            print(f'collision {self.collisions} at cell {info["cell"]}', flush=True)
+        else:
+            print(f'moved {action.name.lower()} to cell {info["cell"]}', flush=True)
+
+    def sonar_cm(self):
+        return [v * 100.0 for v in self.obs]
+
+
+class Pty:
+    def __init__(self, link):
+        self.master, self.slave = os.openpty()
+        self.path = os.ttyname(self.slave)
+        if link:
+            tmp = link.with_name(link.name + '.tmp')
+            tmp.unlink(missing_ok=True)
+            tmp.symlink_to(self.path)
+            tmp.replace(link)
+        print(f'pty {self.path}', flush=True)
+
+    def close(self):
+        os.close(self.master)
+        os.close(self.slave)
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    try:
+        cal = load_calibration(args.calibration)
+    except ValueError as err:
+        sys.exit(f'emulator: {err}')
+    world = GridWorld(WorldConfig(), seed=args.seed)
+    robot = Robot(cal, world)
+    pty = Pty(args.link)
+    started, lines, buffer = time.monotonic(), 0, b''
+    next_scan = started
+    hung_up = False
+    try:
+        while True:
+            now = time.monotonic()
+            if args.hangup_after and not hung_up and now - started > args.hangup_after:
+                print('hang-up', flush=True)
+                pty.close()
+                time.sleep(args.hangup_for)
+                pty, hung_up = Pty(args.link), True
+                continue
+            ready, _, _ = select.select([pty.master], [], [], max(0.0, next_scan - now))
+            if ready:
+                try:
+                    buffer += os.read(pty.master, 4096)
+                except OSError:  # nobody has the port open
+                    time.sleep(0.05)
+                    continue
+                *commands, buffer = buffer.split(b'\r')
+                for cmd in commands:
+                    reply = handle(robot, cmd.strip())
+                    if reply:
+                        os.write(pty.master, reply)
+            if time.monotonic() >= next_scan:
+                next_scan += 1.0 / args.rate
+                lines += 1
+                os.write(pty.master, scan_line(robot, lines, args))
+    except KeyboardInterrupt:
+        pass
+    finally:
+        print(f'collisions {robot.collisions}', flush=True)
+
+
+def handle(robot, cmd):
+    if cmd == b'Q':
+        return MOVING if time.monotonic() < robot.move_end else DONE
+    if cmd.startswith(b'#'):
+        try:
+            robot.on_move(decode_group_move(cmd))
+        except ValueError as err:
+            print(f'ignored: {err}', flush=True)  # the board ignores what it cannot parse
+    return None
+
+
+def scan_line(robot, n, args):
+    cm = robot.sonar_cm()
+    if args.fault_every and n % args.fault_every == 0:
+        cm[1] = math.nan
+    line = encode_sonar(*cm)
+    if args.bad_checksum_every and n % args.bad_checksum_every == 0:
+        wrong = b'0' if line[-3:-2] != b'0' else b'1'
+        line = line[:-3] + wrong + b'\r\n'  # the checksum's last digit
+    if args.garbage_every and n % args.garbage_every == 0:
+        line = b'\x00\xff garbage \xfe' + line
+    return line
+
+
+if __name__ == '__main__':
+    main()
