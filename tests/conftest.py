@@ -22,6 +22,12 @@ def launch(tmp_path):
         procs.append(p)
         return p
 
+    def plain(package, name, *args):
+        p = Proc([exe(package, name), *map(str, args)], tmp_path / f'{name}-{len(procs)}.log')
+        procs.append(p)
+        return p
+
+    start.plain = plain
     yield start
     for p in procs:
         p.stop()

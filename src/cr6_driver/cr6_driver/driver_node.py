@@ -90,7 +90,10 @@ class DriverNode(Node):
 
     def on_port_state(self, url, state, detail):
         text = f'port {url} {state}' + (f': {detail}' if detail else '')
-        (self.get_logger().info if state == 'open' else self.get_logger().warning)(text)
+        if state == 'open':  # rclpy wants one severity per call site
+            self.get_logger().info(text)
+        else:
+            self.get_logger().warning(text)
 
     # ROS side.
     def on_cmd_vel(self, msg):

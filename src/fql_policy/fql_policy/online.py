@@ -93,13 +93,14 @@ class OnlineLearner:
                 return Decision(None, 'collision')
             self.recovering = True
             return Decision(_away(ranges), 'collision')
-        if self.episode.steps >= cfg.steps_per_episode:
+        truncated = self.episode.steps >= cfg.steps_per_episode
+        if truncated:
             self._end(collision=False)
             if can_reset:
                 return Decision(None, 'truncated')
         choice = self.agent.act(phi, explore=cfg.learning)
         self.previous = (phi, choice)
-        return Decision(Action(choice.action), 'step')
+        return Decision(Action(choice.action), 'truncated' if truncated else 'step')
 
     def _reward(self, ranges, min_range_m, max_range_m, collided):
         cfg = self.config

@@ -68,7 +68,7 @@ def test_truncation_bootstraps_and_ends_the_episode():
 def test_without_reset_truncation_goes_on_acting():
     lrn = learner(steps_per_episode=1)
     scan(lrn, FAR, can_reset=False)
-    assert scan(lrn, FAR, can_reset=False) == (Action.FORWARD, 'step')
+    assert scan(lrn, FAR, can_reset=False) == (Action.FORWARD, 'truncated')
     assert len(lrn.finished) == 1
 
 

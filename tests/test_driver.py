@@ -1,0 +1,163 @@
+"""The CR-6 driver through real pyserial on a pty, against the emulator or the test."""
+
+import os
+import select
+import time
+
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Twist
+from helpers import PARAMS, wait_for
+from rclpy.qos import ReliabilityPolicy
+from sensor_msgs.msg import Range
+from std_msgs.msg import Bool
+
+from cr6_driver.gait import phases
+from cr6_driver.kinematics import load_calibration
+from cr6_driver.ssc32 import decode_group_move
+from fql_sonar import Action
+from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
+
+pytestmark = pytest.mark.ros
+CAL = load_calibration(PARAMS / 'cr6_calibration.yaml')
+
+
+def emulator(launch, tmp_path, *flags):
+    link = tmp_path / 'cr6'
+    proc = launch.plain('cr6_driver', 'emulator', '--link', link, *flags)
+    wait_for(link.exists, what='the emulator pty')
+    return proc, link
+
+
+@pytest.fixture
+def pty():
+    master, slave = os.openpty()
+    yield master, os.ttyname(slave)
+    os.close(master)
+    os.close(slave)
+
+
+class ServoLog:
+    """Group moves the driver wrote to our end of the pty."""
+
+    def __init__(self, master):
+        self.master, self.buffer, self.moves = master, b'', []
+
+    def read(self, seconds):
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            if select.select([self.master], [], [], 0.05)[0]:
+                self.buffer += os.read(self.master, 4096)
+                *lines, self.buffer = self.buffer.split(b'\r')
+                self.moves += [decode_group_move(line).pulses for line in lines if line]
+        return self.moves
+
+
+def pulses_of(action):
+    return [{ch: round(us) for ch, us in p.items()} for p, _ in phases(CAL, action)]
+
+
+def drive(probe, action, seconds):
+    pub = probe.node.create_publisher(Twist, 'cmd_vel', CMD_VEL_QOS)
+    wait_for(lambda: pub.get_subscription_count() > 0, what='the driver on cmd_vel')
+    end = time.monotonic() + seconds
+    while time.monotonic() < end:
+        pub.publish(action_to_twist(action, 0.1, 0.8))
+        time.sleep(0.05)
+    return pub
+
+
+def test_sonar_topics_match_the_sim(launch, tmp_path, probe):
+    _, link = emulator(launch, tmp_path)
+    launch('cr6_driver', 'driver', '-p', f'port:={link}')
+    got = {t: probe.collect(Range, t, SONAR_QOS) for t in SONAR_TOPICS}
+    wait_for(lambda: all(len(v) >= 5 for v in got.values()), what='Range from the driver')
+    for topic, side in zip(SONAR_TOPICS, ('left', 'front', 'right'), strict=True):
+        assert got[topic][0].header.frame_id == f'sonar_{side}_link'
+        assert got[topic][0].max_range == pytest.approx(2.5)
+        (info,) = probe.node.get_publishers_info_by_topic('/' + topic)
+        assert info.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
+
+
+@pytest.mark.parametrize('action', list(Action))
+def test_servo_commands_decode_back_to_the_actions_gait(launch, probe, pty, action):
+    master, path = pty
+    launch('cr6_driver', 'driver', '-p', f'port:={path}', '-p', 'phase_ms:=50')
+    log = ServoLog(master)
+    wait_for(lambda: log.read(0.1), what='the first (standing) move')
+    drive(probe, action, 1.0)
+    moves = log.read(0.2)
+    cycle = pulses_of(action)
+    start = next(i for i, m in enumerate(moves) if m == cycle[0])
+    walked = moves[start:start + 8]
+    assert walked == (cycle * 2)[:len(walked)] and len(walked) >= 4
+
+
+def test_watchdog_stands_the_robot(launch, probe, pty):
+    master, path = pty
+    launch('cr6_driver', 'driver', '-p', f'port:={path}', '-p', 'phase_ms:=50',
+           '-p', 'cmd_vel_timeout:=0.3')
+    log = ServoLog(master)
+    drive(probe, Action.FORWARD, 0.5)
+    count = len(log.read(0.1))
+    wait_for(lambda: log.read(0.1)[count:] and log.moves[-1] == pulses_of(None)[0],
+             what='a standing move after cmd_vel stopped')
+
+
+def test_e_stop_latches_until_released(launch, probe, pty):
+    master, path = pty
+    driver = launch('cr6_driver', 'driver', '-p', f'port:={path}', '-p', 'phase_ms:=50')
+    log = ServoLog(master)
+    stop = probe.node.create_publisher(Bool, 'e_stop', 10)
+    wait_for(lambda: stop.get_subscription_count() > 0, what='the driver on e_stop')
+    stop.publish(Bool(data=True))
+    driver.wait_output('e-stop latched')
+    count = len(log.read(0.1))
+    drive(probe, Action.FORWARD, 0.6)
+    assert all(m == pulses_of(None)[0] for m in log.read(0.2)[count:])
+    stop.publish(Bool(data=False))
+    driver.wait_output('e-stop released')
+    count = len(log.moves)
+    drive(probe, Action.FORWARD, 0.6)
+    assert pulses_of(Action.FORWARD)[1] in log.read(0.2)[count:]
+
+
+def test_reconnects_after_a_hang_up_and_sonar_resumes(launch, tmp_path, probe):
+    emu, link = emulator(launch, tmp_path, '--hangup-after', 2, '--hangup-for', 1)
+    driver = launch('cr6_driver', 'driver', '-p', f'port:={link}')
+    fronts = probe.collect(Range, 'sonar/front', SONAR_QOS)
+    emu.wait_output('hang-up')
+    driver.wait_output(' down')
+    driver.wait_output(f'port {link} open')  # the second time
+    count = len(fronts)
+    wait_for(lambda: len(fronts) > count + 5, what='sonar after the reconnect')
+    assert driver.output().count('open') >= 2
+
+
+def test_a_faulty_stream_is_counted_and_never_crashes_the_node(launch, tmp_path, probe):
+    _, link = emulator(launch, tmp_path, '--garbage-every', 3, '--bad-checksum-every', 4,
+                       '--fault-every', 5, '--rate', 40)
+    driver = launch('cr6_driver', 'driver', '-p', f'port:={link}')
+    diags = probe.collect(DiagnosticArray, '/diagnostics', 10)
+
+    def dropped():
+        if not diags:
+            return None
+        values = {kv.key: kv.value for kv in diags[-1].status[0].values}
+        return int(values['dropped bad_checksum']) > 2 and int(values['dropped non_ascii']) > 2
+
+    wait_for(dropped, what='dropped frames in /diagnostics')
+    assert driver.popen.poll() is None
+
+
+def test_a_trained_table_drives_the_emulated_robot_without_collisions(launch, tmp_path):
+    emu, link = emulator(launch, tmp_path, '--rate', 20)
+    launch('cr6_driver', 'driver', '-p', f'port:={link}', '-p', 'phase_ms:=40')
+    learner = launch('fql_policy', 'learner', '--params-file', PARAMS / 'learner.yaml',
+                     '--params-file', PARAMS / 'q_table.yaml', '-p', 'learning:=false',
+                     '-p', 'reset_service:=/none', '-p', 'stamp_tolerance:=0.01',
+                     '-p', 'steps_per_episode:=100', '-p', 'log_every:=1')
+    learner.wait_output('episodes 3', timeout=60)  # 300 decisions on the robot
+    moves = emu.output().count('moved ')
+    assert 'collision' not in emu.output()
+    assert moves >= 10
