@@ -30,3 +30,13 @@ trap 'echo "stopping (Ctrl-C)"; exit 130' INT TERM
 exe() {  # exe PKG NAME: where `ros2 run PKG NAME` finds it
   echo "$ws/install/$1/lib/$1/$2"
 }
+
+start_robot() {  # start_robot PORT TABLE [learner args...]: driver + learner on the robot
+  local port=$1 table=$2; shift 2
+  start driver "$(exe cr6_driver driver)" --ros-args --params-file "$root/params/cr6.yaml" \
+    -p "port:=$port" -p "calibration_path:=$root/params/cr6_calibration.yaml"
+  # On the robot the three readings of a scan are stamped when they arrive.
+  start learner "$(exe fql_policy learner)" --ros-args \
+    --params-file "$root/params/learner.yaml" --params-file "$table" \
+    -p learning:=false -p reset_service:=/none -p stamp_tolerance:=0.01 "$@"
+}

@@ -23,7 +23,7 @@ class Port:
     """open() and write() never raise: a failure marks the port down, and
     reconnect() (called from a timer) retries with exponential backoff."""
 
-    def __init__(self, url, baud, on_data, on_state, backoff=(0.2, 5.0)):
+    def __init__(self, url, baud, on_data, on_state, backoff=(0.2, 1.0)):
         self.url, self.baud = url, baud
         self.on_data, self.on_state = on_data, on_state
         self.backoff_min, self.backoff_max = backoff
