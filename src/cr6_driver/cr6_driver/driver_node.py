@@ -48,6 +48,12 @@ class DriverNode(Node):
         self.cal = load_calibration(v['calibration_path'])
         self.gait = GaitConfig(v['stride_m'], v['turn_deg'], v['lift_m'], v['phase_ms'])
         self.cycles = {a: phases(self.cal, a, self.gait) for a in (None, 0, 1, 2)}
+        for action, cycle in self.cycles.items():
+            clamped = sorted({leg for _, legs in cycle for leg in legs})
+            if clamped:  # sent clamped, never past a limit; the user should know
+                self.get_logger().warning(
+                    f'gait for {action}: {", ".join(clamped)} out of reach or past a joint '
+                    'limit; clamped. Check stride_m, turn_deg, lift_m and the calibration.')
         self.reader = SonarReader()
         self.sonar_pubs = [self.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)

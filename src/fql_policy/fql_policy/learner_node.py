@@ -64,7 +64,7 @@ PARAMS = [
 
 class LearnerNode(Node):
     def __init__(self):
-        super().__init__('learner', allow_undeclared_parameters=False)
+        super().__init__('learner')
         v = declare(self, PARAMS)
         self.q_params = self._declare_table()
         if v['fusion'] == 'paper_probe':

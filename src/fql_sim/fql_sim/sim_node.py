@@ -90,7 +90,7 @@ class SimNode(Node):
         else:
             self.timer = self.create_timer(1.0 / self.settings.rate_hz, self.on_tick)
         self.command = None  # realtime: the latest action
-        self.answered = True
+        self.fresh = True  # a scan went out since the last lockstep tick
         self.collisions = 0
         self.obs, _ = self.world.reset()
         self.publish_map()
@@ -116,10 +116,10 @@ class SimNode(Node):
         self.step(self.command)
 
     def on_timeout(self):
-        if not self.answered:
+        if not self.fresh:  # no command came for a whole timeout: resend
             for pub, msg in zip(self.sonar_pubs, self.scan, strict=True):
                 pub.publish(msg)  # the same scan, with its stamp
-        self.answered = False
+        self.fresh = False
 
     def step(self, action):
         if action is not None:
@@ -147,7 +147,7 @@ class SimNode(Node):
                                 self.settings.field_of_view)
         for pub, msg in zip(self.sonar_pubs, self.scan, strict=True):
             pub.publish(msg)
-        self.answered = True
+        self.fresh = True
         self.publish_pose(stamp)
 
     def publish_pose(self, stamp):
