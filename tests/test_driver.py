@@ -161,3 +161,16 @@ def test_a_trained_table_drives_the_emulated_robot_without_collisions(launch, tm
     moves = emu.output().count('moved ')
     assert 'collision' not in emu.output()
     assert moves >= 10
+
+
+def test_shutdown_stands_the_robot_and_closes_the_port(launch, probe, pty):
+    import signal
+
+    master, path = pty
+    driver = launch('cr6_driver', 'driver', '-p', f'port:={path}', '-p', 'phase_ms:=50')
+    log = ServoLog(master)
+    drive(probe, Action.TURN_LEFT, 0.5)
+    assert log.read(0.1)[-1] != pulses_of(None)[0]  # still walking
+    driver.signal(signal.SIGTERM)
+    assert driver.wait() == 0
+    assert log.read(0.3)[-1] == pulses_of(None)[0]
