@@ -3,6 +3,7 @@
 import importlib.metadata
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -37,3 +38,17 @@ def test_console_scripts_land_where_ros2_run_looks(package):
     lib = WS / 'install' / package / 'lib' / package
     for name in scripts:
         assert os.access(lib / name, os.X_OK), f'{lib / name} missing or not executable'
+
+
+CORE = ['fql_sonar', 'fql_sonar.fuzzy', 'fql_sonar.ranges', 'fql_sim.world', 'fql_sim.batched',
+        'fql_policy.agent', 'fql_policy.online', 'fql_policy.qtable', 'fql_policy.experiments',
+        'cr6_driver.ssc32', 'cr6_driver.sonar_line', 'cr6_driver.gait', 'cr6_driver.emulator']
+
+
+def test_the_core_imports_no_rclpy():
+    code = ('import importlib, sys\n'
+            f'for m in {CORE!r}: importlib.import_module(m)\n'
+            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'rclpy'))")
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == '[]'

@@ -12,9 +12,8 @@ from rclpy.node import Node
 from sensor_msgs.msg import Range
 from std_msgs.msg import Bool
 
-from cr6_driver.emulator import DEFAULT_CAL
 from cr6_driver.gait import GaitConfig, phases
-from cr6_driver.kinematics import load_calibration
+from cr6_driver.kinematics import DEFAULT_CAL, load_calibration
 from cr6_driver.sonar_line import SonarReader
 from cr6_driver.ssc32 import encode_group_move
 from cr6_driver.transport import Port

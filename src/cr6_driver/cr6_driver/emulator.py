@@ -17,13 +17,11 @@ import time
 from pathlib import Path
 
 from cr6_driver.gait import body_motion
-from cr6_driver.kinematics import load_calibration
+from cr6_driver.kinematics import DEFAULT_CAL, load_calibration
 from cr6_driver.sonar_line import encode_sonar
 from cr6_driver.ssc32 import DONE, MOVING, decode_group_move
 from fql_sim.world import GridWorld, WorldConfig
 from fql_sonar import Action
-
-DEFAULT_CAL = Path(__file__).resolve().parents[3] / 'params' / 'cr6_calibration.yaml'
 
 
 def parse_args(argv=None):

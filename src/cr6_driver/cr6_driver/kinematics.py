@@ -12,6 +12,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
+# The repo's calibration, found through the symlink install's sources.
+DEFAULT_CAL = Path(__file__).resolve().parents[3] / 'params' / 'cr6_calibration.yaml'
 LEGS = ('left_front', 'left_middle', 'left_rear', 'right_front', 'right_middle', 'right_rear')
 JOINTS = ('coxa', 'femur', 'tibia')
 
