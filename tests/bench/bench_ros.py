@@ -66,9 +66,13 @@ def lockstep(seconds=10):
 
 
 if __name__ == '__main__':
-    ceiling = pingpong()
+    # Ping-pong before and after: the shared machine drifts, so the ceiling is their mean.
+    before = pingpong()
     rate, p50, p99 = lockstep()
-    print(f'ping-pong (Range out, Twist back): {ceiling:8.0f} round trips/s')
+    after = pingpong()
+    ceiling = (before + after) / 2
+    print(f'ping-pong (Range out, Twist back): {ceiling:8.0f} round trips/s '
+          f'(before {before:.0f}, after {after:.0f})')
     print(f'lockstep sim + learner:            {rate:8.0f} steps/s  '
           f'= {rate / ceiling:.0%} of ping-pong (target >= 40%)')
     print(f'learner decision latency:          p50 {p50:.3f} ms  p99 {p99:.3f} ms '
