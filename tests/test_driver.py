@@ -5,7 +5,7 @@ import select
 import time
 
 import pytest
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Twist
 from helpers import PARAMS, wait_for
 from rclpy.qos import ReliabilityPolicy
@@ -49,7 +49,9 @@ class ServoLog:
             if select.select([self.master], [], [], 0.05)[0]:
                 self.buffer += os.read(self.master, 4096)
                 *lines, self.buffer = self.buffer.split(b'\r')
-                self.moves += [decode_group_move(line).pulses for line in lines if line]
+                # Q is the driver's heartbeat, not a move.
+                self.moves += [decode_group_move(line).pulses for line in lines
+                               if line and line != b'Q']
         return self.moves
 
 
@@ -174,3 +176,18 @@ def test_shutdown_stands_the_robot_and_closes_the_port(launch, probe, pty):
     driver.signal(signal.SIGTERM)
     assert driver.wait() == 0
     assert log.read(0.3)[-1] == pulses_of(None)[0]
+
+
+def test_a_board_that_stops_answering_q_is_reported(launch, tmp_path, probe):
+    _, link = emulator(launch, tmp_path, '--mute-after', 3)
+    driver = launch('cr6_driver', 'driver', '-p', f'port:={link}')
+    diags = probe.collect(DiagnosticArray, '/diagnostics', 10)
+
+    def board(d):
+        return {kv.key: kv.value for kv in d.status[0].values}['servo board']
+
+    wait_for(lambda: diags and board(diags[-1]) == 'answering', what='a board that answers')
+    driver.wait_output('SSC-32 not answering Q', timeout=30)
+    wait_for(lambda: board(diags[-1]) == 'not answering Q'
+             and diags[-1].status[0].level == DiagnosticStatus.ERROR, what='an ERROR status')
+    assert driver.popen.poll() is None

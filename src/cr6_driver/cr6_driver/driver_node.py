@@ -15,13 +15,14 @@ from std_msgs.msg import Bool
 from cr6_driver.gait import GaitConfig, phases
 from cr6_driver.kinematics import DEFAULT_CAL, load_calibration
 from cr6_driver.sonar_line import SonarReader
-from cr6_driver.ssc32 import encode_group_move
+from cr6_driver.ssc32 import QUERY, encode_group_move
 from cr6_driver.transport import Port
 from fql_sonar.lifecycle import run
 from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, scan_ranges, twist_to_action
 from fql_sonar.ros_params import Param, declare
 
 GAIT = GaitConfig()
+HEARTBEAT_TIMEOUT = 2.5  # s
 PARAMS = [
     Param('port', '/dev/ttyUSB0', 'pyserial URL of the robot (servo board and sonar)'),
     Param('servo_port', '', 'SSC-32 port if it has its own cable; empty: port'),
@@ -72,16 +73,36 @@ class DriverNode(Node):
         self.create_timer(v['phase_ms'] / 1000.0, self.on_phase)
         self.create_timer(0.1, self.on_reconnect)
         self.create_timer(1.0, self.publish_diagnostics)
+        self.replies_seen, self.last_reply, self.board_silent = 0, time.monotonic(), False
+        self.create_timer(1.0, self.on_heartbeat)
         self.on_reconnect()
 
     # Serial side (ReaderThread): decode, publish; never raise.
     def on_servo_data(self, data):
-        if self.sonar is self.servo:  # one cable: the sonar lines come in here
+        if self.sonar is self.servo:  # one cable: the sonar lines and Q replies come here
             self.on_sonar_data(data)
+        else:
+            self.reader.replies += data.count(b'.') + data.count(b'+')
 
     def on_sonar_data(self, data):
         for scan in self.reader.feed(data):
             self.publish_scan(scan)
+
+    def on_heartbeat(self):
+        """Q once a second; no reply for HEARTBEAT_TIMEOUT s: the board is not answering."""
+        now = time.monotonic()
+        if self.reader.replies != self.replies_seen:
+            self.replies_seen, self.last_reply = self.reader.replies, now
+            if self.board_silent:
+                self.board_silent = False
+                self.get_logger().info('SSC-32 answering again')
+        if not self.servo.up:
+            self.last_reply = now  # the port state says it all
+            return
+        if now - self.last_reply > HEARTBEAT_TIMEOUT and not self.board_silent:
+            self.board_silent = True
+            self.get_logger().warning(f'SSC-32 not answering Q for {HEARTBEAT_TIMEOUT} s')
+        self.servo.write(QUERY)
 
     def publish_scan(self, scan):
         stamp = self.get_clock().now().to_msg()
@@ -155,16 +176,18 @@ class DriverNode(Node):
         watchdog = 'e-stop' if self.e_stop else ('walking' if self.action is not None
                                                  else 'standing')
         values = {'servo port': f'{self.servo.url} {self.servo.state}',
+                  'servo board': 'not answering Q' if self.board_silent else 'answering',
                   'sonar port': f'{self.sonar.url} {self.sonar.state}',
                   'scans': str(self.reader.scans), 'scan rate (Hz)': f'{rate:.1f}',
                   'watchdog': watchdog,
                   'twist to servo (ms)': f'{(self.latency or 0.0) * 1e3:.2f}',
                   **{f'dropped {k}': str(n) for k, n in self.reader.dropped.items()}}
-        up = self.servo.up and self.sonar.up
+        ports_up = self.servo.up and self.sonar.up
+        up = ports_up and not self.board_silent
         status = DiagnosticStatus(
             level=DiagnosticStatus.OK if up else DiagnosticStatus.ERROR,
             name='cr6_driver', hardware_id=self.v['port'],
-            message='running' if up else 'port down',
+            message='running' if up else ('SSC-32 not answering' if ports_up else 'port down'),
             values=[KeyValue(key=k, value=val) for k, val in values.items()])
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = self.get_clock().now().to_msg()

@@ -36,6 +36,8 @@ def parse_args(argv=None):
     p.add_argument('--fault-every', type=int, default=0, help='a sensor fault every N lines')
     p.add_argument('--hangup-after', type=float, default=0.0, help='s before the pty closes')
     p.add_argument('--hangup-for', type=float, default=1.0, help='s before it comes back')
+    p.add_argument('--mute-after', type=float, default=0.0,
+                   help='s after which the servo board stops answering (a hung SSC-32)')
     return p.parse_args(argv)
 
 
@@ -128,8 +130,9 @@ def main(argv=None):
                     time.sleep(0.05)
                     continue
                 *commands, buffer = buffer.split(b'\r')
+                muted = args.mute_after and now - started > args.mute_after
                 for cmd in commands:
-                    reply = handle(robot, cmd.strip())
+                    reply = None if muted else handle(robot, cmd.strip())
                     if reply:
                         os.write(pty.master, reply)
             if time.monotonic() >= next_scan:

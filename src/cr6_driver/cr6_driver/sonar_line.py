@@ -77,9 +77,14 @@ def decode_sonar(line):
 
 @dataclass
 class SonarReader:
-    """Bytes in, scans out. Every line that does not decode is counted and dropped."""
+    """Bytes in, scans out. Every line that does not decode is counted and dropped.
+
+    On a cable shared with the SSC-32, its one-byte `Q` replies (`.`, `+`) land before
+    the next frame's `$`: they are counted in `replies`, not as garbage.
+    """
 
     scans: int = 0
+    replies: int = 0
     dropped: dict = field(default_factory=lambda: {
         'garbage': 0, 'bad_checksum': 0, 'oversized': 0, 'non_ascii': 0})
     _buffer: bytearray = field(default_factory=bytearray)
@@ -98,7 +103,11 @@ class SonarReader:
             del self._buffer[:end + 1]
             start = line.rfind(b'$')
             if start > 0:  # noise glued before a frame: drop it, keep the frame
-                self._reject(line[:start])
+                prefix = line[:start]
+                junk = prefix.replace(b'.', b'').replace(b'+', b'')
+                self.replies += len(prefix) - len(junk)
+                if junk:
+                    self._reject(junk)
                 line = line[start:]
             scan = self._decode(line)
             if scan is not None:

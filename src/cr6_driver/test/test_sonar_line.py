@@ -61,3 +61,9 @@ def test_a_mutated_frame_is_dropped_or_still_right(pos, byte):
     assert out[-1] == decode_sonar(VALID)  # the next frame always gets through
     if len(out) == 2:  # a one-byte change that still checks out must read the same
         assert bytes(mutated) == VALID or out[0] == decode_sonar(bytes(mutated))
+
+
+def test_ssc32_query_replies_on_a_shared_cable_are_not_garbage():
+    reader = SonarReader()
+    assert reader.feed(b'.' + VALID + b'+.' + VALID) == [decode_sonar(VALID)] * 2
+    assert reader.replies == 3 and sum(reader.dropped.values()) == 0
