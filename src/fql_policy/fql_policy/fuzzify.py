@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from fql_sonar.fuzzy import activations
+from fql_sonar.fuzzy import activations, normalise
 from fql_sonar.ranges import to_centimetres
 
 
@@ -14,10 +14,9 @@ def phi(obs_m, min_range_m=0.02, max_range_m=2.5, threshold=1e-3):
     cm = to_centimetres(obs_m, min_range_m, max_range_m)
     if np.isnan(cm).any():
         raise ValueError(f'invalid scan (NaN reading): {obs_m}')
-    act = activations(cm)
-    act = act / act.sum(axis=-1, keepdims=True)
+    act = normalise(activations(cm))
     act[act < threshold] = 0.0
-    return act / act.sum(axis=-1, keepdims=True)
+    return normalise(act)
 
 
 class Fuzzifier:

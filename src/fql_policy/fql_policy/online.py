@@ -16,8 +16,7 @@ import numpy as np
 from fql_policy.agent import Agent, AgentConfig
 from fql_policy.fuzzify import phi as fuzzify
 from fql_sonar import Action
-from fql_sonar.fuzzy import fuzzy_reward
-from fql_sonar.ranges import to_centimetres
+from fql_sonar.reward import sonar_reward, step_reward
 
 
 @dataclass(frozen=True)
@@ -104,14 +103,10 @@ class OnlineLearner:
 
     def _reward(self, ranges, min_range_m, max_range_m, collided):
         cfg = self.config
-        if collided:
-            return cfg.collision_penalty
-        reward = 0.0
-        if cfg.fuzzy_reward:
-            reward = float(fuzzy_reward(to_centimetres(ranges, min_range_m, max_range_m)))
-        if self.previous[1].action != Action.FORWARD:
-            reward -= cfg.turn_cost
-        return reward
+        sonar = sonar_reward(ranges, min_range_m, max_range_m)
+        turned = self.previous[1].action != Action.FORWARD
+        return float(step_reward(sonar, collided, turned, cfg.fuzzy_reward,
+                                 cfg.collision_penalty, cfg.turn_cost))
 
     def _end(self, collision):
         self.episode.collision = collision

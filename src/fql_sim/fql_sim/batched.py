@@ -8,7 +8,8 @@ observations to act on next; `info['final_obs']` holds those that ended episodes
 
 import numpy as np
 
-from fql_sim.world import WorldConfig, make_map, observation_reward, random_start
+from fql_sim.world import WorldConfig, make_map, random_start
+from fql_sonar.reward import sonar_reward, step_reward
 
 
 class BatchedGridWorld:
@@ -32,7 +33,7 @@ class BatchedGridWorld:
         # Flat tables indexed by ((map * K + heading) * H + i) * W + j.
         self.sonar = np.stack([m.sonar_m.transpose(0, 2, 3, 1) for m in stack]).reshape(-1, 3)
         self.blocked = np.stack([m.blocked for m in stack]).ravel()
-        self.rewards = np.stack([m.reward for m in stack]).ravel()
+        self.rewards = np.stack([m.sonar_rewards for m in stack]).ravel()
         self.moves = stack[0].moves
         self.cells = np.zeros((self.n, 2), dtype=int)
         self.headings = np.zeros(self.n, dtype=int)
@@ -54,12 +55,9 @@ class BatchedGridWorld:
         base = (self.map_index[idx] * self.k + self.headings[idx]) * self.h
         return (base + cells[:, 0]) * self.w + cells[:, 1]
 
-    def _noisy(self):
-        return self.config.noise_m > 0 or self.config.dropout > 0
-
     def _observe(self, idx, flat=None):
         obs = self.sonar[self._flat(idx) if flat is None else flat]
-        if self._noisy():
+        if self.config.noisy:
             cfg = self.config
             for row, n in enumerate(np.arange(self.n)[idx]):
                 rng = self.rngs[n]
@@ -85,11 +83,12 @@ class BatchedGridWorld:
         final_obs = self._observe(everyone, flat)
         final_obs[np.ix_(collided, self.maps[0].contact)] = 0.0
         cfg = self.config
-        if self._noisy():
-            reward = observation_reward(final_obs, collided, cfg)
+        if cfg.noisy:
+            sonar = sonar_reward(final_obs, cfg.min_range_m, cfg.max_range_m)
         else:
-            reward = np.where(collided, cfg.collision_penalty, self.rewards[flat])
-        reward = reward - cfg.turn_cost * (actions != 0)
+            sonar = self.rewards[flat]
+        reward = step_reward(sonar, collided, actions != 0, cfg.fuzzy_reward,
+                             cfg.collision_penalty, cfg.turn_cost)
         truncated = ~collided & (self.steps >= cfg.max_steps)
         info = {
             'final_obs': final_obs, 'collision': collided,

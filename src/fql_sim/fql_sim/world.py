@@ -14,8 +14,7 @@ import numpy as np
 from fql_sim.maps import generate_map, load_map
 from fql_sim.rays import ray_table
 from fql_sonar import Action
-from fql_sonar.fuzzy import fuzzy_reward
-from fql_sonar.ranges import to_centimetres
+from fql_sonar.reward import sonar_reward, step_reward
 
 
 @dataclass(frozen=True)
@@ -59,6 +58,11 @@ class WorldConfig:
         for ok, message in checks:
             if not ok:
                 raise ValueError(f'WorldConfig: {message}')
+
+    @property
+    def noisy(self):
+        """Readings vary between visits of a pose (noise or dropouts)."""
+        return self.noise_m > 0 or self.dropout > 0
 
     @property
     def headings(self):
@@ -105,16 +109,20 @@ class WorldMap:
         self.free_cells = np.argwhere(self.grid == 0)
         # At contact the sonars that look along the heading read 0 (too close).
         self.contact = np.abs(np.asarray(cfg.sonar_angles_deg)) < 1e-9
-        # Without noise a pose always reads the same, so its reward is a lookup.
-        self.reward = observation_reward(self.sonar_m.transpose(0, 2, 3, 1), False, cfg)
+        # Without noise a pose always reads the same, so its sonar reward is a lookup.
+        self.sonar_rewards = sonar_reward(self.sonar_m.transpose(0, 2, 3, 1),
+                                          cfg.min_range_m, cfg.max_range_m)
 
-    def step_reward(self, obs_m, collided, heading, i, j):
+    def reward(self, obs_m, collided, turned, heading, i, j):
+        """The step reward at pose (heading, i, j); obs_m, what the robot read there,
+        counts only when noise makes readings vary."""
         cfg = self.config
-        if collided:
-            return cfg.collision_penalty
-        if cfg.noise_m > 0 or cfg.dropout > 0:
-            return observation_reward(obs_m, False, cfg)
-        return self.reward[heading, i, j]
+        if cfg.noisy:
+            sonar = sonar_reward(obs_m, cfg.min_range_m, cfg.max_range_m)
+        else:
+            sonar = self.sonar_rewards[heading, i, j]
+        return step_reward(sonar, collided, turned, cfg.fuzzy_reward, cfg.collision_penalty,
+                           cfg.turn_cost)
 
 
 def make_map(config, rng):
@@ -124,17 +132,6 @@ def make_map(config, rng):
         c = config
         grid = generate_map(rng, c.size, c.clusters, c.cluster_radius, c.density)
     return WorldMap(grid, config)
-
-
-def observation_reward(obs_m, collided, config):
-    """Step rewards, shape obs.shape[:-1]: the collision penalty, else eq. 6-7 of
-    what the sonars read (or 0 without the fuzzy reward)."""
-    obs_m = np.asarray(obs_m, dtype=float)
-    if config.fuzzy_reward:
-        reward = fuzzy_reward(to_centimetres(obs_m, config.min_range_m, config.max_range_m))
-    else:
-        reward = np.zeros(obs_m.shape[:-1])
-    return np.where(collided, config.collision_penalty, reward)
 
 
 def random_start(rng, free_cells, headings):
@@ -210,9 +207,8 @@ class GridWorld:
         obs = self._observe(cell, heading)
         if collided:
             obs[self.map.contact] = 0.0
-        reward = float(self.map.step_reward(obs, collided, heading, *cell))
-        if action != Action.FORWARD and not collided:
-            reward -= self.config.turn_cost
+        turned = action != Action.FORWARD
+        reward = float(self.map.reward(obs, collided, turned, heading, *cell))
         return cell, heading, obs, reward, collided
 
     def _move(self, action):

@@ -19,7 +19,6 @@ LOWER_CLOSED = np.array([True, False, False])
 UPPER_CLOSED = np.array([False, False, True])
 
 NEAR, MIDDLE, FAR = 0, 1, 2
-SET_NAMES = ('near', 'middle', 'far')
 
 N_STATES = 27
 STATE_DIGITS = np.array(list(itertools.product(range(3), repeat=3)))
