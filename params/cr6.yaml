@@ -1,12 +1,12 @@
 # Parameters of the CR-6 driver node (cr6_driver/driver). Pass with
 #   --ros-args --params-file params/cr6.yaml -p port:=/dev/ttyUSB0
-cr6_driver:
+/**/cr6_driver:
   ros__parameters:
     port: /dev/ttyUSB0        # pyserial URL: a device, loop://, socket://host:port, or a pty
     servo_port: ''            # the SSC-32's own port if it has a cable of its own; empty: port
     sonar_port: ''            # the sonar board's own port, likewise; empty: port
     baud: 115200              # both boards (the SSC-32 default is 115200)
-    calibration_path: params/cr6_calibration.yaml  # leg geometry and servo channels
+    calibration_path: ''      # leg geometry and servo channels (YAML); '': the installed params/cr6_calibration.yaml
     cmd_vel_timeout: 0.5      # s without cmd_vel before the robot stands still
     stride_m: 0.04            # forward step of one push of the tripod gait
     turn_deg: 15.0            # yaw of one push when turning

@@ -1,7 +1,7 @@
 # Parameters of the learner node (fql_policy/learner). Pass with
 #   --ros-args --params-file params/learner.yaml
 # A trained table (params/q_table.yaml) can be given as a second --params-file.
-learner:
+/**/learner:
   ros__parameters:
     fusion: fql               # agent variant: paper, fql or crisp (docs/results.md compares them)
     alpha0: 0.05              # eq. 8: initial learning rate
@@ -21,7 +21,7 @@ learner:
     stamp_tolerance: 0.0      # s allowed between the three stamps of one scan (sim: equal)
     linear_speed: 0.1         # m/s published for forward
     angular_speed: 0.8        # rad/s published for a turn (+ is left, REP 103)
-    reset_service: /sim/reset # Trigger called at episode ends; absent on the robot
+    reset_service: sim/reset  # Trigger called at episode ends (relative: the sim of this namespace); '' on the robot
     save_path: q_table.yaml   # where the Q-table is saved (autosave, ~/save, Ctrl-C, SIGTERM)
     autosave_steps: 5000      # learning steps between saves; 0 saves only on exit
     log_every: 10             # episodes between progress lines and ~/stats messages

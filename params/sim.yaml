@@ -1,6 +1,6 @@
 # Parameters of the sim node (fql_sim/sim). Pass with
 #   --ros-args --params-file params/sim.yaml
-sim:
+/**/sim:
   ros__parameters:
     mode: lockstep            # lockstep: one step per cmd_vel (training); realtime: rate_hz
     rate_hz: 10.0             # realtime: steps per second on the latest command

@@ -1,28 +1,105 @@
-# Shared by the start scripts: set-up, isolation, children that never outlive us.
+# Shared by the start scripts: options, set-up, isolation, children that never
+# outlive us, and an exit status that says which child failed.
 ws=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 root=$(cd "$ws/.." && pwd)
-"$ws/setup.sh" >/dev/null || { echo "set-up failed: run $ws/setup.sh" >&2; exit 1; }
-# shellcheck disable=SC1091
-source "$ws/env.sh"
-export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
-export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-37}
+script=$(basename "$0")
+declare -A opts=() flags=() names=()
 children=()
+extra=()
+
+usage() { sed -n '2,/^set -/{/^#/s/^# \{0,1\}//p}' "$0"; }
+die_usage() {
+  echo "$script: $*" >&2
+  usage >&2
+  exit 2
+}
+
+# parse_options "$@": --NAME VALUE for every key of opts, --NAME for every key of
+# flags (set to 1), -h/--help, and everything after -- into extra.
+parse_options() {
+  while (($#)); do
+    case $1 in
+      --) shift; extra=("$@"); return ;;
+      -h|--help) usage; exit 0 ;;
+      *)
+        if [[ -v "opts[$1]" ]]; then
+          (($# >= 2)) && [[ $2 != --* ]] || die_usage "$1 needs a value"
+          opts[$1]=$2
+          shift 2
+        elif [[ -v "flags[$1]" ]]; then
+          flags[$1]=1
+          shift
+        else
+          die_usage "unknown option $1"
+        fi ;;
+    esac
+  done
+}
+
+setup_workspace() {  # the sim scripts set themselves up
+  "$ws/setup.sh" >/dev/null || { echo "$script: set-up failed: run $ws/setup.sh" >&2; exit 1; }
+  enter_env
+}
+
+check_workspace() {  # on the robot: use the install as it is, never rebuild it
+  [[ -x $ws/.venv/bin/python && -f $ws/install/setup.bash ]] ||
+    { echo "$script: no workspace install: run bash $ws/setup.sh once" >&2; exit 1; }
+  enter_env
+}
+
+enter_env() {
+  # shellcheck disable=SC1091
+  source "$ws/env.sh"
+  export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+  export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-37}
+}
 
 start() {  # start NAME CMD...: a child in the background, its output prefixed
   local name=$1; shift
   # A session of its own: a terminal Ctrl-C reaches only us, and we forward it once.
   setsid "$@" > >(sed -u "s/^/[$name] /") 2>&1 &
   children+=($!)
+  names[$!]=$name
+}
+
+wait_child() {  # wait_child PID: its status; non-zero exits the script naming it
+  local rc=0
+  wait "$1" || rc=$?
+  if ((rc != 0)); then
+    echo "$script: ${names[$1]} failed (exit status $rc)" >&2
+    exit "$rc"
+  fi
+}
+
+wait_any() {  # for nodes that should run until Ctrl-C: any exit is a failure
+  local pid rc=0
+  wait -n -p pid "${children[@]}" || rc=$?
+  echo "$script: ${names[$pid]} exited (status $rc) while the others ran" >&2
+  exit $((rc == 0 ? 1 : rc))
+}
+
+run_for() {  # run_for SECONDS: the children run that long; one that ends sooner failed
+  local pid rc=0 timer
+  sleep "$1" &
+  timer=$!
+  wait -n -p pid "${children[@]}" "$timer" || rc=$?
+  [[ $pid == "$timer" ]] && return
+  echo "$script: ${names[$pid]} exited (status $rc) before $1 s" >&2
+  exit $((rc == 0 ? 1 : rc))
 }
 
 stop_children() {
   local pid
   for pid in "${children[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
   for pid in "${children[@]}"; do
-    for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
-    kill -KILL "$pid" 2>/dev/null || true
+    for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+    if kill -0 "$pid" 2>/dev/null; then
+      echo "$script: ${names[$pid]} ignored SIGINT for 10 s: killing it" >&2
+      kill -KILL "$pid" 2>/dev/null || true
+    fi
   done
   wait 2>/dev/null || true
+  children=()
 }
 trap stop_children EXIT
 trap 'echo "stopping (Ctrl-C)"; exit 130' INT TERM
@@ -38,5 +115,5 @@ start_robot() {  # start_robot PORT TABLE [learner args...]: driver + learner on
   # On the robot the three readings of a scan are stamped when they arrive.
   start learner "$(exe fql_policy learner)" --ros-args \
     --params-file "$root/params/learner.yaml" --params-file "$table" \
-    -p learning:=false -p reset_service:=/none -p stamp_tolerance:=0.01 "$@"
+    -p learning:=false -p "reset_service:=''" -p stamp_tolerance:=0.01 "$@"
 }

@@ -5,20 +5,12 @@ set -euo pipefail
 # shellcheck source=lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-port=/dev/ttyUSB0
-table=$root/params/q_table.yaml
-extra=()
-while (($#)); do
-  case $1 in
-    --port) port=$2; shift 2 ;;
-    --table) table=$(realpath -m "$2"); shift 2 ;;
-    --) shift; extra=("$@"); break ;;
-    -h|--help) sed -n '2,3p' "$0"; exit 0 ;;
-    *) echo "run_robot.sh: unknown option $1" >&2; exit 2 ;;
-  esac
-done
-[[ -f $table ]] || { echo "run_robot.sh: no table at $table" >&2; exit 2; }
+opts=([--port]=/dev/ttyUSB0 [--table]=$root/params/q_table.yaml)
+parse_options "$@"
+table=$(realpath -m "${opts[--table]}")
+[[ -f $table ]] || { echo "$script: no table at $table" >&2; exit 2; }
+check_workspace
 
-echo "driving the CR-6 on $port with $table (ROS_DOMAIN_ID=$ROS_DOMAIN_ID); Ctrl-C stops"
-start_robot "$port" "$table" "${extra[@]}"
-wait -n "${children[@]}" || true
+echo "driving the CR-6 on ${opts[--port]} with $table (ROS_DOMAIN_ID=$ROS_DOMAIN_ID); Ctrl-C stops"
+start_robot "${opts[--port]}" "$table" "${extra[@]}"
+wait_any

@@ -157,7 +157,7 @@ def test_a_trained_table_drives_the_emulated_robot_without_collisions(launch, tm
     launch('cr6_driver', 'driver', '-p', f'port:={link}', '-p', 'phase_ms:=40')
     learner = launch('fql_policy', 'learner', '--params-file', PARAMS / 'learner.yaml',
                      '--params-file', PARAMS / 'q_table.yaml', '-p', 'learning:=false',
-                     '-p', 'reset_service:=/none', '-p', 'stamp_tolerance:=0.01',
+                     '-p', "reset_service:=''", '-p', 'stamp_tolerance:=0.01',
                      '-p', 'steps_per_episode:=100', '-p', 'log_every:=1')
     learner.wait_output('episodes 3', timeout=60)  # 300 decisions on the robot
     moves = emu.output().count('moved ')

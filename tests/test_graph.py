@@ -142,7 +142,7 @@ def publish_scan(pub_list, probe, ranges):
 
 def test_nan_and_stale_scans_stop_the_robot_without_a_crash(launch, probe):
     learner = launch('fql_policy', 'learner', *LEARNER, '-p', 'sensor_timeout:=1.0',
-                     '-p', 'reset_service:=/none', '-p', 'autosave_steps:=0')
+                     '-p', "reset_service:=''", '-p', 'autosave_steps:=0')
     cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
     pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
     wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
@@ -197,6 +197,6 @@ def test_a_trained_table_loads_and_runs_without_learning(launch, tmp_path):
     learner = launch('fql_policy', 'learner', *LEARNER, '--params-file', path,
                      '-p', 'learning:=false', '-p', 'max_episodes:=2')
     assert learner.wait(60) == 0
-    assert 'running (no learning) with fusion fql from a loaded table' in learner.output()
+    assert f'running (no learning) with fusion fql from the table in {path}' in learner.output()
     assert 'collision rate 0.00' in learner.output()  # spinning in place never collides
     assert load_q_table(path)[1]['episodes'] == 7  # not overwritten

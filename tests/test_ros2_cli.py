@@ -121,4 +121,4 @@ def test_param_dump_of_a_learner_loads_back(launch, tmp_path):
     again = launch('fql_policy', 'learner', '--params-file', dump, '-p', 'learning:=false',
                    '-p', 'max_episodes:=1', '-r', '__node:=learner', log='again')
     assert again.wait(60) == 0, again.output()
-    assert 'from a loaded table' in again.output()
+    assert f'from the table in {dump}' in again.output()

@@ -9,6 +9,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        # A link to the repo's params/, where users edit it; the install carries a copy.
+        ('share/' + package_name + '/params', ['params/cr6_calibration.yaml']),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -1,11 +1,15 @@
 """ros2 run: an executable from the ament index, as ros2run finds it."""
 
 import argparse
+import ctypes
+import functools
 import os
 import shlex
 import signal
 import subprocess
 from pathlib import Path
+
+PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 
 
 def add_parser(verbs, why):
@@ -50,7 +54,20 @@ def main(args):
     cmd = [*shlex.split(args.prefix or ''), str(path), *args.argv]
     # Its own session: a terminal's Ctrl-C reaches only us, and we pass it on once,
     # so a node that saves on SIGINT is not interrupted a second time while saving.
-    proc = subprocess.Popen(cmd, start_new_session=True)
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda s, _frame: proc.send_signal(s))
+    # A closed terminal (SIGHUP) is passed on as SIGTERM, which nodes save on, and
+    # if we are killed outright the kernel sends the node SIGTERM (PR_SET_PDEATHSIG).
+    proc = subprocess.Popen(cmd, start_new_session=True,
+                            preexec_fn=functools.partial(_die_with_parent, os.getpid()))
+    forward = {signal.SIGINT: signal.SIGINT, signal.SIGTERM: signal.SIGTERM,
+               signal.SIGHUP: signal.SIGTERM}
+    for sig, to in forward.items():
+        signal.signal(sig, lambda _s, _frame, to=to: proc.send_signal(to))
     return proc.wait()
+
+
+def _die_with_parent(parent):
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.prctl(PR_SET_PDEATHSIG, signal.SIGTERM) != 0:
+        raise OSError(ctypes.get_errno(), 'prctl(PR_SET_PDEATHSIG) failed')
+    if os.getppid() != parent:  # the wrapper died before prctl took effect
+        os.kill(os.getpid(), signal.SIGTERM)

@@ -5,6 +5,7 @@
 
 import contextlib
 import time
+from collections import deque
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Twist
@@ -13,22 +14,25 @@ from sensor_msgs.msg import Range
 from std_msgs.msg import Bool
 
 from cr6_driver.gait import GaitConfig, phases
-from cr6_driver.kinematics import DEFAULT_CAL, load_calibration
-from cr6_driver.sonar_line import SonarReader
+from cr6_driver.kinematics import default_calibration, load_calibration
+from cr6_driver.sonar_line import ReplyCounter, SonarReader
 from cr6_driver.ssc32 import QUERY, encode_group_move
 from cr6_driver.transport import Port
+from fql_sonar import Action
 from fql_sonar.lifecycle import run
 from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, scan_ranges, twist_to_action
 from fql_sonar.ros_params import Param, declare
 
 GAIT = GaitConfig()
 HEARTBEAT_TIMEOUT = 2.5  # s
+RATE_WINDOW = 5.0  # s over which /diagnostics counts scans
 PARAMS = [
     Param('port', '/dev/ttyUSB0', 'pyserial URL of the robot (servo board and sonar)'),
     Param('servo_port', '', 'SSC-32 port if it has its own cable; empty: port'),
     Param('sonar_port', '', 'sonar board port if it has its own cable; empty: port'),
     Param('baud', 115200, 'baud rate of both boards', 300, 4000000),
-    Param('calibration_path', str(DEFAULT_CAL), 'leg geometry and servo channels (YAML)'),
+    Param('calibration_path', '',
+          'leg geometry and servo channels (YAML); empty: the one installed with cr6_driver'),
     Param('cmd_vel_timeout', 0.5, 's without cmd_vel before the robot stands', 0.05, 60.0),
     Param('stride_m', GAIT.stride_m, 'forward step of the gait', 0.0, 0.2),
     Param('turn_deg', GAIT.turn_deg, 'yaw of one turning step', 0.0, 45.0),
@@ -45,15 +49,17 @@ class DriverNode(Node):
         super().__init__('cr6_driver')
         v = declare(self, PARAMS)
         self.v = v
-        self.cal = load_calibration(v['calibration_path'])
+        self.cal = load_calibration(v['calibration_path'] or default_calibration())
         self.gait = GaitConfig(v['stride_m'], v['turn_deg'], v['lift_m'], v['phase_ms'])
-        self.cycles = {a: phases(self.cal, a, self.gait) for a in (None, 0, 1, 2)}
+        self.cycles = {a: phases(self.cal, a, self.gait) for a in (None, *Action)}
         for action, cycle in self.cycles.items():
             clamped = sorted({leg for _, legs in cycle for leg in legs})
             if clamped:  # sent clamped, never past a limit; the user should know
+                name = 'standing' if action is None else action.name.lower()
                 self.get_logger().warning(
-                    f'gait for {action}: {", ".join(clamped)} out of reach or past a joint '
+                    f'gait for {name}: {", ".join(clamped)} out of reach or past a joint '
                     'limit; clamped. Check stride_m, turn_deg, lift_m and the calibration.')
+        # One protocol per port, owning its counters: only that port's thread writes them.
         self.reader = SonarReader()
         self.sonar_pubs = [self.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
@@ -61,14 +67,19 @@ class DriverNode(Node):
         self.create_subscription(Bool, 'e_stop', self.on_e_stop, 10)
         servo_url = v['servo_port'] or v['port']
         sonar_url = v['sonar_port'] or v['port']
-        self.servo = Port(servo_url, v['baud'], self.on_servo_data, self.on_port_state)
-        self.sonar = self.servo if sonar_url == servo_url else Port(
-            sonar_url, v['baud'], self.on_sonar_data, self.on_port_state)
+        if sonar_url == servo_url:  # one cable: sonar lines and Q replies interleave
+            self.replies = self.reader
+            self.servo = self.sonar = Port(servo_url, v['baud'], self.on_sonar_data,
+                                           self.on_port_state)
+        else:
+            self.replies = ReplyCounter()
+            self.servo = Port(servo_url, v['baud'], self.replies.feed, self.on_port_state)
+            self.sonar = Port(sonar_url, v['baud'], self.on_sonar_data, self.on_port_state)
         self.action = None  # what the gait is doing; None stands
         self.phase = 0
         self.last_cmd = 0.0
         self.e_stop = False
-        self.scan_times = []
+        self.scan_times = deque(maxlen=10_000)  # appended by the sonar thread
         self.latency = None  # s from the last new command to its first servo move
         self.create_timer(v['phase_ms'] / 1000.0, self.on_phase)
         self.create_timer(0.1, self.on_reconnect)
@@ -77,13 +88,7 @@ class DriverNode(Node):
         self.create_timer(1.0, self.on_heartbeat)
         self.on_reconnect()
 
-    # Serial side (ReaderThread): decode, publish; never raise.
-    def on_servo_data(self, data):
-        if self.sonar is self.servo:  # one cable: the sonar lines and Q replies come here
-            self.on_sonar_data(data)
-        else:
-            self.reader.replies += data.count(b'.') + data.count(b'+')
-
+    # Serial side (the port's reader thread): decode, publish; never raise.
     def on_sonar_data(self, data):
         for scan in self.reader.feed(data):
             self.publish_scan(scan)
@@ -91,8 +96,9 @@ class DriverNode(Node):
     def on_heartbeat(self):
         """Q once a second; no reply for HEARTBEAT_TIMEOUT s: the board is not answering."""
         now = time.monotonic()
-        if self.reader.replies != self.replies_seen:
-            self.replies_seen, self.last_reply = self.reader.replies, now
+        replies = self.replies.replies
+        if replies != self.replies_seen:
+            self.replies_seen, self.last_reply = replies, now
             if self.board_silent:
                 self.board_silent = False
                 self.get_logger().info('SSC-32 answering again')
@@ -111,7 +117,6 @@ class DriverNode(Node):
                 stamp, ranges, self.v['min_range_m'], self.v['max_range_m'],
                 self.v['field_of_view']), strict=True):
             pub.publish(msg)
-        self.scan_times = [t for t in self.scan_times if time.monotonic() - t < 5.0]
         self.scan_times.append(time.monotonic())
 
     def on_port_state(self, url, state, detail):
@@ -171,8 +176,13 @@ class DriverNode(Node):
         if self.servo.up and not was_up:
             self.send_phase()  # a fresh port: put the robot where the gait thinks it is
 
+    def scan_rate(self):
+        """Scans per second over the last RATE_WINDOW s, from the clock: 0 when they stop."""
+        now = time.monotonic()
+        return sum(1 for t in list(self.scan_times) if now - t < RATE_WINDOW) / RATE_WINDOW
+
     def publish_diagnostics(self):
-        rate = len(self.scan_times) / 5.0
+        rate = self.scan_rate()
         watchdog = 'e-stop' if self.e_stop else ('walking' if self.action is not None
                                                  else 'standing')
         values = {'servo port': f'{self.servo.url} {self.servo.state}',
@@ -181,17 +191,26 @@ class DriverNode(Node):
                   'scans': str(self.reader.scans), 'scan rate (Hz)': f'{rate:.1f}',
                   'watchdog': watchdog,
                   'twist to servo (ms)': f'{(self.latency or 0.0) * 1e3:.2f}',
-                  **{f'dropped {k}': str(n) for k, n in self.reader.dropped.items()}}
-        ports_up = self.servo.up and self.sonar.up
-        up = ports_up and not self.board_silent
+                  'port losses': str(self.servo.losses + (
+                      self.sonar.losses if self.sonar is not self.servo else 0)),
+                  **{f'dropped {k}': str(n) for k, n in dict(self.reader.dropped).items()}}
+        level, message = self.health(rate)
         status = DiagnosticStatus(
-            level=DiagnosticStatus.OK if up else DiagnosticStatus.ERROR,
-            name='cr6_driver', hardware_id=self.v['port'],
-            message='running' if up else ('SSC-32 not answering' if ports_up else 'port down'),
+            level=level, name='cr6_driver', hardware_id=self.v['port'], message=message,
             values=[KeyValue(key=k, value=val) for k, val in values.items()])
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = self.get_clock().now().to_msg()
         self.diag_pub.publish(msg)
+
+    def health(self, rate):
+        """(level, message) of /diagnostics; the worst problem wins."""
+        if not (self.servo.up and self.sonar.up):
+            return DiagnosticStatus.ERROR, 'port down'
+        if self.board_silent:
+            return DiagnosticStatus.ERROR, 'SSC-32 not answering'
+        if rate == 0.0:
+            return DiagnosticStatus.WARN, f'no sonar scans for {RATE_WINDOW:.0f} s'
+        return DiagnosticStatus.OK, 'running'
 
     def stand_and_close(self):
         self.action = None

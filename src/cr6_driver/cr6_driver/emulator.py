@@ -9,15 +9,17 @@ checksums, sensor faults, and a hang-up (the pty closes, and comes back on --lin
 """
 
 import argparse
+import contextlib
 import math
 import os
 import select
+import signal
 import sys
 import time
 from pathlib import Path
 
 from cr6_driver.gait import body_motion
-from cr6_driver.kinematics import DEFAULT_CAL, load_calibration
+from cr6_driver.kinematics import default_calibration, load_calibration
 from cr6_driver.sonar_line import encode_sonar
 from cr6_driver.ssc32 import DONE, MOVING, decode_group_move
 from fql_sim.world import GridWorld, WorldConfig
@@ -28,7 +30,8 @@ def parse_args(argv=None):
     p = argparse.ArgumentParser(prog='emulator', description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--link', type=Path, help='keep a symlink to the current pty here')
-    p.add_argument('--calibration', type=Path, default=DEFAULT_CAL)
+    p.add_argument('--calibration', type=Path,
+                   help='leg geometry and servo channels; default: the installed one')
     p.add_argument('--rate', type=float, default=10.0, help='sonar lines per second')
     p.add_argument('--seed', type=int, default=1)
     p.add_argument('--garbage-every', type=int, default=0, help='garbage after every N lines')
@@ -88,6 +91,8 @@ class Robot:
 class Pty:
     def __init__(self, link):
         self.master, self.slave = os.openpty()
+        # A line nobody reads drops bytes, as a real cable does; it must not block us.
+        os.set_blocking(self.master, False)
         self.path = os.ttyname(self.slave)
         if link:
             tmp = link.with_name(link.name + '.tmp')
@@ -96,6 +101,10 @@ class Pty:
             tmp.replace(link)
         print(f'pty {self.path}', flush=True)
 
+    def send(self, data):
+        with contextlib.suppress(BlockingIOError):  # nobody reads: lost on the line
+            os.write(self.master, data)
+
     def close(self):
         os.close(self.master)
         os.close(self.slave)
@@ -103,8 +112,11 @@ class Pty:
 
 def main(argv=None):
     args = parse_args(argv)
+    # A shell's `&` starts us with SIGINT ignored; SIGTERM should stop us the same way.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
-        cal = load_calibration(args.calibration)
+        cal = load_calibration(args.calibration or default_calibration())
     except ValueError as err:
         sys.exit(f'emulator: {err}')
     world = GridWorld(WorldConfig(), seed=args.seed)
@@ -134,11 +146,11 @@ def main(argv=None):
                 for cmd in commands:
                     reply = None if muted else handle(robot, cmd.strip())
                     if reply:
-                        os.write(pty.master, reply)
+                        pty.send(reply)
             if time.monotonic() >= next_scan:
                 next_scan += 1.0 / args.rate
                 lines += 1
-                os.write(pty.master, scan_line(robot, lines, args))
+                pty.send(scan_line(robot, lines, args))
     except KeyboardInterrupt:
         pass
     finally:

@@ -11,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
 
-# The repo's calibration, found through the symlink install's sources.
-DEFAULT_CAL = Path(__file__).resolve().parents[3] / 'params' / 'cr6_calibration.yaml'
+PACKAGE = 'cr6_driver'
 LEGS = ('left_front', 'left_middle', 'left_rear', 'right_front', 'right_middle', 'right_rear')
 JOINTS = ('coxa', 'femur', 'tibia')
 
@@ -45,6 +45,16 @@ class Calibration:
     stand_reach_m: float
     us_per_degree: float
     legs: tuple  # Leg in LEGS order
+
+
+def default_calibration():
+    """The calibration installed with the package (share/cr6_driver/params)."""
+    try:
+        share = get_package_share_directory(PACKAGE)
+    except PackageNotFoundError as err:
+        raise ValueError(f'{PACKAGE} is not in the ament index (source the workspace\'s '
+                         'install/setup.bash), so it has no default calibration') from err
+    return Path(share) / 'params' / 'cr6_calibration.yaml'
 
 
 def load_calibration(path):

@@ -79,8 +79,10 @@ def decode_sonar(line):
 class SonarReader:
     """Bytes in, scans out. Every line that does not decode is counted and dropped.
 
-    On a cable shared with the SSC-32, its one-byte `Q` replies (`.`, `+`) land before
-    the next frame's `$`: they are counted in `replies`, not as garbage.
+    On a cable shared with the SSC-32, its one-byte `Q` replies (`.`, `+`) land between
+    frames: they are counted in `replies` as they arrive, not when the next line ends,
+    so a silent sonar does not hide a healthy servo board. Only the reader thread
+    writes the counters; other threads read them.
     """
 
     scans: int = 0
@@ -93,6 +95,7 @@ class SonarReader:
         out = []
         self._buffer += data
         while True:
+            self._take_replies()
             end = self._buffer.find(b'\n')
             if end < 0:
                 if len(self._buffer) > MAX_LINE:
@@ -103,15 +106,20 @@ class SonarReader:
             del self._buffer[:end + 1]
             start = line.rfind(b'$')
             if start > 0:  # noise glued before a frame: drop it, keep the frame
-                prefix = line[:start]
-                junk = prefix.replace(b'.', b'').replace(b'+', b'')
-                self.replies += len(prefix) - len(junk)
-                if junk:
-                    self._reject(junk)
+                self._reject(line[:start])
                 line = line[start:]
             scan = self._decode(line)
             if scan is not None:
                 out.append(scan)
+
+    def _take_replies(self):
+        """Count and remove the reply bytes before the first frame start."""
+        start = self._buffer.find(b'$')
+        head = self._buffer if start < 0 else self._buffer[:start]
+        junk = head.replace(b'.', b'').replace(b'+', b'')
+        if len(junk) != len(head):
+            self.replies += len(head) - len(junk)
+            self._buffer[:len(head)] = junk
 
     def _reject(self, junk):
         if len(junk) > MAX_LINE:
@@ -135,3 +143,13 @@ class SonarReader:
             return None
         self.scans += 1
         return scan
+
+
+@dataclass
+class ReplyCounter:
+    """The servo board's own cable: every byte is a `Q` reply (`.` done, `+` moving)."""
+
+    replies: int = 0
+
+    def feed(self, data):
+        self.replies += data.count(b'.') + data.count(b'+')

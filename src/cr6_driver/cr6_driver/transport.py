@@ -1,27 +1,28 @@
-"""A serial port by URL that reads on a pyserial ReaderThread and reopens after loss."""
+"""A serial port by URL, read on a thread of its own, reopened after any loss.
+
+pyserial's ReaderThread catches only SerialException, but `in_waiting` raises
+OSError (EIO) during a hang-up and the thread then dies unreported; this reader
+treats every exception as a loss, reports it once, and closes the dead Serial
+before the port is reopened.
+"""
 
 import contextlib
 import threading
 import time
 
 import serial
-from serial.threaded import Protocol, ReaderThread
 
-
-class _Feed(Protocol):
-    def __init__(self, on_data, on_lost):
-        self.on_data, self.on_lost = on_data, on_lost
-
-    def data_received(self, data):
-        self.on_data(data)
-
-    def connection_lost(self, exc):
-        self.on_lost(exc)
+READ_ERRORS = (serial.SerialException, OSError, TypeError, ValueError)
 
 
 class Port:
     """open() and write() never raise: a failure marks the port down, and
-    reconnect() (called from a timer) retries with exponential backoff."""
+    reconnect() (called from a timer) retries with exponential backoff.
+
+    on_data(bytes) runs on the reader thread; on_state(url, state, detail) runs on
+    whichever thread saw the change, once per change. A deliberate close() is
+    not reported as a loss.
+    """
 
     def __init__(self, url, baud, on_data, on_state, backoff=(0.2, 1.0)):
         self.url, self.baud = url, baud
@@ -29,9 +30,11 @@ class Port:
         self.backoff_min, self.backoff_max = backoff
         self.delay = self.backoff_min
         self.next_try = 0.0
+        self.serial = None
         self.thread = None
-        self.lock = threading.Lock()
+        self.lock = threading.Lock()  # serial, thread and state change together
         self.state = 'closed'
+        self.losses = 0
 
     @property
     def up(self):
@@ -43,43 +46,72 @@ class Port:
             self.on_state(self.url, state, detail)
 
     def reconnect(self):
-        if self.up or time.monotonic() < self.next_try:
-            return
-        try:
-            ser = serial.serial_for_url(self.url, baudrate=self.baud, timeout=0.1)
-        except (serial.SerialException, OSError, ValueError) as err:
-            self.next_try = time.monotonic() + self.delay
-            self.delay = min(self.delay * 2, self.backoff_max)
-            self._set('down', str(err))
-            return
-        self.thread = ReaderThread(ser, lambda: _Feed(self.on_data, self._lost))
-        self.thread.start()
-        self.delay = self.backoff_min
-        self._set('open')
+        with self.lock:
+            if self.up or time.monotonic() < self.next_try:
+                return
+            try:
+                ser = serial.serial_for_url(self.url, baudrate=self.baud, timeout=0.1)
+            except (serial.SerialException, OSError, ValueError) as err:
+                self._backoff()
+                self._set('down', str(err))
+                return
+            self.serial = ser
+            self.thread = threading.Thread(target=self._read, args=(ser,), daemon=True,
+                                           name=f'serial {self.url}')
+            self.delay = self.backoff_min
+            self._set('open')
+            self.thread.start()
 
-    def _lost(self, exc):
+    def _backoff(self):
         self.next_try = time.monotonic() + self.delay
-        self._set('down', str(exc) if exc else 'closed by the other end')
+        self.delay = min(self.delay * 2, self.backoff_max)
+
+    def _read(self, ser):
+        detail = 'closed by the other end'
+        try:
+            while ser.is_open:
+                data = ser.read(ser.in_waiting or 1)
+                if data:
+                    self.on_data(data)
+        except READ_ERRORS as err:
+            detail = str(err) or type(err).__name__
+        except Exception as err:  # noqa: BLE001 - a bug in on_data must not kill reading
+            detail = f'reader stopped by {type(err).__name__}: {err}'
+        self._lost(ser, detail)
+
+    def _lost(self, ser, detail):
+        with self.lock:
+            if ser is not self.serial:
+                return  # closed on purpose, or already replaced
+            self._drop_serial()
+            self.losses += 1
+            self._backoff()
+            self._set('down', detail)
+
+    def _drop_serial(self):
+        ser, self.serial, self.thread = self.serial, None, None
+        if ser is not None:
+            with contextlib.suppress(READ_ERRORS):  # a port that is gone is closed already
+                ser.close()
 
     def write(self, data):
         with self.lock:
             if not self.up:
                 return False
             try:
-                self.thread.write(data)
+                self.serial.write(data)
                 return True
-            except (serial.SerialException, OSError) as err:
+            except READ_ERRORS as err:
+                self._drop_serial()
+                self.losses += 1
+                self._backoff()
                 self._set('down', str(err))
-                self.close_thread()
                 return False
-
-    def close_thread(self):
-        thread, self.thread = self.thread, None
-        if thread is not None:
-            with contextlib.suppress(serial.SerialException, OSError):
-                thread.close()
 
     def close(self):
         with self.lock:
-            self.close_thread()
+            thread = self.thread
+            self._drop_serial()
             self.state = 'closed'
+        if thread is not None and thread is not threading.current_thread():
+            thread.join(1.0)

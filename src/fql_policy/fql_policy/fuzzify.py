@@ -9,13 +9,15 @@ from fql_sonar.ranges import to_centimetres
 def phi(obs_m, min_range_m=0.02, max_range_m=2.5, threshold=1e-3):
     """Normalised activations of the active states, the rest zeroed.
 
-    obs_m (..., 3) -> (..., 27). Raises ValueError for an invalid scan (NaN).
+    The dominant state always stays active, so any threshold in [0, 1) leaves a
+    state to act on. obs_m (..., 3) -> (..., 27). Raises ValueError for an invalid
+    scan (NaN).
     """
     cm = to_centimetres(obs_m, min_range_m, max_range_m)
     if np.isnan(cm).any():
         raise ValueError(f'invalid scan (NaN reading): {obs_m}')
     act = normalise(activations(cm))
-    act[act < threshold] = 0.0
+    act[(act < threshold) & (act < act.max(axis=-1, keepdims=True))] = 0.0
     return normalise(act)
 
 

@@ -4,9 +4,11 @@
     ros2 run fql_policy learner --ros-args --params-file params/q_table.yaml -p learning:=false
 """
 
+import sys
 import time
 from collections import deque
 from math import nan
+from pathlib import Path
 
 import numpy as np
 from geometry_msgs.msg import Twist
@@ -19,9 +21,19 @@ from std_srvs.srv import Trigger
 
 from fql_policy.agent import AgentConfig
 from fql_policy.online import OnlineConfig, OnlineLearner
-from fql_policy.qtable import MODEL, QTableError, q_from_params, save_q_table
+from fql_policy.qtable import (
+    COUNTS,
+    MODEL,
+    QTableError,
+    keep_backup,
+    params_files,
+    q_from_params,
+    save_q_table,
+    table_sources,
+)
 from fql_sonar.lifecycle import run
 from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
+from fql_sonar.ranges import reading_error
 from fql_sonar.ros_params import Param, declare
 
 STATS_LABELS = ('episodes', 'mean_reward', 'collision_rate', 'mean_steps', 'steps_per_s',
@@ -51,22 +63,28 @@ PARAMS = [
           0.0, 1.0),
     Param('linear_speed', 0.1, 'm/s of forward', 0.0, 10.0),
     Param('angular_speed', 0.8, 'rad/s of a turn', 0.0, 10.0),
-    Param('reset_service', '/sim/reset', 'std_srvs/Trigger that starts a new episode, if any'),
+    # Relative: under a namespace (/r1) it is /r1/sim/reset, that robot's own sim.
+    Param('reset_service', 'sim/reset',
+          'std_srvs/Trigger that starts a new episode; empty: none (the robot)'),
     Param('save_path', 'q_table.yaml', 'where the Q-table is saved'),
     Param('autosave_steps', 5000, 'learning steps between saves; 0 saves only on exit', 0,
           10**9),
     Param('log_every', 10, 'episodes between progress lines', 1, 10**6),
     Param('seed', 0, 'seed of the exploration', 0, 2**31 - 1),
-    Param('episodes', 0, 'episodes behind the loaded table (counts on)', 0, 2**62),
-    Param('steps', 0, 'learning steps behind the loaded table (counts on)', 0, 2**62),
 ]
+NO_TABLE = ('learning:=false runs a trained table, and none was loaded: pass one with '
+            '--params-file params/q_table.yaml (after params/learner.yaml)')
 
 
 class LearnerNode(Node):
-    def __init__(self):
+    def __init__(self, argv=None):
         super().__init__('learner')
         v = declare(self, PARAMS)
         self.q_params = self._declare_table()
+        loaded = bool(self.q_params['q_table'])
+        source = self._table_source(argv if argv is not None else sys.argv, loaded)
+        if not v['learning'] and not loaded:
+            raise QTableError(NO_TABLE)
         if v['fusion'] == 'paper_probe':
             raise ValueError('fusion paper_probe needs a world to probe: use `train`')
         agent = AgentConfig(variant=v['fusion'], alpha0=v['alpha0'], epsilon0=v['epsilon0'],
@@ -75,17 +93,25 @@ class LearnerNode(Node):
         config = OnlineConfig(agent, v['learning'], v['fuzzy_reward'], v['collision_penalty'],
                               v['turn_cost'], v['collision_distance'], v['clear_distance'],
                               v['steps_per_episode'])
-        q = q_from_params(self.q_params, 'parameters: ') if self.q_params['q_table'] else None
+        q = q_from_params(self.q_params, 'parameters: ') if loaded else None
         self.learner = OnlineLearner(config, q=q, seed=v['seed'])
         self.v = v
-        self.base_episodes, self.base_steps = v['episodes'], v['steps']
+        self.base_episodes = self.q_params['episodes'] or 0
+        self.base_steps = self.q_params['steps'] or 0
+        if v['learning'] and not _same_file(source, v['save_path']):
+            backup = keep_backup(v['save_path'])
+            if backup:
+                self.get_logger().warning(
+                    f'save_path {v["save_path"]} holds a table this run did not load from it: '
+                    f'kept a copy as {backup}')
 
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', CMD_VEL_QOS)
         self.stats_pub = self.create_publisher(Float64MultiArray, '~/stats', 10)
         for k, topic in enumerate(SONAR_TOPICS):
             self.create_subscription(Range, topic, lambda m, k=k: self.on_range(k, m), SONAR_QOS)
         self.create_service(Trigger, '~/save', self.on_save)
-        self.reset_client = self.create_client(Trigger, v['reset_service'])
+        self.reset_client = (self.create_client(Trigger, v['reset_service'])
+                             if v['reset_service'] else None)
         self.create_timer(v['sensor_timeout'] / 2, self.on_watchdog)
         self.finished = Future()
 
@@ -99,28 +125,61 @@ class LearnerNode(Node):
         self.started = time.monotonic()
         self.latencies = deque(maxlen=2000)  # s, last Range in to Twist out
         what = 'learning' if v['learning'] else 'running (no learning)'
-        source = 'a loaded table' if q is not None else 'a zero table'
-        self.get_logger().info(f'{what} with fusion {v["fusion"]} from {source}')
+        origin = (f'the table in {source}' if source else 'a loaded table') if loaded else \
+            'a zero table'
+        self.get_logger().info(f'{what} with fusion {v["fusion"]} from {origin}')
 
     def _declare_table(self):
-        """The Q-table and its model, from a params file when one is given."""
-        declared = self.declare_parameter('q_table', Parameter.Type.DOUBLE_ARRAY)
-        params = {'q_table': declared.value or []}  # None when no file gives one
-        for key, default in MODEL.items():
+        """The Q-table, its model and counts, from a params file when one is given.
+
+        Declared with a type and no default: a file that leaves a key out must not
+        have it filled in by the node, or an incomplete table would pass the checks.
+        """
+        params = {}
+        for key, example in {'q_table': [0.0], **MODEL, **dict.fromkeys(COUNTS, 0)}.items():
             try:
-                params[key] = self.declare_parameter(key, default).value
-            except Exception as err:  # a wrong type in the file
+                params[key] = self.declare_parameter(key, Parameter.Type.from_parameter_value(
+                    example)).value
+            except Exception as err:  # a wrong type in the file: strings, ints, objects
                 raise QTableError(f'parameters: {key}: {err}') from err
+        params['q_table'] = params['q_table'] or []
         if params['q_table']:
             q_from_params(params, 'parameters: ')  # refuse a mismatch now, naming the field
+            missing = [k for k in COUNTS if params[k] is None]
+            if missing:
+                raise QTableError(f'parameters: missing {", ".join(missing)}: not a complete '
+                                  'Q-table file (cut short?)')
         return params
 
+    def _table_source(self, argv, loaded):
+        """The params file the table came from; refuses a table meant for another node."""
+        fqn = self.get_fully_qualified_name()
+        source, others = table_sources(params_files(argv), fqn)
+        if not loaded and others:
+            path, key = others[0]
+            raise QTableError(f'{path} holds a table for node "{key}", but this node is '
+                              f'"{fqn}": rename the key, or start the node with -r __node:=...')
+        return source
+
+    def can_reset(self):
+        return self.reset_client is not None and self.reset_client.service_is_ready()
+
     def on_range(self, k, msg):
+        error = reading_error(msg.range, msg.min_range, msg.max_range)
+        if error:
+            self.reject(SONAR_TOPICS[k], error)
+            return
         self.pending[k] = msg
         if any(m is None for m in self.pending):
             return
         stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in self.pending]
-        if max(stamps) - min(stamps) > self.v['stamp_tolerance']:
+        spread = max(stamps) - min(stamps)
+        if spread > self.v['stamp_tolerance']:
+            self.get_logger().warning(
+                f'the three sonar stamps differ by {spread:.4f} s, more than stamp_tolerance '
+                f'{self.v["stamp_tolerance"]} s: waiting for a matching scan (a source that '
+                'stamps each reading on its own needs a larger stamp_tolerance)',
+                throttle_duration_sec=5.0)
             return  # not one scan yet: wait for the rest of the newest
         scan, self.pending = self.pending, [None, None, None]
         self.last_scan_time = received = time.monotonic()
@@ -135,12 +194,24 @@ class LearnerNode(Node):
         if published:
             self.latencies.append(published - received)
 
+    def reject(self, topic, error):
+        """A message that cannot be read: drop it, stop the robot, say which field."""
+        self.pending = [None, None, None]
+        self.learner.interrupt()
+        self.stop()
+        self.get_logger().warning(f'dropped a Range on {topic}: {error}; robot stopped',
+                                  throttle_duration_sec=2.0)
+
+    def stop(self):
+        self.last_twist = Twist()
+        self.cmd_pub.publish(self.last_twist)
+
     def process(self, stamp, scan):
         """Act on one scan; returns when the Twist went out, or None."""
         self.last_stamp = stamp
         ranges = [m.range for m in scan]
-        decision = self.learner.on_scan(ranges, scan[1].min_range, scan[1].max_range,
-                                        self.reset_client.service_is_ready())
+        decision = self.learner.on_scan(ranges, [m.min_range for m in scan],
+                                        [m.max_range for m in scan], self.can_reset())
         if decision.event == 'invalid':
             self.get_logger().warning(f'invalid scan {ranges}: stopping, not learning',
                                       throttle_duration_sec=2.0)
@@ -158,14 +229,14 @@ class LearnerNode(Node):
     def on_episode_end(self):
         if self.v['learning']:
             self.update_table_params()
-        episodes = len(self.learner.finished)
+        episodes = self.learner.episodes
         last = self.v['max_episodes'] and episodes >= self.v['max_episodes']
         if last or episodes % self.v['log_every'] == 0:
             self.log_stats()
         if last:
             self.finished.set_result(True)  # main() saves on the way out
             return
-        if self.reset_client.service_is_ready():
+        if self.can_reset():
             self.waiting_reset = True
             self.held_scan = None
             self.reset_client.call_async(Trigger.Request()).add_done_callback(self.on_reset_done)
@@ -182,8 +253,7 @@ class LearnerNode(Node):
         if self.waiting_reset or time.monotonic() - self.last_scan_time < self.v['sensor_timeout']:
             return
         self.learner.interrupt()
-        self.last_twist = Twist()
-        self.cmd_pub.publish(self.last_twist)
+        self.stop()
         self.get_logger().warning(
             f'no sonar scan for {self.v["sensor_timeout"]} s: stopping the robot',
             throttle_duration_sec=5.0)
@@ -212,7 +282,7 @@ class LearnerNode(Node):
             self.save()
 
     def counts(self):
-        return (self.base_episodes + len(self.learner.finished),
+        return (self.base_episodes + self.learner.episodes,
                 self.base_steps + self.learner.agent.steps)
 
     def update_table_params(self):
@@ -221,6 +291,7 @@ class LearnerNode(Node):
         self.set_parameters([
             Parameter('q_table', Parameter.Type.DOUBLE_ARRAY,
                       self.learner.agent.q.ravel().tolist()),
+            *(Parameter(key, value=value) for key, value in MODEL.items()),
             Parameter('episodes', Parameter.Type.INTEGER, episodes),
             Parameter('steps', Parameter.Type.INTEGER, steps),
         ])
@@ -243,7 +314,12 @@ class LearnerNode(Node):
 
 
 def main(args=None):
-    run('learner', LearnerNode, args, errors=(ValueError, QTableError), on_exit=_save_on_exit)
+    run('learner', lambda: LearnerNode(args), args, errors=(ValueError, QTableError),
+        on_exit=_save_on_exit)
+
+
+def _same_file(a, b):
+    return a is not None and Path(a).resolve() == Path(b).resolve()
 
 
 def _save_on_exit(node):

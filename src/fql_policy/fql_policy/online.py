@@ -8,6 +8,7 @@ not learn from the recovery.
 """
 
 import math
+from collections import deque
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
@@ -17,6 +18,8 @@ from fql_policy.agent import Agent, AgentConfig
 from fql_policy.fuzzify import phi as fuzzify
 from fql_sonar import Action
 from fql_sonar.reward import sonar_reward, step_reward
+
+STATS_WINDOW = 20  # episodes behind the logged means
 
 
 @dataclass(frozen=True)
@@ -54,7 +57,8 @@ class OnlineLearner:
         self.config = config or OnlineConfig()
         self.agent = Agent(self.config.agent, seed=seed, q=q)
         self.episode = Episode()
-        self.finished = []  # Episode per ended episode
+        self.episodes = 0  # ended episodes
+        self.finished = deque(maxlen=STATS_WINDOW)  # the latest ended episodes
         self.previous = None  # (phi, choice) awaiting its reward
         self.recovering = False
         self.steps = 0  # closed steps, learning or not
@@ -111,16 +115,17 @@ class OnlineLearner:
     def _end(self, collision):
         self.episode.collision = collision
         self.finished.append(self.episode)
+        self.episodes += 1
         self.episode = Episode()
         self.agent.begin_episode()
         self.previous = None
 
-    def stats(self, window=20):
-        """(episodes, mean reward, collision rate, mean steps) over the last `window`."""
-        recent = self.finished[-window:]
+    def stats(self):
+        """(episodes, mean reward, collision rate, mean steps) over the last STATS_WINDOW."""
+        recent = self.finished
         if not recent:
-            return len(self.finished), math.nan, math.nan, math.nan
-        return (len(self.finished), float(np.mean([e.reward for e in recent])),
+            return self.episodes, math.nan, math.nan, math.nan
+        return (self.episodes, float(np.mean([e.reward for e in recent])),
                 float(np.mean([e.collision for e in recent])),
                 float(np.mean([e.steps for e in recent])))
 

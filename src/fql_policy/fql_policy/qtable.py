@@ -4,8 +4,11 @@ The file carries what is needed to refuse a table that does not fit: its
 shape, the action names and the membership model.
 """
 
+import glob
 import math
 import os
+import re
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -23,6 +26,11 @@ MODEL = {
     'membership_centres_cm': [float(c) for c in CENTRES_CM],
     'membership_spread': float(SPREAD),
 }
+
+
+# A complete table also says how much training is behind it: a file cut short after
+# q_table would otherwise restart the counts at 0.
+COUNTS = ('episodes', 'steps')
 
 
 class QTableError(ValueError):
@@ -45,8 +53,12 @@ def save_q_table(path, q, node=NODE, **meta):
                           sort_keys=False, width=100)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    # Left by a save that was killed between mkstemp and rename; nothing else writes them.
+    for stale in path.parent.glob(f'.{glob.escape(path.name)}.*.tmp'):
+        stale.unlink(missing_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
     try:
+        os.fchmod(fd, 0o666 & ~_umask())  # mkstemp's 0600 would hide the table from others
         with os.fdopen(fd, 'w') as f:
             f.write(text)
             f.flush()
@@ -60,6 +72,23 @@ def save_q_table(path, q, node=NODE, **meta):
         os.fsync(dir_fd)
     finally:
         os.close(dir_fd)
+
+
+def _umask():
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+def keep_backup(path):
+    """Copy path to path.bak (when it exists) before a table not loaded from it
+    replaces it; returns the backup's path or None."""
+    path = Path(path)
+    if not path.exists():
+        return None
+    backup = path.with_name(path.name + '.bak')
+    shutil.copy2(path, backup)
+    return backup
 
 
 def _param_value(key, value):
@@ -102,8 +131,8 @@ def q_from_params(params, where=''):
     Raises QTableError naming the field that is missing, corrupt or mismatched.
     """
     for key, expected in MODEL.items():
-        if key not in params:
-            raise QTableError(f'{where}missing {key}')
+        if params.get(key) is None:
+            raise QTableError(f'{where}missing {key}: not a complete Q-table file')
         value = params[key]
         if (list(value) if isinstance(value, list | tuple) else value) != expected:
             raise QTableError(f'{where}{key} is {value!r}, this model needs {expected!r}')
@@ -118,3 +147,45 @@ def q_from_params(params, where=''):
     if not np.isfinite(q).all():
         raise QTableError(f'{where}q_table holds NaN or inf')
     return q
+
+
+def node_matches(key, fqn):
+    """Whether a params-file key (`learner`, `/ns/learner`, `/**`, `/*/learner`) applies
+    to the node with fully qualified name fqn, as rcl matches them."""
+    parts = [p for p in str(key).split('/') if p]
+    pattern = ''.join('(/[^/]+)*' if p == '**' else '/[^/]+' if p == '*' else '/' + re.escape(p)
+                      for p in parts)
+    return re.fullmatch(pattern or '/', fqn) is not None
+
+
+def params_files(argv):
+    """The --params-file paths in a command line's --ros-args sections, in order."""
+    files, in_ros = [], False
+    for k, arg in enumerate(argv):
+        if arg == '--ros-args':
+            in_ros = True
+        elif arg == '--':
+            in_ros = False
+        elif in_ros and arg == '--params-file' and k + 1 < len(argv):
+            files.append(Path(argv[k + 1]))
+    return files
+
+
+def table_sources(files, fqn):
+    """(the file the node's q_table comes from or None, [(file, key)] of tables in
+    those files that are for other nodes). Unreadable files are rcl's to report."""
+    source, others = None, []
+    for path in files:
+        try:
+            doc = yaml.safe_load(Path(path).read_text())
+        except (OSError, UnicodeDecodeError, yaml.YAMLError):
+            continue
+        for key, body in (doc.items() if isinstance(doc, dict) else ()):
+            params = body.get('ros__parameters') if isinstance(body, dict) else None
+            if not isinstance(params, dict) or 'q_table' not in params:
+                continue
+            if node_matches(key, fqn):
+                source = Path(path)
+            else:
+                others.append((Path(path), key))
+    return source, others

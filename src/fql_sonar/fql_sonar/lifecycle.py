@@ -1,42 +1,91 @@
-"""main() for every node: init, clear errors for bad arguments, clean Ctrl-C."""
+"""main() for every node: init, clear errors for bad arguments, a clean stop on signals."""
 
+import os
+import signal
 import sys
+import threading
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.signals import SignalHandlerOptions
+
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+class StopRequest:
+    """SIGINT and SIGTERM ask the spin loop to stop; the context stays valid.
+
+    rclpy's own handlers shut the context down at once, so whatever a node does on
+    the way out (save its table, stand the robot up, log) would meet a dead context.
+    The signal's byte on a wakeup pipe lets a thread trigger a guard condition,
+    which wakes the executor even while it waits in C.
+    """
+
+    def __init__(self):
+        self.requested = False
+        self._read_fd, write_fd = os.pipe()
+        os.set_blocking(write_fd, False)
+        signal.set_wakeup_fd(write_fd)
+        for sig in STOP_SIGNALS:  # also lifts a SIG_IGN inherited from a shell's `&`
+            signal.signal(sig, self._on_signal)
+
+    def _on_signal(self, _sig, _frame):
+        self.requested = True
+
+    def wake(self, node):
+        """From now on a signal also wakes the node's executor."""
+        guard = node.create_guard_condition(lambda: None)
+
+        def relay():
+            while os.read(self._read_fd, 1):
+                self.requested = True
+                guard.trigger()
+
+        threading.Thread(target=relay, daemon=True, name='signal relay').start()
 
 
 def run(name, make_node, args=None, errors=(ValueError,), on_exit=None):
-    """Spin make_node() until Ctrl-C, SIGTERM or node.finished (a Future) is done.
+    """Spin make_node() until SIGINT, SIGTERM or node.finished (a Future) is done.
 
     Bad arguments or parameters print one line and exit with status 2.
-    on_exit(node) runs on every exit after the node was made (saving, standing up).
+    on_exit(node) runs on every exit after the node was made (saving, standing up),
+    with the node's context still valid.
     """
     try:
-        rclpy.init(args=args)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as err:  # rcl's own parser raises RCLError with the reason
         sys.exit(f'{name}: bad arguments: {err}')
+    stop = StopRequest()
     try:
         node = make_node()
     except errors as err:
         rclpy.try_shutdown()
         print(f'{name}: {err}', file=sys.stderr, flush=True)
         sys.exit(2)
+    stop.wake(node)
     try:
-        finished = getattr(node, 'finished', None)
-        if finished is None:
-            rclpy.spin(node)
-        else:
-            rclpy.spin_until_future_complete(node, finished)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except Exception:
-        # A signal between two waits makes rclpy raise RCLError ("context is not
-        # valid") instead of ExternalShutdownException: that is a shutdown too.
-        if rclpy.ok():
-            raise
+        spin(node, getattr(node, 'finished', None), stop)
     finally:
         if on_exit:
             on_exit(node)
         node.destroy_node()
         rclpy.try_shutdown()
+
+
+def spin(node, finished=None, stop=None):
+    """Run callbacks until `stop` is requested or `finished` (a Future) is done.
+
+    Not rclpy.spin_until_future_complete: in Jazzy it adds a done-callback to the
+    future on every wake, so a node that runs for days grows without bound. The
+    future is only ever completed inside a callback, and spin_once returns after
+    each callback, so checking it between callbacks is enough.
+    """
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        while (rclpy.ok() and not (stop is not None and stop.requested)
+               and not (finished is not None and finished.done())):
+            executor.spin_once()
+    finally:
+        executor.remove_node(node)
+        executor.shutdown()

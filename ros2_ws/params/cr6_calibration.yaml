@@ -1,0 +1,1 @@
+/work/main/src/cr6_driver/../../params/cr6_calibration.yaml

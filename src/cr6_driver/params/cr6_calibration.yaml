@@ -1,0 +1,1 @@
+../../../params/cr6_calibration.yaml

@@ -1,0 +1,152 @@
+"""The learner under bad input, over real DDS: bad Range fields, tables that cannot
+run the robot, tables it must not overwrite, and namespaced graphs."""
+
+import math
+
+import numpy as np
+import pytest
+import yaml
+from geometry_msgs.msg import PoseStamped, Twist
+from helpers import PARAMS, wait_for
+from sensor_msgs.msg import Range
+from std_srvs.srv import Trigger
+
+from fql_policy.qtable import load_q_table, save_q_table
+from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, scan_ranges
+
+pytestmark = pytest.mark.ros
+SIM = ('--params-file', PARAMS / 'sim.yaml')
+LEARNER = ('--params-file', PARAMS / 'learner.yaml')
+ROBOT = (*LEARNER, '-p', "reset_service:=''", '-p', 'autosave_steps:=0')
+
+
+def moving(t):
+    return t.linear.x != 0.0 or t.angular.z != 0.0
+
+
+@pytest.mark.parametrize(('sensor', 'field', 'value', 'message'), [
+    (1, 'min_range', 3.0, 'range limits must satisfy 0 <= min_range < max_range, got 3.0 and'),
+    (0, 'min_range', math.nan, 'min_range is nan'),
+    (2, 'max_range', math.inf, 'max_range is inf'),
+    (1, 'range', -0.5, 'range is -0.5: a distance cannot be negative'),
+])
+def test_a_bad_range_field_is_dropped_the_robot_stops_and_the_learner_lives(
+        launch, probe, tmp_path, sensor, field, value, message):
+    learner = launch('fql_policy', 'learner', *ROBOT, '-p', f'save_path:={tmp_path}/q.yaml')
+    cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
+    pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+    wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
+
+    def answer(bad, move):
+        count = len(cmds)
+
+        def answered():
+            msgs = scan_ranges(probe.node.get_clock().now().to_msg(), [2.0] * 3, 0.02, 2.5)
+            if bad:
+                setattr(msgs[sensor], field, value)
+            for pub, msg in zip(pubs, msgs, strict=True):
+                pub.publish(msg)
+            return any(moving(c) == move for c in cmds[count:])
+
+        wait_for(answered, what=f'{"a move" if move else "a stop"}')
+
+    answer(bad=False, move=True)
+    answer(bad=True, move=False)
+    learner.wait_output(f'dropped a Range on {SONAR_TOPICS[sensor]}: {message}')
+    answer(bad=False, move=True)  # good input after bad: back to work
+    assert learner.popen.poll() is None and 'Traceback' not in learner.output()
+
+
+def test_an_active_threshold_above_every_state_still_runs(launch, tmp_path):
+    launch('fql_sim', 'sim', *SIM)
+    learner = launch('fql_policy', 'learner', *LEARNER, '-p', 'active_threshold:=0.5',
+                     '-p', 'max_episodes:=5', '-p', f'save_path:={tmp_path}/q.yaml')
+    assert learner.wait(60) == 0, learner.output()
+    assert 'episodes 5' in learner.output()
+
+
+def table_doc(**changes):
+    params = {'q_table': [1.0] * 81, 'q_table_shape': [27, 3],
+              'actions': ['forward', 'turn_left', 'turn_right'],
+              'membership_centres_cm': [0.0, 125.0, 250.0], 'membership_spread': 1500.0,
+              'fusion': 'fql', 'episodes': 3, 'steps': 30}
+    for key, value in changes.items():
+        if value is None:
+            del params[key]
+        else:
+            params[key] = value
+    return {'learner': {'ros__parameters': params}}
+
+
+REFUSED = {
+    'no table at all': (None, 'learning:=false runs a trained table, and none was loaded'),
+    'an empty file': ('', 'learning:=false runs a trained table, and none was loaded'),
+    'another node name': (
+        yaml.safe_dump({'driver': table_doc()['learner']}),
+        'holds a table for node "driver", but this node is "/learner"'),
+    'no model keys': (
+        yaml.safe_dump(table_doc(q_table_shape=None, actions=None, membership_centres_cm=None,
+                                 membership_spread=None)), 'missing q_table_shape'),
+    'no counts (cut short)': (yaml.safe_dump(table_doc(episodes=None, steps=None)),
+                              'missing episodes, steps: not a complete Q-table file'),
+    'strings': (yaml.safe_dump(table_doc(q_table=['a'] * 81)),
+                "parameters: q_table: Trying to set parameter 'q_table'"),
+    'integers': (yaml.safe_dump(table_doc(q_table=[1] * 81)), 'INTEGER_ARRAY'),
+    'a python object': ("learner:\n  ros__parameters:\n    q_table: "
+                        "!!python/object:os.system ['echo hi']\n", 'STRING_ARRAY'),
+}
+
+
+@pytest.mark.parametrize('case', list(REFUSED))
+def test_deploy_mode_refuses_a_table_that_cannot_run_the_robot(launch, tmp_path, case):
+    text, message = REFUSED[case]
+    args = ['-p', 'learning:=false']
+    if text is not None:
+        path = tmp_path / 'q.yaml'
+        path.write_text(text)
+        args = ['--params-file', path, *args]
+    learner = launch('fql_policy', 'learner', *LEARNER, *args)
+    assert learner.wait(30) == 2, learner.output()
+    assert message in learner.output() and 'Traceback' not in learner.output()
+
+
+def test_learning_keeps_a_copy_of_a_table_it_did_not_load(launch, tmp_path):
+    out = tmp_path / 'q.yaml'
+    save_q_table(out, np.full((27, 3), 5.0), fusion='fql', episodes=77, steps=7700)
+    launch('fql_sim', 'sim', *SIM)
+    first = launch('fql_policy', 'learner', *LEARNER, '-p', f'save_path:={out}',
+                   '-p', 'max_episodes:=2', log='first')
+    assert first.wait(60) == 0
+    backup = tmp_path / 'q.yaml.bak'
+    assert load_q_table(backup)[1]['episodes'] == 77  # the trained table survives
+    assert load_q_table(out)[1]['episodes'] == 2
+    first.wait_output(f'kept a copy as {backup}')
+    backup.unlink()
+    again = launch('fql_policy', 'learner', *LEARNER, '--params-file', out,
+                   '-p', f'save_path:={out}', '-p', 'max_episodes:=2', log='again')
+    assert again.wait(60) == 0
+    assert not backup.exists()  # loaded from save_path: training on, no copy needed
+    assert load_q_table(out)[1]['episodes'] == 4  # the counts go on
+
+
+def test_two_namespaced_pairs_each_reset_their_own_sim(launch, probe):
+    root_poses = probe.collect(PoseStamped, '/sim/pose', 10)
+    launch('fql_sim', 'sim', *SIM, log='root')
+    reset = probe.node.create_client(Trigger, '/sim/reset')
+    assert reset.wait_for_service(20)
+    calls = []  # each of our resets makes the root sim publish one pose
+
+    def reset_until_heard():
+        calls.append(reset.call_async(Trigger.Request()))
+        return wait_for(calls[-1].done, what='our reset') and root_poses
+
+    wait_for(reset_until_heard, what='a pose from the root sim')
+    learners = []
+    for ns in ('r1', 'r2'):
+        launch('fql_sim', 'sim', *SIM, '-r', f'__ns:=/{ns}', log=ns)
+        learners.append(launch('fql_policy', 'learner', *LEARNER, '-r', f'__ns:=/{ns}',
+                               '-p', 'max_episodes:=20', '-p', f'save_path:=q_{ns}.yaml', log=ns))
+    for learner in learners:
+        assert learner.wait(90) == 0, learner.output()
+        assert 'episodes 20' in learner.output()
+    assert len(root_poses) <= len(calls) + 1  # + the start's: nobody else reset the root sim
