@@ -191,3 +191,24 @@ def test_a_board_that_stops_answering_q_is_reported(launch, tmp_path, probe):
     wait_for(lambda: board(diags[-1]) == 'not answering Q'
              and diags[-1].status[0].level == DiagnosticStatus.ERROR, what='an ERROR status')
     assert driver.popen.poll() is None
+
+
+def values_of(diag):
+    return {kv.key: kv.value for kv in diag.status[0].values}
+
+
+def test_a_silent_sonar_on_a_shared_cable_leaves_the_board_answering(launch, tmp_path, probe):
+    # Q replies used to wait in the line buffer for the next sonar newline.
+    _, link = emulator(launch, tmp_path, '--sonar-silent-after', 2)
+    driver = launch('cr6_driver', 'driver', '-p', f'port:={link}')
+    diags = probe.collect(DiagnosticArray, '/diagnostics', 10)
+    wait_for(lambda: diags and float(values_of(diags[-1])['scan rate (Hz)']) > 1.0,
+             what='scans')
+    # The rate comes from the clock: it falls to 0 with no new scan to prune it.
+    wait_for(lambda: values_of(diags[-1])['scan rate (Hz)'] == '0.0', timeout=15,
+             what='the scan rate falling to 0')
+    last = diags[-1]
+    assert values_of(last)['servo board'] == 'answering'
+    assert last.status[0].level == DiagnosticStatus.WARN
+    assert last.status[0].message == 'no sonar scans for 5 s'
+    assert 'not answering' not in driver.output()

@@ -122,3 +122,39 @@ def test_param_dump_of_a_learner_loads_back(launch, tmp_path):
                    '-p', 'max_episodes:=1', '-r', '__node:=learner', log='again')
     assert again.wait(60) == 0, again.output()
     assert f'from the table in {dump}' in again.output()
+
+
+def node_pid(wrapper):
+    """The node that `ros2 run` started, from the wrapper's children."""
+    def child():
+        path = f'/proc/{wrapper.pid}/task/{wrapper.pid}/children'
+        with open(path) as f:
+            pids = f.read().split()
+        return int(pids[0]) if pids else None
+
+    return wait_for(child, what='the node under ros2 run')
+
+
+def alive(pid):
+    try:
+        with open(f'/proc/{pid}/stat') as f:
+            return f.read().split()[2] != 'Z'
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.parametrize('sig', [signal.SIGKILL, signal.SIGHUP])
+def test_ros2_run_takes_its_node_down_with_it(tmp_path, sig):
+    out = tmp_path / 'q.yaml'
+    wrapper = subprocess.Popen([ROS2, 'run', 'fql_policy', 'learner', '--ros-args',
+                                '-p', f'save_path:={out}', '-p', 'autosave_steps:=0'],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                               cwd=tmp_path, start_new_session=True)
+    pid = node_pid(wrapper)
+    for line in wrapper.stdout:
+        if 'learning with fusion' in line:
+            break
+    wrapper.send_signal(sig)  # a closed terminal, or kill -9 of the wrapper
+    wrapper.wait(10)
+    wait_for(lambda: not alive(pid), what='the node to exit')
+    load_q_table(out)  # it got SIGTERM, so it saved on the way out

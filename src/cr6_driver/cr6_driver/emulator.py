@@ -41,6 +41,8 @@ def parse_args(argv=None):
     p.add_argument('--hangup-for', type=float, default=1.0, help='s before it comes back')
     p.add_argument('--mute-after', type=float, default=0.0,
                    help='s after which the servo board stops answering (a hung SSC-32)')
+    p.add_argument('--sonar-silent-after', type=float, default=0.0,
+                   help='s after which the sonar board sends nothing (the SSC-32 still answers)')
     return p.parse_args(argv)
 
 
@@ -150,7 +152,9 @@ def main(argv=None):
             if time.monotonic() >= next_scan:
                 next_scan += 1.0 / args.rate
                 lines += 1
-                pty.send(scan_line(robot, lines, args))
+                silent = args.sonar_silent_after and now - started > args.sonar_silent_after
+                if not silent:
+                    pty.send(scan_line(robot, lines, args))
     except KeyboardInterrupt:
         pass
     finally:

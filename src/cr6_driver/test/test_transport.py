@@ -1,4 +1,5 @@
 import os
+import threading
 import time
 
 from cr6_driver.transport import Port
@@ -38,3 +39,64 @@ def test_reads_and_writes_through_a_pty_and_sees_the_hang_up():
     assert states == ['open', 'down']
     port.close()
     os.close(slave)
+
+
+class LinkedPty:
+    """A pty behind a stable symlink, as a USB adapter that comes back after a hang-up."""
+
+    def __init__(self, link):
+        self.link = link
+        self.master = None
+
+    def plug(self):
+        self.master, self.slave = os.openpty()
+        tmp = self.link.with_name(self.link.name + '.tmp')
+        tmp.unlink(missing_ok=True)
+        tmp.symlink_to(os.ttyname(self.slave))
+        tmp.replace(self.link)
+
+    def hang_up(self):
+        os.close(self.master)
+        os.close(self.slave)
+
+
+def open_fds():
+    return len(os.listdir('/proc/self/fd'))
+
+
+def wait(condition, timeout=5.0):
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, 'timed out'
+        time.sleep(0.001)
+
+
+def test_two_ports_survive_200_hang_ups_under_load(tmp_path):
+    ptys = [LinkedPty(tmp_path / f'port{k}') for k in range(2)]
+    got = [[], []]
+    states = [[], []]
+    ports = [Port(str(p.link), 115200, got[k].append,
+                  lambda url, state, detail, k=k: states[k].append(state), backoff=(0.001, 0.002))
+             for k, p in enumerate(ptys)]
+    fds = None
+    for cycle in range(200):
+        for p, port in zip(ptys, ports, strict=True):
+            p.plug()
+            wait(lambda port=port: (port.reconnect(), port.up)[1])
+        for p in ptys:  # load: the reader is busy when the line drops
+            os.write(p.master, b'$SONAR,1,2,3*00\r\n' * 50)
+        wait(lambda: all(got))
+        if cycle == 10:
+            fds = open_fds()  # after warm-up: nothing may pile up from here on
+        for p in ptys:
+            p.hang_up()
+        for port in ports:
+            wait(lambda port=port: not port.up)
+        for g in got:
+            g.clear()
+    assert [port.losses for port in ports] == [200, 200]  # every reader exit reported
+    assert all(s == ['open', 'down'] * 200 for s in states)
+    assert threading.active_count() < 5  # no reader thread left behind
+    assert open_fds() <= fds + 2  # each dead Serial was closed before the reopen
+    for port in ports:
+        port.close()

@@ -127,3 +127,25 @@ def test_stats_over_recent_episodes():
 def test_bad_config_is_refused():
     with pytest.raises(ValueError, match='collision_distance'):
         OnlineConfig(collision_distance=0.5, clear_distance=0.2)
+
+
+def test_a_threshold_above_every_state_keeps_the_dominant_one():
+    from fql_policy.fuzzify import phi
+
+    ranges = [0.6, 0.6, 0.6]  # near and middle alike on every side: 8 states at 0.22 or less
+    full = phi(ranges, threshold=0.0)
+    assert full.max() < 0.5
+    out = phi(ranges, threshold=0.5)
+    expected = np.zeros(27)
+    expected[full.argmax()] = 1.0
+    assert out.tolist() == expected.tolist()
+    assert phi(ranges, threshold=1e-3).tolist() == pytest.approx(full.tolist(), abs=2e-3)
+
+
+def test_episode_bookkeeping_stays_bounded():
+    from fql_policy.online import STATS_WINDOW
+
+    lrn = OnlineLearner(OnlineConfig(steps_per_episode=1), seed=0)
+    for _ in range(3 * STATS_WINDOW):
+        lrn.on_scan([2.0, 2.0, 2.0], 0.02, 2.5, can_reset=False)
+    assert lrn.episodes > 2 * STATS_WINDOW and len(lrn.finished) == STATS_WINDOW

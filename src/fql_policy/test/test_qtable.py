@@ -139,3 +139,77 @@ def test_a_kill_during_saves_leaves_a_whole_table(tmp_path):
         assert np.all(q == float(meta['episodes']))
     leftovers = [p.name for p in tmp_path.iterdir() if p.name != 'q.yaml']
     assert all(name.endswith('.tmp') for name in leftovers)
+
+
+def test_a_save_removes_temp_files_left_by_a_killed_save(tmp_path):
+    path = tmp_path / 'q.yaml'
+    stale = [tmp_path / '.q.yaml.abc123.tmp', tmp_path / '.q.yaml.xyz.tmp']
+    for s in stale:
+        s.write_text('')
+    other = tmp_path / '.other.yaml.abc.tmp'  # another table's: not ours to remove
+    other.write_text('')
+    save_q_table(path, table())
+    assert not any(s.exists() for s in stale) and other.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['.other.yaml.abc.tmp', 'q.yaml']
+
+
+@pytest.mark.parametrize(('umask', 'mode'), [(0o022, 0o644), (0o077, 0o600), (0o002, 0o664)])
+def test_a_saved_table_follows_the_umask(tmp_path, umask, mode):
+    import os
+
+    old = os.umask(umask)
+    try:
+        save_q_table(tmp_path / 'q.yaml', table())
+    finally:
+        os.umask(old)
+    assert (tmp_path / 'q.yaml').stat().st_mode & 0o777 == mode
+
+
+def test_keep_backup_copies_an_existing_table(tmp_path):
+    from fql_policy.qtable import keep_backup
+
+    path = tmp_path / 'q.yaml'
+    assert keep_backup(path) is None
+    save_q_table(path, table(1), episodes=9, steps=90)
+    assert keep_backup(path) == tmp_path / 'q.yaml.bak'
+    assert load_q_table(tmp_path / 'q.yaml.bak')[1]['episodes'] == 9 and path.exists()
+
+
+@pytest.mark.parametrize(('key', 'fqn', 'matches'), [
+    ('learner', '/learner', True),
+    ('/learner', '/learner', True),
+    ('learner', '/r1/learner', False),
+    ('/**', '/r1/learner', True),
+    ('/**/learner', '/learner', True),
+    ('/**/learner', '/a/b/learner', True),
+    ('/*/learner', '/r1/learner', True),
+    ('/*/learner', '/learner', False),
+    ('/r1/learner', '/r2/learner', False),
+    ('driver', '/learner', False),
+])
+def test_node_matches_like_rcl(key, fqn, matches):
+    from fql_policy.qtable import node_matches
+
+    assert node_matches(key, fqn) is matches
+
+
+def test_params_files_reads_only_ros_args_sections():
+    from pathlib import Path
+
+    from fql_policy.qtable import params_files
+
+    argv = ['learner', '--params-file', 'not-ros.yaml', '--ros-args', '--params-file', 'a.yaml',
+            '-p', 'x:=1', '--', '--params-file', 'b.yaml', '--ros-args', '--params-file', 'c.yaml']
+    assert params_files(argv) == [Path('a.yaml'), Path('c.yaml')]
+
+
+def test_table_sources_tell_ours_from_another_nodes(tmp_path):
+    from fql_policy.qtable import table_sources
+
+    ours, theirs, plain = tmp_path / 'ours.yaml', tmp_path / 'theirs.yaml', tmp_path / 'p.yaml'
+    save_q_table(ours, table())
+    save_q_table(theirs, table(), node='driver')
+    plain.write_text('learner:\n  ros__parameters:\n    seed: 1\n')
+    assert table_sources([plain, ours], '/learner') == (ours, [])
+    assert table_sources([theirs], '/learner') == (None, [(theirs, 'driver')])
+    assert table_sources([ours], '/r1/learner') == (None, [(ours, 'learner')])

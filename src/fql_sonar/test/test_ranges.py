@@ -42,3 +42,25 @@ def test_bad_limits_are_refused(lo, hi):
 def test_action_vocabulary():
     assert [a.name for a in Action] == ['FORWARD', 'TURN_LEFT', 'TURN_RIGHT']
     assert [int(a) for a in Action] == [0, 1, 2]
+
+
+@pytest.mark.parametrize(('r', 'lo', 'hi', 'error'), [
+    (1.0, 0.02, 2.5, None),
+    (math.inf, 0.02, 2.5, None),
+    (-math.inf, 0.02, 2.5, None),
+    (math.nan, 0.02, 2.5, None),  # REP 117: invalid, the learner's to stop on
+    (-0.5, 0.02, 2.5, 'range is -0.5: a distance cannot be negative (REP 117: -inf is too close)'),
+    (1.0, math.nan, 2.5, 'min_range is nan, not a finite number'),
+    (1.0, 0.02, math.inf, 'max_range is inf, not a finite number'),
+    (1.0, 3.0, 1.0, 'range limits must satisfy 0 <= min_range < max_range, got 3.0 and 1.0'),
+    (1.0, -0.1, 1.0, 'range limits must satisfy 0 <= min_range < max_range, got -0.1 and 1.0'),
+])
+def test_reading_error_names_the_field(r, lo, hi, error):
+    from fql_sonar.ranges import reading_error
+
+    assert reading_error(r, lo, hi) == error
+
+
+def test_limits_broadcast_per_sensor():
+    cm = to_centimetres(np.array([0.5, 0.5, 0.5]), [0.02, 0.6, 0.02], [2.5, 2.5, 0.4])
+    assert cm.tolist() == [50.0, 0.0, math.inf]

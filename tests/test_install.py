@@ -1,0 +1,51 @@
+"""A plain (non-symlink) colcon build, run from another folder with its defaults."""
+
+import os
+import subprocess
+
+import pytest
+from helpers import ROOT, Proc, wait_for
+from sensor_msgs.msg import Range
+
+from fql_sonar.messages import SONAR_QOS
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.fixture(scope='module')
+def plain_install(tmp_path_factory):
+    base = tmp_path_factory.mktemp('plain')
+    env = {k: v for k, v in os.environ.items() if k != 'COLCON_DEFAULTS_FILE'}
+    subprocess.run(['colcon', 'build', '--base-paths', ROOT / 'src', '--build-base',
+                    base / 'build', '--install-base', base / 'install'],
+                   cwd=base, env=env, check=True, capture_output=True, timeout=300)
+    return base / 'install'
+
+
+def test_the_calibration_is_a_real_file_under_share(plain_install):
+    cal = plain_install / 'cr6_driver' / 'share' / 'cr6_driver' / 'params' / 'cr6_calibration.yaml'
+    assert cal.is_file() and not cal.is_symlink()
+    assert cal.read_text() == (ROOT / 'params' / 'cr6_calibration.yaml').read_text()
+
+
+def test_driver_and_emulator_run_from_another_folder_with_their_defaults(
+        plain_install, tmp_path, probe):
+    link = tmp_path / 'cr6'
+    procs = []
+    for name, exe, args in (('emulator', 'emulator', ['--link', link]),
+                            ('driver', 'driver', ['--ros-args', '-p', f'port:={link}'])):
+        cmd = (f'cd / && source {plain_install}/setup.bash && '
+               f'exec {plain_install}/cr6_driver/lib/cr6_driver/{exe} '
+               + ' '.join(map(str, args)))
+        procs.append(Proc(['bash', '-c', cmd], tmp_path / f'{name}.log'))
+        if name == 'emulator':
+            wait_for(link.exists, what='the emulator pty')
+    try:
+        fronts = probe.collect(Range, 'sonar/front', SONAR_QOS)
+        wait_for(lambda: len(fronts) >= 5, what='Range from the plain install')
+        for p in procs:
+            assert p.popen.poll() is None, p.output()
+            assert 'cannot read calibration' not in p.output()
+    finally:
+        for p in procs:
+            p.stop()
