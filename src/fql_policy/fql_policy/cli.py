@@ -2,7 +2,23 @@
 
 import argparse
 
+from fql_sim.sonar import SONAR_PRESETS, preset
 from fql_sim.world import WorldConfig
+from fql_sonar.sonar_filter import FilterConfig
+
+# (option, WorldConfig field, type, help); None as a default means "the preset's".
+SONAR_OPTIONS = [
+    ('--cone-deg', 'cone_deg', float, 'beam width in degrees (0: one ray)'),
+    ('--cone-rays', 'cone_rays', int, 'rays that sample the beam'),
+    ('--specular-deg', 'specular_deg', float,
+     'no echo off a flat face met past this incidence (90: always an echo)'),
+    ('--noise-m', 'noise_m', float, 'std dev of range noise, m'),
+    ('--dropout', 'dropout', float, 'probability that an echo is lost at random'),
+    ('--crosstalk', 'crosstalk', float, 'probability of a spurious short reading'),
+    ('--quantum-m', 'quantum_m', float, 'readings rounded to this, m'),
+    ('--sonar-min-range', 'min_range_m', float, 'sonar min range, m'),
+    ('--sonar-max-range', 'max_range_m', float, 'sonar max range, m'),
+]
 
 
 def add_world_options(parser):
@@ -16,17 +32,36 @@ def add_world_options(parser):
                    help='fill probability inside a blob (default %(default)s)')
     g.add_argument('--new-map-each-episode', action='store_true',
                    help='draw a new random map at every reset')
+    s = parser.add_argument_group('sonar (fql_sim.sonar: presets and the literature behind them)')
+    s.add_argument('--sonar-preset', choices=sorted(SONAR_PRESETS), default='ideal',
+                   help='the sonar model (default %(default)s: the paper\'s); the options '
+                   'below change one effect of it')
+    for option, field, kind, text in SONAR_OPTIONS:
+        s.add_argument(option, dest=field, type=kind, default=None, help=text)
+    f = parser.add_argument_group('sonar filter on the agent\'s input (fql_sonar.sonar_filter)')
+    f.add_argument('--hold-scans', type=int, default=0,
+                   help='hold the last near reading over this many lost echoes (0: no filter)')
+    f.add_argument('--hold-below', type=float, default=FilterConfig.hold_below_m,
+                   help='m: only readings nearer than this are held (default %(default)s)')
 
 
 def world_config(args, **overrides):
+    sonar = preset(args.sonar_preset)
+    sonar.update({field: getattr(args, field) for _, field, _, _ in SONAR_OPTIONS
+                  if getattr(args, field) is not None})
     return WorldConfig(
         map_path=args.map_path,
         clusters=args.clusters,
         cluster_radius=args.cluster_radius,
         density=args.density,
         new_map_on_reset=args.new_map_each_episode,
+        **sonar,
         **overrides,
     )
+
+
+def filter_config(args):
+    return FilterConfig(args.hold_scans, args.hold_below)
 
 
 def positive_int(text):

@@ -17,12 +17,13 @@ from pathlib import Path
 import numpy as np
 
 from fql_policy.agent import VARIANTS
-from fql_policy.cli import add_world_options, positive_int, world_config
+from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
 from fql_policy.fuzzify import phi as fuzzify
 from fql_policy.policies import BASELINES, greedy
 from fql_policy.qtable import QTableError, load_q_table
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.world import make_map
+from fql_sonar.sonar_filter import SonarFilter
 
 EVAL_SEED = 10_000  # training uses small seeds; these maps are unseen
 
@@ -48,16 +49,18 @@ def make_policy(args):
     if args.baseline:
         return BASELINES[args.baseline], args.baseline
     q, meta = load_q_table(args.table)
-    variant = args.variant or meta.get('fusion', 'paper')
+    variant = args.variant or meta.get('fusion', 'fql')
     return (lambda phi, rng: greedy(q, variant, phi)), f'{args.table} ({variant})'
 
 
-def run_episodes(policy, config, seeds, rng, maps=None):
+def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None):
     """One episode per seed (its own map and start, or maps[k]). Returns per-episode
-    arrays and the first episode's trajectory as a list of (cell, heading)."""
+    arrays and the first episode's trajectory as a list of (cell, heading).
+    sonar_filter (a FilterConfig) sits between the sonar and the policy."""
     world = BatchedGridWorld(config, seeds, maps=maps)
     obs = world.reset()
     n = world.n
+    filt = SonarFilter(sonar_filter, (n, 3)) if sonar_filter and sonar_filter.hold_scans else None
     alive = np.ones(n, dtype=bool)
     steps = np.zeros(n, dtype=int)
     forward = np.zeros(n, dtype=int)
@@ -67,7 +70,8 @@ def run_episodes(policy, config, seeds, rng, maps=None):
     visited[rows, world.cells[:, 0], world.cells[:, 1]] = True
     path = [(tuple(world.cells[0]), int(world.headings[0]))]
     while alive.any():
-        actions = policy(fuzzify(obs), rng)
+        seen = filt(obs) if filt else obs
+        actions = policy(fuzzify(seen, config.min_range_m, config.max_range_m), rng)
         obs, _, terminated, truncated, info = world.step(actions)
         steps += alive
         forward += alive & (actions == 0)
@@ -102,8 +106,10 @@ def main(argv=None):
     except (QTableError, ValueError) as err:
         sys.exit(f'evaluate: {err}')
     seeds = [args.seed + k for k in range(args.episodes)]
-    result, path = run_episodes(policy, config, seeds, np.random.default_rng(args.seed))
-    figures = {'policy': name, 'max_steps': args.max_steps, **summarise(result)}
+    result, path = run_episodes(policy, config, seeds, np.random.default_rng(args.seed),
+                                sonar_filter=filter_config(args))
+    figures = {'policy': name, 'max_steps': args.max_steps, 'sonar': args.sonar_preset,
+               'hold_scans': args.hold_scans, **summarise(result)}
     if args.plot:
         from fql_policy.plots import plot_trajectory
 

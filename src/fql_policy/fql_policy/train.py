@@ -13,10 +13,11 @@ from pathlib import Path
 import numpy as np
 
 from fql_policy.agent import VARIANTS, Agent, AgentConfig, probe
-from fql_policy.cli import add_world_options, positive_int, world_config
+from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.qtable import save_q_table
 from fql_sim.world import GridWorld, WorldConfig
+from fql_sonar.sonar_filter import SonarFilter
 
 LOG_FIELDS = ['episode', 'reward', 'steps', 'collision', 'alpha', 'epsilon']
 
@@ -58,12 +59,13 @@ def main(argv=None):
                                  turn_cost=args.turn_cost)
     except ValueError as err:
         sys.exit(f'train: {err}')
-    agent, rows = train(agent_cfg, world_cfg, args)
+    agent, rows = train(agent_cfg, world_cfg, args, filter_config(args))
     print(f'train: wrote {args.out} after {len(rows)} episodes, {agent.steps} steps')
 
 
-def train(agent_cfg, world_cfg, args):
+def train(agent_cfg, world_cfg, args, sonar_filter=None):
     world = GridWorld(world_cfg, seed=args.seed)
+    filt = SonarFilter(sonar_filter) if sonar_filter and sonar_filter.hold_scans else None
     agent = Agent(agent_cfg, seed=args.seed + 1)
     fuzzify = Fuzzifier(world_cfg.min_range_m, world_cfg.max_range_m, agent_cfg.active_threshold)
     log = _open_log(args.log)
@@ -79,14 +81,16 @@ def train(agent_cfg, world_cfg, args):
         for episode in range(1, args.episodes + 1):
             obs, _ = world.reset()
             agent.begin_episode()
-            phi = fuzzify(obs)
+            if filt:
+                filt.reset()
+            phi = fuzzify(filt(obs) if filt else obs)
             total, done, collision = 0.0, False, False
             while not done:
                 if agent_cfg.variant == 'paper_probe':
                     probe(agent, phi, world, fuzzify)
                 choice = agent.act(phi)
                 obs, reward, terminated, truncated, info = world.step(choice.action)
-                phi_next = fuzzify(obs)
+                phi_next = fuzzify(filt(obs) if filt else obs)
                 agent.update(phi, choice, reward, phi_next, terminated)
                 phi, total, done = phi_next, total + reward, terminated or truncated
                 collision = info['collision']

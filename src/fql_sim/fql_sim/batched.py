@@ -8,6 +8,7 @@ observations to act on next; `info['final_obs']` holds those that ended episodes
 
 import numpy as np
 
+from fql_sim.sonar import add_faults
 from fql_sim.world import WorldConfig, make_map, random_start
 from fql_sonar.reward import sonar_reward, step_reward
 
@@ -58,13 +59,8 @@ class BatchedGridWorld:
     def _observe(self, idx, flat=None):
         obs = self.sonar[self._flat(idx) if flat is None else flat]
         if self.config.noisy:
-            cfg = self.config
             for row, n in enumerate(np.arange(self.n)[idx]):
-                rng = self.rngs[n]
-                if cfg.noise_m > 0:
-                    obs[row] = np.maximum(obs[row] + rng.normal(0.0, cfg.noise_m, 3), 0.0)
-                if cfg.dropout > 0:
-                    obs[row, rng.random(3) < cfg.dropout] = np.inf
+                obs[row] = add_faults(obs[row], self.config, self.rngs[n])
         return obs
 
     def step(self, actions):

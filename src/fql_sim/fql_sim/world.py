@@ -12,7 +12,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fql_sim.maps import generate_map, load_map
-from fql_sim.rays import ray_table
+from fql_sim.rays import incidence_deg, ray_hits
+from fql_sim.sonar import add_faults, quantise
 from fql_sonar import Action
 from fql_sonar.reward import sonar_reward, step_reward
 
@@ -27,11 +28,16 @@ class WorldConfig:
     map_path: str | None = None
     new_map_on_reset: bool = False
     sonar_angles_deg: tuple[float, ...] = (45.0, 0.0, -45.0)  # left, front, right
-    cone_deg: float = 0.0  # 0: one ray per sonar; else min over 3 rays across the cone
+    # The sonar model; SONAR_PRESETS names sets of these (fql_sim.sonar).
+    cone_deg: float = 0.0  # beam width: 0 casts one ray, else cone_rays across the cone
+    cone_rays: int = 3  # rays that sample a cone; the nearest echo wins
+    specular_deg: float = 90.0  # a flat face met past this incidence sends no echo back
     min_range_m: float = 0.02
     max_range_m: float = 2.5
     noise_m: float = 0.0  # std dev of Gaussian range noise
     dropout: float = 0.0  # probability that a reading is lost (+inf: no echo)
+    crosstalk: float = 0.0  # probability of a spurious short reading (another ping heard)
+    quantum_m: float = 0.0  # readings rounded to this (0.01: the sonar line's whole cm)
     turn_deg: float = 45.0
     forward_cells: int = 1
     max_steps: int = 100
@@ -52,6 +58,10 @@ class WorldConfig:
             (self.forward_cells >= 1, 'forward_cells must be >= 1'),
             (self.max_steps >= 1, 'max_steps must be >= 1'),
             (self.cone_deg >= 0, 'cone_deg must be >= 0'),
+            (self.cone_rays >= 1, 'cone_rays must be >= 1'),
+            (0 <= self.specular_deg <= 90, 'specular_deg must be in [0, 90]'),
+            (0 <= self.crosstalk <= 1, 'crosstalk must be in [0, 1]'),
+            (self.quantum_m >= 0, 'quantum_m must be >= 0'),
             (self.turn_cost >= 0, 'turn_cost must be >= 0'),
             (len(self.sonar_angles_deg) == 3, 'need three sonar angles (left, front, right)'),
         ]
@@ -61,8 +71,8 @@ class WorldConfig:
 
     @property
     def noisy(self):
-        """Readings vary between visits of a pose (noise or dropouts)."""
-        return self.noise_m > 0 or self.dropout > 0
+        """Readings vary between visits of a pose (noise, dropouts or crosstalk)."""
+        return self.noise_m > 0 or self.dropout > 0 or self.crosstalk > 0
 
     @property
     def headings(self):
@@ -88,18 +98,22 @@ class WorldMap:
         k = np.arange(cfg.headings)
         heading = np.radians(cfg.turn_deg) * k
         half = np.radians(cfg.cone_deg) / 2
-        cone = (-half, 0.0, half) if half > 0 else (0.0,)
+        cone = np.linspace(-half, half, cfg.cone_rays) if half > 0 else np.zeros(1)
         offsets = np.radians(np.asarray(cfg.sonar_angles_deg))
-        # Absolute angles of every ray: sonars, their cone edges, and the heading.
-        angles = (heading[:, None, None] + offsets[None, :, None] + np.array(cone)).ravel()
+        # Absolute angles of every ray: sonars, their cone, and the heading.
+        angles = (heading[:, None, None] + offsets[None, :, None] + cone).ravel()
         angles = np.concatenate([angles, heading])
         keys = np.round(np.mod(angles, 2 * np.pi), 9) % np.round(2 * np.pi, 9)
         _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
         max_cells = cfg.max_range_m / cfg.cell_m
-        table = ray_table(self.grid, angles[first], max_cells + 2 * cfg.forward_cells)[inverse]
+        dist, kind = ray_hits(self.grid, angles[first], max_cells + 2 * cfg.forward_cells)
+        table, kind = dist[inverse], kind[inverse]
         n_sonar = cfg.headings * 3 * len(cone)
-        sonar = table[:n_sonar].reshape(cfg.headings, 3, len(cone), *self.grid.shape).min(axis=2)
-        sonar_m = sonar * cfg.cell_m
+        # Specular reflection: a smooth face met at a shallow angle sends the ping away.
+        echo = incidence_deg(angles[:n_sonar], kind[:n_sonar]) <= cfg.specular_deg + 1e-9
+        heard = np.where(echo, table[:n_sonar], np.inf)
+        sonar = heard.reshape(cfg.headings, 3, len(cone), *self.grid.shape).min(axis=2)
+        sonar_m = quantise(sonar * cfg.cell_m, cfg.quantum_m)
         self.sonar_m = np.where(sonar_m > cfg.max_range_m, np.inf, sonar_m)
         steps = cfg.forward_cells * np.stack([np.sin(heading), np.cos(heading)], axis=1)
         self.moves = np.rint(steps).astype(int)
@@ -227,11 +241,8 @@ class GridWorld:
 
     def _observe(self, cell, heading):
         obs = self._sonar[heading, cell[0], cell[1]].copy()
-        cfg = self.config
-        if cfg.noise_m > 0:
-            obs = np.maximum(obs + self.rng.normal(0.0, cfg.noise_m, 3), 0.0)
-        if cfg.dropout > 0:
-            obs[self.rng.random(3) < cfg.dropout] = np.inf
+        if self.config.noisy:
+            obs = add_faults(obs, self.config, self.rng)
         return obs
 
     def pose(self):

@@ -5,6 +5,7 @@ import pytest
 
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.maps import generate_map, load_map, with_walls
+from fql_sim.sonar import preset
 from fql_sim.world import GridWorld, WorldConfig, WorldMap
 from fql_sonar import Action
 
@@ -140,9 +141,10 @@ def test_reset_starts_on_a_free_cell():
         assert w.grid[info['cell']] == 0
 
 
-@pytest.mark.parametrize('noisy', [False, True])
-def test_batched_equals_single_worlds(noisy):
-    cfg = WorldConfig(noise_m=0.01 if noisy else 0.0, dropout=0.05 if noisy else 0.0)
+@pytest.mark.parametrize('sonar', [
+    {}, {'noise_m': 0.01, 'dropout': 0.05}, preset('hc_sr04')], ids=['ideal', 'noisy', 'hc_sr04'])
+def test_batched_equals_single_worlds(sonar):
+    cfg = WorldConfig(**sonar)
     seeds = [3, 4, 5, 6]
     singles = [GridWorld(cfg, seed=s) for s in seeds]
     batch = BatchedGridWorld(cfg, seeds)

@@ -1,0 +1,72 @@
+"""The sonar as an HC-SR04 hears a room: presets, and the per-ping faults (ROS-free).
+
+The deterministic part of the model (the beam sampled by `cone_rays` rays, the
+nearest echo winning, no echo off a flat face met past `specular_deg`, the range
+limits, quantisation) is in the world's ray tables. What changes from one ping to
+the next is here: Gaussian range noise, random loss, crosstalk.
+
+Numbers of the `hc_sr04` preset, and where they come from:
+- 2-400 cm range, 15 degree measuring angle, 3 mm resolution: the HC-SR04 datasheet
+  (Cytron / ElecFreaks, "Ultrasonic Ranging Module HC-SR04").
+- Specular reflection: a smooth wall returns the ping only if its normal is near the
+  beam (R. Kuc and M. W. Siegel, "Physically based simulation model for acoustic sensor
+  robot navigation", IEEE PAMI 9(6), 1987; J. J. Leonard and H. F. Durrant-Whyte,
+  "Directed Sonar Sensing for Mobile Robot Navigation", Kluwer, 1992: "regions of
+  constant depth"; corners and edges return echoes from any angle). The datasheet's 15
+  degrees is the main lobe; the wider lobe at short range makes walls audible up to about
+  30 degrees of incidence, the value used here.
+- 1 cm noise and quantisation: the datasheet's +/- 3 mm is for a flat target head-on;
+  the sonar line carries whole centimetres.
+- 2% random loss and 1% crosstalk: three sensors fired in turn still hear each other's
+  late echoes now and then (Leonard and Durrant-Whyte, ch. 2).
+"""
+
+import numpy as np
+
+SONAR_PRESETS = {
+    # The paper's world: one ray, every echo returns, exact distances.
+    'ideal': dict(cone_deg=0.0, cone_rays=3, specular_deg=90.0, min_range_m=0.02,
+                  max_range_m=2.5, noise_m=0.0, dropout=0.0, crosstalk=0.0, quantum_m=0.0),
+    'hc_sr04': dict(cone_deg=15.0, cone_rays=5, specular_deg=30.0, min_range_m=0.02,
+                    max_range_m=4.0, noise_m=0.01, dropout=0.02, crosstalk=0.01,
+                    quantum_m=0.01),
+}
+
+
+def preset(name):
+    """The WorldConfig fields of a named sonar preset; KeyError names the choices."""
+    try:
+        return dict(SONAR_PRESETS[name])
+    except KeyError:
+        raise KeyError(f'sonar preset must be one of {sorted(SONAR_PRESETS)}, '
+                       f'got {name!r}') from None
+
+
+def quantise(range_m, quantum_m):
+    """Readings rounded to whole quanta (0: unchanged); inf stays inf."""
+    if quantum_m <= 0:
+        return range_m
+    with np.errstate(invalid='ignore'):
+        return np.where(np.isfinite(range_m), np.round(range_m / quantum_m) * quantum_m,
+                        range_m)
+
+
+def add_faults(obs, config, rng):
+    """One ping's noise, loss and crosstalk on the three readings obs (3,) in metres.
+
+    The draws come in a fixed order (noise, loss, crosstalk), each only when its
+    effect is on, so a world and its batched twin stay equal for a seed.
+    """
+    obs = np.array(obs, dtype=float)
+    if config.noise_m > 0:
+        obs = np.maximum(obs + rng.normal(0.0, config.noise_m, 3), 0.0)
+    if config.dropout > 0:
+        obs[rng.random(3) < config.dropout] = np.inf
+    if config.crosstalk > 0:
+        ghost = rng.random(3) < config.crosstalk
+        if ghost.any():
+            # Another sensor's ping heard early: a reading shorter than the truth.
+            top = np.minimum(obs[ghost], config.max_range_m)
+            obs[ghost] = rng.uniform(config.min_range_m, top)
+    obs = quantise(obs, config.quantum_m)
+    return np.where(obs > config.max_range_m, np.inf, obs)

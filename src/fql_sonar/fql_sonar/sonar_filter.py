@@ -1,0 +1,51 @@
+"""A filter on the learner's sonar input: a lost echo right after a near reading is
+not open space (ROS-free).
+
+A smooth wall met at a shallow angle sends the ping away, and the sonar reads +inf
+(REP 117: nothing in range) while the wall is still there. Fuzzy states have no
+memory, so +inf becomes `far` and the table drives on. The filter holds the last
+finite reading for up to `hold_scans` scans when it was nearer than `hold_below_m`;
+a real opening is let through `hold_scans` scans late. Readings that are not lost
+pass unchanged. Works on any shape (..., 3), one row per robot.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class FilterConfig:
+    hold_scans: int = 3  # 0: no filter
+    hold_below_m: float = 1.0  # only a lost echo after a reading nearer than this is held
+
+    def __post_init__(self):
+        if self.hold_scans < 0:
+            raise ValueError(f'hold_scans must be >= 0, got {self.hold_scans}')
+        if not self.hold_below_m > 0:
+            raise ValueError(f'hold_below_m must be > 0, got {self.hold_below_m}')
+
+
+class SonarFilter:
+    def __init__(self, config=None, shape=(3,)):
+        self.config = config or FilterConfig()
+        self.last = np.full(shape, np.inf)  # the last finite reading of each sensor
+        self.held = np.zeros(shape, dtype=int)  # lost scans it has been held for
+
+    def reset(self, rows=None):
+        """Forget the past: a new episode (all rows, or those in `rows`)."""
+        index = slice(None) if rows is None else rows
+        self.last[index] = np.inf
+        self.held[index] = 0
+
+    def __call__(self, ranges_m):
+        r = np.array(ranges_m, dtype=float)
+        cfg = self.config
+        lost = np.isposinf(r)
+        hold = lost & (self.last < cfg.hold_below_m) & (self.held < cfg.hold_scans)
+        out = np.where(hold, self.last, r)
+        self.held = np.where(hold, self.held + 1, 0)
+        seen = np.isfinite(r) | np.isneginf(r)  # -inf is too close: 0; NaN is no reading
+        self.last = np.where(seen, np.maximum(r, 0.0),
+                             np.where(lost & ~hold, np.inf, self.last))
+        return out

@@ -1,0 +1,58 @@
+import math
+
+import numpy as np
+import pytest
+
+from fql_sonar.sonar_filter import FilterConfig, SonarFilter
+
+INF = math.inf
+
+
+def run(filt, scans):
+    return [filt(s).tolist() for s in scans]
+
+
+def test_a_lost_echo_after_a_near_reading_is_held():
+    f = SonarFilter(FilterConfig(hold_scans=2, hold_below_m=1.0))
+    out = run(f, [[0.3, 0.2, 2.0], [INF, INF, INF]])
+    assert out[1] == [0.3, 0.2, INF]  # 2.0 m was not near: its loss is open space
+
+
+def test_a_real_opening_passes_after_hold_scans():
+    f = SonarFilter(FilterConfig(hold_scans=2, hold_below_m=1.0))
+    out = run(f, [[0.3] * 3, [INF] * 3, [INF] * 3, [INF] * 3, [INF] * 3])
+    assert [o[1] for o in out] == [0.3, 0.3, 0.3, INF, INF]  # 2 scans late, then through
+
+
+def test_a_finite_reading_ends_the_hold_and_is_the_new_one_to_hold():
+    f = SonarFilter(FilterConfig(hold_scans=3))
+    out = run(f, [[0.5] * 3, [INF] * 3, [0.4] * 3, [INF] * 3])
+    assert [o[0] for o in out] == [0.5, 0.5, 0.4, 0.4]
+
+
+def test_too_close_is_held_as_zero_and_nan_passes():
+    f = SonarFilter(FilterConfig(hold_scans=1))
+    out = run(f, [[-INF, 0.5, 0.5], [INF, math.nan, 0.5]])
+    assert out[1][0] == 0.0 and math.isnan(out[1][1]) and out[1][2] == 0.5
+
+
+def test_reset_forgets_per_row():
+    f = SonarFilter(FilterConfig(hold_scans=3), shape=(2, 3))
+    f(np.full((2, 3), 0.3))
+    f.reset(rows=[1])
+    out = f(np.full((2, 3), INF))
+    assert out[0].tolist() == [0.3] * 3 and np.all(np.isinf(out[1]))
+
+
+def test_zero_hold_scans_is_no_filter():
+    f = SonarFilter(FilterConfig(hold_scans=0))
+    assert run(f, [[0.3] * 3, [INF] * 3])[1] == [INF] * 3
+
+
+@pytest.mark.parametrize(('kwargs', 'message'), [
+    ({'hold_scans': -1}, 'hold_scans must be >= 0'),
+    ({'hold_below_m': 0.0}, 'hold_below_m must be > 0'),
+])
+def test_bad_settings_are_refused(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        FilterConfig(**kwargs)
