@@ -18,6 +18,10 @@
     steps_per_episode: 100    # episode length; reaching it is truncation, not failure
     max_episodes: 0           # save and exit after this many episodes; 0 runs until Ctrl-C
     sensor_timeout: 0.5       # s without a whole scan before the robot is stopped
+    sonar_hold_scans: 0       # sonar filter: hold the last near reading over this many lost
+                              # echoes (+inf); 0: off (the sim's ideal sonar loses none);
+                              # run_robot.sh uses 3 (docs/results.md: robustness)
+    sonar_hold_below_m: 1.0   # m: only a lost echo after a reading nearer than this is held
     stamp_tolerance: 0.0      # s allowed between the three stamps of one scan (sim: equal)
     linear_speed: 0.1         # m/s published for forward
     angular_speed: 0.8        # rad/s published for a turn (+ is left, REP 103)

@@ -115,5 +115,6 @@ start_robot() {  # start_robot PORT TABLE [learner args...]: driver + learner on
   # On the robot the three readings of a scan are stamped when they arrive.
   start learner "$(exe fql_policy learner)" --ros-args \
     --params-file "$root/params/learner.yaml" --params-file "$table" \
-    -p learning:=false -p "reset_service:=''" -p stamp_tolerance:=0.01 "$@"
+    -p learning:=false -p "reset_service:=''" -p stamp_tolerance:=0.01 \
+    -p sonar_hold_scans:=3 "$@"
 }

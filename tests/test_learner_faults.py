@@ -150,3 +150,32 @@ def test_two_namespaced_pairs_each_reset_their_own_sim(launch, probe):
         assert learner.wait(90) == 0, learner.output()
         assert 'episodes 20' in learner.output()
     assert len(root_poses) <= len(calls) + 1  # + the start's: nobody else reset the root sim
+
+
+def test_the_sonar_filter_holds_a_lost_echo_after_a_near_reading(launch, probe, tmp_path):
+    from fql_sonar.fuzzy import STATE_DIGITS
+
+    q = np.zeros((27, 3))
+    front_far = STATE_DIGITS[:, 1] == 2
+    q[front_far, 0] = 1.0  # forward when the front is far
+    q[~front_far, 1] = 1.0  # else turn left
+    table = tmp_path / 'q.yaml'
+    save_q_table(table, q, fusion='fql', episodes=1, steps=1)
+    learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', table,
+                     '-p', 'learning:=false', '-p', 'sonar_hold_scans:=2')
+    cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
+    pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+    wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
+
+    def answer(front):
+        count = len(cmds)
+        msgs = scan_ranges(probe.node.get_clock().now().to_msg(), [2.0, front, 2.0], 0.02, 2.5)
+        for pub, msg in zip(pubs, msgs, strict=True):
+            pub.publish(msg)
+        wait_for(lambda: len(cmds) > count, what=f'an answer to front {front}')
+        last = cmds[-1]
+        return 'forward' if last.linear.x > 0 else 'turn' if last.angular.z > 0 else 'stop'
+
+    wait_for(lambda: answer(0.3) == 'turn', what='the learner turning at a near wall')
+    answers = [answer(math.inf) for _ in range(4)]
+    assert answers == ['turn', 'turn', 'forward', 'forward'], learner.output()

@@ -35,11 +35,13 @@ from fql_sonar.lifecycle import run
 from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
 from fql_sonar.ranges import reading_error
 from fql_sonar.ros_params import Param, declare
+from fql_sonar.sonar_filter import FilterConfig, SonarFilter
 
 STATS_LABELS = ('episodes', 'mean_reward', 'collision_rate', 'mean_steps', 'steps_per_s',
                 'steps', 'decision_p50_ms', 'decision_p99_ms')
 AGENT = AgentConfig()
 ONLINE = OnlineConfig()
+FILTER = FilterConfig(hold_scans=0)  # the sim's ideal sonar loses no echo
 PARAMS = [
     Param('fusion', AGENT.variant, 'agent variant: paper, fql or crisp'),
     Param('alpha0', AGENT.alpha0, 'eq. 8 initial learning rate', 0.0, 1.0),
@@ -59,6 +61,10 @@ PARAMS = [
     Param('steps_per_episode', ONLINE.steps_per_episode, 'episode length (truncation)', 1, 10**9),
     Param('max_episodes', 0, 'save and exit after this many episodes; 0 runs forever', 0, 10**9),
     Param('sensor_timeout', 0.5, 's without a scan before the robot is stopped', 0.01, 60.0),
+    Param('sonar_hold_scans', FILTER.hold_scans,
+          'hold the last near reading over this many lost echoes (+inf); 0: no filter', 0, 100),
+    Param('sonar_hold_below_m', FILTER.hold_below_m,
+          'm: only a lost echo after a reading nearer than this is held', 0.001, 100.0),
     Param('stamp_tolerance', 0.0, 's between the stamps of one scan (0: equal stamps)',
           0.0, 1.0),
     Param('linear_speed', 0.1, 'm/s of forward', 0.0, 10.0),
@@ -95,6 +101,7 @@ class LearnerNode(Node):
                               v['steps_per_episode'])
         q = q_from_params(self.q_params, 'parameters: ') if loaded else None
         self.learner = OnlineLearner(config, q=q, seed=v['seed'])
+        self.filter = SonarFilter(FilterConfig(v['sonar_hold_scans'], v['sonar_hold_below_m']))
         self.v = v
         self.base_episodes = self.q_params['episodes'] or 0
         self.base_steps = self.q_params['steps'] or 0
@@ -209,7 +216,7 @@ class LearnerNode(Node):
     def process(self, stamp, scan):
         """Act on one scan; returns when the Twist went out, or None."""
         self.last_stamp = stamp
-        ranges = [m.range for m in scan]
+        ranges = self.filter([m.range for m in scan]).tolist()
         decision = self.learner.on_scan(ranges, [m.min_range for m in scan],
                                         [m.max_range for m in scan], self.can_reset())
         if decision.event == 'invalid':
@@ -243,6 +250,7 @@ class LearnerNode(Node):
 
     def on_reset_done(self, future):
         self.waiting_reset = False
+        self.filter.reset()  # a new start: what the sonar heard before is elsewhere
         if future.exception() is not None:
             self.get_logger().warning(f'reset failed: {future.exception()}')
         held, self.held_scan = self.held_scan, None
