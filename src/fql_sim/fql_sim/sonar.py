@@ -66,7 +66,8 @@ def add_faults(obs, config, rng):
         ghost = rng.random(3) < config.crosstalk
         if ghost.any():
             # Another sensor's ping heard early: a reading shorter than the truth.
-            top = np.minimum(obs[ghost], config.max_range_m)
-            obs[ghost] = rng.uniform(config.min_range_m, top)
+            low = config.min_range_m
+            top = np.clip(obs[ghost], low, config.max_range_m)  # at contact the truth is 0
+            obs[ghost] = rng.uniform(low, top)
     obs = quantise(obs, config.quantum_m)
     return np.where(obs > config.max_range_m, np.inf, obs)

@@ -92,3 +92,9 @@ def test_presets_are_world_configs_and_unknown_names_are_refused():
     assert WorldConfig(**preset('ideal')) == WorldConfig()  # the paper's world is the default
     with pytest.raises(KeyError, match="sonar preset must be one of \\['hc_sr04', 'ideal'\\]"):
         preset('srf05')
+
+
+def test_a_ghost_at_contact_stays_within_the_sensor_range():
+    cfg = WorldConfig(crosstalk=1.0, min_range_m=0.02)
+    out = add_faults([0.0, 0.0, 0.5], cfg, np.random.default_rng(0))
+    assert out[0] == out[1] == 0.02 and 0.02 <= out[2] <= 0.5

@@ -23,6 +23,8 @@ class StopRequest:
 
     def __init__(self):
         self.requested = False
+        self._lock = threading.Lock()  # the guard condition lives no longer than the node
+        self._guard = None
         self._read_fd, write_fd = os.pipe()
         os.set_blocking(write_fd, False)
         signal.set_wakeup_fd(write_fd)
@@ -34,14 +36,20 @@ class StopRequest:
 
     def wake(self, node):
         """From now on a signal also wakes the node's executor."""
-        guard = node.create_guard_condition(lambda: None)
+        self._guard = node.create_guard_condition(lambda: None)
+        threading.Thread(target=self._relay, daemon=True, name='signal relay').start()
 
-        def relay():
-            while os.read(self._read_fd, 1):
-                self.requested = True
-                guard.trigger()
+    def _relay(self):
+        while os.read(self._read_fd, 1):
+            self.requested = True
+            with self._lock:
+                if self._guard is not None:
+                    self._guard.trigger()
 
-        threading.Thread(target=relay, daemon=True, name='signal relay').start()
+    def close(self):
+        """Before the node goes: a late signal must not trigger a destroyed guard."""
+        with self._lock:
+            self._guard = None
 
 
 def run(name, make_node, args=None, errors=(ValueError,), on_exit=None):
@@ -68,6 +76,7 @@ def run(name, make_node, args=None, errors=(ValueError,), on_exit=None):
     finally:
         if on_exit:
             on_exit(node)
+        stop.close()
         node.destroy_node()
         rclpy.try_shutdown()
 
