@@ -1,5 +1,8 @@
 """N independent grid worlds stepped at once with numpy, for the experiments.
 
+Both motion modes: grid (flat ray tables) and continuous (the maps stacked in one
+grid, every world's rays cast in one call).
+
 World n behaves exactly like `GridWorld(config, seed=seeds[n])` (or with
 `world_map=maps[n]`) that is reset whenever its episode ends: the batched world
 resets it in the same step (Gymnasium's same-step autoreset). `step` returns the
@@ -8,6 +11,7 @@ observations to act on next; `info['final_obs']` holds those that ended episodes
 
 import numpy as np
 
+from fql_sim import motion
 from fql_sim.sonar import add_faults
 from fql_sim.world import WorldConfig, make_map, random_start
 from fql_sonar.reward import sonar_reward, step_reward
@@ -31,14 +35,20 @@ class BatchedGridWorld:
             raise ValueError(f'all maps must have one shape, got {sorted(shapes)}')
         (self.h, self.w), self.k = shapes.pop(), self.config.headings
         stack = list(unique.values())
+        self.cells = np.zeros((self.n, 2), dtype=int)
+        self.headings = np.zeros(self.n, dtype=int)
+        self.steps = np.zeros(self.n, dtype=int)
+        if self.config.continuous:
+            self.stacked = np.concatenate([m.grid for m in stack])
+            self.row0 = self.map_index * self.h
+            self.xy = np.zeros((self.n, 2))
+            self.theta = np.zeros(self.n)
+            return
         # Flat tables indexed by ((map * K + heading) * H + i) * W + j.
         self.sonar = np.stack([m.sonar_m.transpose(0, 2, 3, 1) for m in stack]).reshape(-1, 3)
         self.blocked = np.stack([m.blocked for m in stack]).ravel()
         self.rewards = np.stack([m.sonar_rewards for m in stack]).ravel()
         self.moves = stack[0].moves
-        self.cells = np.zeros((self.n, 2), dtype=int)
-        self.headings = np.zeros(self.n, dtype=int)
-        self.steps = np.zeros(self.n, dtype=int)
 
     def reset(self):
         for n in range(self.n):
@@ -49,6 +59,10 @@ class BatchedGridWorld:
         free = self.maps[n].free_cells
         self.cells[n], self.headings[n] = random_start(self.rngs[n], free, self.k)
         self.steps[n] = 0
+        if self.config.continuous:
+            c = self.config.cell_m
+            self.xy[n] = (self.cells[n, 1] + 0.5) * c, (self.cells[n, 0] + 0.5) * c
+            self.theta[n] = np.radians(self.config.turn_deg) * self.headings[n]
 
     def _flat(self, idx):
         """Row in the flat tables of the worlds `idx` (a slice or an index array)."""
@@ -57,7 +71,12 @@ class BatchedGridWorld:
         return (base + cells[:, 0]) * self.w + cells[:, 1]
 
     def _observe(self, idx, flat=None):
-        obs = self.sonar[self._flat(idx) if flat is None else flat]
+        if self.config.continuous:
+            xy = self.xy[idx]
+            obs = motion.sense(self.stacked, self.config, xy[:, 0], xy[:, 1], self.theta[idx],
+                               self.row0[idx])
+        else:
+            obs = self.sonar[self._flat(idx) if flat is None else flat]
         if self.config.noisy:
             for row, n in enumerate(np.arange(self.n)[idx]):
                 obs[row] = add_faults(obs[row], self.config, self.rngs[n])
@@ -69,17 +88,21 @@ class BatchedGridWorld:
         and headings (N,) reached before any reset."""
         actions = np.asarray(actions)
         everyone = slice(None)
-        fwd = actions == 0
-        collided = fwd & self.blocked[self._flat(everyone)]
-        move = fwd & ~collided
-        self.cells[move] += self.moves[self.headings[move]]
-        self.headings = (self.headings + _TURN[actions]) % self.k
+        cfg = self.config
+        if cfg.continuous:
+            collided = self._advance(actions)
+            flat = None
+        else:
+            fwd = actions == 0
+            collided = fwd & self.blocked[self._flat(everyone)]
+            move = fwd & ~collided
+            self.cells[move] += self.moves[self.headings[move]]
+            self.headings = (self.headings + _TURN[actions]) % self.k
+            flat = self._flat(everyone)
         self.steps += 1
-        flat = self._flat(everyone)
         final_obs = self._observe(everyone, flat)
         final_obs[np.ix_(collided, self.maps[0].contact)] = 0.0
-        cfg = self.config
-        if cfg.noisy:
+        if cfg.noisy or cfg.continuous:
             sonar = sonar_reward(final_obs, cfg.min_range_m, cfg.max_range_m)
         else:
             sonar = self.rewards[flat]
@@ -90,6 +113,8 @@ class BatchedGridWorld:
             'final_obs': final_obs, 'collision': collided,
             'cells': self.cells.copy(), 'headings': self.headings.copy(),
         }
+        if cfg.continuous:
+            info.update(xy=self.xy.copy(), theta=self.theta.copy())
         done = np.flatnonzero(collided | truncated)
         obs = final_obs.copy()
         for n in done:
@@ -97,6 +122,15 @@ class BatchedGridWorld:
         if len(done):
             obs[done] = self._observe(done)
         return obs, reward, collided, truncated, info
+
+    def _advance(self, actions):
+        forward, turn = motion.action_motion(self.config, actions)
+        x, y, self.theta, collided = motion.advance(
+            self.stacked, self.config, self.xy[:, 0], self.xy[:, 1], self.theta, forward, turn,
+            self.row0)
+        self.xy = np.stack([x, y], axis=1)
+        self.cells = np.stack(motion.cell_of(self.config, x, y), axis=1)
+        return collided
 
 
 _TURN = np.array([0, 1, -1])  # heading change of forward, turn left, turn right

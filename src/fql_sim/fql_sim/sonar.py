@@ -23,6 +23,8 @@ Numbers of the `hc_sr04` preset, and where they come from:
 
 import numpy as np
 
+from fql_sim.rays import incidence_deg
+
 SONAR_PRESETS = {
     # The paper's world: one ray, every echo returns, exact distances.
     'ideal': dict(cone_deg=0.0, cone_rays=3, specular_deg=90.0, min_range_m=0.02,
@@ -40,6 +42,25 @@ def preset(name):
     except KeyError:
         raise KeyError(f'sonar preset must be one of {sorted(SONAR_PRESETS)}, '
                        f'got {name!r}') from None
+
+
+def sonar_rays(config, heading):
+    """Angles heading.shape + (3, cone rays), radians, of every ray of the three sonars
+    of robots with these headings: each sonar's direction and its cone."""
+    half = np.radians(config.cone_deg) / 2
+    cone = np.linspace(-half, half, config.cone_rays) if half > 0 else np.zeros(1)
+    offsets = np.radians(np.asarray(config.sonar_angles_deg, dtype=float))
+    return np.asarray(heading)[..., None, None] + offsets[:, None] + cone
+
+
+def heard(dist_cells, kind, angles, config, axis):
+    """Readings in metres from the hits of a cone's rays along `axis` (dropped): no
+    echo off a flat face met past specular_deg, the nearest echo wins, quantised,
+    +inf past the max range."""
+    echo = incidence_deg(angles, kind) <= config.specular_deg + 1e-9
+    nearest = np.where(echo, dist_cells, np.inf).min(axis=axis)
+    range_m = quantise(nearest * config.cell_m, config.quantum_m)
+    return np.where(range_m > config.max_range_m, np.inf, range_m)
 
 
 def quantise(range_m, quantum_m):

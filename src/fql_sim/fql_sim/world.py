@@ -1,9 +1,11 @@
 """The 40x40 grid world of the paper, with a Gymnasium-style API (no gym needed).
 
-The robot is a particle on a cell centre with one of `360 / turn_deg` headings.
-Forward moves it `forward_cells` cells along the heading (rounded to the grid);
-turns rotate it in place. The sonar and contact distances come from a ray table
-computed once per map, so a step is a few lookups.
+Two motion modes. `grid` (the paper's): the robot is a particle on a cell centre with
+one of `360 / turn_deg` headings; forward moves it `forward_cells` cells along the
+heading (rounded to the grid), turns rotate it in place; the sonar and contact
+distances come from ray tables computed once per map, so a step is a few lookups.
+`continuous` (the gait's): a disc with a continuous pose, strides and turns of the
+gait's sizes, sonar rays cast at every step (fql_sim.motion).
 """
 
 import math
@@ -11,9 +13,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from fql_sim import motion
 from fql_sim.maps import generate_map, load_map
-from fql_sim.rays import incidence_deg, ray_hits
-from fql_sim.sonar import add_faults, quantise
+from fql_sim.rays import ray_hits
+from fql_sim.sonar import add_faults, heard, sonar_rays
 from fql_sonar import Action
 from fql_sonar.reward import sonar_reward, step_reward
 
@@ -38,8 +41,12 @@ class WorldConfig:
     dropout: float = 0.0  # probability that a reading is lost (+inf: no echo)
     crosstalk: float = 0.0  # probability of a spurious short reading (another ping heard)
     quantum_m: float = 0.0  # readings rounded to this (0.01: the sonar line's whole cm)
+    # Motion; MOTIONS (fql_sim.motion) names sets of these.
+    motion: str = 'grid'  # grid (the paper's) or continuous (the gait's)
     turn_deg: float = 45.0
-    forward_cells: int = 1
+    forward_cells: int = 1  # grid: cells of one forward step
+    stride_m: float = 0.04  # continuous: one forward step (the gait's stride)
+    body_radius_m: float = 0.05  # continuous: the robot's disc (grid: half a cell)
     max_steps: int = 100
     fuzzy_reward: bool = True
     collision_penalty: float = -100.0
@@ -56,6 +63,9 @@ class WorldConfig:
             (0 < self.turn_deg <= 180, 'turn_deg must be in (0, 180]'),
             (_whole(360.0 / self.turn_deg), 'turn_deg must divide 360'),
             (self.forward_cells >= 1, 'forward_cells must be >= 1'),
+            (self.motion in motion.MOTIONS, f'motion must be one of {sorted(motion.MOTIONS)}'),
+            (0 < self.stride_m <= self.cell_m, 'stride_m must be in (0, cell_m]'),
+            (0 < self.body_radius_m <= self.cell_m, 'body_radius_m must be in (0, cell_m]'),
             (self.max_steps >= 1, 'max_steps must be >= 1'),
             (self.cone_deg >= 0, 'cone_deg must be >= 0'),
             (self.cone_rays >= 1, 'cone_rays must be >= 1'),
@@ -75,6 +85,10 @@ class WorldConfig:
         return self.noise_m > 0 or self.dropout > 0 or self.crosstalk > 0
 
     @property
+    def continuous(self):
+        return self.motion == 'continuous'
+
+    @property
     def headings(self):
         return round(360.0 / self.turn_deg)
 
@@ -85,7 +99,7 @@ def _whole(x):
 
 @dataclass
 class WorldMap:
-    """A grid and its ray tables; shared by worlds that use the same map."""
+    """A grid and, for grid motion, its ray tables; shared by worlds on the same map."""
 
     grid: np.ndarray
     config: WorldConfig
@@ -95,43 +109,40 @@ class WorldMap:
 
     def __post_init__(self):
         cfg = self.config
-        k = np.arange(cfg.headings)
-        heading = np.radians(cfg.turn_deg) * k
-        half = np.radians(cfg.cone_deg) / 2
-        cone = np.linspace(-half, half, cfg.cone_rays) if half > 0 else np.zeros(1)
-        offsets = np.radians(np.asarray(cfg.sonar_angles_deg))
-        # Absolute angles of every ray: sonars, their cone, and the heading.
-        angles = (heading[:, None, None] + offsets[None, :, None] + cone).ravel()
-        angles = np.concatenate([angles, heading])
+        self.free_cells = np.argwhere(self.grid == 0)
+        # At contact the sonars that look along the heading read 0 (too close).
+        self.contact = np.abs(np.asarray(cfg.sonar_angles_deg)) < 1e-9
+        if not cfg.continuous:  # continuous motion casts its rays at every step
+            self._tables()
+
+    def _tables(self):
+        cfg = self.config
+        heading = np.radians(cfg.turn_deg) * np.arange(cfg.headings)
+        rays = sonar_rays(cfg, heading)  # (headings, 3, cone rays)
+        # Cast each direction once: sonars of one heading look where others' front does.
+        angles = np.concatenate([rays.ravel(), heading])
         keys = np.round(np.mod(angles, 2 * np.pi), 9) % np.round(2 * np.pi, 9)
         _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
         max_cells = cfg.max_range_m / cfg.cell_m
         dist, kind = ray_hits(self.grid, angles[first], max_cells + 2 * cfg.forward_cells)
         table, kind = dist[inverse], kind[inverse]
-        n_sonar = cfg.headings * 3 * len(cone)
-        # Specular reflection: a smooth face met at a shallow angle sends the ping away.
-        echo = incidence_deg(angles[:n_sonar], kind[:n_sonar]) <= cfg.specular_deg + 1e-9
-        heard = np.where(echo, table[:n_sonar], np.inf)
-        sonar = heard.reshape(cfg.headings, 3, len(cone), *self.grid.shape).min(axis=2)
-        sonar_m = quantise(sonar * cfg.cell_m, cfg.quantum_m)
-        self.sonar_m = np.where(sonar_m > cfg.max_range_m, np.inf, sonar_m)
+        n_sonar = rays.size
+        shape = rays.shape + self.grid.shape
+        self.sonar_m = heard(table[:n_sonar].reshape(shape), kind[:n_sonar].reshape(shape),
+                             rays, cfg, axis=2)
         steps = cfg.forward_cells * np.stack([np.sin(heading), np.cos(heading)], axis=1)
         self.moves = np.rint(steps).astype(int)
         step_len = np.hypot(self.moves[:, 0], self.moves[:, 1])
-        along = table[n_sonar:]
-        self.blocked = along < step_len[:, None, None]
-        self.free_cells = np.argwhere(self.grid == 0)
-        # At contact the sonars that look along the heading read 0 (too close).
-        self.contact = np.abs(np.asarray(cfg.sonar_angles_deg)) < 1e-9
+        self.blocked = table[n_sonar:] < step_len[:, None, None]
         # Without noise a pose always reads the same, so its sonar reward is a lookup.
         self.sonar_rewards = sonar_reward(self.sonar_m.transpose(0, 2, 3, 1),
                                           cfg.min_range_m, cfg.max_range_m)
 
     def reward(self, obs_m, collided, turned, heading, i, j):
         """The step reward at pose (heading, i, j); obs_m, what the robot read there,
-        counts only when noise makes readings vary."""
+        counts when readings vary between visits (noise, continuous poses)."""
         cfg = self.config
-        if cfg.noisy:
+        if cfg.noisy or cfg.continuous:
             sonar = sonar_reward(obs_m, cfg.min_range_m, cfg.max_range_m)
         else:
             sonar = self.sonar_rewards[heading, i, j]
@@ -157,7 +168,10 @@ def random_start(rng, free_cells, headings):
 class GridWorld:
     """One world. `reset(*, seed=None) -> (obs, info)`,
     `step(action) -> (obs, reward, terminated, truncated, info)`; obs is the
-    (left, front, right) ranges in metres, shape (3,), +inf past max range."""
+    (left, front, right) ranges in metres, shape (3,), +inf past max range.
+
+    The pose is `cell` and the heading index `heading` in grid motion; in continuous
+    motion, `xy` (metres) and `theta` (radians), with `cell` the cell under it."""
 
     def __init__(self, config=None, seed=None, world_map=None):
         self.config = config or WorldConfig()
@@ -165,6 +179,8 @@ class GridWorld:
         self.map = world_map or make_map(self.config, self.rng)
         self.cell = (0, 0)
         self.heading = 0
+        self.xy = np.zeros(2)
+        self.theta = 0.0
         self.steps = 0
 
     @property
@@ -173,10 +189,11 @@ class GridWorld:
 
     @map.setter
     def map(self, world_map):
-        # Python scalars and row-major views: a step is a handful of lookups.
+        # Python scalars and row-major views: a grid step is a handful of lookups.
         self._map = world_map
-        self._sonar = np.ascontiguousarray(world_map.sonar_m.transpose(0, 2, 3, 1))
-        self._moves = [tuple(int(v) for v in m) for m in world_map.moves]
+        if not self.config.continuous:
+            self._sonar = np.ascontiguousarray(world_map.sonar_m.transpose(0, 2, 3, 1))
+            self._moves = [tuple(int(v) for v in m) for m in world_map.moves]
 
     @property
     def grid(self):
@@ -187,43 +204,100 @@ class GridWorld:
             self.rng = np.random.default_rng(seed)
         if (options or {}).get('new_map') or self.config.new_map_on_reset:
             self.map = make_map(self.config, self.rng)
-        cell, self.heading = random_start(self.rng, self.map.free_cells, self.config.headings)
-        self.cell = (int(cell[0]), int(cell[1]))
-        self.steps = 0
-        return self._observe(self.cell, self.heading), self._info(False)
+        cell, heading = random_start(self.rng, self.map.free_cells, self.config.headings)
+        obs = self.place(cell, heading)
+        return obs, self._info(False)
 
     def place(self, cell, heading):
-        """Put the robot on a free cell (i, j) with heading index `heading`."""
+        """Put the robot on the centre of a free cell (i, j), heading index `heading`."""
         i, j = int(cell[0]), int(cell[1])
         if self.map.grid[i, j]:
             raise ValueError(f'cell {cell} is an obstacle')
-        self.cell = (i, j)
         self.heading = int(heading) % self.config.headings
+        if self.config.continuous:
+            c = self.config.cell_m
+            return self.set_pose((j + 0.5) * c, (i + 0.5) * c,
+                                 math.radians(self.config.turn_deg) * self.heading)
+        self.cell = (i, j)
         self.steps = 0
-        return self._observe(self.cell, self.heading)
+        return self.observe()
+
+    def set_pose(self, x, y, theta):
+        """Continuous motion: put the robot at (x, y) metres, heading theta radians."""
+        if not self.config.continuous:
+            raise ValueError('set_pose needs motion=continuous; use place() on the grid')
+        if motion.overlaps(self.grid, self.config, np.array([x]), np.array([y]))[0]:
+            raise ValueError(f'the robot at ({x}, {y}) overlaps an obstacle')
+        self.xy = np.array([x, y], dtype=float)
+        self.theta = float(np.mod(theta, 2 * np.pi))
+        self.cell = self._cell_of(self.xy)
+        self.steps = 0
+        return self.observe()
 
     def step(self, action):
-        self.cell, self.heading, obs, reward, collided = self._transition(action)
+        obs, reward, collided = self._commit(self._transition(action))
         self.steps += 1
         truncated = not collided and self.steps >= self.config.max_steps
         return obs, reward, collided, truncated, self._info(collided)
+
+    def move(self, forward_m, turn_rad):
+        """Continuous motion: a turn then a stride of any size (the emulator's gait).
+        Returns (obs, collided); no reward, no step count."""
+        fwd, turn = np.array([float(forward_m)]), np.array([float(turn_rad)])
+        obs, _, collided = self._commit(self._continuous(fwd, turn, turned=False))
+        return obs, collided
 
     def peek(self, action):
         """What `step(action)` would give, without moving: (obs, reward, terminated).
 
         Used by the `paper_probe` agent, which tries actions in a copy of the world.
         """
-        _, _, obs, reward, collided = self._transition(action)
+        return self._transition(action)[1:]
+
+    def observe(self):
+        """The readings at the current pose: a new ping, with new faults."""
+        if self.config.continuous:
+            x, y = self.xy[:1], self.xy[1:]
+            return self._ping(motion.sense(self.grid, self.config, x, y,
+                                           np.array([self.theta]))[0])
+        return self._ping(self._sonar[self.heading, self.cell[0], self.cell[1]].copy())
+
+    def _ping(self, obs):
+        return add_faults(obs, self.config, self.rng) if self.config.noisy else obs
+
+    def _commit(self, transition):
+        pose, obs, reward, collided = transition
+        if self.config.continuous:
+            self.xy, self.theta = pose
+            self.cell = self._cell_of(self.xy)
+        else:
+            self.cell, self.heading = pose
         return obs, reward, collided
 
     def _transition(self, action):
+        """(new pose, obs, reward, collided) of an action, not yet taken."""
+        if action not in (Action.FORWARD, Action.TURN_LEFT, Action.TURN_RIGHT):
+            raise ValueError(f'unknown action {action!r}')
+        turned = action != Action.FORWARD
+        if self.config.continuous:
+            return self._continuous(*motion.action_motion(self.config, [action]), turned)
         cell, heading, collided = self._move(action)
-        obs = self._observe(cell, heading)
+        obs = self._ping(self._sonar[heading, cell[0], cell[1]].copy())
         if collided:
             obs[self.map.contact] = 0.0
-        turned = action != Action.FORWARD
         reward = float(self.map.reward(obs, collided, turned, heading, *cell))
-        return cell, heading, obs, reward, collided
+        return (cell, heading), obs, reward, collided
+
+    def _continuous(self, forward_m, turn_rad, turned):
+        x, y, theta, collided = motion.advance(self.grid, self.config, self.xy[:1],
+                                               self.xy[1:], np.array([self.theta]),
+                                               forward_m, turn_rad)
+        obs = self._ping(motion.sense(self.grid, self.config, x, y, theta)[0])
+        collided = bool(collided[0])
+        if collided:
+            obs[self.map.contact] = 0.0
+        reward = float(self.map.reward(obs, collided, turned, 0, 0, 0))
+        return (np.array([x[0], y[0]]), float(theta[0])), obs, reward, collided
 
     def _move(self, action):
         h = self.heading
@@ -231,22 +305,20 @@ class GridWorld:
             return self.cell, (h + 1) % self.config.headings, False
         if action == Action.TURN_RIGHT:
             return self.cell, (h - 1) % self.config.headings, False
-        if action != Action.FORWARD:
-            raise ValueError(f'unknown action {action!r}')
         i, j = self.cell
         if self.map.blocked[h, i, j]:
             return self.cell, h, True  # stops at contact
         di, dj = self._moves[h]
         return (i + di, j + dj), h, False
 
-    def _observe(self, cell, heading):
-        obs = self._sonar[heading, cell[0], cell[1]].copy()
-        if self.config.noisy:
-            obs = add_faults(obs, self.config, self.rng)
-        return obs
+    def _cell_of(self, xy):
+        i, j = motion.cell_of(self.config, xy[0], xy[1])
+        return int(i), int(j)
 
     def pose(self):
         """(x, y, heading) in metres and radians, REP 103 (x along columns)."""
+        if self.config.continuous:
+            return float(self.xy[0]), float(self.xy[1]), self.theta
         i, j = self.cell
         c = self.config.cell_m
         return ((j + 0.5) * c, (i + 0.5) * c, math.radians(self.config.turn_deg * self.heading))

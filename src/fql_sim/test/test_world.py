@@ -5,6 +5,7 @@ import pytest
 
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.maps import generate_map, load_map, with_walls
+from fql_sim.motion import motion
 from fql_sim.sonar import preset
 from fql_sim.world import GridWorld, WorldConfig, WorldMap
 from fql_sonar import Action
@@ -197,3 +198,29 @@ def test_bad_config_is_refused():
         WorldConfig(turn_deg=50)
     with pytest.raises(ValueError, match='min_range_m'):
         WorldConfig(min_range_m=3.0)
+
+
+@pytest.mark.parametrize('sonar', [{}, preset('hc_sr04')], ids=['ideal', 'hc_sr04'])
+def test_batched_equals_single_worlds_in_continuous_motion(sonar):
+    cfg = WorldConfig(**sonar, **motion('continuous'), max_steps=200)
+    seeds = [3, 4, 5]
+    singles = [GridWorld(cfg, seed=s) for s in seeds]
+    batch = BatchedGridWorld(cfg, seeds)
+    obs = batch.reset()
+    assert np.array_equal(obs, [w.reset()[0] for w in singles])
+    rng = np.random.default_rng(0)
+    collisions = 0
+    for _ in range(600):
+        actions = rng.choice(3, size=len(seeds), p=[0.8, 0.1, 0.1])
+        obs, reward, term, trunc, info = batch.step(actions)
+        for n, w in enumerate(singles):
+            o, r, te, tr, i = w.step(actions[n])
+            assert np.array_equal(info['final_obs'][n], o)
+            assert (r, te, tr) == (reward[n], term[n], trunc[n])
+            assert np.array_equal(info['xy'][n], w.xy) and info['theta'][n] == w.theta
+            assert tuple(info['cells'][n]) == i['cell']
+            collisions += te
+            if te or tr:
+                o, _ = w.reset()
+            assert np.array_equal(obs[n], o)
+    assert collisions > 10  # the rollouts did reach walls
