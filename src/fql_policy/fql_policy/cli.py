@@ -2,6 +2,7 @@
 
 import argparse
 
+from fql_sim.motion import MOTIONS, motion
 from fql_sim.sonar import SONAR_PRESETS, preset
 from fql_sim.world import WorldConfig
 from fql_sonar.sonar_filter import FilterConfig
@@ -18,6 +19,12 @@ SONAR_OPTIONS = [
     ('--quantum-m', 'quantum_m', float, 'readings rounded to this, m'),
     ('--sonar-min-range', 'min_range_m', float, 'sonar min range, m'),
     ('--sonar-max-range', 'max_range_m', float, 'sonar max range, m'),
+]
+
+MOTION_OPTIONS = [
+    ('--turn-deg', 'turn_deg', float, 'one turn, degrees (must divide 360)'),
+    ('--stride-m', 'stride_m', float, 'continuous: one forward step, m'),
+    ('--body-radius', 'body_radius_m', float, 'continuous: the robot\'s radius, m'),
 ]
 
 
@@ -38,6 +45,12 @@ def add_world_options(parser):
                    'below change one effect of it')
     for option, field, kind, text in SONAR_OPTIONS:
         s.add_argument(option, dest=field, type=kind, default=None, help=text)
+    m = parser.add_argument_group('motion (fql_sim.motion)')
+    m.add_argument('--motion', choices=sorted(MOTIONS), default='grid',
+                   help='grid: the paper\'s 45 degree grid; continuous: the gait\'s 4 cm '
+                   'strides and 15 degree turns (default %(default)s)')
+    for option, field, kind, text in MOTION_OPTIONS:
+        m.add_argument(option, dest=field, type=kind, default=None, help=text)
     f = parser.add_argument_group('sonar filter on the agent\'s input (fql_sonar.sonar_filter)')
     f.add_argument('--hold-scans', type=int, default=0,
                    help='hold the last near reading over this many lost echoes (0: no filter)')
@@ -47,7 +60,8 @@ def add_world_options(parser):
 
 def world_config(args, **overrides):
     sonar = preset(args.sonar_preset)
-    sonar.update({field: getattr(args, field) for _, field, _, _ in SONAR_OPTIONS
+    sonar.update(motion(args.motion))
+    sonar.update({field: getattr(args, field) for _, field, _, _ in SONAR_OPTIONS + MOTION_OPTIONS
                   if getattr(args, field) is not None})
     return WorldConfig(
         map_path=args.map_path,

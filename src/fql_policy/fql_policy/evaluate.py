@@ -109,7 +109,7 @@ def main(argv=None):
     result, path = run_episodes(policy, config, seeds, np.random.default_rng(args.seed),
                                 sonar_filter=filter_config(args))
     figures = {'policy': name, 'max_steps': args.max_steps, 'sonar': args.sonar_preset,
-               'hold_scans': args.hold_scans, **summarise(result)}
+               'motion': args.motion, 'hold_scans': args.hold_scans, **summarise(result)}
     if args.plot:
         from fql_policy.plots import plot_trajectory
 
