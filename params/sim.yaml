@@ -16,10 +16,22 @@
     map_path: ''              # a fixed map (.npy, or text rows of 0/1); empty: random
     new_map_on_reset: false   # ~/reset also draws a new random map
     sonar_angles_deg: [45.0, 0.0, -45.0]  # left, front, right sonar directions (+ is left)
-    cone_deg: 0.0             # sonar cone; 0 casts one ray, else the minimum over 3 rays
-    min_range_m: 0.02         # below this a reading is -inf (too close)
-    max_range_m: 2.5          # past this a reading is +inf (nothing in range)
-    noise_m: 0.0              # std dev of Gaussian range noise, m
-    dropout: 0.0              # probability that a reading is lost (+inf: no echo)
-    turn_deg: 45.0            # rotation of one turn; must divide 360
-    forward_cells: 1          # cells of one forward step
+    # The sonar model: a preset (fql_sim.sonar: ideal is the paper's, hc_sr04 the robot's),
+    # whose effects each parameter below, when set, overrides. Default: the preset's value.
+    sonar_preset: ideal
+    #   cone_deg      beam width, degrees; 0 casts one ray        ideal 0     hc_sr04 15
+    #   cone_rays     rays that sample the beam                   ideal 3     hc_sr04 5
+    #   specular_deg  no echo off a flat face met past this       ideal 90    hc_sr04 30
+    #   min_range_m   nearer: -inf (too close)                    ideal 0.02  hc_sr04 0.02
+    #   max_range_m   farther: +inf (no echo)                     ideal 2.5   hc_sr04 4.0
+    #   noise_m       std dev of Gaussian range noise, m          ideal 0     hc_sr04 0.01
+    #   dropout       probability that an echo is lost            ideal 0     hc_sr04 0.02
+    #   crosstalk     probability of a spurious short reading     ideal 0     hc_sr04 0.01
+    #   quantum_m     readings rounded to this, m                 ideal 0     hc_sr04 0.01
+    # Motion (fql_sim.motion): grid is the paper's, continuous the gait's. Its sizes,
+    # when set, override the mode's:
+    motion: grid
+    #   turn_deg       one turn, degrees                          grid 45     continuous 15
+    #   forward_cells  grid: cells of one forward step            grid 1
+    #   stride_m       continuous: one forward step, m                        continuous 0.04
+    #   body_radius_m  continuous: the robot's radius, m                      continuous 0.05

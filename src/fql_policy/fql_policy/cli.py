@@ -2,30 +2,18 @@
 
 import argparse
 
-from fql_sim.motion import MOTIONS, motion
-from fql_sim.sonar import SONAR_PRESETS, preset
+from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
+from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
 from fql_sim.world import WorldConfig
 from fql_sonar.sonar_filter import FilterConfig
 
-# (option, WorldConfig field, type, help); None as a default means "the preset's".
-SONAR_OPTIONS = [
-    ('--cone-deg', 'cone_deg', float, 'beam width in degrees (0: one ray)'),
-    ('--cone-rays', 'cone_rays', int, 'rays that sample the beam'),
-    ('--specular-deg', 'specular_deg', float,
-     'no echo off a flat face met past this incidence (90: always an echo)'),
-    ('--noise-m', 'noise_m', float, 'std dev of range noise, m'),
-    ('--dropout', 'dropout', float, 'probability that an echo is lost at random'),
-    ('--crosstalk', 'crosstalk', float, 'probability of a spurious short reading'),
-    ('--quantum-m', 'quantum_m', float, 'readings rounded to this, m'),
-    ('--sonar-min-range', 'min_range_m', float, 'sonar min range, m'),
-    ('--sonar-max-range', 'max_range_m', float, 'sonar max range, m'),
-]
-
-MOTION_OPTIONS = [
-    ('--turn-deg', 'turn_deg', float, 'one turn, degrees (must divide 360)'),
-    ('--stride-m', 'stride_m', float, 'continuous: one forward step, m'),
-    ('--body-radius', 'body_radius_m', float, 'continuous: the robot\'s radius, m'),
-]
+# Options named after the fields, but the range limits, which say which sensor limit.
+_OPTION_NAMES = {'min_range_m': '--sonar-min-range', 'max_range_m': '--sonar-max-range',
+                 'body_radius_m': '--body-radius'}
+SONAR_OPTIONS = [(_OPTION_NAMES.get(f, '--' + f.replace('_', '-')), f, kind, text)
+                 for f, kind, _, _, text in SONAR_EFFECTS]
+MOTION_OPTIONS = [(_OPTION_NAMES.get(f, '--' + f.replace('_', '-')), f, kind, text)
+                  for f, kind, _, _, text in MOTION_SIZES]
 
 
 def add_world_options(parser):

@@ -20,6 +20,14 @@ MOTIONS = {
     'continuous': dict(motion='continuous', turn_deg=15.0, stride_m=0.04),
 }
 
+# (WorldConfig field, type, lowest, highest, what it does), as fql_sim.sonar.SONAR_EFFECTS.
+MOTION_SIZES = [
+    ('turn_deg', float, 1.0, 180.0, 'one turn, degrees (must divide 360)'),
+    ('forward_cells', int, 1, 100, 'grid: cells of one forward step'),
+    ('stride_m', float, 0.001, 10.0, 'continuous: one forward step, m'),
+    ('body_radius_m', float, 0.001, 10.0, "continuous: the robot's radius, m"),
+]
+
 
 def motion(name):
     """The WorldConfig fields of a named motion mode; KeyError names the choices."""

@@ -15,6 +15,8 @@ from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import Range
 from std_srvs.srv import Trigger
 
+from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
+from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
 from fql_sim.world import GridWorld, WorldConfig
 from fql_sonar.lifecycle import run
 from fql_sonar.messages import (
@@ -44,14 +46,20 @@ PARAMS = [
     Param('new_map_on_reset', False, '~/reset also draws a new random map'),
     Param('sonar_angles_deg', list(WORLD.sonar_angles_deg),
           'left, front, right sonar directions (degrees, +left)'),
-    Param('cone_deg', WORLD.cone_deg, 'sonar cone; 0 for one ray per sonar', 0.0, 90.0),
-    Param('min_range_m', WORLD.min_range_m, 'sonar min range', 0.0, 10.0),
-    Param('max_range_m', WORLD.max_range_m, 'sonar max range', 0.01, 100.0),
-    Param('noise_m', WORLD.noise_m, 'std dev of Gaussian range noise', 0.0, 10.0),
-    Param('dropout', WORLD.dropout, 'probability that a reading is lost (+inf)', 0.0, 1.0),
-    Param('turn_deg', WORLD.turn_deg, 'rotation of one turn', 1.0, 180.0),
-    Param('forward_cells', WORLD.forward_cells, 'cells of one forward step', 1, 100),
+    Param('sonar_preset', 'ideal', f'sonar model: one of {sorted(SONAR_PRESETS)}; the effect '
+          'parameters (cone_deg, dropout, ...) default to its values'),
+    Param('motion', 'grid', f'motion: one of {sorted(MOTIONS)}; turn_deg and stride_m '
+          'default to its sizes'),
 ]
+
+
+def preset_params(values, table):
+    """Params of a preset's fields (fql_sim.sonar.SONAR_EFFECTS or
+    fql_sim.motion.MOTION_SIZES), defaulting to the preset's values, else WorldConfig's."""
+    return [Param(name, kind(values.get(name, getattr(WORLD, name))), text, low, high)
+            for name, kind, low, high, text in table]
+
+
 WORLD_FIELDS = {f.name for f in dataclasses.fields(WorldConfig)}
 
 
@@ -69,6 +77,12 @@ class SimNode(Node):
     def __init__(self):
         super().__init__('sim')
         values = declare(self, PARAMS)
+        try:
+            sonar, moves = preset(values['sonar_preset']), motion(values['motion'])
+        except KeyError as err:
+            raise ValueError(f'parameter {err.args[0]}') from None
+        values.update(declare(self, preset_params(sonar, SONAR_EFFECTS)))
+        values.update(declare(self, preset_params(moves, MOTION_SIZES)))
         world_values = {k: v for k, v in values.items() if k in WORLD_FIELDS}
         world_values['map_path'] = world_values['map_path'] or None
         world_values['sonar_angles_deg'] = tuple(world_values['sonar_angles_deg'])
@@ -138,7 +152,9 @@ class SimNode(Node):
         self.publish_scan()
         self.timer.reset()
         response.success = True
-        response.message = f'start cell {self.world.cell}, heading {self.world.heading}'
+        x, y, heading = self.world.pose()
+        response.message = (f'start cell {self.world.cell}, pose ({x:.3f}, {y:.3f}) m, '
+                            f'heading {np.degrees(heading):.1f} deg')
         return response
 
     def publish_scan(self):

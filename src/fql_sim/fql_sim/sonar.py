@@ -34,6 +34,21 @@ SONAR_PRESETS = {
                     quantum_m=0.01),
 }
 
+# Every effect: (WorldConfig field, type, lowest, highest, what it does). The sim node's
+# parameters and the tools' options are made from this list.
+SONAR_EFFECTS = [
+    ('cone_deg', float, 0.0, 90.0, 'beam width in degrees (0: one ray)'),
+    ('cone_rays', int, 1, 64, 'rays that sample the beam; the nearest echo wins'),
+    ('specular_deg', float, 0.0, 90.0,
+     'no echo off a flat face met past this incidence, degrees (90: always an echo)'),
+    ('min_range_m', float, 0.0, 10.0, 'nearer than this a reading is -inf (too close), m'),
+    ('max_range_m', float, 0.01, 100.0, 'past this a reading is +inf (no echo), m'),
+    ('noise_m', float, 0.0, 10.0, 'std dev of Gaussian range noise, m'),
+    ('dropout', float, 0.0, 1.0, 'probability that an echo is lost at random (+inf)'),
+    ('crosstalk', float, 0.0, 1.0, 'probability of a spurious short reading'),
+    ('quantum_m', float, 0.0, 1.0, 'readings rounded to this, m (0: exact)'),
+]
+
 
 def preset(name):
     """The WorldConfig fields of a named sonar preset; KeyError names the choices."""

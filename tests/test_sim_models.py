@@ -1,0 +1,50 @@
+"""The sim node's sonar and motion models, chosen by parameter, over real DDS."""
+
+import math
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import PoseStamped, Twist
+from helpers import PARAMS, wait_for
+from sensor_msgs.msg import Range
+
+from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, action_to_twist
+
+pytestmark = pytest.mark.ros
+SIM = ('--params-file', PARAMS / 'sim.yaml')
+
+
+def test_hc_sr04_and_continuous_motion_by_parameter(launch, probe):
+    launch('fql_sim', 'sim', *SIM, '-p', 'sonar_preset:=hc_sr04', '-p', 'motion:=continuous',
+           '-p', 'dropout:=0.5', '-p', 'lockstep_timeout:=5.0')
+    poses = probe.collect(PoseStamped, 'sim/pose', 10)
+    fronts = probe.collect(Range, 'sonar/front', SONAR_QOS)
+    pub = probe.node.create_publisher(Twist, 'cmd_vel', CMD_VEL_QOS)
+    wait_for(lambda: pub.get_subscription_count() == 1, what='the sim on cmd_vel')
+    wait_for(lambda: fronts, what='a first scan')
+    for k in range(40):
+        count = len(fronts)
+        pub.publish(action_to_twist(1 if k < 2 else 0, 0.1, 0.8))  # two turns, then walk
+        wait_for(lambda c=count: len(fronts) > c, what=f'the scan after command {k}')
+    m = fronts[-1]
+    assert (m.min_range, m.max_range) == pytest.approx((0.02, 4.0))  # the preset's limits
+    yaw = [2 * math.atan2(p.pose.orientation.z, p.pose.orientation.w) for p in poses[-41:-38]]
+    np.testing.assert_allclose(np.diff(np.unwrap(yaw)), math.radians(15), atol=1e-6)
+    xy = np.array([(p.pose.position.x, p.pose.position.y) for p in poses[-38:]])
+    strides = np.hypot(*np.diff(xy, axis=0).T)
+    assert set(np.round(strides[strides > 0], 6)) == {0.04}  # the gait's stride, off the grid
+    # dropout:=0.5 overrides the preset's 0.02: about half the readings are lost.
+    lost = np.mean([math.isinf(f.range) for f in fronts])
+    assert 0.3 < lost < 0.8, lost
+
+
+@pytest.mark.parametrize('param, message', [
+    ('sonar_preset:=sonarX', "sonar preset must be one of ['hc_sr04', 'ideal'], got 'sonarX'"),
+    ('motion:=hover', "motion must be one of ['continuous', 'grid'], got 'hover'"),
+    ('dropout:=1.5', 'parameter dropout'),
+    ('stride_m:=0.5', 'stride_m must be in (0, cell_m]'),
+])
+def test_a_bad_model_parameter_is_refused_by_name(launch, param, message):
+    sim = launch('fql_sim', 'sim', *SIM, '-p', param)
+    assert sim.wait(20) != 0
+    assert message in sim.output()
