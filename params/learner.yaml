@@ -22,6 +22,9 @@
                               # echoes (+inf); 0: off (the sim's ideal sonar loses none);
                               # run_robot.sh uses 3 (docs/results.md: robustness)
     sonar_hold_below_m: 1.0   # m: only a lost echo after a reading nearer than this is held
+    sonar_contact_below_m: 0.1 # m: walking, a front echo lost after a reading nearer than
+                              # this is contact: a collision (an HC-SR04 at contact often
+                              # hears nothing); 0: off
     stamp_tolerance: 0.0      # s allowed between the three stamps of one scan (sim: equal)
     linear_speed: 0.1         # m/s published for forward
     angular_speed: 0.8        # rad/s published for a turn (+ is left, REP 103)

@@ -1,20 +1,31 @@
 #!/usr/bin/env bash
 # The main job: train the learner against the sim over ROS, save the table, print figures.
-#   bash ros2_ws/train_sim.sh [--episodes N] [--out PATH] [-- extra learner --ros-args]
+#   bash ros2_ws/train_sim.sh [--world robot|paper] [--episodes N] [--out PATH]
+#                             [-- extra learner --ros-args]
+# --world robot (default): the sim as the CR-6 hears and walks (params/train_robot.yaml),
+#   for params/q_table.yaml; paper: the paper's ideal sonar and 45 degree grid.
 set -euo pipefail
 # shellcheck source=lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-opts=([--episodes]=300 [--out]=$root/params/q_table.yaml)
+opts=([--world]=robot [--episodes]= [--out]=)
 parse_options "$@"
-out=$(realpath -m "${opts[--out]}")
+case ${opts[--world]} in
+  robot) layer=(--params-file "$root/params/train_robot.yaml") episodes=400
+    table=q_table.yaml eval=(--sonar-preset hc_sr04 --motion continuous --hold-scans 3) ;;
+  paper) layer=() episodes=300 table=q_table_paper.yaml eval=() ;;
+  *) die_usage "--world must be robot or paper, not ${opts[--world]}" ;;
+esac
+episodes=${opts[--episodes]:-$episodes}
+out=$(realpath -m "${opts[--out]:-$root/params/$table}")
 setup_workspace
 
-echo "training ${opts[--episodes]} episodes in the sim (ROS_DOMAIN_ID=$ROS_DOMAIN_ID), table: $out"
-start sim "$(exe fql_sim sim)" --ros-args --params-file "$root/params/sim.yaml"
+echo "training $episodes episodes in the ${opts[--world]} sim (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)," \
+  "table: $out"
+start sim "$(exe fql_sim sim)" --ros-args --params-file "$root/params/sim.yaml" "${layer[@]}"
 start learner "$(exe fql_policy learner)" --ros-args --params-file "$root/params/learner.yaml" \
-  -p "max_episodes:=${opts[--episodes]}" -p "save_path:=$out" "${extra[@]}"
+  "${layer[@]}" -p "max_episodes:=$episodes" -p "save_path:=$out" "${extra[@]}"
 wait_child "${children[1]}"
 stop_children
-echo "evaluating $out on 200 unseen maps (500 steps each):"
-"$(exe fql_policy evaluate)" --table "$out"
+echo "evaluating $out on 200 unseen maps (500 steps each) ${eval[*]}:"
+"$(exe fql_policy evaluate)" --table "$out" "${eval[@]}"

@@ -179,3 +179,18 @@ def test_the_sonar_filter_holds_a_lost_echo_after_a_near_reading(launch, probe, 
     wait_for(lambda: answer(0.3) == 'turn', what='the learner turning at a near wall')
     answers = [answer(math.inf) for _ in range(4)]
     assert answers == ['turn', 'turn', 'forward', 'forward'], learner.output()
+
+
+@pytest.mark.parametrize('contact_below, detected', [(0.1, True), (0.0, False)])
+def test_a_collision_is_seen_when_the_contact_echo_is_lost(launch, tmp_path, contact_below,
+                                                            detected):
+    # Every contact reads +inf (no echo); only the filter's contact rule can tell.
+    sim = launch('fql_sim', 'sim', *SIM, '-p', 'contact_loss:=1.0')
+    learner = launch('fql_policy', 'learner', *LEARNER, '-p', f'save_path:={tmp_path}/q.yaml',
+                     '-p', f'sonar_contact_below_m:={contact_below}', '-p', 'max_episodes:=3',
+                     '-p', 'steps_per_episode:=60', '-p', 'log_every:=1')
+    assert learner.wait(60) == 0, learner.output()
+    assert 'collision at cell' in sim.output()  # the robot did walk into walls
+    rates = [float(line.split('collision rate ')[1].split()[0])
+             for line in learner.output().splitlines() if 'collision rate' in line]
+    assert (rates[-1] > 0) == detected, learner.output()

@@ -3,9 +3,11 @@
     emulator --link /tmp/cr6    # prints the pty path; /tmp/cr6 links to it
 
 It reads SSC-32 commands as the board would (group moves, `Q`), infers the body's
-motion from the gait it receives, moves a particle in an fql_sim world, and sends
-sonar lines from that world at --rate Hz. Faults on request: garbage bytes, bad
-checksums, sensor faults, and a hang-up (the pty closes, and comes back on --link).
+motion from the gait it receives, moves the robot by it in an fql_sim world, and
+sends sonar lines from that world at --rate Hz, each a new ping. By default the world
+is the robot's: continuous motion (no rounding onto cells) and the hc_sr04 sonar.
+Faults on request: garbage bytes, bad checksums, sensor faults, and a hang-up (the
+pty closes, and comes back on --link).
 """
 
 import argparse
@@ -22,6 +24,8 @@ from cr6_driver.gait import body_motion
 from cr6_driver.kinematics import default_calibration, load_calibration
 from cr6_driver.sonar_line import encode_sonar
 from cr6_driver.ssc32 import DONE, MOVING, decode_group_move
+from fql_sim.motion import MOTIONS, motion
+from fql_sim.sonar import SONAR_PRESETS, preset
 from fql_sim.world import GridWorld, WorldConfig
 from fql_sonar import Action
 
@@ -34,6 +38,11 @@ def parse_args(argv=None):
                    help='leg geometry and servo channels; default: the installed one')
     p.add_argument('--rate', type=float, default=10.0, help='sonar lines per second')
     p.add_argument('--seed', type=int, default=1)
+    p.add_argument('--sonar-preset', choices=sorted(SONAR_PRESETS), default='hc_sr04',
+                   help='the sonar model (default %(default)s)')
+    p.add_argument('--motion', choices=sorted(MOTIONS), default='continuous',
+                   help='continuous: moved by the gait as it walks; grid: whole cells and '
+                   '45 degree turns (default %(default)s)')
     p.add_argument('--garbage-every', type=int, default=0, help='garbage after every N lines')
     p.add_argument('--bad-checksum-every', type=int, default=0)
     p.add_argument('--fault-every', type=int, default=0, help='a sensor fault every N lines')
@@ -47,11 +56,13 @@ def parse_args(argv=None):
 
 
 class Robot:
-    """The particle behind the gait: continuous motion accumulated into grid steps."""
+    """The body behind the gait: moved as the gait moves it (continuous motion), or
+    by whole grid steps once the gait has walked a cell or turned 45 degrees."""
 
     def __init__(self, cal, world):
         self.cal, self.world = cal, world
-        self.obs, _ = world.reset()
+        world.reset()
+        self.touching = False  # at contact the sonars along the heading read 0
         self.pulses = None
         self.dx = self.dyaw = 0.0
         self.collisions = 0
@@ -61,9 +72,13 @@ class Robot:
         pulses = {**(self.pulses or {}), **move.pulses}
         if self.pulses is not None and len(pulses) == 18:
             dx, dyaw = body_motion(self.cal, self.pulses, pulses)
-            self.dx += dx
-            self.dyaw += dyaw
-            self._integrate()
+            if self.world.config.continuous:
+                if dx or dyaw:  # lifting a tripod moves nothing
+                    self._moved(self.world.move(dx, dyaw)[1], 'moved')
+            else:
+                self.dx += dx
+                self.dyaw += dyaw
+                self._integrate()
         self.pulses = pulses
         self.move_end = time.monotonic() + (move.time_ms or 0) / 1000.0
 
@@ -79,15 +94,24 @@ class Robot:
             self.dx -= cell
 
     def _step(self, action):
-        self.obs, _, _, _, info = self.world.step(action)
-        if info['collision']:
+        _, _, collided, _, _ = self.world.step(action)
+        self._moved(collided, f'moved {action.name.lower()}')
+
+    def _moved(self, collided, what):
+        self.touching = collided
+        if collided:
             self.collisions += 1
-            print(f'collision {self.collisions} at cell {info["cell"]}', flush=True)
+            print(f'collision {self.collisions} at cell {self.world.cell}', flush=True)
         else:
-            print(f'moved {action.name.lower()} to cell {info["cell"]}', flush=True)
+            x, y, heading = self.world.pose()
+            print(f'{what} to cell {self.world.cell} ({x:.3f}, {y:.3f}) m, '
+                  f'{math.degrees(heading):.0f} deg', flush=True)
 
     def sonar_cm(self):
-        return [v * 100.0 for v in self.obs]
+        obs = self.world.observe()  # a new ping each line
+        if self.touching:
+            obs[self.world.map.contact] = 0.0
+        return [v * 100.0 for v in obs]
 
 
 class Pty:
@@ -121,7 +145,8 @@ def main(argv=None):
         cal = load_calibration(args.calibration or default_calibration())
     except ValueError as err:
         sys.exit(f'emulator: {err}')
-    world = GridWorld(WorldConfig(), seed=args.seed)
+    world = GridWorld(WorldConfig(**preset(args.sonar_preset), **motion(args.motion)),
+                      seed=args.seed)
     robot = Robot(cal, world)
     pty = Pty(args.link)
     started, lines, buffer = time.monotonic(), 0, b''

@@ -44,6 +44,9 @@ def add_world_options(parser):
                    help='hold the last near reading over this many lost echoes (0: no filter)')
     f.add_argument('--hold-below', type=float, default=FilterConfig.hold_below_m,
                    help='m: only readings nearer than this are held (default %(default)s)')
+    f.add_argument('--contact-below', type=float, default=FilterConfig.contact_below_m,
+                   help='m: walking, a front echo lost after a reading nearer than this is '
+                   'contact (default %(default)s: off)')
 
 
 def world_config(args, **overrides):
@@ -63,7 +66,7 @@ def world_config(args, **overrides):
 
 
 def filter_config(args):
-    return FilterConfig(args.hold_scans, args.hold_below)
+    return FilterConfig(args.hold_scans, args.hold_below, args.contact_below)
 
 
 def positive_int(text):

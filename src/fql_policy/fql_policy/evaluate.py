@@ -23,6 +23,7 @@ from fql_policy.policies import BASELINES, greedy
 from fql_policy.qtable import QTableError, load_q_table
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.world import make_map
+from fql_sonar import Action
 from fql_sonar.sonar_filter import SonarFilter
 
 EVAL_SEED = 10_000  # training uses small seeds; these maps are unseen
@@ -69,10 +70,12 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None):
     rows = np.arange(n)
     visited[rows, world.cells[:, 0], world.cells[:, 1]] = True
     path = [(tuple(world.cells[0]), int(world.headings[0]))]
+    walked = np.zeros(n, dtype=bool)
     while alive.any():
-        seen = filt(obs) if filt else obs
+        seen = filt(obs, walked) if filt else obs
         actions = policy(fuzzify(seen, config.min_range_m, config.max_range_m), rng)
         obs, _, terminated, truncated, info = world.step(actions)
+        walked = actions == Action.FORWARD
         steps += alive
         forward += alive & (actions == 0)
         collided |= alive & terminated

@@ -65,6 +65,9 @@ PARAMS = [
           'hold the last near reading over this many lost echoes (+inf); 0: no filter', 0, 100),
     Param('sonar_hold_below_m', FILTER.hold_below_m,
           'm: only a lost echo after a reading nearer than this is held', 0.001, 100.0),
+    Param('sonar_contact_below_m', FILTER.contact_below_m,
+          'm: walking forward, a front echo lost after a reading nearer than this is contact '
+          '(a collision); 0: off', 0.0, 100.0),
     Param('stamp_tolerance', 0.0, 's between the stamps of one scan (0: equal stamps)',
           0.0, 1.0),
     Param('linear_speed', 0.1, 'm/s of forward', 0.0, 10.0),
@@ -101,7 +104,8 @@ class LearnerNode(Node):
                               v['steps_per_episode'])
         q = q_from_params(self.q_params, 'parameters: ') if loaded else None
         self.learner = OnlineLearner(config, q=q, seed=v['seed'])
-        self.filter = SonarFilter(FilterConfig(v['sonar_hold_scans'], v['sonar_hold_below_m']))
+        self.filter = SonarFilter(FilterConfig(v['sonar_hold_scans'], v['sonar_hold_below_m'],
+                                               v['sonar_contact_below_m']))
         self.v = v
         self.base_episodes = self.q_params['episodes'] or 0
         self.base_steps = self.q_params['steps'] or 0
@@ -216,7 +220,8 @@ class LearnerNode(Node):
     def process(self, stamp, scan):
         """Act on one scan; returns when the Twist went out, or None."""
         self.last_stamp = stamp
-        ranges = self.filter([m.range for m in scan]).tolist()
+        walked = self.last_twist.linear.x > 0  # what the robot did since the last scan
+        ranges = self.filter([m.range for m in scan], walked).tolist()
         decision = self.learner.on_scan(ranges, [m.min_range for m in scan],
                                         [m.max_range for m in scan], self.can_reset())
         if decision.event == 'invalid':

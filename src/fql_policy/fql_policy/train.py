@@ -17,6 +17,7 @@ from fql_policy.cli import add_world_options, filter_config, positive_int, world
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.qtable import save_q_table
 from fql_sim.world import GridWorld, WorldConfig
+from fql_sonar import Action
 from fql_sonar.sonar_filter import SonarFilter
 
 LOG_FIELDS = ['episode', 'reward', 'steps', 'collision', 'alpha', 'epsilon']
@@ -90,7 +91,8 @@ def train(agent_cfg, world_cfg, args, sonar_filter=None):
                     probe(agent, phi, world, fuzzify)
                 choice = agent.act(phi)
                 obs, reward, terminated, truncated, info = world.step(choice.action)
-                phi_next = fuzzify(filt(obs) if filt else obs)
+                walked = choice.action == Action.FORWARD
+                phi_next = fuzzify(filt(obs, walked) if filt else obs)
                 agent.update(phi, choice, reward, phi_next, terminated)
                 phi, total, done = phi_next, total + reward, terminated or truncated
                 collision = info['collision']

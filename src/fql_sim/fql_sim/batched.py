@@ -12,7 +12,7 @@ observations to act on next; `info['final_obs']` holds those that ended episodes
 import numpy as np
 
 from fql_sim import motion
-from fql_sim.sonar import add_faults
+from fql_sim.sonar import add_faults, contact_reading
 from fql_sim.world import WorldConfig, make_map, random_start
 from fql_sonar.reward import sonar_reward, step_reward
 
@@ -101,7 +101,9 @@ class BatchedGridWorld:
             flat = self._flat(everyone)
         self.steps += 1
         final_obs = self._observe(everyone, flat)
-        final_obs[np.ix_(collided, self.maps[0].contact)] = 0.0
+        contact = self.maps[0].contact
+        for n in np.flatnonzero(collided):
+            final_obs[n, contact] = contact_reading(cfg, self.rngs[n])
         if cfg.noisy or cfg.continuous:
             sonar = sonar_reward(final_obs, cfg.min_range_m, cfg.max_range_m)
         else:

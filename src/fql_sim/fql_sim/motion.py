@@ -60,7 +60,7 @@ def advance(grid, config, x, y, theta, forward_m, turn_rad, row0=0):
     Returns x, y, theta and collided (N,)."""
     theta = np.mod(theta + turn_rad, 2 * np.pi)
     nx, ny = x + forward_m * np.cos(theta), y + forward_m * np.sin(theta)
-    collided = (forward_m > 0) & overlaps(grid, config, nx, ny, row0)
+    collided = (forward_m != 0) & overlaps(grid, config, nx, ny, row0)
     return np.where(collided, x, nx), np.where(collided, y, ny), theta, collided
 
 

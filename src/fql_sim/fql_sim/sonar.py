@@ -19,6 +19,9 @@ Numbers of the `hc_sr04` preset, and where they come from:
   the sonar line carries whole centimetres.
 - 2% random loss and 1% crosstalk: three sensors fired in turn still hear each other's
   late echoes now and then (Leonard and Durrant-Whyte, ch. 2).
+- Contact: nearer than 2 cm the echo returns while the HC-SR04 is still ringing from its
+  own ping; what it then reports varies by module. Half lost, half too close, is a guess,
+  not a measurement: check it against a recording of the robot (sonar_stats, issue 14).
 """
 
 import numpy as np
@@ -28,10 +31,11 @@ from fql_sim.rays import incidence_deg
 SONAR_PRESETS = {
     # The paper's world: one ray, every echo returns, exact distances.
     'ideal': dict(cone_deg=0.0, cone_rays=3, specular_deg=90.0, min_range_m=0.02,
-                  max_range_m=2.5, noise_m=0.0, dropout=0.0, crosstalk=0.0, quantum_m=0.0),
+                  max_range_m=2.5, noise_m=0.0, dropout=0.0, crosstalk=0.0, quantum_m=0.0,
+                  contact_loss=0.0),
     'hc_sr04': dict(cone_deg=15.0, cone_rays=5, specular_deg=30.0, min_range_m=0.02,
                     max_range_m=4.0, noise_m=0.01, dropout=0.02, crosstalk=0.01,
-                    quantum_m=0.01),
+                    quantum_m=0.01, contact_loss=0.5),
 }
 
 # Every effect: (WorldConfig field, type, lowest, highest, what it does). The sim node's
@@ -47,6 +51,8 @@ SONAR_EFFECTS = [
     ('dropout', float, 0.0, 1.0, 'probability that an echo is lost at random (+inf)'),
     ('crosstalk', float, 0.0, 1.0, 'probability of a spurious short reading'),
     ('quantum_m', float, 0.0, 1.0, 'readings rounded to this, m (0: exact)'),
+    ('contact_loss', float, 0.0, 1.0, 'probability that at contact the front hears nothing '
+     '(+inf) rather than too close (0)'),
 ]
 
 
@@ -85,6 +91,14 @@ def quantise(range_m, quantum_m):
     with np.errstate(invalid='ignore'):
         return np.where(np.isfinite(range_m), np.round(range_m / quantum_m) * quantum_m,
                         range_m)
+
+
+def contact_reading(config, rng):
+    """What the sonars along the heading read at contact: 0 (too close), or, with
+    probability contact_loss, +inf (the echo lost in the sensor's own ping)."""
+    if config.contact_loss > 0 and rng.random() < config.contact_loss:
+        return np.inf
+    return 0.0
 
 
 def add_faults(obs, config, rng):

@@ -16,7 +16,7 @@ import numpy as np
 from fql_sim import motion
 from fql_sim.maps import generate_map, load_map
 from fql_sim.rays import ray_hits
-from fql_sim.sonar import add_faults, heard, sonar_rays
+from fql_sim.sonar import add_faults, contact_reading, heard, sonar_rays
 from fql_sonar import Action
 from fql_sonar.reward import sonar_reward, step_reward
 
@@ -41,6 +41,7 @@ class WorldConfig:
     dropout: float = 0.0  # probability that a reading is lost (+inf: no echo)
     crosstalk: float = 0.0  # probability of a spurious short reading (another ping heard)
     quantum_m: float = 0.0  # readings rounded to this (0.01: the sonar line's whole cm)
+    contact_loss: float = 0.0  # probability that at contact the front hears nothing (+inf), not 0
     # Motion; MOTIONS (fql_sim.motion) names sets of these.
     motion: str = 'grid'  # grid (the paper's) or continuous (the gait's)
     turn_deg: float = 45.0
@@ -72,6 +73,7 @@ class WorldConfig:
             (0 <= self.specular_deg <= 90, 'specular_deg must be in [0, 90]'),
             (0 <= self.crosstalk <= 1, 'crosstalk must be in [0, 1]'),
             (self.quantum_m >= 0, 'quantum_m must be >= 0'),
+            (0 <= self.contact_loss <= 1, 'contact_loss must be in [0, 1]'),
             (self.turn_cost >= 0, 'turn_cost must be >= 0'),
             (len(self.sonar_angles_deg) == 3, 'need three sonar angles (left, front, right)'),
         ]
@@ -284,7 +286,7 @@ class GridWorld:
         cell, heading, collided = self._move(action)
         obs = self._ping(self._sonar[heading, cell[0], cell[1]].copy())
         if collided:
-            obs[self.map.contact] = 0.0
+            obs[self.map.contact] = contact_reading(self.config, self.rng)
         reward = float(self.map.reward(obs, collided, turned, heading, *cell))
         return (cell, heading), obs, reward, collided
 
@@ -295,7 +297,7 @@ class GridWorld:
         obs = self._ping(motion.sense(self.grid, self.config, x, y, theta)[0])
         collided = bool(collided[0])
         if collided:
-            obs[self.map.contact] = 0.0
+            obs[self.map.contact] = contact_reading(self.config, self.rng)
         reward = float(self.map.reward(obs, collided, turned, 0, 0, 0))
         return (np.array([x[0], y[0]]), float(theta[0])), obs, reward, collided
 

@@ -7,6 +7,11 @@ memory, so +inf becomes `far` and the table drives on. The filter holds the last
 finite reading for up to `hold_scans` scans when it was nearer than `hold_below_m`;
 a real opening is let through `hold_scans` scans late. Readings that are not lost
 pass unchanged. Works on any shape (..., 3), one row per robot.
+
+At contact an HC-SR04 often hears nothing either: its echo is lost in its own ping.
+A front echo lost right after a reading nearer than `contact_below_m`, while the robot
+walked forward, is contact: it reads 0 (too close), which the learner counts as a
+collision.
 """
 
 from dataclasses import dataclass
@@ -18,12 +23,16 @@ import numpy as np
 class FilterConfig:
     hold_scans: int = 3  # 0: no filter
     hold_below_m: float = 1.0  # only a lost echo after a reading nearer than this is held
+    contact_below_m: float = 0.0  # walking, a front echo lost after this is contact; 0: off
 
     def __post_init__(self):
         if self.hold_scans < 0:
             raise ValueError(f'hold_scans must be >= 0, got {self.hold_scans}')
         if not self.hold_below_m > 0:
             raise ValueError(f'hold_below_m must be > 0, got {self.hold_below_m}')
+        if not 0 <= self.contact_below_m <= self.hold_below_m:
+            raise ValueError(f'contact_below_m must be in [0, hold_below_m], '
+                             f'got {self.contact_below_m}')
 
 
 class SonarFilter:
@@ -38,12 +47,16 @@ class SonarFilter:
         self.last[index] = np.inf
         self.held[index] = 0
 
-    def __call__(self, ranges_m):
+    def __call__(self, ranges_m, walked=False):
+        """ranges_m (..., 3); walked (bool, or one per row): the robot stepped forward
+        since the last scan."""
         r = np.array(ranges_m, dtype=float)
         cfg = self.config
         lost = np.isposinf(r)
         hold = lost & (self.last < cfg.hold_below_m) & (self.held < cfg.hold_scans)
         out = np.where(hold, self.last, r)
+        contact = np.asarray(walked) & lost[..., 1] & (self.last[..., 1] < cfg.contact_below_m)
+        out[..., 1] = np.where(contact, 0.0, out[..., 1])
         self.held = np.where(hold, self.held + 1, 0)
         seen = np.isfinite(r) | np.isneginf(r)  # -inf is too close: 0; NaN is no reading
         self.last = np.where(seen, np.maximum(r, 0.0),

@@ -56,3 +56,27 @@ def test_zero_hold_scans_is_no_filter():
 def test_bad_settings_are_refused(kwargs, message):
     with pytest.raises(ValueError, match=message):
         FilterConfig(**kwargs)
+
+
+def test_a_front_echo_lost_at_contact_while_walking_reads_zero():
+    f = SonarFilter(FilterConfig(hold_scans=3, contact_below_m=0.1))
+    assert f([0.5, 0.08, 0.5], walked=True)[1] == 0.08
+    assert f([0.5, INF, 0.5], walked=True)[1] == 0.0  # walked into what it heard at 8 cm
+    g = SonarFilter(FilterConfig(hold_scans=3, contact_below_m=0.1))
+    g([0.5, 0.08, 0.5])
+    assert g([0.5, INF, 0.5], walked=False)[1] == 0.08  # turning in place: only held
+    h = SonarFilter(FilterConfig(hold_scans=3, contact_below_m=0.1))
+    h([0.5, 0.3, 0.5])
+    assert h([0.5, INF, 0.5], walked=True)[1] == 0.3  # 30 cm away: one stride cannot touch
+
+
+def test_contact_is_judged_per_row():
+    f = SonarFilter(FilterConfig(hold_scans=3, contact_below_m=0.1), shape=(2, 3))
+    f(np.full((2, 3), 0.05))
+    out = f(np.full((2, 3), INF), walked=np.array([True, False]))
+    assert out[:, 1].tolist() == [0.0, 0.05]
+
+
+def test_contact_below_must_be_within_the_hold():
+    with pytest.raises(ValueError, match='contact_below_m'):
+        FilterConfig(hold_below_m=0.5, contact_below_m=0.6)

@@ -1,0 +1,17 @@
+# Training for the CR-6: the sim as the robot hears and walks, and the learner settings
+# that survive it (docs/results.md, "Robustness"). Layered over sim.yaml and learner.yaml:
+#   sim     --ros-args --params-file params/sim.yaml --params-file params/train_robot.yaml
+#   learner --ros-args --params-file params/learner.yaml --params-file params/train_robot.yaml
+# bash ros2_ws/train_sim.sh (the main job) trains this way; --world paper trains without it.
+/**/sim:
+  ros__parameters:
+    sonar_preset: hc_sr04     # cone, specular loss, noise, loss, crosstalk, whole cm
+    motion: continuous        # the gait's 4 cm strides and 15 degree turns, off the grid
+    new_map_on_reset: true    # a new room every episode: the table must generalise
+/**/learner:
+  ros__parameters:
+    sonar_hold_scans: 3       # the filter in the loop, as on the robot (run_robot.sh)
+    collision_penalty: -500.0 # a lost echo makes walls surprise it: collisions must weigh more
+    gamma: 0.95               # 15 degree turns: avoiding takes several steps to pay off
+    turn_cost: 3.0            # more than the grid's 2: 15 degree turns are cheap to repeat
+    steps_per_episode: 200    # 8 m of walking per episode at 4 cm a stride
