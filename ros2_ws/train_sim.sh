@@ -11,7 +11,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 opts=([--world]=robot [--episodes]= [--out]=)
 parse_options "$@"
 case ${opts[--world]} in
-  robot) layer=(--params-file "$root/params/train_robot.yaml") episodes=400
+  robot) layer=(--params-file "$root/params/train_robot.yaml") episodes=200
     table=q_table.yaml eval=(--sonar-preset hc_sr04 --motion continuous --hold-scans 3) ;;
   paper) layer=() episodes=300 table=q_table_paper.yaml eval=() ;;
   *) die_usage "--world must be robot or paper, not ${opts[--world]}" ;;

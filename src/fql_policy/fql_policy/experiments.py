@@ -18,82 +18,17 @@ from pathlib import Path
 import numpy as np
 
 from fql_policy import plots
-from fql_policy.agent import Agent, AgentConfig, probe
-from fql_policy.batched_agent import BatchedAgent
+from fql_policy.agent import AgentConfig
 from fql_policy.cli import positive_int
 from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
-from fql_policy.fuzzify import Fuzzifier
-from fql_policy.fuzzify import phi as fuzzify
 from fql_policy.policies import BASELINES, greedy
-from fql_sim.batched import BatchedGridWorld
-from fql_sim.world import GridWorld, WorldConfig, make_map
+from fql_policy.robustness import robustness
+from fql_policy.runs import band, learn, learn_probe
+from fql_sim.world import WorldConfig, make_map
 
 PAPER = AgentConfig('paper', alpha0=0.05, epsilon0=0.02)
 PAPER_WORLD = WorldConfig(turn_cost=0.0)
-CURVE_METRICS = ('reward', 'steps', 'collision', 'forward')
 DENSITIES = {'sparse': 4, 'medium': 8, 'dense': 14}  # obstacle blobs per map
-
-
-def learn(world_cfg, agent_cfg, seeds, episodes, progress):
-    """Train one agent per seed. Returns {reward, steps, collision, forward}
-    arrays of shape (seeds, episodes) and the final Q-tables (seeds, 27, 3)."""
-    n = len(seeds)
-    world = BatchedGridWorld(world_cfg, seeds)
-    agent = BatchedAgent(agent_cfg, n, seed=seeds[0] + 7919)
-    out = {k: np.zeros((n, episodes)) for k in CURVE_METRICS}
-    done_count = np.zeros(n, dtype=int)
-    total = np.zeros(n)
-    length = np.zeros(n, dtype=int)
-    forward = np.zeros(n, dtype=int)
-    obs = world.reset()
-    phi = fuzzify(obs)
-    while done_count.min() < episodes:
-        actions, local = agent.act(phi)
-        obs, reward, terminated, truncated, info = world.step(actions)
-        agent.update(phi, actions, local, reward, fuzzify(info['final_obs']), terminated)
-        total += reward
-        length += 1
-        forward += actions == 0
-        for k in np.flatnonzero(terminated | truncated):
-            if done_count[k] < episodes:
-                e = done_count[k]
-                out['reward'][k, e], out['steps'][k, e] = total[k], length[k]
-                out['collision'][k, e] = terminated[k]
-                out['forward'][k, e] = forward[k] / length[k]
-                done_count[k] += 1
-            total[k], length[k], forward[k] = 0.0, 0, 0
-        agent.begin_episodes(terminated | truncated)
-        phi = fuzzify(obs)
-        progress(done_count.min(), episodes)
-    return out, agent.q
-
-
-def learn_probe(world_cfg, agent_cfg, seeds, episodes, progress):
-    """paper_probe needs `peek` on a single world: one seed after another."""
-    tables = []
-    for i, seed in enumerate(seeds):
-        world = GridWorld(world_cfg, seed=seed)
-        agent = Agent(agent_cfg, seed=seed + 7919)
-        fz = Fuzzifier(threshold=agent_cfg.active_threshold)
-        for e in range(episodes):
-            obs, _ = world.reset()
-            agent.begin_episode()
-            phi, done = fz(obs), False
-            while not done:
-                probe(agent, phi, world, fz)
-                choice = agent.act(phi)
-                obs, reward, terminated, truncated, _ = world.step(choice.action)
-                phi, done = fz(obs), terminated or truncated
-            progress(i * episodes + e + 1, len(seeds) * episodes)
-        tables.append(agent.q.copy())
-    return np.array(tables)
-
-
-def band(x):
-    """Mean and 95% half-width over axis 0."""
-    x = np.asarray(x, dtype=float)
-    half = 1.96 * x.std(axis=0, ddof=1) / np.sqrt(len(x)) if len(x) > 1 else np.zeros(x.shape[1:])
-    return x.mean(axis=0), half
 
 
 def write_curves(path, curves):
@@ -225,7 +160,7 @@ def baselines(args, maps_per_density=20, max_steps=500):
 
 
 EXPERIMENTS = {'fig5': fig5, 'fig6': fig6, 'fig7': fig7, 'fig8': fig8,
-               'baselines': baselines, 'heatmap': heatmap}
+               'baselines': baselines, 'heatmap': heatmap, 'robustness': robustness}
 
 
 def parse_args(argv=None):
@@ -235,6 +170,10 @@ def parse_args(argv=None):
     p.add_argument('--seeds', type=positive_int, default=20)
     p.add_argument('--episodes', type=positive_int, default=400)
     p.add_argument('--out', type=Path, default=Path('results'))
+    p.add_argument('--eval-episodes', type=positive_int, default=100,
+                   help='robustness: unseen maps per condition (1000 steps each)')
+    p.add_argument('--params', type=Path, default=Path('params'),
+                   help='robustness: the folder of the shipped tables (default %(default)s)')
     p.add_argument('--quiet', action='store_true')
     return p.parse_args(argv)
 

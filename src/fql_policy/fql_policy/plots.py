@@ -88,14 +88,15 @@ def plot_q_table(png, q, title):
     plt.close(fig)
 
 
-def plot_baselines(png, rows, metrics):
-    densities = list(dict.fromkeys(r['density'] for r in rows))
+def plot_baselines(png, rows, metrics, group='density',
+                   title='Held-out maps at three obstacle densities (95% intervals)'):
+    densities = list(dict.fromkeys(r[group] for r in rows))
     policies = list(dict.fromkeys(r['policy'] for r in rows))
     fig, axes = plt.subplots(1, len(metrics), figsize=(5 * len(metrics), 4.5))
     width = 0.8 / len(policies)
     for ax, metric in zip(axes, metrics, strict=True):
         for k, policy in enumerate(policies):
-            got = [next(r for r in rows if r['policy'] == policy and r['density'] == d)
+            got = [next(r for r in rows if r['policy'] == policy and r[group] == d)
                    for d in densities]
             ax.bar(np.arange(len(densities)) + k * width, [g[metric] for g in got], width,
                    yerr=[g[f'{metric}_ci95'] for g in got], capsize=2, label=policy)
@@ -103,7 +104,7 @@ def plot_baselines(png, rows, metrics):
         ax.set(title=METRIC_LABELS[metric])
         ax.grid(axis='y', alpha=0.3)
     axes[0].legend(fontsize=7)
-    fig.suptitle('Held-out maps at three obstacle densities (95% intervals)')
+    fig.suptitle(title)
     fig.tight_layout()
     fig.savefig(png, dpi=100)
     plt.close(fig)

@@ -41,24 +41,28 @@ class SonarFilter:
         self.last = np.full(shape, np.inf)  # the last finite reading of each sensor
         self.held = np.zeros(shape, dtype=int)  # lost scans it has been held for
 
-    def reset(self, rows=None):
-        """Forget the past: a new episode (all rows, or those in `rows`)."""
+    def reset(self, rows=None, first=None):
+        """Forget the past: a new episode (all rows, or those in `rows`), whose first
+        scan, if given, is the one to hold from."""
         index = slice(None) if rows is None else rows
         self.last[index] = np.inf
         self.held[index] = 0
+        if first is not None:
+            self(first, rows=index)
 
-    def __call__(self, ranges_m, walked=False):
+    def __call__(self, ranges_m, walked=False, rows=None):
         """ranges_m (..., 3); walked (bool, or one per row): the robot stepped forward
-        since the last scan."""
+        since the last scan; rows: the rows these ranges are (default: all)."""
+        index = slice(None) if rows is None else rows
+        last, held = self.last[index], self.held[index]
         r = np.array(ranges_m, dtype=float)
         cfg = self.config
         lost = np.isposinf(r)
-        hold = lost & (self.last < cfg.hold_below_m) & (self.held < cfg.hold_scans)
-        out = np.where(hold, self.last, r)
-        contact = np.asarray(walked) & lost[..., 1] & (self.last[..., 1] < cfg.contact_below_m)
+        hold = lost & (last < cfg.hold_below_m) & (held < cfg.hold_scans)
+        out = np.where(hold, last, r)
+        contact = np.asarray(walked) & lost[..., 1] & (last[..., 1] < cfg.contact_below_m)
         out[..., 1] = np.where(contact, 0.0, out[..., 1])
-        self.held = np.where(hold, self.held + 1, 0)
+        self.held[index] = np.where(hold, held + 1, 0)
         seen = np.isfinite(r) | np.isneginf(r)  # -inf is too close: 0; NaN is no reading
-        self.last = np.where(seen, np.maximum(r, 0.0),
-                             np.where(lost & ~hold, np.inf, self.last))
+        self.last[index] = np.where(seen, np.maximum(r, 0.0), np.where(lost & ~hold, np.inf, last))
         return out

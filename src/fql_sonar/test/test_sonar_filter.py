@@ -80,3 +80,11 @@ def test_contact_is_judged_per_row():
 def test_contact_below_must_be_within_the_hold():
     with pytest.raises(ValueError, match='contact_below_m'):
         FilterConfig(hold_below_m=0.5, contact_below_m=0.6)
+
+
+def test_a_reset_row_starts_from_its_first_scan():
+    f = SonarFilter(FilterConfig(hold_scans=2), shape=(2, 3))
+    f(np.full((2, 3), 0.3))
+    f.reset(np.array([False, True]), first=np.full((1, 3), 0.6))
+    out = f(np.full((2, 3), INF))
+    assert out[:, 0].tolist() == [0.3, 0.6]  # each row holds its own last reading

@@ -1,0 +1,107 @@
+"""Robustness: tables and baselines on sonar as the robot hears it (experiments robustness).
+
+Every batched variant is trained with the robot's recipe (params/train_robot.yaml: the
+hc_sr04 sonar, the filter in the loop, collision penalty -500, gamma 0.95, turn cost 3)
+in each motion mode, over --seeds seeds. Each table, both baselines and the two shipped
+tables then run on unseen maps, 1000 steps an episode, with the sonar filter on, under
+each sonar fault alone and all together. Intervals are 95% over training seeds (over
+groups of episodes for the baselines and shipped tables, which have one table each).
+"""
+
+import csv
+
+import numpy as np
+
+from fql_policy import plots
+from fql_policy.agent import AgentConfig
+from fql_policy.batched_agent import BATCHED_VARIANTS
+from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
+from fql_policy.policies import BASELINES, greedy
+from fql_policy.qtable import load_q_table
+from fql_policy.runs import band, learn
+from fql_sim.motion import motion
+from fql_sim.sonar import preset
+from fql_sim.world import WorldConfig
+from fql_sonar.sonar_filter import FilterConfig
+
+ROBOT_FILTER = FilterConfig(hold_scans=3, hold_below_m=1.0, contact_below_m=0.1)
+ROBOT_RECIPE = dict(collision_penalty=-500.0, turn_cost=3.0, max_steps=200)
+ROBOT_AGENT = dict(gamma=0.95)
+IDEAL = preset('ideal')
+HC_SR04 = preset('hc_sr04')
+BEAM = ('cone_deg', 'cone_rays', 'specular_deg')
+# Each fault of the hc_sr04 model alone on the ideal sonar, then all of them.
+CONDITIONS = {
+    'ideal': IDEAL,
+    'beam': {**IDEAL, **{k: HC_SR04[k] for k in BEAM}},
+    'noise': {**IDEAL, 'noise_m': HC_SR04['noise_m'], 'quantum_m': HC_SR04['quantum_m']},
+    'loss': {**IDEAL, 'dropout': HC_SR04['dropout']},
+    'crosstalk': {**IDEAL, 'crosstalk': HC_SR04['crosstalk']},
+    'contact': {**IDEAL, 'contact_loss': HC_SR04['contact_loss']},
+    'all (hc_sr04)': HC_SR04,
+}
+METRICS = ('survival_rate', 'mean_steps_before_collision', 'forward_fraction')
+SHIPPED = {'shipped robot table': 'q_table.yaml', 'shipped paper table': 'q_table_paper.yaml'}
+
+
+def robustness(args, max_steps=1000, groups=5):
+    eval_seeds = [EVAL_SEED + 2000 + k for k in range(args.eval_episodes)]
+    rows = []
+    for m, mode in enumerate(('grid', 'continuous')):
+        policies = _train(args, mode, m)
+        for name, fn in BASELINES.items():
+            policies[f'{name} (baseline)'] = fn
+        for label, file in SHIPPED.items():
+            path = args.params / file
+            if path.exists():
+                q, meta = load_q_table(path)
+                fusion = meta.get('fusion', 'fql')
+                policies[label] = lambda p, rng, q=q, v=fusion: greedy(q, v, p)
+        for condition, sonar in CONDITIONS.items():
+            cfg = WorldConfig(**sonar, **motion(mode), max_steps=max_steps)
+            for label, fns in policies.items():
+                per = _evaluate(fns, cfg, eval_seeds, groups)
+                row = {'motion': mode, 'condition': condition, 'policy': label}
+                for metric in METRICS:
+                    mean, half = band(np.array([[s[metric]] for s in per]))
+                    row[metric], row[f'{metric}_ci95'] = float(mean[0]), float(half[0])
+                rows.append(row)
+            print(f'robustness: {mode} {condition} done', flush=True)
+    with (args.out / 'robustness.csv').open('w', newline='') as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+    for mode in ('grid', 'continuous'):
+        plots.plot_baselines(args.out / f'robustness_{mode}.png',
+                             [r for r in rows if r['motion'] == mode], METRICS,
+                             group='condition',
+                             title=f'{mode} motion, sonar filter on: each fault alone and all '
+                             '(95% intervals)')
+    return rows
+
+
+def _train(args, mode, index):
+    """{label: [policy per training seed]} of every batched variant, robot recipe."""
+    cfg = WorldConfig(**HC_SR04, **motion(mode), **ROBOT_RECIPE)
+    seeds = list(range(args.seeds))
+    out = {}
+    for k, variant in enumerate(BATCHED_VARIANTS):
+        report = args.progress(f'robustness: training {variant}, {mode}',
+                               index * len(BATCHED_VARIANTS) + k, 2 * len(BATCHED_VARIANTS))
+        agent = AgentConfig(variant, **ROBOT_AGENT)
+        tables = learn(cfg, agent, seeds, args.episodes, report, ROBOT_FILTER)[1]
+        out[f'{variant} (robot recipe)'] = [lambda p, rng, q=q, v=variant: greedy(q, v, p)
+                                            for q in tables]
+    return out
+
+
+def _evaluate(fns, cfg, eval_seeds, groups):
+    """One summary per training seed; for a single policy, one per group of episodes."""
+    if isinstance(fns, list):
+        return [summarise(run_episodes(fn, cfg, eval_seeds, np.random.default_rng(k),
+                                       sonar_filter=ROBOT_FILTER)[0])
+                for k, fn in enumerate(fns)]
+    result = run_episodes(fns, cfg, eval_seeds, np.random.default_rng(0),
+                          sonar_filter=ROBOT_FILTER)[0]
+    parts = np.array_split(np.arange(len(eval_seeds)), groups)
+    return [summarise({key: v[p] for key, v in result.items()}) for p in parts]

@@ -1,0 +1,88 @@
+"""Training many agents at once, and the 95% band over their seeds (experiments,
+robustness)."""
+
+import numpy as np
+
+from fql_policy.agent import Agent, probe
+from fql_policy.batched_agent import BatchedAgent
+from fql_policy.fuzzify import Fuzzifier
+from fql_policy.fuzzify import phi as fuzzify
+from fql_sim.batched import BatchedGridWorld
+from fql_sim.world import GridWorld
+from fql_sonar.sonar_filter import SonarFilter
+
+CURVE_METRICS = ('reward', 'steps', 'collision', 'forward')
+
+
+def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None):
+    """Train one agent per seed, with a sonar filter (a FilterConfig) in the loop if
+    given. Returns {reward, steps, collision, forward} arrays of shape (seeds,
+    episodes) and the final Q-tables (seeds, 27, 3)."""
+    n = len(seeds)
+    world = BatchedGridWorld(world_cfg, seeds)
+    filt = SonarFilter(sonar_filter, (n, 3)) if sonar_filter else None
+    agent = BatchedAgent(agent_cfg, n, seed=seeds[0] + 7919)
+    out = {k: np.zeros((n, episodes)) for k in CURVE_METRICS}
+    done_count = np.zeros(n, dtype=int)
+    total = np.zeros(n)
+    length = np.zeros(n, dtype=int)
+    forward = np.zeros(n, dtype=int)
+    seen = world.reset()
+    if filt:
+        seen = filt(seen)
+    while done_count.min() < episodes:
+        phi = fuzzify(seen, world_cfg.min_range_m, world_cfg.max_range_m)
+        actions, local = agent.act(phi)
+        obs, reward, terminated, truncated, info = world.step(actions)
+        # The filter sees each scan once: the last of an episode, or the next one.
+        seen = filt(info['final_obs'], actions == 0) if filt else info['final_obs']
+        phi_next = fuzzify(seen, world_cfg.min_range_m, world_cfg.max_range_m)
+        agent.update(phi, actions, local, reward, phi_next, terminated)
+        total += reward
+        length += 1
+        forward += actions == 0
+        ended = terminated | truncated
+        for k in np.flatnonzero(ended):
+            if done_count[k] < episodes:
+                e = done_count[k]
+                out['reward'][k, e], out['steps'][k, e] = total[k], length[k]
+                out['collision'][k, e] = terminated[k]
+                out['forward'][k, e] = forward[k] / length[k]
+                done_count[k] += 1
+            total[k], length[k], forward[k] = 0.0, 0, 0
+        agent.begin_episodes(ended)
+        if ended.any():
+            seen = np.where(ended[:, None], obs, seen)  # a new episode's first scan
+            if filt:
+                filt.reset(ended, first=obs[ended])
+        progress(done_count.min(), episodes)
+    return out, agent.q
+
+
+def learn_probe(world_cfg, agent_cfg, seeds, episodes, progress):
+    """paper_probe needs `peek` on a single world: one seed after another."""
+    tables = []
+    for i, seed in enumerate(seeds):
+        world = GridWorld(world_cfg, seed=seed)
+        agent = Agent(agent_cfg, seed=seed + 7919)
+        fz = Fuzzifier(threshold=agent_cfg.active_threshold)
+        for e in range(episodes):
+            obs, _ = world.reset()
+            agent.begin_episode()
+            phi, done = fz(obs), False
+            while not done:
+                probe(agent, phi, world, fz)
+                choice = agent.act(phi)
+                obs, reward, terminated, truncated, _ = world.step(choice.action)
+                phi, done = fz(obs), terminated or truncated
+            progress(i * episodes + e + 1, len(seeds) * episodes)
+        tables.append(agent.q.copy())
+    return np.array(tables)
+
+
+def band(x):
+    """Mean and 95% half-width over axis 0."""
+    x = np.asarray(x, dtype=float)
+    half = 1.96 * x.std(axis=0, ddof=1) / np.sqrt(len(x)) if len(x) > 1 else np.zeros(x.shape[1:])
+    return x.mean(axis=0), half
+
