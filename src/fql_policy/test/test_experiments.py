@@ -2,9 +2,16 @@
 
 import csv
 
+import numpy as np
 import pytest
 
 from fql_policy import experiments
+from fql_policy.agent import AgentConfig
+from fql_policy.evaluate import run_episodes, summarise
+from fql_policy.policies import greedy
+from fql_policy.runs import learn
+from fql_sim.world import WorldConfig
+from fql_sonar.sonar_filter import FilterConfig
 
 
 @pytest.fixture(scope='module')
@@ -54,3 +61,16 @@ def test_baselines_table_and_a_trained_table_outlives_random(out):
     fractions = [float(next(r for r in table if r['density'] == d)['obstacle_fraction'])
                  for d in ('sparse', 'medium', 'dense')]
     assert fractions == sorted(fractions)
+
+
+def test_a_table_trained_with_the_filter_survives_longer_with_it_under_loss():
+    filt = FilterConfig(hold_scans=3)
+    _, tables = learn(WorldConfig(dropout=0.3, max_steps=100), AgentConfig('fql'), [0, 1, 2],
+                      150, lambda done, total: None, filt)
+    unseen = WorldConfig(dropout=0.3, max_steps=300)
+    for q in tables:
+        steps = [summarise(run_episodes(lambda p, rng, q=q: greedy(q, 'fql', p), unseen,
+                                        list(range(10_000, 10_040)), np.random.default_rng(0),
+                                        sonar_filter=f)[0])['mean_steps_before_collision']
+                 for f in (filt, None)]
+        assert steps[0] > 1.2 * steps[1], steps  # a lost echo read as open space kills
