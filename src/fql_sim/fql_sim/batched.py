@@ -56,7 +56,7 @@ class BatchedGridWorld:
         return self._observe(slice(None))
 
     def _reset_one(self, n):
-        free = self.maps[n].free_cells
+        free = self.maps[n].start_cells
         self.cells[n], self.headings[n] = random_start(self.rngs[n], free, self.k)
         self.steps[n] = 0
         if self.config.continuous:

@@ -112,6 +112,16 @@ class WorldMap:
     def __post_init__(self):
         cfg = self.config
         self.free_cells = np.argwhere(self.grid == 0)
+        # Where episodes start. A disc on a cell centre touches its neighbours' faces, and
+        # the gait's first push may shift it a little: continuous starts keep a free ring.
+        self.start_cells = self.free_cells
+        if cfg.continuous:
+            ring = np.pad(self.grid, 1, constant_values=1)
+            h, w = self.grid.shape
+            clear = ~np.any([ring[1 + di:1 + di + h, 1 + dj:1 + dj + w] == 1
+                             for di in (-1, 0, 1) for dj in (-1, 0, 1)], axis=0)
+            if clear.any():
+                self.start_cells = np.argwhere(clear)
         # At contact the sonars that look along the heading read 0 (too close).
         self.contact = np.abs(np.asarray(cfg.sonar_angles_deg)) < 1e-9
         if not cfg.continuous:  # continuous motion casts its rays at every step
@@ -206,7 +216,7 @@ class GridWorld:
             self.rng = np.random.default_rng(seed)
         if (options or {}).get('new_map') or self.config.new_map_on_reset:
             self.map = make_map(self.config, self.rng)
-        cell, heading = random_start(self.rng, self.map.free_cells, self.config.headings)
+        cell, heading = random_start(self.rng, self.map.start_cells, self.config.headings)
         obs = self.place(cell, heading)
         return obs, self._info(False)
 

@@ -95,3 +95,15 @@ def test_bad_motion_settings_are_refused():
         WorldConfig(motion='continuous', stride_m=0.5)
     with pytest.raises(KeyError, match='motion must be one of'):
         motion('hover')
+
+
+def test_continuous_starts_keep_a_free_ring_around_the_robot():
+    grid = np.zeros((10, 10))
+    grid[4, 4] = 1
+    w = world(grid)  # walls on the border: rows and columns 1..8 free but (4, 4)
+    starts = {tuple(int(v) for v in c) for c in w.map.start_cells}
+    assert starts == {(i, j) for i in range(2, 8) for j in range(2, 8)} - {
+        (i, j) for i in (3, 4, 5) for j in (3, 4, 5)}
+    for seed in range(20):
+        w.reset(seed=seed)
+        assert w.cell in starts
