@@ -76,6 +76,7 @@ class DriverNode(Node):
             self.servo = Port(servo_url, v['baud'], self.replies.feed, self.on_port_state)
             self.sonar = Port(sonar_url, v['baud'], self.on_sonar_data, self.on_port_state)
         self.action = None  # what the gait is doing; None stands
+        self.wanted = None  # what cmd_vel asks; a walk changes at the end of a push
         self.phase = 0
         self.last_cmd = 0.0
         self.e_stop = False
@@ -148,18 +149,27 @@ class DriverNode(Node):
     def set_action(self, action):
         if self.e_stop:
             action = None
-        if action != self.action:
-            self.action, self.phase = action, 0
-            started = time.monotonic()
-            if self.send_phase():  # start the new gait now, not at the next tick
-                self.latency = time.monotonic() - started
+        self.wanted = action
+        # Stopping and starting are at once. One walk to another waits for the push under
+        # way to end (two phases): switched halfway, a push is undone by the next gait,
+        # and a learner that changes its mind every scan would leave the robot in place.
+        if action != self.action and (None in (action, self.action) or self.phase % 2 == 0):
+            self.switch(action)
+
+    def switch(self, action):
+        self.action, self.phase = action, 0
+        started = time.monotonic()
+        if self.send_phase():  # start the new gait now, not at the next tick
+            self.latency = time.monotonic() - started
 
     def on_phase(self):
         if self.action is not None and time.monotonic() - self.last_cmd > self.v['cmd_vel_timeout']:
             self.get_logger().warning('no cmd_vel: standing', throttle_duration_sec=5.0)
             self.set_action(None)
             return
-        if self.action is not None:
+        if self.wanted != self.action and self.phase % 2 == 0:
+            self.switch(self.wanted)
+        elif self.action is not None:
             self.send_phase()
 
     def send_phase(self):
@@ -213,7 +223,7 @@ class DriverNode(Node):
         return DiagnosticStatus.OK, 'running'
 
     def stand_and_close(self):
-        self.action = None
+        self.action = self.wanted = None
         self.phase = 0
         with contextlib.suppress(Exception):
             self.send_phase()
