@@ -214,9 +214,9 @@ def test_a_silent_sonar_on_a_shared_cable_leaves_the_board_answering(launch, tmp
     assert 'not answering' not in driver.output()
 
 
-def test_a_new_walk_waits_for_the_push_under_way(launch, probe, pty):
+def test_a_new_walk_waits_for_the_gait_cycle_under_way(launch, probe, pty):
     master, path = pty
-    launch('cr6_driver', 'driver', '-p', f'port:={path}', '-p', 'phase_ms:=1000',
+    launch('cr6_driver', 'driver', '-p', f'port:={path}', '-p', 'phase_ms:=500',
            '-p', 'cmd_vel_timeout:=5.0')
     log = ServoLog(master)
     pub = probe.node.create_publisher(Twist, 'cmd_vel', CMD_VEL_QOS)
@@ -225,10 +225,10 @@ def test_a_new_walk_waits_for_the_push_under_way(launch, probe, pty):
     pub.publish(action_to_twist(Action.FORWARD, 0.1, 0.8))
     wait_for(lambda: forward[0] in log.read(0.05), what='the first phase of forward')
     start = log.moves.index(forward[0])
-    pub.publish(action_to_twist(Action.TURN_LEFT, 0.1, 0.8))  # mid-push: phase 0 of 2
+    pub.publish(action_to_twist(Action.TURN_LEFT, 0.1, 0.8))  # mid-cycle: phase 0 of 4
     wait_for(lambda: left[0] in log.read(0.05)[start:], what='the turn')
     turned = log.moves.index(left[0], start)
-    assert log.moves[start:turned] == forward[:2]  # the push ended (phases 0, 1), then the turn
+    assert log.moves[start:turned] == forward  # the cycle ended, then the turn began
     pub.publish(action_to_twist(None, 0.1, 0.8))  # a stop does not wait for the push
     wait_for(lambda: len(log.read(0.05)) > turned + 1, what='the move after the turn began')
     assert log.moves[turned + 1] == pulses_of(None)[0]  # standing, not the turn's phase 1
