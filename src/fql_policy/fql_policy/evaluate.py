@@ -106,11 +106,14 @@ def main(argv=None):
     try:
         policy, name = make_policy(args)
         config = world_config(args, max_steps=args.max_steps)
+        if args.plot and config.continuous:
+            raise ValueError('--plot draws grid motion only, whose poses are cells')
+        sonar_filter = filter_config(args)
     except (QTableError, ValueError) as err:
         sys.exit(f'evaluate: {err}')
     seeds = [args.seed + k for k in range(args.episodes)]
     result, path = run_episodes(policy, config, seeds, np.random.default_rng(args.seed),
-                                sonar_filter=filter_config(args))
+                                sonar_filter=sonar_filter)
     figures = {'policy': name, 'max_steps': args.max_steps, 'sonar': args.sonar_preset,
                'motion': args.motion, 'hold_scans': args.hold_scans, **summarise(result)}
     if args.plot:

@@ -58,9 +58,10 @@ def main(argv=None):
                                  fuzzy_reward=not args.no_fuzzy_reward,
                                  collision_penalty=args.collision_penalty,
                                  turn_cost=args.turn_cost)
+        sonar_filter = filter_config(args)
     except ValueError as err:
         sys.exit(f'train: {err}')
-    agent, rows = train(agent_cfg, world_cfg, args, filter_config(args))
+    agent, rows = train(agent_cfg, world_cfg, args, sonar_filter)
     print(f'train: wrote {args.out} after {len(rows)} episodes, {agent.steps} steps')
 
 

@@ -81,3 +81,24 @@ def test_ctrl_c_saves_what_was_learned(tmp_path):
 
     q, meta = load_q_table(out)
     assert meta['episodes'] > 0 and q.any()
+
+
+def test_train_and_evaluate_in_the_robots_model(tmp_path):
+    robot = ('--sonar-preset', 'hc_sr04', '--motion', 'continuous', '--hold-scans', 3)
+    run('train', '--episodes', 20, '--steps-per-episode', 50, '--quiet', '--out',
+        tmp_path / 'q.yaml', *robot)
+    got = evaluate('--table', tmp_path / 'q.yaml', '--max-steps', 100, *robot)
+    assert (got['sonar'], got['motion'], got['hold_scans']) == ('hc_sr04', 'continuous', 3)
+    assert 0 < got['mean_steps_before_collision'] <= 100
+
+
+@pytest.mark.parametrize('args, message', [
+    (('--sonar-preset', 'hc_sr04', '--dropout', 1.5), 'dropout must be in [0, 1]'),
+    (('--motion', 'continuous', '--stride-m', 0.5), 'stride_m must be in (0, cell_m]'),
+    (('--motion', 'continuous', '--plot', 'x.png'), '--plot draws grid motion only'),
+    (('--hold-below', 0.5, '--contact-below', 0.6), 'contact_below_m must be in'),
+])
+def test_evaluate_refuses_a_bad_model_option(tmp_path, args, message):
+    out = run('evaluate', '--baseline', 'fuzzy', *args, check=False)
+    assert out.returncode != 0
+    assert message in out.stderr and 'Traceback' not in out.stderr
