@@ -92,7 +92,7 @@ def plot_baselines(png, rows, metrics, group='density',
                    title='Held-out maps at three obstacle densities (95% intervals)'):
     densities = list(dict.fromkeys(r[group] for r in rows))
     policies = list(dict.fromkeys(r['policy'] for r in rows))
-    fig, axes = plt.subplots(1, len(metrics), figsize=(5 * len(metrics), 4.5))
+    fig, axes = plt.subplots(1, len(metrics), figsize=(5 * len(metrics), 4.8))
     width = 0.8 / len(policies)
     for ax, metric in zip(axes, metrics, strict=True):
         for k, policy in enumerate(policies):
@@ -100,11 +100,13 @@ def plot_baselines(png, rows, metrics, group='density',
                    for d in densities]
             ax.bar(np.arange(len(densities)) + k * width, [g[metric] for g in got], width,
                    yerr=[g[f'{metric}_ci95'] for g in got], capsize=2, label=policy)
-        ax.set_xticks(np.arange(len(densities)) + 0.4 - width / 2, densities)
+        ax.set_xticks(np.arange(len(densities)) + 0.4 - width / 2, densities, rotation=20,
+                      ha='right')
         ax.set(title=METRIC_LABELS[metric])
         ax.grid(axis='y', alpha=0.3)
-    axes[0].legend(fontsize=7)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc='lower center', ncol=min(len(policies), 4), fontsize=8)
     fig.suptitle(title)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.06 * ((len(policies) + 3) // 4), 1, 1))
     fig.savefig(png, dpi=100)
     plt.close(fig)
