@@ -11,6 +11,8 @@ setup(
         ('share/' + package_name, ['package.xml']),
         # A link to the repo's params/, where users edit it; the install carries a copy.
         ('share/' + package_name + '/params', ['params/cr6_calibration.yaml']),
+        ('share/' + package_name + '/firmware/sonar_board',
+         ['firmware/sonar_board/sonar_board.ino', 'firmware/sonar_board/sonar_line.h']),
     ],
     install_requires=['setuptools'],
     zip_safe=True,
