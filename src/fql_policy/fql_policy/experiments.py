@@ -171,7 +171,9 @@ def parse_args(argv=None):
     p.add_argument('--episodes', type=positive_int, default=400)
     p.add_argument('--out', type=Path, default=Path('results'))
     p.add_argument('--eval-episodes', type=positive_int, default=100,
-                   help='robustness: unseen maps per condition (1000 steps each)')
+                   help='robustness: unseen maps per condition (default %(default)s)')
+    p.add_argument('--eval-steps', type=positive_int, default=1000,
+                   help='robustness: steps of each of those episodes (default %(default)s)')
     p.add_argument('--params', type=Path, default=Path('params'),
                    help='robustness: the folder of the shipped tables (default %(default)s)')
     p.add_argument('--quiet', action='store_true')

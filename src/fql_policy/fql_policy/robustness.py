@@ -3,7 +3,8 @@
 Every batched variant is trained with the robot's recipe (params/train_robot.yaml: the
 hc_sr04 sonar, the filter in the loop, collision penalty -500, gamma 0.95, turn cost 3)
 in each motion mode, over --seeds seeds. Each table, both baselines and the two shipped
-tables then run on unseen maps, 1000 steps an episode, with the sonar filter on, under
+tables then run on --eval-episodes unseen maps, --eval-steps steps an episode (1000),
+with the sonar filter on, under
 each sonar fault alone and all together. Intervals are 95% over training seeds (over
 groups of episodes for the baselines and shipped tables, which have one table each).
 """
@@ -44,7 +45,7 @@ METRICS = ('survival_rate', 'mean_steps_before_collision', 'forward_fraction')
 SHIPPED = {'shipped robot table': 'q_table.yaml', 'shipped paper table': 'q_table_paper.yaml'}
 
 
-def robustness(args, max_steps=1000, groups=5):
+def robustness(args, groups=5):
     eval_seeds = [EVAL_SEED + 2000 + k for k in range(args.eval_episodes)]
     rows = []
     for m, mode in enumerate(('grid', 'continuous')):
@@ -58,7 +59,7 @@ def robustness(args, max_steps=1000, groups=5):
                 fusion = meta.get('fusion', 'fql')
                 policies[label] = lambda p, rng, q=q, v=fusion: greedy(q, v, p)
         for condition, sonar in CONDITIONS.items():
-            cfg = WorldConfig(**sonar, **motion(mode), max_steps=max_steps)
+            cfg = WorldConfig(**sonar, **motion(mode), max_steps=args.eval_steps)
             for label, fns in policies.items():
                 per = _evaluate(fns, cfg, eval_seeds, groups)
                 row = {'motion': mode, 'condition': condition, 'policy': label}

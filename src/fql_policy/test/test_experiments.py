@@ -9,6 +9,7 @@ from fql_policy import experiments
 from fql_policy.agent import AgentConfig
 from fql_policy.evaluate import run_episodes, summarise
 from fql_policy.policies import greedy
+from fql_policy.robustness import CONDITIONS
 from fql_policy.runs import learn
 from fql_sim.world import WorldConfig
 from fql_sonar.sonar_filter import FilterConfig
@@ -17,7 +18,8 @@ from fql_sonar.sonar_filter import FilterConfig
 @pytest.fixture(scope='module')
 def out(tmp_path_factory):
     d = tmp_path_factory.mktemp('experiments')
-    experiments.main(['all', '--seeds', '2', '--episodes', '30', '--out', str(d), '--quiet'])
+    experiments.main(['all', '--seeds', '2', '--episodes', '30', '--eval-episodes', '5',
+                      '--eval-steps', '60', '--out', str(d), '--quiet'])
     return d
 
 
@@ -61,6 +63,19 @@ def test_baselines_table_and_a_trained_table_outlives_random(out):
     fractions = [float(next(r for r in table if r['density'] == d)['obstacle_fraction'])
                  for d in ('sparse', 'medium', 'dense')]
     assert fractions == sorted(fractions)
+
+
+def test_robustness_has_every_motion_condition_and_policy(out):
+    table = rows(out / 'robustness.csv')
+    assert {r['motion'] for r in table} == {'grid', 'continuous'}
+    assert {r['condition'] for r in table} == set(CONDITIONS)
+    policies = {r['policy'] for r in table}
+    assert {'fql (robot recipe)', 'fuzzy (baseline)', 'random (baseline)'} <= policies
+    assert len(table) == 2 * len(CONDITIONS) * len(policies)
+    assert (out / 'robustness_continuous.png').read_bytes()[:4] == b'\x89PNG'
+    random = [float(r['mean_steps_before_collision']) for r in table
+              if r['policy'] == 'random (baseline)']
+    assert max(random) < 60  # a random walk dies before the end of a 60-step episode
 
 
 def test_a_table_trained_with_the_filter_survives_longer_with_it_under_loss():
