@@ -20,15 +20,20 @@ def expected(reading):
     return {-1: math.inf, -2: math.nan}.get(reading, min(reading, 999) / 100.0)
 
 
-@pytest.fixture(scope='module')
-def board(tmp_path_factory):
+def compile_host(tmp_path_factory, source):
+    """The sketch's code with a host harness, built with g++ as strictly as it goes."""
     gxx = shutil.which('g++')
     if gxx is None:
-        pytest.skip('no g++ on this machine: the firmware framing needs it')
-    exe = tmp_path_factory.mktemp('firmware') / 'sonar_line_host'
+        pytest.skip('no g++ on this machine: the firmware tests need it')
+    exe = tmp_path_factory.mktemp('firmware') / Path(source).stem
     subprocess.run([gxx, '-std=c++11', '-Wall', '-Wextra', '-Werror', '-I', str(SKETCH),
-                    str(HERE / 'firmware_host.cpp'), '-o', str(exe)], check=True)
+                    str(HERE / source), '-o', str(exe)], check=True)
     return exe
+
+
+@pytest.fixture(scope='module')
+def board(tmp_path_factory):
+    return compile_host(tmp_path_factory, 'firmware_host.cpp')
 
 
 def test_the_boards_lines_decode_to_its_readings(board):
@@ -48,13 +53,7 @@ def test_the_boards_lines_decode_to_its_readings(board):
 
 @pytest.fixture(scope='module')
 def sketch(tmp_path_factory):
-    gxx = shutil.which('g++')
-    if gxx is None:
-        pytest.skip('no g++ on this machine: the firmware test needs it')
-    exe = tmp_path_factory.mktemp('sketch') / 'sonar_board_host'
-    subprocess.run([gxx, '-std=c++11', '-Wall', '-Wextra', '-Werror', '-I', str(SKETCH),
-                    str(HERE / 'firmware_mock.cpp'), '-o', str(exe)], check=True)
-    return exe
+    return compile_host(tmp_path_factory, 'firmware_mock.cpp')
 
 
 @pytest.mark.parametrize('sensors, want', [

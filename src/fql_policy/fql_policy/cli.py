@@ -27,18 +27,17 @@ def add_world_options(parser):
                    help='fill probability inside a blob (default %(default)s)')
     g.add_argument('--new-map-each-episode', action='store_true',
                    help='draw a new random map at every reset')
-    s = parser.add_argument_group('sonar (fql_sim.sonar: presets and the literature behind them)')
-    s.add_argument('--sonar-preset', choices=sorted(SONAR_PRESETS), default='ideal',
-                   help='the sonar model (default %(default)s: the paper\'s); the options '
-                   'below change one effect of it')
-    for option, field, kind, text in SONAR_OPTIONS:
-        s.add_argument(option, dest=field, type=kind, default=None, help=text)
-    m = parser.add_argument_group('motion (fql_sim.motion)')
-    m.add_argument('--motion', choices=sorted(MOTIONS), default='grid',
-                   help='grid: the paper\'s 45 degree grid; continuous: the gait\'s 4 cm '
-                   'strides and 15 degree turns (default %(default)s)')
-    for option, field, kind, text in MOTION_OPTIONS:
-        m.add_argument(option, dest=field, type=kind, default=None, help=text)
+    for title, name, presets, default, text, options in (
+            ('sonar (fql_sim.sonar: presets and the literature behind them)', '--sonar-preset',
+             SONAR_PRESETS, 'ideal', "the sonar model (default %(default)s: the paper's); "
+             'the options below change one effect of it', SONAR_OPTIONS),
+            ('motion (fql_sim.motion)', '--motion', MOTIONS, 'grid',
+             "grid: the paper's 45 degree grid; continuous: the gait's 4 cm strides and 15 "
+             'degree turns (default %(default)s)', MOTION_OPTIONS)):
+        group = parser.add_argument_group(title)
+        group.add_argument(name, choices=sorted(presets), default=default, help=text)
+        for option, field, kind, help_text in options:  # None: the preset's value
+            group.add_argument(option, dest=field, type=kind, default=None, help=help_text)
     f = parser.add_argument_group('sonar filter on the agent\'s input (fql_sonar.sonar_filter)')
     f.add_argument('--hold-scans', type=int, default=0,
                    help='hold the last near reading over this many lost echoes (0: no filter)')
