@@ -81,11 +81,12 @@ def test_nan_twist_is_rejected_and_the_robot_does_not_move(launch, probe):
     poses = probe.collect(PoseStamped, 'sim/pose', 10)
     pub = probe.node.create_publisher(Twist, 'cmd_vel', CMD_VEL_QOS)
     wait_for(lambda: pub.get_subscription_count() == 1, what='the sim on cmd_vel')
+    wait_for(lambda: poses, what='the first pose')
     bad = Twist()
     bad.linear.x = math.nan
     pub.publish(bad)
     sim.wait_output('cmd_vel rejected, not moving: Twist holds NaN or inf')
-    assert len({(p.pose.position.x, p.pose.position.y, p.pose.orientation.z) for p in poses}) <= 1
+    assert len({(p.pose.position.x, p.pose.position.y, p.pose.orientation.z) for p in poses}) == 1
 
 
 def run_training(launch, tmp_path, episodes, *extra):

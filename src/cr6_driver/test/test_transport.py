@@ -9,13 +9,15 @@ def test_an_unplugged_port_is_down_never_raises_and_backs_off(tmp_path):
     states = []
     port = Port(str(tmp_path / 'nope'), 115200, lambda d: None,
                 lambda url, state, detail: states.append(state), backoff=(0.05, 0.2))
+    before = time.monotonic()
     port.reconnect()
+    first_delay = port.next_try - before
     assert states == ['down'] and not port.up
     assert port.write(b'#0P1500\r') is False
-    first = port.next_try
     time.sleep(0.06)
+    again = time.monotonic()
     port.reconnect()
-    assert port.next_try - time.monotonic() > first - time.monotonic()  # the delay grew
+    assert port.next_try - again > 1.5 * first_delay  # the delay grew (doubled)
     assert states == ['down']  # each state change is reported once
 
 
