@@ -8,6 +8,7 @@ from geometry_msgs.msg import PoseStamped, Twist
 from helpers import PARAMS, wait_for
 from sensor_msgs.msg import Range
 
+from fql_sonar import Action
 from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, action_to_twist
 
 pytestmark = pytest.mark.ros
@@ -15,27 +16,33 @@ SIM = ('--params-file', PARAMS / 'sim.yaml')
 
 
 def test_hc_sr04_and_continuous_motion_by_parameter(launch, probe):
+    # Walls always echo (no specular loss, range past the arena): only dropout loses them.
     launch('fql_sim', 'sim', *SIM, '-p', 'sonar_preset:=hc_sr04', '-p', 'motion:=continuous',
-           '-p', 'dropout:=0.5', '-p', 'lockstep_timeout:=5.0')
+           '-p', 'dropout:=0.5', '-p', 'specular_deg:=90.0', '-p', 'max_range_m:=10.0',
+           '-p', 'lockstep_timeout:=5.0')
     poses = probe.collect(PoseStamped, 'sim/pose', 10)
     fronts = probe.collect(Range, 'sonar/front', SONAR_QOS)
     pub = probe.node.create_publisher(Twist, 'cmd_vel', CMD_VEL_QOS)
     wait_for(lambda: pub.get_subscription_count() == 1, what='the sim on cmd_vel')
     wait_for(lambda: fronts, what='a first scan')
-    for k in range(40):
+    marks = []  # poses received before each command
+    for k in range(160):  # two turns, 38 strides, then turns: a fresh view at each scan
+        marks.append(len(poses))
         count = len(fronts)
-        pub.publish(action_to_twist(1 if k < 2 else 0, 0.1, 0.8))  # two turns, then walk
+        pub.publish(action_to_twist(Action.FORWARD if 2 <= k < 40 else Action.TURN_LEFT,
+                                    0.1, 0.8))
         wait_for(lambda c=count: len(fronts) > c, what=f'the scan after command {k}')
     m = fronts[-1]
-    assert (m.min_range, m.max_range) == pytest.approx((0.02, 4.0))  # the preset's limits
-    yaw = [2 * math.atan2(p.pose.orientation.z, p.pose.orientation.w) for p in poses[-41:-38]]
+    assert (m.min_range, m.max_range) == pytest.approx((0.02, 10.0))  # min: the preset's
+    yaw = [2 * math.atan2(p.pose.orientation.z, p.pose.orientation.w)
+           for p in poses[marks[0] - 1:marks[2]]]
     np.testing.assert_allclose(np.diff(np.unwrap(yaw)), math.radians(15), atol=1e-6)
-    xy = np.array([(p.pose.position.x, p.pose.position.y) for p in poses[-38:]])
+    xy = np.array([(p.pose.position.x, p.pose.position.y) for p in poses[marks[2] - 1:marks[40]]])
     strides = np.hypot(*np.diff(xy, axis=0).T)
     assert set(np.round(strides[strides > 0], 6)) == {0.04}  # the gait's stride, off the grid
     # dropout:=0.5 overrides the preset's 0.02: about half the readings are lost.
     lost = np.mean([math.isinf(f.range) for f in fronts])
-    assert 0.3 < lost < 0.8, lost
+    assert 0.35 < lost < 0.65, lost
 
 
 @pytest.mark.parametrize('param, message', [
