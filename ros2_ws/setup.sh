@@ -1,7 +1,15 @@
 #!/usr/bin/env bash
 # One-command set-up: venv, pinned packages, colcon build. Safe to run again;
 # steps whose inputs did not change are skipped.
+#   bash ros2_ws/setup.sh [--extras]   (--extras: also requirements-extras.txt)
 set -euo pipefail
+extras=0
+for arg in "$@"; do
+  case $arg in
+    --extras) extras=1 ;;
+    *) echo "setup.sh: unknown option $arg (only --extras)" >&2; exit 2 ;;
+  esac
+done
 ws=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 cd "$ws"
 venv=$ws/.venv
@@ -38,7 +46,7 @@ if [[ ! -x $venv/bin/python || $(cat "$stamps/mode" 2>/dev/null) != "$mode" ]]; 
   say "creating venv $venv with $($python --version)"
   "$python" -m venv "${flags[@]}" "$venv"
   echo "$mode" >"$stamps/mode"
-  rm -f "$stamps/requirements"
+  rm -f "$stamps/requirements" "$stamps/extras"
 fi
 
 reqs=(requirements.txt)
@@ -52,6 +60,15 @@ if [[ $(cat "$stamps/requirements" 2>/dev/null) != "$want" ]]; then
   echo "$want" >"$stamps/requirements"
 else
   say "packages up to date"
+fi
+
+if ((extras)); then
+  want=$(sha256sum <requirements-extras.txt)
+  if [[ $(cat "$stamps/extras" 2>/dev/null) != "$want" ]]; then
+    say "installing requirements-extras.txt"
+    "$venv/bin/python" -m pip install -qq --disable-pip-version-check -r requirements-extras.txt
+    echo "$want" >"$stamps/extras"
+  fi
 fi
 
 # Rebuild when a package's metadata or file list changes; --symlink-install

@@ -3,7 +3,7 @@
 # Extra arguments go to pytest.
 set -euo pipefail
 ws=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
-"$ws/setup.sh"
+"$ws/setup.sh" --extras  # the tests cover the extras too
 # shellcheck disable=SC1091
 source "$ws/env.sh"
 cd "$ws/.."

@@ -1,0 +1,58 @@
+"""The Gymnasium environment: the checker, and the project's agent through its API."""
+
+import gymnasium
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from fql_policy.agent import Agent, AgentConfig
+from fql_policy.fuzzify import Fuzzifier
+from fql_sim.gym_env import ENV_ID, HexapodEnv
+from fql_sim.world import GridWorld
+
+MODELS = [{}, {'sonar_preset': 'hc_sr04', 'motion': 'continuous'}]
+
+
+@pytest.mark.parametrize('model', MODELS, ids=['ideal-grid', 'hc_sr04-continuous'])
+def test_the_gymnasium_checker_passes(model):
+    check_env(HexapodEnv(**model), skip_render_check=True)
+
+
+def episodes(reset, step, agent, fuzzify, count):
+    for _ in range(count):
+        obs, _ = reset()
+        agent.begin_episode()
+        phi, done = fuzzify(obs), False
+        while not done:
+            choice = agent.act(phi)
+            obs, reward, terminated, truncated, _ = step(choice.action)
+            phi_next = fuzzify(obs)
+            agent.update(phi, choice, reward, phi_next, terminated)
+            phi, done = phi_next, terminated or truncated
+    return agent.q
+
+
+@pytest.mark.parametrize('model', MODELS, ids=['ideal-grid', 'hc_sr04-continuous'])
+def test_the_agent_learns_the_same_through_gymnasium(model):
+    env = gymnasium.make(ENV_ID, max_steps=60, **model)
+    cfg = env.unwrapped.config
+    fuzzify = Fuzzifier(cfg.min_range_m, cfg.max_range_m)
+    seeded = iter([7])
+
+    def gym_reset():
+        return env.reset(seed=next(seeded, None))
+
+    through_gym = episodes(gym_reset, env.step, Agent(AgentConfig(), seed=1), fuzzify, 8)
+    world = GridWorld(cfg, seed=7)
+    native = episodes(world.reset, world.step, Agent(AgentConfig(), seed=1), fuzzify, 8)
+    assert np.abs(native).sum() > 0  # it learned something
+    assert np.array_equal(through_gym, native)
+
+
+def test_a_bad_action_or_option_is_refused():
+    env = HexapodEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match='action must be 0, 1 or 2'):
+        env.step(3)
+    with pytest.raises(KeyError, match='sonar preset must be one of'):
+        HexapodEnv(sonar_preset='lidar')

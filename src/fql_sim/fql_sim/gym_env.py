@@ -1,0 +1,50 @@
+"""The world as a Gymnasium environment: an optional extra, the only module that imports
+gymnasium (`bash ros2_ws/setup.sh --extras` installs it).
+
+    import gymnasium as gym
+    env = gym.make('fql_sim.gym_env:fql_sim/Hexapod-v0', sonar_preset='hc_sr04',
+                   motion='continuous', max_steps=500)
+
+Observations are the (left, front, right) sonar ranges in metres, Box(3) with +inf for
+nothing in range (REP 117); actions are Discrete(3): forward, turn left, turn right
+(fql_sonar.Action). Keyword arguments are a sonar preset, a motion mode and any
+WorldConfig field. `reset(seed=s)` builds the map from s, so an episode sequence equals
+`GridWorld(config, seed=s)` reset again and again.
+"""
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from fql_sim.motion import motion as motion_fields
+from fql_sim.sonar import preset
+from fql_sim.world import GridWorld, WorldConfig
+
+ENV_ID = 'fql_sim/Hexapod-v0'
+
+
+class HexapodEnv(gymnasium.Env):
+    metadata = {'render_modes': []}
+
+    def __init__(self, sonar_preset='ideal', motion='grid', **world):
+        self.config = WorldConfig(**{**preset(sonar_preset), **motion_fields(motion), **world})
+        self.observation_space = spaces.Box(0.0, np.inf, shape=(3,), dtype=np.float64)
+        self.action_space = spaces.Discrete(3)
+        self.world = None
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        if seed is not None or self.world is None:
+            # A new seed is a new map, as GridWorld(config, seed) makes it.
+            first = seed if seed is not None else int(self.np_random.integers(2**31))
+            self.world = GridWorld(self.config, seed=first)
+        return self.world.reset(options=options)
+
+    def step(self, action):
+        if not self.action_space.contains(action):
+            raise ValueError(f'action must be 0, 1 or 2 (forward, left, right), got {action!r}')
+        return self.world.step(int(action))
+
+
+if ENV_ID not in gymnasium.registry:
+    gymnasium.register(ENV_ID, entry_point=HexapodEnv)
