@@ -6,6 +6,7 @@ late learner never deadlocks it. realtime: step at `rate_hz` on the latest comma
 """
 
 import dataclasses
+from collections import deque
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped, Twist
@@ -14,7 +15,9 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import Range
 from std_srvs.srv import Trigger
+from visualization_msgs.msg import MarkerArray
 
+from fql_sim.markers import sim_markers
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
 from fql_sim.world import GridWorld, WorldConfig
@@ -29,6 +32,8 @@ from fql_sonar.messages import (
 from fql_sonar.ros_params import Param, declare
 
 WORLD = WorldConfig()
+MARKER_HZ = 10.0
+PATH_POSES = 300  # the recent path in the markers
 PARAMS = [
     Param('mode', 'lockstep', 'lockstep (wait for each command) or realtime (step at rate_hz)'),
     Param('rate_hz', 10.0, 'realtime mode: steps per second', 0.1, 1000.0),
@@ -97,6 +102,10 @@ class SimNode(Node):
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.map_pub = self.create_publisher(OccupancyGrid, 'map', latched)
         self.pose_pub = self.create_publisher(PoseStamped, '~/pose', 10)
+        # RViz (fixed frame map, no TF): a timer, so that lockstep training pays nothing.
+        self.marker_pub = self.create_publisher(MarkerArray, '~/markers', 10)
+        self.path = deque(maxlen=PATH_POSES)
+        self.create_timer(1.0 / MARKER_HZ, self.publish_markers)
         self.create_subscription(Twist, 'cmd_vel', self.on_cmd_vel, CMD_VEL_QOS)
         self.create_service(Trigger, '~/reset', self.on_reset)
         if self.settings.mode == 'lockstep':
@@ -147,6 +156,7 @@ class SimNode(Node):
     def on_reset(self, request, response):
         new_map = self.config.new_map_on_reset
         self.obs, _ = self.world.reset(options={'new_map': new_map})
+        self.path.clear()
         if new_map:
             self.publish_map()
         self.publish_scan()
@@ -166,8 +176,16 @@ class SimNode(Node):
         self.fresh = True
         self.publish_pose(stamp)
 
+    def publish_markers(self):
+        if self.marker_pub.get_subscription_count() == 0:
+            return
+        stamp = self.get_clock().now().to_msg()
+        self.marker_pub.publish(sim_markers(stamp, self.settings.frame_id, self.world.pose(),
+                                            self.obs, self.config, self.path))
+
     def publish_pose(self, stamp):
         x, y, heading = self.world.pose()
+        self.path.append((x, y))
         msg = PoseStamped()
         msg.header.stamp = stamp
         msg.header.frame_id = self.settings.frame_id
