@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from fql_policy.agent import VARIANTS
+from fql_policy.animate import animate, record
 from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
 from fql_policy.fuzzify import phi as fuzzify
 from fql_policy.policies import BASELINES, greedy
@@ -41,6 +42,7 @@ def parse_args(argv=None):
     p.add_argument('--seed', type=int, default=EVAL_SEED)
     p.add_argument('--json', action='store_true', help='print the figures as one JSON object')
     p.add_argument('--plot', type=Path, help='draw the first episode as a PNG (as Fig. 6)')
+    p.add_argument('--animate', type=Path, help='the first episode as an animated GIF')
     add_world_options(p)
     return p.parse_args(argv)
 
@@ -121,6 +123,11 @@ def main(argv=None):
 
         world_map = make_map(config, np.random.default_rng(seeds[0]))  # episode 0's map
         plot_trajectory(args.plot, world_map, path, bool(result['collided'][0]), name)
+    if args.animate:
+        grid, poses, readings, collided = record(policy, config, seeds[0],
+                                                 np.random.default_rng(args.seed), sonar_filter)
+        animate(args.animate, grid, config, poses, readings, collided,
+                f'{name}, {args.sonar_preset} sonar, {args.motion} motion')
     if args.json:
         print(json.dumps(figures))
     else:

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import pytest
 from ament_index_python.packages import get_package_prefix
+from PIL import Image
 
 LIB = Path(get_package_prefix('fql_policy')) / 'lib' / 'fql_policy'
 
@@ -102,3 +103,12 @@ def test_evaluate_refuses_a_bad_model_option(tmp_path, args, message):
     out = run('evaluate', '--baseline', 'fuzzy', *args, check=False)
     assert out.returncode != 0
     assert message in out.stderr and 'Traceback' not in out.stderr
+
+
+@pytest.mark.parametrize('motion', ['grid', 'continuous'])
+def test_animate_writes_a_gif_of_the_first_episode(tmp_path, motion):
+    gif = tmp_path / 'episode.gif'
+    run('evaluate', '--baseline', 'fuzzy', '--episodes', 1, '--max-steps', 12, '--motion',
+        motion, '--animate', gif)
+    with Image.open(gif) as im:
+        assert im.format == 'GIF' and im.n_frames == 13  # the start and 12 steps
