@@ -8,9 +8,10 @@ from helpers import PARAMS, wait_for
 from sensor_msgs.msg import Range
 from visualization_msgs.msg import MarkerArray
 
-from fql_sim.markers import SET_COLOURS, winning_set
+from fql_sim.markers import SET_COLOURS
 from fql_sonar import Action
 from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
+from fql_sonar.ranges import winning_sets
 
 pytestmark = pytest.mark.ros
 
@@ -38,6 +39,6 @@ def test_markers_show_the_robot_its_cones_and_its_path(launch, probe):
         tip = cone.points[1]  # the first triangle's far corner: the reading's length
         length = math.hypot(tip.x - robot.x, tip.y - robot.y)
         assert length == pytest.approx(min(reading.range, reading.max_range), abs=1e-6)
-        want = SET_COLOURS[winning_set(reading.range, reading.min_range, reading.max_range)]
+        want = SET_COLOURS[int(winning_sets(reading.range, reading.min_range, reading.max_range))]
         assert (cone.color.r, cone.color.g, cone.color.b) == pytest.approx(want)
     assert len(markers[('path', 0)].points) >= 5  # the start and four turns in place

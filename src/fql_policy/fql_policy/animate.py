@@ -12,8 +12,7 @@ from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 from fql_policy.fuzzify import phi as fuzzify  # noqa: E402
 from fql_sim.world import GridWorld  # noqa: E402
 from fql_sonar import Action  # noqa: E402
-from fql_sonar.fuzzy import memberships  # noqa: E402
-from fql_sonar.ranges import to_centimetres  # noqa: E402
+from fql_sonar.ranges import winning_sets  # noqa: E402
 from fql_sonar.sonar_filter import SonarFilter  # noqa: E402
 
 SET_COLOURS = ('tab:red', 'gold', 'tab:green')  # near, middle, far
@@ -48,8 +47,7 @@ def animate(gif, grid, config, poses, readings, collided, title, frames=150, fps
     rays = [ax.plot([], [], '-', lw=2)[0] for _ in config.sonar_angles_deg]
     text = ax.set_title(title, fontsize=9)
     steps = np.unique(np.linspace(0, len(poses) - 1, min(frames, len(poses))).astype(int))
-    winners = np.argmax(memberships(to_centimetres(readings, config.min_range_m,
-                                                   config.max_range_m)), axis=-1)
+    winners = winning_sets(readings, config.min_range_m, config.max_range_m)
 
     def draw(t):
         x, y, heading = poses[t]

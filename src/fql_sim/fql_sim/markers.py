@@ -8,17 +8,11 @@ from geometry_msgs.msg import Point
 from std_msgs.msg import ColorRGBA
 from visualization_msgs.msg import Marker, MarkerArray
 
-from fql_sonar.fuzzy import FAR, MIDDLE, NEAR, memberships
-from fql_sonar.ranges import to_centimetres
+from fql_sonar.fuzzy import FAR, MIDDLE, NEAR
+from fql_sonar.ranges import winning_sets
 
 SET_COLOURS = {NEAR: (0.9, 0.1, 0.1), MIDDLE: (0.95, 0.75, 0.1), FAR: (0.1, 0.7, 0.2)}
 CONE_STEPS = 6  # triangles across a cone
-
-
-def winning_set(range_m, min_range_m, max_range_m):
-    """NEAR, MIDDLE or FAR: the set with the largest membership (+inf is far)."""
-    cm = to_centimetres(np.array([range_m]), min_range_m, max_range_m)
-    return int(np.argmax(memberships(cm)[0]))
 
 
 def sim_markers(stamp, frame_id, pose, ranges, config, path):
@@ -32,8 +26,9 @@ def sim_markers(stamp, frame_id, pose, ranges, config, path):
     robot.scale.x, robot.scale.y, robot.scale.z = 0.12, 0.04, 0.04
     out.markers.append(robot)
     half = math.radians(max(config.cone_deg, 1.0)) / 2
+    winners = winning_sets(ranges, config.min_range_m, config.max_range_m)
     for k, (offset, r) in enumerate(zip(config.sonar_angles_deg, ranges, strict=True)):
-        colour = SET_COLOURS[winning_set(r, config.min_range_m, config.max_range_m)]
+        colour = SET_COLOURS[int(winners[k])]
         cone = _marker(stamp, frame_id, 'sonar', k, Marker.TRIANGLE_LIST, colour,
                        alpha=0.25 if math.isinf(r) else 0.6)
         length = min(max(r, 0.0), config.max_range_m)

@@ -4,6 +4,8 @@ import math
 
 import numpy as np
 
+from fql_sonar.fuzzy import memberships
+
 
 def limits_error(min_range_m, max_range_m):
     """Why the limits cannot bound a reading (None when 0 <= min < max, both finite)."""
@@ -47,3 +49,9 @@ def to_centimetres(range_m, min_range_m, max_range_m):
     r = np.asarray(range_m, dtype=float)
     cm = np.where(r > hi, np.inf, np.where(r < lo, 0.0, r * 100.0))
     return cm if cm.ndim else float(cm)
+
+
+def winning_sets(range_m, min_range_m, max_range_m):
+    """NEAR, MIDDLE or FAR of each reading: its largest membership (+inf is far)."""
+    cm = to_centimetres(np.asarray(range_m, dtype=float), min_range_m, max_range_m)
+    return np.argmax(memberships(cm), axis=-1)

@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from fql_sonar import Action
-from fql_sonar.ranges import to_centimetres
+from fql_sonar.fuzzy import FAR, MIDDLE, NEAR
+from fql_sonar.ranges import to_centimetres, winning_sets
 
 
 @pytest.mark.parametrize(
@@ -64,3 +65,9 @@ def test_reading_error_names_the_field(r, lo, hi, error):
 def test_limits_broadcast_per_sensor():
     cm = to_centimetres(np.array([0.5, 0.5, 0.5]), [0.02, 0.6, 0.02], [2.5, 2.5, 0.4])
     assert cm.tolist() == [50.0, 0.0, math.inf]
+
+
+def test_winning_sets_of_readings():
+    got = winning_sets([0.3, 0.6, 0.7, 1.2, 2.0, math.inf, -math.inf], 0.02, 2.5)
+    # 60 cm: near 0.603 of the mass, 70 cm: middle (memberships 0.038 and 0.133).
+    assert got.tolist() == [NEAR, NEAR, MIDDLE, MIDDLE, FAR, FAR, NEAR]
