@@ -22,6 +22,7 @@ from fql_policy.agent import AgentConfig
 from fql_policy.cli import positive_int
 from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
 from fql_policy.policies import BASELINES, greedy
+from fql_policy.qtable import QTableError
 from fql_policy.robustness import robustness
 from fql_policy.runs import band, learn, learn_probe
 from fql_sim.world import WorldConfig, make_map
@@ -174,8 +175,9 @@ def parse_args(argv=None):
                    help='robustness: unseen maps per condition (default %(default)s)')
     p.add_argument('--eval-steps', type=positive_int, default=1000,
                    help='robustness: steps of each of those episodes (default %(default)s)')
-    p.add_argument('--params', type=Path, default=Path('params'),
-                   help='robustness: the folder of the shipped tables (default %(default)s)')
+    p.add_argument('--params', type=Path,
+                   help='robustness: a folder with the shipped q_table.yaml and '
+                   'q_table_paper.yaml, to compare them too (the repository\'s params/)')
     p.add_argument('--quiet', action='store_true')
     return p.parse_args(argv)
 
@@ -199,7 +201,10 @@ def main(argv=None):
     chosen = list(EXPERIMENTS) if args.which == 'all' else [args.which]
     for name in chosen:
         t0 = time.monotonic()
-        EXPERIMENTS[name](args)
+        try:
+            EXPERIMENTS[name](args)
+        except QTableError as err:
+            sys.exit(f'experiments: {err}')
         print(f'{name}: {time.monotonic() - t0:.1f} s -> {args.out}/{name}.*', flush=True)
     print(f'experiments: done in {time.monotonic() - started:.1f} s', file=sys.stderr)
 

@@ -47,17 +47,13 @@ SHIPPED = {'shipped robot table': 'q_table.yaml', 'shipped paper table': 'q_tabl
 
 def robustness(args, groups=5):
     eval_seeds = [EVAL_SEED + 2000 + k for k in range(args.eval_episodes)]
+    shipped = _shipped(args.params) if args.params else {}  # a bad file fails before training
     rows = []
     for m, mode in enumerate(('grid', 'continuous')):
         policies = _train(args, mode, m)
         for name, fn in BASELINES.items():
             policies[f'{name} (baseline)'] = fn
-        for label, file in SHIPPED.items():
-            path = args.params / file
-            if path.exists():
-                q, meta = load_q_table(path)
-                fusion = meta.get('fusion', 'fql')
-                policies[label] = lambda p, rng, q=q, v=fusion: greedy(q, v, p)
+        policies.update(shipped)
         for condition, sonar in CONDITIONS.items():
             cfg = WorldConfig(**sonar, **motion(mode), max_steps=args.eval_steps)
             for label, fns in policies.items():
@@ -79,6 +75,15 @@ def robustness(args, groups=5):
                              title=f'{mode} motion, sonar filter on: each fault alone and all '
                              '(95% intervals)')
     return rows
+
+
+def _shipped(folder):
+    out = {}
+    for label, file in SHIPPED.items():
+        q, meta = load_q_table(folder / file)  # QTableError names a missing or bad file
+        fusion = meta.get('fusion', 'fql')
+        out[label] = lambda p, rng, q=q, v=fusion: greedy(q, v, p)
+    return out
 
 
 def _train(args, mode, index):

@@ -89,3 +89,9 @@ def test_a_table_trained_with_the_filter_survives_longer_with_it_under_loss():
                                         sonar_filter=f)[0])['mean_steps_before_collision']
                  for f in (filt, None)]
         assert steps[0] > 1.2 * steps[1], steps  # a lost echo read as open space kills
+
+
+def test_robustness_refuses_a_missing_shipped_table_before_training(tmp_path, capsys):
+    with pytest.raises(SystemExit, match='cannot read Q-table .*q_table.yaml'):
+        experiments.main(['robustness', '--params', str(tmp_path), '--out', str(tmp_path),
+                          '--quiet'])
