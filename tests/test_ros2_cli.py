@@ -72,7 +72,9 @@ def test_hz_reports_the_published_rate(sim_20hz, tmp_path):
 
 
 def test_list_shows_topics_with_types(sim_20hz):
-    out = ros2('topic', 'list', '-t')
+    # The sim may still be starting (a fresh install compiles its ray caster once).
+    out = wait_for(lambda: (r := ros2('topic', 'list', '-t')).returncode == 0
+                   and '/sonar/front' in r.stdout and r, what='the sim in topic list')
     assert '/sonar/front [sensor_msgs/msg/Range]' in out.stdout
     assert '/cmd_vel [geometry_msgs/msg/Twist]' in out.stdout
 

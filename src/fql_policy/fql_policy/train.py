@@ -5,6 +5,7 @@
 
 import argparse
 import csv
+import signal
 import sys
 import time
 from collections import deque
@@ -51,6 +52,10 @@ def parse_args(argv=None):
 
 def main(argv=None):
     args = parse_args(argv)
+    # Ctrl-C and kill save what was learned, also when a shell's `&` started us with
+    # SIGINT ignored.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
         agent_cfg = AgentConfig(variant=args.variant, alpha0=args.alpha0,
                                 epsilon0=args.epsilon0, gamma=args.gamma, clock=args.clock)

@@ -10,6 +10,8 @@ import pytest
 from ament_index_python.packages import get_package_prefix
 from PIL import Image
 
+from fql_policy.qtable import load_q_table
+
 LIB = Path(get_package_prefix('fql_policy')) / 'lib' / 'fql_policy'
 
 
@@ -70,16 +72,22 @@ def test_train_refuses_bad_options(tmp_path):
     assert out.returncode != 0 and 'must be >= 1' in out.stderr
 
 
-def test_ctrl_c_saves_what_was_learned(tmp_path):
+def ignore_sigint():
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # as a shell's `&` starts a job
+
+
+@pytest.mark.parametrize('sig, start', [(signal.SIGINT, None), (signal.SIGTERM, None),
+                                        (signal.SIGINT, ignore_sigint)],
+                         ids=['ctrl-c', 'kill', 'ctrl-c-after-background-start'])
+def test_ctrl_c_saves_what_was_learned(tmp_path, sig, start):
     out = tmp_path / 'q.yaml'
     proc = subprocess.Popen([str(LIB / 'train'), '--episodes', '100000', '--out', str(out)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=start)
     assert proc.stdout.readline().startswith('episode')  # training is under way
-    proc.send_signal(signal.SIGINT)
+    proc.send_signal(sig)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 0 and 'interrupted, saving' in err
-    from fql_policy.qtable import load_q_table
-
     q, meta = load_q_table(out)
     assert meta['episodes'] > 0 and q.any()
 
