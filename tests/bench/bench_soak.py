@@ -1,6 +1,6 @@
 """Soak: the lockstep graph (sim + learner) for a while, each process's RSS slope.
 
-    source ros2_ws/env.sh && python tests/bench/bench_soak.py --seconds 600
+    source ros2_ws/env.sh && python tests/bench/bench_soak.py --seconds 600 [--robot]
 
 Samples VmRSS from /proc every --every s, drops the first --warmup s (imports,
 DDS discovery, allocator pools), and fits a line to the rest. Target: under
@@ -44,16 +44,19 @@ def main(argv=None):
     p.add_argument('--seconds', type=float, default=600.0, help='measured time after warm-up')
     p.add_argument('--warmup', type=float, default=60.0)
     p.add_argument('--every', type=float, default=5.0, help='s between RSS samples')
+    p.add_argument('--robot', action='store_true',
+                   help="the main job's robot world (params/train_robot.yaml on both nodes)")
     args = p.parse_args(argv)
+    layer = ['--params-file', ROOT / 'params' / 'train_robot.yaml'] if args.robot else []
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', str(random.randint(60, 101))))
     out = tempfile.mkdtemp(prefix='fql_soak_')
     procs = {
         'sim': subprocess.Popen([exe('fql_sim', 'sim'), '--ros-args', '--params-file',
-                                 ROOT / 'params' / 'sim.yaml'], env=env,
+                                 ROOT / 'params' / 'sim.yaml', *layer], env=env,
                                 stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL),
         'learner': subprocess.Popen([exe('fql_policy', 'learner'), '--ros-args',
-                                     '--params-file', ROOT / 'params' / 'learner.yaml',
+                                     '--params-file', ROOT / 'params' / 'learner.yaml', *layer,
                                      '-p', f'save_path:={out}/q.yaml', '-p', 'log_every:=1000'],
                                     env=env, stdout=subprocess.DEVNULL,
                                     stderr=subprocess.DEVNULL),
