@@ -2,6 +2,7 @@
 run the robot, tables it must not overwrite, and namespaced graphs."""
 
 import math
+import time
 
 import numpy as np
 import pytest
@@ -194,3 +195,37 @@ def test_a_collision_is_seen_when_the_contact_echo_is_lost(launch, tmp_path, con
     rates = [float(line.split('collision rate ')[1].split()[0])
              for line in learner.output().splitlines() if 'collision rate' in line]
     assert (rates[-1] > 0) == detected, learner.output()
+
+
+def test_a_resent_scan_is_answered_again_only_when_the_answer_was_lost(launch, probe, tmp_path):
+    from fql_sonar.fuzzy import STATE_DIGITS
+
+    q = np.zeros((27, 3))
+    front_far = STATE_DIGITS[:, 1] == 2
+    q[front_far, 0] = 1.0  # forward when the front is far
+    q[~front_far, 1] = 1.0  # else turn left
+    table = tmp_path / 'q.yaml'
+    save_q_table(table, q, fusion='fql', episodes=1, steps=1)
+    launch('fql_policy', 'learner', *ROBOT, '--params-file', table, '-p', 'learning:=false')
+    cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
+    pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+    wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
+
+    def forwards():
+        return sum(c.linear.x > 0 for c in cmds)
+
+    def send(stamp, front):
+        for pub, msg in zip(pubs, scan_ranges(stamp, [2.0, front, 2.0], 0.02, 2.5), strict=True):
+            pub.publish(msg)
+
+    first = probe.node.get_clock().now().to_msg()
+    # Until it is heard (a best-effort scan right after matching may be dropped); the
+    # copies sent while the answer travels are resends inside the guard.
+    wait_for(lambda: (send(first, 2.0), forwards())[1], what='an answer to the first scan')
+    count = forwards()
+    send(first, 2.0)  # the resend crossed our answer: the sim has it, do not step it twice
+    time.sleep(0.3)  # past the guard: a resend now means the answer was lost
+    send(first, 2.0)
+    send(probe.node.get_clock().now().to_msg(), 0.3)  # a new scan, with a near front: a turn
+    wait_for(lambda: any(c.angular.z > 0 for c in cmds), what='the answer to the new scan')
+    assert forwards() == count + 1, cmds  # answered in order: every repeat came before

@@ -42,6 +42,9 @@ STATS_LABELS = ('episodes', 'mean_reward', 'collision_rate', 'mean_steps', 'step
 AGENT = AgentConfig()
 ONLINE = OnlineConfig()
 FILTER = FilterConfig(hold_scans=0)  # the sim's ideal sonar loses no echo
+# A resent scan this soon after our answer crossed it: not lost. Half the sim's
+# lockstep_timeout, which is the soonest a resend of a lost answer comes.
+RESEND_GUARD_S = 0.1
 PARAMS = [
     Param('fusion', AGENT.variant, 'agent variant: paper, fql or crisp'),
     Param('alpha0', AGENT.alpha0, 'eq. 8 initial learning rate', 0.0, 1.0),
@@ -130,6 +133,7 @@ class LearnerNode(Node):
         self.last_stamp = None
         self.last_scan_time = time.monotonic()
         self.last_twist = Twist()
+        self.answered_at = 0.0
         self.waiting_reset = False
         self.held_scan = None  # the first scan that arrived while a reset was pending
         self.saved_steps = 0
@@ -196,7 +200,10 @@ class LearnerNode(Node):
         self.last_scan_time = received = time.monotonic()
         stamp = max(stamps)
         if stamp == self.last_stamp:
-            self.cmd_pub.publish(self.last_twist)  # a resent scan: our answer was lost
+            # A resent scan: our answer was lost, or is on its way (we were late, and the
+            # resend came while we worked). Answering twice would step the sim twice.
+            if received - self.answered_at > RESEND_GUARD_S:
+                self.cmd_pub.publish(self.last_twist)
             return
         if self.waiting_reset:
             self.held_scan = self.held_scan or (stamp, scan)
@@ -234,7 +241,7 @@ class LearnerNode(Node):
         self.last_twist = action_to_twist(decision.action, self.v['linear_speed'],
                                           self.v['angular_speed'])
         self.cmd_pub.publish(self.last_twist)
-        published = time.monotonic()
+        published = self.answered_at = time.monotonic()
         self.autosave()
         return published
 
