@@ -13,6 +13,7 @@ from sensor_msgs.msg import Range
 from std_srvs.srv import Trigger
 
 from fql_policy.qtable import load_q_table, save_q_table
+from fql_sonar.fuzzy import STATE_DIGITS
 from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, scan_ranges
 
 pytestmark = pytest.mark.ros
@@ -153,16 +154,20 @@ def test_two_namespaced_pairs_each_reset_their_own_sim(launch, probe):
     assert len(root_poses) <= len(calls) + 1  # + the start's: nobody else reset the root sim
 
 
-def test_the_sonar_filter_holds_a_lost_echo_after_a_near_reading(launch, probe, tmp_path):
-    from fql_sonar.fuzzy import STATE_DIGITS
-
+def front_rule_table(tmp_path):
+    """A table that walks when the front is far and turns left otherwise: its Twist says
+    which state the learner saw."""
     q = np.zeros((27, 3))
     front_far = STATE_DIGITS[:, 1] == 2
-    q[front_far, 0] = 1.0  # forward when the front is far
-    q[~front_far, 1] = 1.0  # else turn left
+    q[front_far, 0] = 1.0
+    q[~front_far, 1] = 1.0
     table = tmp_path / 'q.yaml'
     save_q_table(table, q, fusion='fql', episodes=1, steps=1)
-    learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', table,
+    return table
+
+
+def test_the_sonar_filter_holds_a_lost_echo_after_a_near_reading(launch, probe, tmp_path):
+    learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', front_rule_table(tmp_path),
                      '-p', 'learning:=false', '-p', 'sonar_hold_scans:=2')
     cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
     pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
@@ -198,15 +203,8 @@ def test_a_collision_is_seen_when_the_contact_echo_is_lost(launch, tmp_path, con
 
 
 def test_a_resent_scan_is_answered_again_only_when_the_answer_was_lost(launch, probe, tmp_path):
-    from fql_sonar.fuzzy import STATE_DIGITS
-
-    q = np.zeros((27, 3))
-    front_far = STATE_DIGITS[:, 1] == 2
-    q[front_far, 0] = 1.0  # forward when the front is far
-    q[~front_far, 1] = 1.0  # else turn left
-    table = tmp_path / 'q.yaml'
-    save_q_table(table, q, fusion='fql', episodes=1, steps=1)
-    launch('fql_policy', 'learner', *ROBOT, '--params-file', table, '-p', 'learning:=false')
+    launch('fql_policy', 'learner', *ROBOT, '--params-file', front_rule_table(tmp_path),
+           '-p', 'learning:=false')
     cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
     pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
     wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
