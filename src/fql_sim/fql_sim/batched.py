@@ -132,6 +132,7 @@ class BatchedGridWorld:
             self.row0)
         self.xy = np.stack([x, y], axis=1)
         self.cells = np.stack(motion.cell_of(self.config, x, y), axis=1)
+        self.headings = motion.heading_index(self.config, self.theta)
         return collided
 
 

@@ -64,6 +64,11 @@ def advance(grid, config, x, y, theta, forward_m, turn_rad, row0=0):
     return np.where(collided, x, nx), np.where(collided, y, ny), theta, collided
 
 
+def heading_index(config, theta):
+    """The heading index nearest theta (exact after whole turns)."""
+    return np.rint(np.asarray(theta) / np.radians(config.turn_deg)).astype(int) % config.headings
+
+
 def cell_of(config, x, y):
     """(rows, columns) of the cells under points x, y in metres."""
     c = config.cell_m

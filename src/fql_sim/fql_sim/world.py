@@ -183,7 +183,8 @@ class GridWorld:
     (left, front, right) ranges in metres, shape (3,), +inf past max range.
 
     The pose is `cell` and the heading index `heading` in grid motion; in continuous
-    motion, `xy` (metres) and `theta` (radians), with `cell` the cell under it."""
+    motion, `xy` (metres) and `theta` (radians), with `cell` and `heading` the nearest
+    cell and heading index."""
 
     def __init__(self, config=None, seed=None, world_map=None):
         self.config = config or WorldConfig()
@@ -282,6 +283,7 @@ class GridWorld:
         if self.config.continuous:
             self.xy, self.theta = pose
             self.cell = self._cell_of(self.xy)
+            self.heading = int(motion.heading_index(self.config, self.theta))
         else:
             self.cell, self.heading = pose
         return obs, reward, collided

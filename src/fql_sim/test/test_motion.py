@@ -43,9 +43,11 @@ def test_a_stride_moves_the_disc_along_its_heading():
                                       0.4 + 0.04 * math.sin(math.radians(30))], rtol=1e-12)
     w.step(Action.TURN_LEFT)
     assert w.theta == pytest.approx(math.radians(45))
+    assert w.heading == 3  # the heading index follows the pose: 45 / 15
     for _ in range(4):
         w.step(Action.TURN_RIGHT)
     assert w.theta == pytest.approx(math.radians(360 - 15))
+    assert w.heading == 23
 
 
 def test_the_disc_stops_at_contact_and_the_front_reads_zero():

@@ -219,6 +219,7 @@ def test_batched_equals_single_worlds_in_continuous_motion(sonar):
             assert (r, te, tr) == (reward[n], term[n], trunc[n])
             assert np.array_equal(info['xy'][n], w.xy) and info['theta'][n] == w.theta
             assert tuple(info['cells'][n]) == i['cell']
+            assert info['headings'][n] == w.heading
             collisions += te
             if te or tr:
                 o, _ = w.reset()
