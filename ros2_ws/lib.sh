@@ -5,6 +5,7 @@ root=$(cd "$ws/.." && pwd)
 script=$(basename "$0")
 declare -A opts=() flags=() names=()
 children=()
+recorder=
 extra=()
 
 usage() { sed -n '2,/^set -/{/^#/s/^# \{0,1\}//p}' "$0"; }
@@ -36,8 +37,8 @@ parse_options() {
   done
 }
 
-setup_workspace() {  # the sim scripts set themselves up
-  "$ws/setup.sh" >/dev/null || { echo "$script: set-up failed: run $ws/setup.sh" >&2; exit 1; }
+setup_workspace() {  # the sim scripts set themselves up; setup_workspace [--extras]
+  "$ws/setup.sh" "$@" >/dev/null || { echo "$script: set-up failed: run $ws/setup.sh" >&2; exit 1; }
   enter_env
 }
 
@@ -89,23 +90,37 @@ run_for() {  # run_for SECONDS: the children run that long; one that ends sooner
 }
 
 stop_children() {
+  # The recorder stops last, so that the bag holds everything the nodes sent.
+  local pid others=()
+  for pid in "${children[@]}"; do [[ $pid == "$recorder" ]] || others+=("$pid"); done
+  stop_pids "${others[@]}"
+  [[ -n $recorder ]] && stop_pids "$recorder"
+  wait 2>/dev/null || true
+  children=()
+}
+
+stop_pids() {
   local pid
-  for pid in "${children[@]}"; do kill -INT "$pid" 2>/dev/null || true; done
-  for pid in "${children[@]}"; do
+  for pid in "$@"; do kill -INT "$pid" 2>/dev/null || true; done
+  for pid in "$@"; do
     for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
     if kill -0 "$pid" 2>/dev/null; then
       echo "$script: ${names[$pid]} ignored SIGINT for 10 s: killing it" >&2
       kill -KILL "$pid" 2>/dev/null || true
     fi
   done
-  wait 2>/dev/null || true
-  children=()
 }
 trap stop_children EXIT
 trap 'echo "stopping (Ctrl-C)"; exit 130' INT TERM
 
 exe() {  # exe PKG NAME: where `ros2 run PKG NAME` finds it
   echo "$ws/install/$1/lib/$1/$2"
+}
+
+start_recorder() {  # start_recorder DIR: every topic into a rosbag2 bag (mcap) at DIR
+  [[ -e $1 ]] && { echo "$script: $1 exists: a recording never overwrites one" >&2; exit 2; }
+  start recorder ros2 bag record -a -o "$1"
+  recorder=${children[-1]}
 }
 
 start_robot() {  # start_robot PORT TABLE [learner args...]: driver + learner on the robot

@@ -1,15 +1,22 @@
 #!/usr/bin/env bash
 # run_robot.sh against the emulator on a pty: the whole serial stack, no robot needed.
-#   bash ros2_ws/run_emulated_robot.sh [--seconds N] [--table PATH] [-- extra emulator flags]
+#   bash ros2_ws/run_emulated_robot.sh [--seconds N] [--table PATH] [--record DIR]
+#                                      [-- extra emulator flags]
+# --record DIR: every topic into a rosbag2 bag (installs the extras it needs).
 set -euo pipefail
 # shellcheck source=lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-opts=([--seconds]=30 [--table]=$root/params/q_table.yaml)
+opts=([--seconds]=30 [--table]=$root/params/q_table.yaml [--record]=)
 parse_options "$@"
 table=$(realpath -m "${opts[--table]}")
 [[ -f $table ]] || { echo "$script: no table at $table" >&2; exit 2; }
-setup_workspace
+if [[ -n ${opts[--record]} ]]; then
+  setup_workspace --extras
+  start_recorder "${opts[--record]}"
+else
+  setup_workspace
+fi
 
 link=$(mktemp -u /tmp/cr6-emulator.XXXXXX)
 start emulator "$(exe cr6_driver emulator)" --link "$link" "${extra[@]}"

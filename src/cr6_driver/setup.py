@@ -24,6 +24,7 @@ setup(
         'console_scripts': [
             'driver = cr6_driver.driver_node:main',
             'emulator = cr6_driver.emulator:main',
+            'sonar_stats = cr6_driver.sonar_stats:main',
         ],
     },
 )

@@ -4,13 +4,13 @@ import argparse
 import os
 import sys
 
-from ros2lite import param, run, topic
+from ros2lite import bag, param, run, topic
 
 WHY = """This is a subset of ros2cli for the pip-wheel install of this workspace:
 ros2cli is on no package registry it can reach. It has `ros2 run`, `ros2 topic
-list|echo|hz|pub` and `ros2 param dump`, with the same arguments and output as
-ros2cli for what it covers. A real ros2 on PATH always takes precedence (env.sh
-adds this one only when there is none)."""
+list|echo|hz|pub`, `ros2 param dump` and `ros2 bag record|play|info`, with the same
+arguments and output as ros2cli for what it covers. A real ros2 on PATH always takes
+precedence (env.sh adds this one only when there is none)."""
 
 
 def build_parser():
@@ -20,6 +20,7 @@ def build_parser():
     run.add_parser(verbs, WHY)
     topic.add_parser(verbs, WHY)
     param.add_parser(verbs, WHY)
+    bag.add_parser(verbs, WHY)
     return parser
 
 

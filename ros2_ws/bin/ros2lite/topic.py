@@ -91,8 +91,10 @@ def discovered_topics(node, settle=0.7, limit=3.0):
 
 
 def spin_for(node, seconds):
+    # Never wait past the deadline: a whole 0.1 s spin capped `pub -r` at 10 Hz.
     deadline = time.monotonic() + seconds
-    spin(node, until=lambda: time.monotonic() > deadline)
+    while rclpy.ok() and (left := deadline - time.monotonic()) > 0:
+        rclpy.spin_once(node, timeout_sec=min(0.1, left))
 
 
 def matching_qos(node, topic, reliability=None, durability=None):
