@@ -20,6 +20,7 @@ setup(
     entry_points={
         'console_scripts': [
             'sim = fql_sim.sim_node:main',
+            'live_view = fql_sim.live_view:main',
         ],
     },
 )

@@ -6,15 +6,22 @@ limits, quantisation) is in the world's ray tables. What changes from one ping t
 the next is here: Gaussian range noise, random loss, crosstalk.
 
 Numbers of the `hc_sr04` preset, and where they come from:
-- 2-400 cm range, 15 degree measuring angle, 3 mm resolution: the HC-SR04 datasheet
-  (Cytron / ElecFreaks, "Ultrasonic Ranging Module HC-SR04").
+- 2-400 cm range, 3 mm resolution: the HC-SR04 datasheet (Cytron / ElecFreaks,
+  "Ultrasonic Ranging Module HC-SR04").
+- A 30 degree beam, sampled by 9 rays (3.75 degrees apart, as 5 rays sampled the 15
+  degree beam this preset first had). The datasheet gives both numbers: a 15 degree
+  "effectual angle", and a practical test that is "best in 30 degree angle". The
+  physics sides with 30: Kuc and Siegel model the transducer as a circular piston, whose
+  beam falls by 3 dB where ka sin(theta) = 1.62; at 40 kHz (lambda 8.6 mm) and the
+  module's 16 mm transducers (a = 8 mm, ka = 5.9) that is theta = 16 degrees off axis, a
+  32 degree beam. A 15 degree beam also leaves a blind wedge between the front sonar and
+  each side one (7.5 to 37.5 degrees) that the robot walks into: docs/results.md.
 - Specular reflection: a smooth wall returns the ping only if its normal is near the
   beam (R. Kuc and M. W. Siegel, "Physically based simulation model for acoustic sensor
   robot navigation", IEEE PAMI 9(6), 1987; J. J. Leonard and H. F. Durrant-Whyte,
   "Directed Sonar Sensing for Mobile Robot Navigation", Kluwer, 1992: "regions of
-  constant depth"; corners and edges return echoes from any angle). The datasheet's 15
-  degrees is the main lobe; the wider lobe at short range makes walls audible up to about
-  30 degrees of incidence, the value used here.
+  constant depth"; corners and edges return echoes from any angle). Walls are audible
+  up to about 30 degrees of incidence on each ray, the value used here.
 - 1 cm noise and quantisation: the datasheet's +/- 3 mm is for a flat target head-on;
   the sonar line carries whole centimetres.
 - 2% random loss and 1% crosstalk: three sensors fired in turn still hear each other's
@@ -33,7 +40,7 @@ SONAR_PRESETS = {
     'ideal': dict(cone_deg=0.0, cone_rays=3, specular_deg=90.0, min_range_m=0.02,
                   max_range_m=2.5, noise_m=0.0, dropout=0.0, crosstalk=0.0, quantum_m=0.0,
                   contact_loss=0.0),
-    'hc_sr04': dict(cone_deg=15.0, cone_rays=5, specular_deg=30.0, min_range_m=0.02,
+    'hc_sr04': dict(cone_deg=30.0, cone_rays=9, specular_deg=30.0, min_range_m=0.02,
                     max_range_m=4.0, noise_m=0.01, dropout=0.02, crosstalk=0.01,
                     quantum_m=0.01, contact_loss=0.5),
 }

@@ -1,0 +1,94 @@
+"""The live view's cost: lockstep training steps/s with and without live_view and a
+Foxglove client watching every topic, runs interleaved in one process.
+
+    source ros2_ws/env.sh && python tests/bench/bench_live_view.py [--rounds 2] [--seconds 10]
+
+Target: watching slows lockstep training by less than 10%, and the client gets every
+front sonar message of the run (it keeps up).
+"""
+
+import argparse
+import asyncio
+import json
+import subprocess
+import sys
+import threading
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from bench_ros import exe, lockstep  # noqa: E402  (sets the ROS environment)
+
+PORT = 8779
+
+
+class Viewer:
+    """live_view and a client subscribed to every channel, counting what it gets."""
+
+    def __init__(self):
+        self.view = subprocess.Popen([exe('fql_sim', 'live_view'), '--port', str(PORT)],
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        self.counts, self.stop = {}, threading.Event()
+        self.thread = threading.Thread(target=lambda: asyncio.run(self.watch()), daemon=True)
+        self.thread.start()
+
+    async def watch(self):
+        import websockets
+
+        for _ in range(100):
+            try:
+                ws = await websockets.connect(f'ws://127.0.0.1:{PORT}',
+                                              subprotocols=['foxglove.sdk.v1'])
+                break
+            except OSError:
+                await asyncio.sleep(0.1)
+        topics = {}
+        async with ws:
+            while not self.stop.is_set():
+                try:
+                    frame = await asyncio.wait_for(ws.recv(), 0.2)
+                except TimeoutError:
+                    continue
+                if isinstance(frame, str):
+                    info = json.loads(frame)
+                    new = info.get('channels', []) if info['op'] == 'advertise' else []
+                    topics.update({c['id']: c['topic'] for c in new})
+                    if new:
+                        await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
+                            {'id': c['id'], 'channelId': c['id']} for c in new]}))
+                else:
+                    topic = topics[int.from_bytes(frame[1:5], 'little')]
+                    self.counts[topic] = self.counts.get(topic, 0) + 1
+
+    def close(self):
+        self.stop.set()
+        self.thread.join(5)
+        self.view.terminate()
+        self.view.wait()
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument('--rounds', type=int, default=2)
+    p.add_argument('--seconds', type=float, default=10.0)
+    args = p.parse_args()
+    rates = {'alone': [], 'watched': []}
+    for _ in range(args.rounds):
+        for mode in rates:
+            viewer = Viewer() if mode == 'watched' else None
+            try:
+                steps_s = lockstep(args.seconds)[0]
+            finally:
+                if viewer:
+                    viewer.close()
+            rates[mode].append(steps_s)
+            extra = f', client got {viewer.counts}' if viewer else ''
+            print(f'{mode:8s} {steps_s:8.1f} steps/s{extra}', flush=True)
+    alone, watched = (sum(v) / len(v) for v in rates.values())
+    print(f'lockstep alone {alone:.1f} steps/s, watched {watched:.1f} steps/s: '
+          f'slowdown {100 * (1 - watched / alone):.1f}% (target < 10%)')
+
+
+if __name__ == '__main__':
+    main()
