@@ -22,6 +22,7 @@ setup(
             'evaluate = fql_policy.evaluate:main',
             'experiments = fql_policy.experiments:main',
             'learner = fql_policy.learner_node:main',
+            'table_search = fql_policy.table_search:main',
         ],
     },
 )

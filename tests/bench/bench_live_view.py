@@ -1,10 +1,10 @@
-"""The live view's cost: lockstep training steps/s with and without live_view and a
-Foxglove client watching every topic, runs interleaved in one process.
+"""The live view's cost: lockstep training steps/s alone, with live_view and a Foxglove
+client watching the view's topics, and watching every topic; runs interleaved.
 
     source ros2_ws/env.sh && python tests/bench/bench_live_view.py [--rounds 2] [--seconds 10]
 
-Target: watching slows lockstep training by less than 10%, and the client gets every
-front sonar message of the run (it keeps up).
+Target: watching the view slows lockstep training by less than 10%. live_view forwards
+at most 30 messages a second of a topic (--max-rate): the counts say what the client got.
 """
 
 import argparse
@@ -21,12 +21,14 @@ sys.path.insert(0, str(HERE))
 from bench_ros import exe, lockstep  # noqa: E402  (sets the ROS environment)
 
 PORT = 8779
+VIEW = {'/map', '/sim/markers', '/learner/stats'}  # the 3D panel (robot, cones, path), a plot
 
 
 class Viewer:
     """live_view and a client subscribed to every channel, counting what it gets."""
 
-    def __init__(self):
+    def __init__(self, topics=None):
+        self.topics = topics
         self.view = subprocess.Popen([exe('fql_sim', 'live_view'), '--port', str(PORT)],
                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         self.counts, self.stop = {}, threading.Event()
@@ -52,7 +54,8 @@ class Viewer:
                     continue
                 if isinstance(frame, str):
                     info = json.loads(frame)
-                    new = info.get('channels', []) if info['op'] == 'advertise' else []
+                    new = [c for c in info.get('channels', []) if info['op'] == 'advertise'
+                           and (self.topics is None or c['topic'] in self.topics)]
                     topics.update({c['id']: c['topic'] for c in new})
                     if new:
                         await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
@@ -73,10 +76,10 @@ def main():
     p.add_argument('--rounds', type=int, default=2)
     p.add_argument('--seconds', type=float, default=10.0)
     args = p.parse_args()
-    rates = {'alone': [], 'watched': []}
+    rates = {'alone': [], 'view': [], 'everything': []}
     for _ in range(args.rounds):
         for mode in rates:
-            viewer = Viewer() if mode == 'watched' else None
+            viewer = None if mode == 'alone' else Viewer(VIEW if mode == 'view' else None)
             try:
                 steps_s = lockstep(args.seconds)[0]
             finally:
@@ -85,9 +88,10 @@ def main():
             rates[mode].append(steps_s)
             extra = f', client got {viewer.counts}' if viewer else ''
             print(f'{mode:8s} {steps_s:8.1f} steps/s{extra}', flush=True)
-    alone, watched = (sum(v) / len(v) for v in rates.values())
-    print(f'lockstep alone {alone:.1f} steps/s, watched {watched:.1f} steps/s: '
-          f'slowdown {100 * (1 - watched / alone):.1f}% (target < 10%)')
+    alone, view, everything = (sum(v) / len(v) for v in rates.values())
+    print(f'lockstep alone {alone:.1f} steps/s; watching the view (map, markers, '
+          f'stats) {view:.1f}: slowdown {100 * (1 - view / alone):.1f}% (target < 10%); '
+          f'watching every topic {everything:.1f}: {100 * (1 - everything / alone):.1f}%')
 
 
 if __name__ == '__main__':

@@ -7,7 +7,9 @@ Foxglove (the desktop app, or app.foxglove.dev in a browser) decodes ROS 2 messa
 they are, so this node forwards each topic's CDR bytes with the message definitions the
 app needs: `/map` and `/sim/markers` in a 3D panel (display frame `map`), the sonar
 Range messages, `/learner/stats` in a Plot panel. It subscribes to a ROS topic only
-while a Foxglove client watches it, so with nobody looking it costs the graph nothing.
+while a Foxglove client watches it, so with nobody looking it costs the graph nothing,
+and forwards at most --max-rate messages a second of each (lockstep training steps
+hundreds of times a second).
 Needs the extras (foxglove-sdk, rosbags): bash ros2_ws/setup.sh --extras.
 """
 
@@ -15,6 +17,7 @@ import argparse
 import importlib
 import queue
 import sys
+import time
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
@@ -52,8 +55,9 @@ def matching_qos(infos):
 
 
 class LiveView(Node):
-    def __init__(self, foxglove, store, topics, port):
+    def __init__(self, foxglove, store, topics, port, max_rate):
         super().__init__('live_view')
+        self.max_rate = max_rate
         self.foxglove, self.store, self.topics = foxglove, store, topics
         self.channels = {}  # topic -> (foxglove channel, ROS type)
         self.watched = {}  # channel id -> (topic, ROS subscription or None, watchers)
@@ -101,15 +105,24 @@ class LiveView(Node):
             if watchers and sub is None:
                 channel, type_name = self.channels[topic]
                 qos = matching_qos(self.get_publishers_info_by_topic(topic))
-                entry[1] = self.create_subscription(
-                    message_class(type_name), topic,
-                    lambda data, c=channel: c.log(data, log_time=self.now_ns()), qos, raw=True)
+                entry[1] = self.create_subscription(message_class(type_name), topic,
+                                                    self.forwarder(channel), qos, raw=True)
             elif not watchers and sub is not None:
                 self.destroy_subscription(sub)
                 entry[1] = None
 
-    def now_ns(self):
-        return self.get_clock().now().nanoseconds
+    def forwarder(self, channel):
+        """A callback that forwards at most max_rate messages a second: lockstep training
+        runs at hundreds of steps a second, and no eye follows more than a few tens."""
+        gap = int(1e9 / self.max_rate) if self.max_rate else 0
+        last = [-gap]
+
+        def forward(data):
+            now = time.monotonic_ns()
+            if now - last[0] >= gap:
+                last[0] = now
+                channel.log(data, log_time=time.time_ns())
+        return forward
 
     def close(self):
         self.server.stop()
@@ -120,6 +133,8 @@ def main(argv=None):
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--port', type=int, default=8765, help='WebSocket port (0: any free one)')
     p.add_argument('--topics', nargs='+', help='only these topics (default: all)')
+    p.add_argument('--max-rate', type=float, default=30.0,
+                   help='messages a second forwarded per topic, at most (0: all of them)')
     args, ros_args = p.parse_known_args(argv)
     try:
         foxglove, store = extras()
@@ -128,7 +143,7 @@ def main(argv=None):
     rclpy.init(args=ros_args)
     node = None
     try:
-        node = LiveView(foxglove, store, set(args.topics or ()), args.port)
+        node = LiveView(foxglove, store, set(args.topics or ()), args.port, args.max_rate)
         rclpy.spin(node)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
