@@ -1,6 +1,7 @@
 """ros2 bag record | play | info as a user runs them: a recorded robot run holds what an
 independent subscriber heard, plays back into the learner, and is the rosbag2 format."""
 
+import os
 import re
 import signal
 import subprocess
@@ -25,6 +26,7 @@ STORE = typesys.get_typestore(typesys.Stores.ROS2_JAZZY)
 SONAR = tuple('/' + t for t in SONAR_TOPICS)
 RECORDED = (*SONAR, '/cmd_vel', '/diagnostics')
 BEST_EFFORT = QoSProfile(depth=50, reliability=ReliabilityPolicy.BEST_EFFORT)
+SECONDS = os.environ.get('FQL_BAG_SECONDS', '15')
 
 
 def ros2(*args, timeout=30):
@@ -47,13 +49,14 @@ def bag_messages(path):
 
 @pytest.fixture(scope='module')
 def recording(tmp_path_factory):
-    """15 s of run_emulated_robot.sh --record, and what a probe heard meanwhile."""
+    """FQL_BAG_SECONDS (default 15) of run_emulated_robot.sh --record, and what a probe
+    heard meanwhile."""
     tmp = tmp_path_factory.mktemp('bag')
     bag = tmp / 'run'
     log = tmp / 'script.log'
     with open(log, 'w') as out:
         script = subprocess.Popen(['bash', str(ROOT / 'ros2_ws' / 'run_emulated_robot.sh'),
-                                   '--seconds', '15', '--record', str(bag)], stdout=out,
+                                   '--seconds', SECONDS, '--record', str(bag)], stdout=out,
                                   stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
     probe = Probe()
     try:
@@ -66,7 +69,7 @@ def recording(tmp_path_factory):
         wait_for(lambda: all(heard.values()), 20, 'the probe hearing every topic')
         hashes = {t: str(probe.node.get_publishers_info_by_topic(t)[0].topic_type_hash)
                   for t in RECORDED}
-        assert script.wait(60) == 0, log.read_text()
+        assert script.wait(int(SECONDS) + 60) == 0, log.read_text()
     finally:
         if script.poll() is None:
             script.send_signal(signal.SIGINT)
@@ -83,11 +86,13 @@ def test_the_bag_holds_every_message_the_probe_heard(recording):
         assert len(heard[topic]) >= (100 if topic in SONAR else 5), topic
         missing = {stamp(m) for m in heard[topic]} - {stamp(m) for m in stored[topic]}
         assert not missing, f'{topic}: {len(missing)} heard but not recorded'
+        print(f'{topic}: probe heard {len(heard[topic])}, bag holds {len(stored[topic])}')
     # The probe joined after the recorder and both outlived the nodes: its commands
     # are the last ones of the bag, in order.
     twist = [(m.linear.x, m.angular.z) for m in heard['/cmd_vel']]
     assert len(twist) >= 20
     assert [(m.linear.x, m.angular.z) for m in stored['/cmd_vel']][-len(twist):] == twist
+    print(f"/cmd_vel: probe heard {len(twist)}, bag holds {len(stored['/cmd_vel'])}")
 
 
 def test_the_metadata_is_rosbag2_version_9_as_jazzy_writes_it(recording):

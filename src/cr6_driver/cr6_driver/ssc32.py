@@ -58,12 +58,3 @@ def decode_group_move(line):
             raise ValueError(f'servo out of range in {text!r}: channel {ch}, pulse {us}')
     time = text.rpartition('T')[2] if 'T' in text else None
     return GroupMove(pulses, int(time) if time else None)
-
-
-def decode_query_reply(reply):
-    """True while a move runs (`+`), False when done (`.`); ValueError otherwise."""
-    if reply == MOVING:
-        return True
-    if reply == DONE:
-        return False
-    raise ValueError(f'SSC-32 query reply must be "." or "+", got {reply!r}')

@@ -3,7 +3,6 @@ import pytest
 from cr6_driver.ssc32 import (
     GroupMove,
     decode_group_move,
-    decode_query_reply,
     encode_group_move,
 )
 
@@ -37,10 +36,3 @@ def test_decode_is_the_inverse_of_encode():
 def test_decode_refuses_what_the_board_would_not_run(line):
     with pytest.raises(ValueError):
         decode_group_move(line)
-
-
-def test_query_reply():
-    assert decode_query_reply(b'+') is True
-    assert decode_query_reply(b'.') is False
-    with pytest.raises(ValueError, match='"." or "\\+"'):
-        decode_query_reply(b'')

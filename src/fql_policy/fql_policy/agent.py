@@ -1,4 +1,4 @@
-"""The fuzzy Q-learning agent: a 27 x 3 Q-table and the variants of design.md.
+"""The fuzzy Q-learning agent: a 27 x 3 Q-table and its four variants.
 
 - paper: act by argmax over active (s, a) of phi_s Q(s, a); every active s moves
   Q(s, a_t) toward r + gamma max_a Q(s', a), s' the dominant next state (eq. 4).

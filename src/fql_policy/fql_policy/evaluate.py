@@ -21,7 +21,7 @@ from fql_policy.animate import animate, record
 from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
 from fql_policy.fuzzify import phi as fuzzify
 from fql_policy.policies import BASELINES, greedy
-from fql_policy.qtable import QTableError, load_q_table
+from fql_policy.qtable import load_q_table
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.world import make_map
 from fql_sonar import Action
@@ -111,7 +111,7 @@ def main(argv=None):
         if args.plot and config.continuous:
             raise ValueError('--plot draws grid motion only, whose poses are cells')
         sonar_filter = filter_config(args)
-    except (QTableError, ValueError) as err:
+    except ValueError as err:  # QTableError is one
         sys.exit(f'evaluate: {err}')
     seeds = [args.seed + k for k in range(args.episodes)]
     result, path = run_episodes(policy, config, seeds, np.random.default_rng(args.seed),

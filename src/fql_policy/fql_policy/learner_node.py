@@ -334,7 +334,7 @@ class LearnerNode(Node):
 
 
 def main(args=None):
-    run('learner', lambda: LearnerNode(args), args, errors=(ValueError, QTableError),
+    run('learner', lambda: LearnerNode(args), args, errors=(ValueError,),
         on_exit=_save_on_exit)
 
 

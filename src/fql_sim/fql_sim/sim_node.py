@@ -114,7 +114,6 @@ class SimNode(Node):
             self.timer = self.create_timer(1.0 / self.settings.rate_hz, self.on_tick)
         self.command = None  # realtime: the latest action
         self.fresh = True  # a scan went out since the last lockstep tick
-        self.collisions = 0
         self.obs, _ = self.world.reset()
         self.publish_map()
         self.publish_scan()
@@ -148,7 +147,6 @@ class SimNode(Node):
         if action is not None:
             self.obs, _, _, _, info = self.world.step(action)
             if info['collision']:
-                self.collisions += 1
                 self.get_logger().info(f'collision at cell {info["cell"]}',
                                        throttle_duration_sec=1.0)
         self.publish_scan()
