@@ -40,17 +40,17 @@ def score(figures, max_steps, min_forward, weight):
             + weight * min(figures['forward_fraction'], min_forward))
 
 
-def search(evaluate, start, sweeps, progress, keep=lambda rules: None):
-    """Coordinate ascent on evaluate(rules) -> score; returns the best rules and score.
-    keep(rules) is called with every improvement (to save it: a stopped search loses
-    nothing found)."""
+def search(evaluate, start, sweeps, progress, keep=lambda rules: None, top=np.inf):
+    """Coordinate ascent on evaluate(rules) -> score, until a sweep changes nothing or
+    the score reaches top; returns the best rules and score. keep(rules) is called with
+    every improvement (to save it: a stopped search loses nothing found)."""
     rules, best = np.array(start), evaluate(start)
     progress(f'start {"".join(NAMES[Action(a)] for a in rules)} score {best:.4f}')
     for sweep in range(sweeps):
         improved = False
         for state in range(N_STATES):
             for action in Action:
-                if action == rules[state]:
+                if action == rules[state] or best >= top:
                     continue
                 trial = rules.copy()
                 trial[state] = action
@@ -60,7 +60,7 @@ def search(evaluate, start, sweeps, progress, keep=lambda rules: None):
                     keep(rules)
                     progress(f'sweep {sweep + 1}: {STATE_CODES[state]} -> {NAMES[action]}, '
                              f'score {best:.4f}')
-        if not improved:
+        if not improved or best >= top:
             break
     return rules, best
 
@@ -90,11 +90,13 @@ def main(argv=None):
         return score(summarise(result), args.max_steps, args.min_forward, args.forward_weight)
 
     def keep(rules):
-        save_q_table(args.out, rule_table(rules), fusion='fql')
+        # No episodes learned: the learner needs the counts to take the file as complete.
+        save_q_table(args.out, rule_table(rules), fusion='fql', episodes=0, steps=0)
 
     keep(HAND_RULES)
+    top = 1.0 + args.forward_weight * args.min_forward  # all survived, forward enough
     rules, best = search(evaluate, HAND_RULES, args.sweeps, lambda line: print(line, flush=True),
-                         keep)
+                         keep, top)
     print(f'wrote {args.out}: {"".join(NAMES[Action(a)] for a in rules)} score {best:.4f}')
 
 

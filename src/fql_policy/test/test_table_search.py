@@ -29,6 +29,14 @@ def test_coordinate_ascent_finds_a_separable_optimum_and_keeps_each_step():
     assert len(kept) == int((target != 0).sum())  # one improvement per wrong state
 
 
+def test_the_search_stops_at_the_top_score():
+    calls = []
+    rules, best = search(lambda r: calls.append(1) or float(r[0] == 2), np.zeros(27, dtype=int),
+                         3, lambda line: None, top=1.0)
+    assert best == 1.0 and rules[0] == 2
+    assert len(calls) == 3  # the start, state 0 -> L, state 0 -> R: then it stops
+
+
 def test_the_search_stops_when_a_sweep_changes_nothing():
     calls = []
     search(lambda r: calls.append(1) or 0.0, HAND_RULES, 5, lambda line: None)
@@ -40,6 +48,7 @@ def test_a_small_search_writes_a_table_the_tools_load(tmp_path, capsys):
     main(['--out', str(out), '--episodes', '2', '--max-steps', '20', '--sweeps', '1'])
     q, meta = load_q_table(out)
     assert meta['fusion'] == 'fql' and sorted(np.unique(q)) == [0.0, 1.0]
+    assert (meta['episodes'], meta['steps']) == (0, 0)  # the learner refuses a file without
     assert f'wrote {out}' in capsys.readouterr().out
 
 
