@@ -76,6 +76,15 @@ def test_map_is_latched_and_cmd_vel_steps_the_lockstep_sim(launch, probe):
     np.testing.assert_allclose(turns, math.pi / 4, atol=1e-6)
 
 
+def test_a_late_pose_subscriber_gets_the_pose_with_the_resent_scan(launch, probe):
+    launch('fql_sim', 'sim', *SIM, '-p', 'lockstep_timeout:=0.5')
+    fronts = probe.collect(Range, 'sonar/front', SONAR_QOS)
+    wait_for(lambda: fronts, what='a first scan')  # its pose went out with it, unheard
+    poses = probe.collect(PoseStamped, 'sim/pose', 10)
+    wait_for(lambda: poses, what='a pose resent with the scan')
+    assert poses[0].header.stamp == fronts[0].header.stamp  # the same step's
+
+
 def test_nan_twist_is_rejected_and_the_robot_does_not_move(launch, probe):
     sim = launch('fql_sim', 'sim', *SIM, '-p', 'lockstep_timeout:=5.0')
     poses = probe.collect(PoseStamped, 'sim/pose', 10)

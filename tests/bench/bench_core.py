@@ -19,6 +19,8 @@ from fql_policy.agent import Agent, AgentConfig  # noqa: E402
 from fql_policy.fuzzify import Fuzzifier  # noqa: E402
 from fql_policy.train import main as train_main  # noqa: E402
 from fql_sim.batched import BatchedGridWorld  # noqa: E402
+from fql_sim.motion import motion  # noqa: E402
+from fql_sim.sonar import preset  # noqa: E402
 from fql_sim.world import GridWorld, WorldConfig, make_map  # noqa: E402
 
 
@@ -44,8 +46,8 @@ def plain_loop(variant, steps=100_000):
     return steps / (time.perf_counter() - t0)
 
 
-def batched(forward_share, n=1024, maps=16, steps=300):
-    cfg = WorldConfig()
+def batched(forward_share, cfg=None, n=1024, maps=16, steps=300):
+    cfg = cfg or WorldConfig()
     shared = [make_map(cfg, np.random.default_rng(s)) for s in range(maps)]
     world = BatchedGridWorld(cfg, range(n), maps=[shared[k % maps] for k in range(n)])
     world.reset()
@@ -69,4 +71,8 @@ if __name__ == '__main__':
     for share in (1 / 3, 0.8):
         print(f'batched, 1024 worlds, random actions, {share:.0%} forward: '
               f'{batched(share):12,.0f} env-steps/s (target 2,000,000)')
+    # The robot's world: rays cast at every step from a float pose, faults on every ping.
+    robot = WorldConfig(**preset('hc_sr04'), **motion('continuous'))
+    print(f'batched, 256 worlds, hc_sr04 continuous, 80% forward: '
+          f'{batched(0.8, robot, n=256, steps=200):12,.0f} env-steps/s')
     print(f'train with defaults:  {timed_train():12.2f} s')

@@ -12,7 +12,7 @@ observations to act on next; `info['final_obs']` holds those that ended episodes
 import numpy as np
 
 from fql_sim import motion
-from fql_sim.sonar import add_faults, contact_reading
+from fql_sim.sonar import FaultDraws, add_faults, contact_reading
 from fql_sim.world import WorldConfig, make_map, random_start
 from fql_sonar.reward import sonar_reward, step_reward
 
@@ -21,6 +21,7 @@ class BatchedGridWorld:
     def __init__(self, config=None, seeds=(0,), maps=None):
         self.config = config or WorldConfig()
         self.rngs = [np.random.default_rng(s) for s in seeds]
+        self.faults = FaultDraws(self.rngs)
         self.n = len(self.rngs)
         if maps is None:
             maps = [make_map(self.config, rng) for rng in self.rngs]
@@ -78,8 +79,7 @@ class BatchedGridWorld:
         else:
             obs = self.sonar[self._flat(idx) if flat is None else flat]
         if self.config.noisy:
-            for row, n in enumerate(np.arange(self.n)[idx]):
-                obs[row] = add_faults(obs[row], self.config, self.rngs[n])
+            obs = add_faults(obs, self.config, self.faults.take(np.arange(self.n)[idx]))
         return obs
 
     def step(self, actions):

@@ -141,6 +141,7 @@ class SimNode(Node):
         if not self.fresh:  # no command came for a whole timeout: resend
             for pub, msg in zip(self.sonar_pubs, self.scan, strict=True):
                 pub.publish(msg)  # the same scan, with its stamp
+            self.pose_pub.publish(self.pose)  # and its pose, for whoever joined late
         self.fresh = False
 
     def step(self, action):
@@ -190,6 +191,7 @@ class SimNode(Node):
         msg.pose.position.x, msg.pose.position.y = x, y
         msg.pose.orientation.z = float(np.sin(heading / 2))
         msg.pose.orientation.w = float(np.cos(heading / 2))
+        self.pose = msg
         self.pose_pub.publish(msg)
 
     def publish_map(self):

@@ -108,23 +108,44 @@ def contact_reading(config, rng):
     return 0.0
 
 
-def add_faults(obs, config, rng):
-    """One ping's noise, loss and crosstalk on the three readings obs (3,) in metres.
+class FaultDraws:
+    """Each world's random draws for its pings, from a generator of its own (spawned from
+    the world's, so a world and its batched twin draw alike), BLOCK pings at a time: a
+    call per ping per world cost more than the batched world's whole step."""
 
-    The draws come in a fixed order (noise, loss, crosstalk), each only when its
-    effect is on, so a world and its batched twin stay equal for a seed.
-    """
+    BLOCK = 256
+
+    def __init__(self, rngs):
+        self.rngs = [rng.spawn(1)[0] for rng in rngs]
+        self.buf = np.empty((len(rngs), self.BLOCK, 4, 3))
+        self.cursor = np.full(len(rngs), self.BLOCK)
+
+    def take(self, worlds):
+        """(len(worlds), 4, 3) draws, one ping's for each world (distinct indices):
+        Gaussian noise, loss, crosstalk and where under the truth crosstalk lands."""
+        for n in worlds[self.cursor[worlds] >= self.BLOCK]:
+            rng = self.rngs[n]
+            self.buf[n] = np.stack([rng.standard_normal((self.BLOCK, 3)),
+                                    *rng.random((3, self.BLOCK, 3))], axis=1)
+            self.cursor[n] = 0
+        out = self.buf[worlds, self.cursor[worlds]]
+        self.cursor[worlds] += 1
+        return out
+
+
+def add_faults(obs, config, draws):
+    """One ping's noise, loss and crosstalk on readings obs (..., 3) in metres, from
+    draws (..., 4, 3) of FaultDraws.take."""
     obs = np.array(obs, dtype=float)
     if config.noise_m > 0:
-        obs = np.maximum(obs + rng.normal(0.0, config.noise_m, 3), 0.0)
+        obs = np.maximum(obs + config.noise_m * draws[..., 0, :], 0.0)
     if config.dropout > 0:
-        obs[rng.random(3) < config.dropout] = np.inf
+        obs[draws[..., 1, :] < config.dropout] = np.inf
     if config.crosstalk > 0:
-        ghost = rng.random(3) < config.crosstalk
-        if ghost.any():
-            # Another sensor's ping heard early: a reading shorter than the truth.
-            low = config.min_range_m
-            top = np.clip(obs[ghost], low, config.max_range_m)  # at contact the truth is 0
-            obs[ghost] = rng.uniform(low, top)
+        # Another sensor's ping heard early: a reading shorter than the truth.
+        low = config.min_range_m
+        top = np.clip(obs, low, config.max_range_m)  # at contact the truth is 0
+        obs = np.where(draws[..., 2, :] < config.crosstalk,
+                       low + (top - low) * draws[..., 3, :], obs)
     obs = quantise(obs, config.quantum_m)
     return np.where(obs > config.max_range_m, np.inf, obs)

@@ -16,7 +16,7 @@ import numpy as np
 from fql_sim import motion
 from fql_sim.maps import generate_map, load_map
 from fql_sim.rays import ray_hits
-from fql_sim.sonar import add_faults, contact_reading, heard, sonar_rays
+from fql_sim.sonar import FaultDraws, add_faults, contact_reading, heard, sonar_rays
 from fql_sonar import Action
 from fql_sonar.reward import sonar_reward, step_reward
 
@@ -189,6 +189,7 @@ class GridWorld:
     def __init__(self, config=None, seed=None, world_map=None):
         self.config = config or WorldConfig()
         self.rng = np.random.default_rng(seed)
+        self.faults = FaultDraws([self.rng])
         self.map = world_map or make_map(self.config, self.rng)
         self.cell = (0, 0)
         self.heading = 0
@@ -215,6 +216,7 @@ class GridWorld:
     def reset(self, *, seed=None, options=None):
         if seed is not None:
             self.rng = np.random.default_rng(seed)
+            self.faults = FaultDraws([self.rng])
         if (options or {}).get('new_map') or self.config.new_map_on_reset:
             self.map = make_map(self.config, self.rng)
         cell, heading = random_start(self.rng, self.map.start_cells, self.config.headings)
@@ -276,7 +278,9 @@ class GridWorld:
         return self._ping(self._sonar[self.heading, self.cell[0], self.cell[1]].copy())
 
     def _ping(self, obs):
-        return add_faults(obs, self.config, self.rng) if self.config.noisy else obs
+        if not self.config.noisy:
+            return obs
+        return add_faults(obs, self.config, self.faults.take(np.zeros(1, dtype=int))[0])
 
     def _commit(self, transition):
         pose, obs, reward, collided = transition

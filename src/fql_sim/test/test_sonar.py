@@ -7,7 +7,7 @@ import pytest
 
 from fql_sim.maps import with_walls
 from fql_sim.rays import CORNER, X_FACE, Y_FACE, incidence_deg, ray_hits
-from fql_sim.sonar import SONAR_PRESETS, add_faults, preset, quantise
+from fql_sim.sonar import SONAR_PRESETS, FaultDraws, add_faults, preset, quantise
 from fql_sim.world import GridWorld, WorldConfig, WorldMap
 
 EAST, NORTH_EAST, NORTH = 0, 1, 2
@@ -67,22 +67,27 @@ def test_quantisation_rounds_to_whole_quanta():
     assert quantise(0.1234, 0.0) == 0.1234
 
 
+def pings(obs, cfg, count, seed=0):
+    draws = FaultDraws([np.random.default_rng(seed)])
+    return np.array([add_faults(obs, cfg, draws.take(np.zeros(1, dtype=int))[0])
+                     for _ in range(count)])
+
+
 def test_noise_loss_and_crosstalk_rates_hold_over_many_pings():
     cfg = WorldConfig(noise_m=0.01, dropout=0.1, crosstalk=0.05, max_range_m=4.0)
-    rng = np.random.default_rng(7)
-    pings = np.array([add_faults([1.0, 1.0, 1.0], cfg, rng) for _ in range(20_000)])
-    lost = np.isinf(pings)
+    got = pings([1.0, 1.0, 1.0], cfg, 20_000, seed=7)
+    lost = np.isinf(got)
     assert lost.mean() == pytest.approx(0.1 * 0.95, abs=0.01)  # a ghost can fill a loss
     # A ghost is uniform between min_range and the truth: (0.95 - 0.02) / (1 - 0.02) of
     # them land 5 noise sigmas below it.
-    assert (pings < 0.95).mean() == pytest.approx(0.05 * 0.93 / 0.98, abs=0.005)
-    near_truth = pings[np.abs(pings - 1.0) < 0.05]
+    assert (got < 0.95).mean() == pytest.approx(0.05 * 0.93 / 0.98, abs=0.005)
+    near_truth = got[np.abs(got - 1.0) < 0.05]
     assert near_truth.std() == pytest.approx(0.01, rel=0.05)
 
 
 def test_readings_past_the_sensor_max_are_lost():
     cfg = WorldConfig(max_range_m=2.5, noise_m=0.0, crosstalk=0.0, dropout=1e-12)
-    out = add_faults([2.4, 2.6, np.inf], cfg, np.random.default_rng(0))
+    out = pings([2.4, 2.6, np.inf], cfg, 1)[0]
     assert out[0] == 2.4 and np.all(np.isinf(out[1:]))
 
 
@@ -96,5 +101,33 @@ def test_presets_are_world_configs_and_unknown_names_are_refused():
 
 def test_a_ghost_at_contact_stays_within_the_sensor_range():
     cfg = WorldConfig(crosstalk=1.0, min_range_m=0.02)
-    out = add_faults([0.0, 0.0, 0.5], cfg, np.random.default_rng(0))
+    out = pings([0.0, 0.0, 0.5], cfg, 1)[0]
     assert out[0] == out[1] == 0.02 and 0.02 <= out[2] <= 0.5
+
+
+def test_each_fault_from_its_draw():
+    cfg = WorldConfig(noise_m=0.02, dropout=0.1, crosstalk=0.05, min_range_m=0.02,
+                      max_range_m=4.0)
+    draws = np.array([[0.5, 0.0, -1.0],     # noise, in sigmas
+                      [0.5, 0.05, 0.5],     # loss below 0.1: the middle echo is lost
+                      [0.01, 0.5, 0.5],     # crosstalk below 0.05: the left one is a ghost
+                      [0.5, 0.5, 0.5]])     # the ghost lands halfway from min to the truth
+    out = add_faults([1.0, 1.0, 1.0], cfg, draws)
+    assert out[0] == pytest.approx(0.02 + (1.01 - 0.02) * 0.5, abs=0.005)
+    assert math.isinf(out[1]) and out[2] == pytest.approx(0.98)
+
+
+def test_twin_worlds_draw_alike_block_after_block():
+    a, b = FaultDraws([np.random.default_rng(3)]), FaultDraws([np.random.default_rng(3)])
+    one = np.zeros(1, dtype=int)
+    first = np.array([a.take(one)[0] for _ in range(FaultDraws.BLOCK + 5)])
+    assert np.array_equal(first, np.array([b.take(one)[0] for _ in range(len(first))]))
+    assert not np.array_equal(first[:5], first[FaultDraws.BLOCK:])  # a new block, new draws
+
+
+def test_taking_for_some_worlds_moves_only_their_draws():
+    batch = FaultDraws([np.random.default_rng(s) for s in (1, 2)])
+    single = FaultDraws([np.random.default_rng(2)])
+    batch.take(np.array([0]))
+    batch.take(np.array([0]))
+    assert np.array_equal(batch.take(np.array([1]))[0], single.take(np.zeros(1, dtype=int))[0])
