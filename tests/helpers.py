@@ -98,3 +98,18 @@ class Probe:
         self.node.destroy_node()
         rclpy.shutdown(context=self.context)
         self.thread.join(5)
+
+
+async def foxglove_subscribe(ws, frame, channels, wanted=None):
+    """A text frame of a Foxglove WebSocket server: subscribe to the channels it
+    advertises (those on `wanted` topics, or all), keeping them in channels {id: channel}
+    under subscription ids equal to the channel ids."""
+    import json
+
+    info = json.loads(frame)
+    new = [c for c in info.get('channels', []) if info['op'] == 'advertise'
+           and c['id'] not in channels and (wanted is None or c['topic'] in wanted)]
+    channels.update({c['id']: c for c in new})
+    if new:
+        await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
+            {'id': c['id'], 'channelId': c['id']} for c in new]}))

@@ -2,12 +2,11 @@
 subscribes to the sim's topics through live_view and decodes what comes back."""
 
 import asyncio
-import json
 import socket
 import struct
 
 import pytest
-from helpers import PARAMS, Probe, wait_for
+from helpers import PARAMS, Probe, foxglove_subscribe, wait_for
 
 websockets = pytest.importorskip('websockets')
 typesys = pytest.importorskip('rosbags.typesys')
@@ -37,13 +36,7 @@ async def watch(port, topics, messages, seconds=20.0):
             except TimeoutError:
                 continue
             if isinstance(frame, str):
-                info = json.loads(frame)
-                new = [c for c in info.get('channels', []) if c['topic'] in topics
-                       and c['id'] not in channels] if info['op'] == 'advertise' else []
-                channels.update({c['id']: c for c in new})
-                if new:
-                    await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
-                        {'id': c['id'], 'channelId': c['id']} for c in new]}))
+                await foxglove_subscribe(ws, frame, channels, topics)
             elif frame[0] == MESSAGE_DATA:
                 (sub,) = struct.unpack_from('<I', frame, 1)
                 c = channels[sub]

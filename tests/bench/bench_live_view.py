@@ -9,7 +9,6 @@ at most 30 messages a second of a topic (--max-rate): the counts say what the cl
 
 import argparse
 import asyncio
-import json
 import subprocess
 import sys
 import threading
@@ -17,8 +16,10 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parent))
 
 from bench_ros import exe, lockstep  # noqa: E402  (sets the ROS environment)
+from helpers import foxglove_subscribe  # noqa: E402
 
 PORT = 8779
 VIEW = {'/map', '/sim/markers', '/learner/stats'}  # the 3D panel (robot, cones, path), a plot
@@ -45,7 +46,7 @@ class Viewer:
                 break
             except OSError:
                 await asyncio.sleep(0.1)
-        topics = {}
+        channels = {}
         async with ws:
             while not self.stop.is_set():
                 try:
@@ -53,15 +54,9 @@ class Viewer:
                 except TimeoutError:
                     continue
                 if isinstance(frame, str):
-                    info = json.loads(frame)
-                    new = [c for c in info.get('channels', []) if info['op'] == 'advertise'
-                           and (self.topics is None or c['topic'] in self.topics)]
-                    topics.update({c['id']: c['topic'] for c in new})
-                    if new:
-                        await ws.send(json.dumps({'op': 'subscribe', 'subscriptions': [
-                            {'id': c['id'], 'channelId': c['id']} for c in new]}))
+                    await foxglove_subscribe(ws, frame, channels, self.topics)
                 else:
-                    topic = topics[int.from_bytes(frame[1:5], 'little')]
+                    topic = channels[int.from_bytes(frame[1:5], 'little')]['topic']
                     self.counts[topic] = self.counts.get(topic, 0) + 1
 
     def close(self):
