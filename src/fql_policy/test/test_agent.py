@@ -122,7 +122,7 @@ def test_epsilon_greedy_is_seeded():
 
 
 @pytest.mark.parametrize('variant', ['paper', 'fql', 'crisp', 'paper_probe'])
-def test_batched_greedy_equals_agent(variant):
+def test_policies_greedy_over_many_scans_equals_agent_act(variant):
     rng = np.random.default_rng(0)
     ag = Agent(AgentConfig(variant=variant), q=rng.normal(size=(27, 3)))
     scans = fuzzify(rng.uniform(0, 2.5, size=(300, 3)))
