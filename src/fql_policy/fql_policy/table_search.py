@@ -69,7 +69,7 @@ def main(argv=None):
     p = argparse.ArgumentParser(prog='table_search', description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--out', required=True, help='the Q-table file to write')
-    p.add_argument('--episodes', type=positive_int, default=96, help='search maps')
+    p.add_argument('--episodes', type=positive_int, default=192, help='search maps')
     p.add_argument('--max-steps', type=positive_int, default=1000)
     p.add_argument('--min-forward', type=float, default=0.5)
     p.add_argument('--forward-weight', type=float, default=2.0)
