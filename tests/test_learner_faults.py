@@ -136,7 +136,7 @@ def test_two_namespaced_pairs_each_reset_their_own_sim(launch, probe):
     launch('fql_sim', 'sim', *SIM, log='root')
     reset = probe.node.create_client(Trigger, '/sim/reset')
     assert reset.wait_for_service(20)
-    calls = []  # each of our resets makes the root sim publish one pose
+    calls = []  # each of our resets makes the root sim publish one new pose
 
     def reset_until_heard():
         calls.append(reset.call_async(Trigger.Request()))
@@ -151,7 +151,9 @@ def test_two_namespaced_pairs_each_reset_their_own_sim(launch, probe):
     for learner in learners:
         assert learner.wait(90) == 0, learner.output()
         assert 'episodes 20' in learner.output()
-    assert len(root_poses) <= len(calls) + 1  # + the start's: nobody else reset the root sim
+    # An unanswered scan is resent with its pose: count steps (stamps), not messages.
+    stamps = {(p.header.stamp.sec, p.header.stamp.nanosec) for p in root_poses}
+    assert len(stamps) <= len(calls) + 1  # + the start's: nobody else reset the root sim
 
 
 def front_rule_table(tmp_path):
