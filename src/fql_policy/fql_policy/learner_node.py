@@ -20,7 +20,7 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from std_srvs.srv import Trigger
 
 from fql_policy.agent import AgentConfig
-from fql_policy.online import OnlineConfig, OnlineLearner
+from fql_policy.online import Event, OnlineConfig, OnlineLearner
 from fql_policy.qtable import (
     COUNTS,
     MODEL,
@@ -231,10 +231,10 @@ class LearnerNode(Node):
         ranges = self.filter([m.range for m in scan], walked).tolist()
         decision = self.learner.on_scan(ranges, [m.min_range for m in scan],
                                         [m.max_range for m in scan], self.can_reset())
-        if decision.event == 'invalid':
+        if decision.event == Event.INVALID:
             self.get_logger().warning(f'invalid scan {ranges}: stopping, not learning',
                                       throttle_duration_sec=2.0)
-        if decision.event in ('collision', 'truncated'):
+        if decision.event in (Event.COLLISION, Event.TRUNCATED):
             self.on_episode_end()
         if self.waiting_reset:
             return None

@@ -10,6 +10,7 @@ not learn from the recovery.
 import math
 from collections import deque
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import NamedTuple
 
 import numpy as np
@@ -40,9 +41,19 @@ class OnlineConfig:
             raise ValueError('steps_per_episode must be >= 1')
 
 
+class Event(StrEnum):
+    """What a scan was to the learner."""
+
+    STEP = 'step'
+    INVALID = 'invalid'  # NaN reading: dropped
+    COLLISION = 'collision'
+    TRUNCATED = 'truncated'  # the episode's last step
+    RECOVERING = 'recovering'  # backing away from a collision with no reset service
+
+
 class Decision(NamedTuple):
     action: Action | None  # None: stop
-    event: str  # step, invalid, collision, truncated, recovering
+    event: Event
 
 
 @dataclass
@@ -72,14 +83,14 @@ class OnlineLearner:
         ranges = np.asarray(ranges_m, dtype=float)
         if np.isnan(ranges).any():
             self.interrupt()
-            return Decision(None, 'invalid')
+            return Decision(None, Event.INVALID)
         cfg = self.config
         phi = fuzzify(ranges, min_range_m, max_range_m, cfg.agent.active_threshold)
         nearest = float(np.min(np.maximum(ranges, 0.0)))  # -inf: too close, so 0
         collided = nearest < cfg.collision_distance
         if self.recovering:
             if nearest <= cfg.clear_distance:
-                return Decision(_away(ranges), 'recovering')
+                return Decision(_away(ranges), Event.RECOVERING)
             self.recovering = False
         if self.previous is not None:
             reward = self._reward(ranges, min_range_m, max_range_m, collided)
@@ -93,17 +104,17 @@ class OnlineLearner:
             if self.episode.steps:
                 self._end(collision=True)
             if can_reset:
-                return Decision(None, 'collision')
+                return Decision(None, Event.COLLISION)
             self.recovering = True
-            return Decision(_away(ranges), 'collision')
+            return Decision(_away(ranges), Event.COLLISION)
         truncated = self.episode.steps >= cfg.steps_per_episode
         if truncated:
             self._end(collision=False)
             if can_reset:
-                return Decision(None, 'truncated')
+                return Decision(None, Event.TRUNCATED)
         choice = self.agent.act(phi, explore=cfg.learning)
         self.previous = (phi, choice)
-        return Decision(Action(choice.action), 'truncated' if truncated else 'step')
+        return Decision(Action(choice.action), Event.TRUNCATED if truncated else Event.STEP)
 
     def _reward(self, ranges, min_range_m, max_range_m, collided):
         cfg = self.config

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fql_policy.agent import AgentConfig
-from fql_policy.online import OnlineConfig, OnlineLearner
+from fql_policy.online import Event, OnlineConfig, OnlineLearner
 from fql_sonar import Action
 from fql_sonar.fuzzy import STATE_CODES
 
@@ -80,7 +80,7 @@ def test_without_reset_a_collision_turns_away_until_clear_without_learning():
     assert scan(lrn, [2.0, 0.1, 0.5], can_reset=False) == (Action.TURN_LEFT, 'recovering')
     assert scan(lrn, [0.1, 2.0, 2.0], can_reset=False) == (Action.TURN_RIGHT, 'recovering')
     np.testing.assert_array_equal(lrn.agent.q, q)
-    assert scan(lrn, FAR, can_reset=False).event == 'step'
+    assert scan(lrn, FAR, can_reset=False).event == Event.STEP
     assert lrn.episode.steps == 0 and len(lrn.finished) == 1
 
 
@@ -88,7 +88,7 @@ def test_nan_stops_and_the_next_scan_learns_nothing():
     lrn = learner()
     scan(lrn, FAR)
     assert scan(lrn, [2.5, math.nan, 2.5]) == (None, 'invalid')
-    assert scan(lrn, FAR).event == 'step'
+    assert scan(lrn, FAR).event == Event.STEP
     assert lrn.agent.q.sum() == 0.0 and lrn.episode.steps == 0
 
 
