@@ -79,7 +79,7 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None):
         obs, _, terminated, truncated, info = world.step(actions)
         walked = actions == Action.FORWARD
         steps += alive
-        forward += alive & (actions == 0)
+        forward += alive & walked
         collided |= alive & terminated
         live = rows[alive]
         visited[live, info['cells'][live, 0], info['cells'][live, 1]] = True

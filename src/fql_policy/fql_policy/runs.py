@@ -9,6 +9,7 @@ from fql_policy.fuzzify import Fuzzifier
 from fql_policy.fuzzify import phi as fuzzify
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.world import GridWorld
+from fql_sonar import Action
 from fql_sonar.sonar_filter import SonarFilter
 
 CURVE_METRICS = ('reward', 'steps', 'collision', 'forward')
@@ -35,12 +36,12 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None):
         actions, local = agent.act(phi)
         obs, reward, terminated, truncated, info = world.step(actions)
         # The filter sees each scan once: the last of an episode, or the next one.
-        seen = filt(info['final_obs'], actions == 0) if filt else info['final_obs']
+        seen = filt(info['final_obs'], actions == Action.FORWARD) if filt else info['final_obs']
         phi_next = fuzzify(seen, world_cfg.min_range_m, world_cfg.max_range_m)
         agent.update(phi, actions, local, reward, phi_next, terminated)
         total += reward
         length += 1
-        forward += actions == 0
+        forward += actions == Action.FORWARD
         ended = terminated | truncated
         for k in np.flatnonzero(ended):
             if done_count[k] < episodes:

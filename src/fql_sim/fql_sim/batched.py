@@ -14,6 +14,7 @@ import numpy as np
 from fql_sim import motion
 from fql_sim.sonar import FaultDraws, add_faults, contact_reading
 from fql_sim.world import WorldConfig, make_map, random_start
+from fql_sonar import Action
 from fql_sonar.reward import sonar_reward, step_reward
 
 
@@ -93,7 +94,7 @@ class BatchedGridWorld:
             collided = self._advance(actions)
             flat = None
         else:
-            fwd = actions == 0
+            fwd = actions == Action.FORWARD
             collided = fwd & self.blocked[self._flat(everyone)]
             move = fwd & ~collided
             self.cells[move] += self.moves[self.headings[move]]
@@ -108,7 +109,7 @@ class BatchedGridWorld:
             sonar = sonar_reward(final_obs, cfg.min_range_m, cfg.max_range_m)
         else:
             sonar = self.rewards[flat]
-        reward = step_reward(sonar, collided, actions != 0, cfg.fuzzy_reward,
+        reward = step_reward(sonar, collided, actions != Action.FORWARD, cfg.fuzzy_reward,
                              cfg.collision_penalty, cfg.turn_cost)
         truncated = ~collided & (self.steps >= cfg.max_steps)
         info = {
