@@ -49,3 +49,14 @@ def test_driver_and_emulator_run_from_another_folder_with_their_defaults(
     finally:
         for p in procs:
             p.stop()
+
+
+@pytest.mark.parametrize('package, name', [('fql_sim', 'live_view'),
+                                           ('cr6_driver', 'sonar_stats'),
+                                           ('fql_policy', 'table_search')])
+def test_the_tools_run_from_another_folder(plain_install, package, name):
+    cmd = (f'cd / && source {plain_install}/setup.bash && '
+           f'exec {plain_install}/{package}/lib/{package}/{name} --help')
+    out = subprocess.run(['bash', '-c', cmd], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.startswith(f'usage: {name}')
