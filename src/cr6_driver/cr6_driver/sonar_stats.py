@@ -3,7 +3,8 @@
     sonar_stats run.bag            (a folder from ros2 bag record / run_robot.sh --record)
     sonar_stats run.bag --json
 
-Loss is the share of +inf readings (no echo, REP 117), too close the share of -inf.
+Loss is the share of +inf readings (no echo, REP 117), too close the share of -inf,
+invalid the share of NaN.
 An outlier is a finite reading more than --outlier m shorter than the readings on
 both sides of it: crosstalk, or an echo off something that is not there. Noise is the
 standard deviation about each still stretch's median (the robot still: the last
@@ -69,6 +70,7 @@ def sensor_stats(t_s, r_m, still, stretch, outlier_m=0.1):
         'rate_hz': float((n - 1) / (t_s[-1] - t_s[0])),
         'lost': float(np.isposinf(r_m).mean()),
         'too_close': float(np.isneginf(r_m).mean()),
+        'invalid': float(np.isnan(r_m).mean()),  # NaN: no distance at all (a bad line)
         'outliers': float(odd.mean()),
         'noise_m': noise,
         'still_readings': int(calm.sum()),
@@ -134,12 +136,12 @@ def main(argv=None):
         return
     preset = SONAR_PRESETS['hc_sr04']
     print(f'{"sensor":8s} {"readings":>8s} {"rate Hz":>8s} {"lost":>6s} {"close":>6s} '
-          f'{"outlier":>7s} {"noise mm":>8s}')
+          f'{"invalid":>7s} {"outlier":>7s} {"noise mm":>8s}')
     for sensor, f in figures.items():
         noise = '-' if f['noise_m'] is None else f'{f["noise_m"] * 1000:.1f}'
         print(f'{sensor:8s} {f["readings"]:8d} {f["rate_hz"]:8.2f} {f["lost"]:6.3f} '
-              f'{f["too_close"]:6.3f} {f["outliers"]:7.3f} {noise:>8s}')
-    print(f'{"hc_sr04":8s} {"(sim)":>8s} {"":8s} {preset["dropout"]:6.3f} {"":6s} '
+              f'{f["too_close"]:6.3f} {f["invalid"]:7.3f} {f["outliers"]:7.3f} {noise:>8s}')
+    print(f'{"hc_sr04":8s} {"(sim)":>8s} {"":8s} {preset["dropout"]:6.3f} {"":6s} {"":7s} '
           f'{preset["crosstalk"]:7.3f} {preset["noise_m"] * 1000:8.1f}   '
           '(lost: random loss only; specular loss comes on top)')
 

@@ -54,6 +54,13 @@ def test_the_figures_of_one_sensor():
     assert f['noise_m'] == pytest.approx(0.01)
 
 
+def test_a_nan_reading_is_invalid_not_lost_and_no_outlier():
+    r = np.array([1.0, 1.0, np.nan, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0])
+    f = sensor_stats(np.arange(12) / 10.0, r, np.ones(12, dtype=bool), np.zeros(12, dtype=int))
+    assert (f['invalid'], f['lost'], f['outliers']) == (1 / 12, 0.0, 0.0)
+    assert f['still_readings'] == 11 and f['noise_m'] == 0.0
+
+
 def test_noise_is_taken_about_each_still_stretch_not_across_them():
     r = np.concatenate([np.tile([1.0, 1.02], 6), np.tile([2.0, 2.02], 6)])
     stretch = np.repeat([0, 1], 12)
