@@ -110,7 +110,7 @@ def run_training(launch, tmp_path, episodes, *extra):
 def greedy_survival(q):
     from fql_policy.evaluate import run_episodes, summarise
     from fql_policy.policies import greedy
-    from fql_sim.world import WorldConfig
+    from fql_sim.config import WorldConfig
 
     result, _ = run_episodes(lambda phi, rng: greedy(q, 'fql', phi), WorldConfig(max_steps=300),
                              list(range(10_000, 10_040)), np.random.default_rng(0))

@@ -19,9 +19,11 @@ from fql_policy.agent import Agent, AgentConfig  # noqa: E402
 from fql_policy.fuzzify import Fuzzifier  # noqa: E402
 from fql_policy.train import main as train_main  # noqa: E402
 from fql_sim.batched import BatchedGridWorld  # noqa: E402
+from fql_sim.config import WorldConfig  # noqa: E402
+from fql_sim.maps import make_map  # noqa: E402
 from fql_sim.motion import motion  # noqa: E402
 from fql_sim.sonar import preset  # noqa: E402
-from fql_sim.world import GridWorld, WorldConfig, make_map  # noqa: E402
+from fql_sim.world import GridWorld  # noqa: E402
 
 
 def plain_loop(variant, steps=100_000):

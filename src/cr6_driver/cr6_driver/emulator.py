@@ -24,9 +24,10 @@ from cr6_driver.gait import body_motion
 from cr6_driver.kinematics import default_calibration, load_calibration
 from cr6_driver.sonar_line import encode_sonar
 from cr6_driver.ssc32 import DONE, MOVING, decode_group_move
+from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTIONS, motion
 from fql_sim.sonar import SONAR_PRESETS, preset
-from fql_sim.world import GridWorld, WorldConfig
+from fql_sim.world import GridWorld
 from fql_sonar import Action
 
 

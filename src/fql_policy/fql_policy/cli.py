@@ -2,9 +2,9 @@
 
 import argparse
 
+from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
-from fql_sim.world import WorldConfig
 from fql_sonar.sonar_filter import FilterConfig
 
 # Options named after the fields, but the range limits, which say which sensor limit.

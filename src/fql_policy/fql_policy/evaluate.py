@@ -23,7 +23,7 @@ from fql_policy.fuzzify import phi as fuzzify
 from fql_policy.policies import BASELINES, greedy
 from fql_policy.qtable import load_q_table
 from fql_sim.batched import BatchedGridWorld
-from fql_sim.world import make_map
+from fql_sim.maps import make_map
 from fql_sonar import Action
 from fql_sonar.sonar_filter import SonarFilter
 

@@ -25,7 +25,8 @@ from fql_policy.policies import BASELINES, greedy
 from fql_policy.qtable import QTableError
 from fql_policy.robustness import robustness
 from fql_policy.runs import band, learn, learn_probe
-from fql_sim.world import WorldConfig, make_map
+from fql_sim.config import WorldConfig
+from fql_sim.maps import make_map
 
 PAPER = AgentConfig('paper', alpha0=0.05, epsilon0=0.02)
 PAPER_WORLD = WorldConfig(turn_cost=0.0)

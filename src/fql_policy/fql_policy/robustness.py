@@ -20,9 +20,9 @@ from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
 from fql_policy.policies import BASELINES, greedy
 from fql_policy.qtable import load_q_table
 from fql_policy.runs import band, learn
+from fql_sim.config import WorldConfig
 from fql_sim.motion import motion
 from fql_sim.sonar import preset
-from fql_sim.world import WorldConfig
 from fql_sonar.sonar_filter import FilterConfig
 
 ROBOT_FILTER = FilterConfig(hold_scans=3, hold_below_m=1.0, contact_below_m=0.1)

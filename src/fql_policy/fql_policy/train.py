@@ -17,7 +17,8 @@ from fql_policy.agent import VARIANTS, Agent, AgentConfig, probe
 from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.qtable import save_q_table
-from fql_sim.world import GridWorld, WorldConfig
+from fql_sim.config import WorldConfig
+from fql_sim.world import GridWorld
 from fql_sonar import Action
 from fql_sonar.sonar_filter import SonarFilter
 

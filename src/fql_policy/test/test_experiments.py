@@ -11,7 +11,7 @@ from fql_policy.evaluate import run_episodes, summarise
 from fql_policy.policies import greedy
 from fql_policy.robustness import CONDITIONS
 from fql_policy.runs import learn
-from fql_sim.world import WorldConfig
+from fql_sim.config import WorldConfig
 from fql_sonar.sonar_filter import FilterConfig
 
 

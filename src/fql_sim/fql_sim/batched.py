@@ -12,8 +12,9 @@ observations to act on next; `info['final_obs']` holds those that ended episodes
 import numpy as np
 
 from fql_sim import motion
+from fql_sim.config import WorldConfig
+from fql_sim.maps import make_map, random_start
 from fql_sim.sonar import FaultDraws, add_faults, contact_reading
-from fql_sim.world import WorldConfig, make_map, random_start
 from fql_sonar import Action
 from fql_sonar.reward import sonar_reward, step_reward
 

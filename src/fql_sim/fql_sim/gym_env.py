@@ -16,9 +16,10 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from fql_sim.config import WorldConfig
 from fql_sim.motion import motion as motion_fields
 from fql_sim.sonar import preset
-from fql_sim.world import GridWorld, WorldConfig
+from fql_sim.world import GridWorld
 
 ENV_ID = 'fql_sim/Hexapod-v0'
 

@@ -1,11 +1,18 @@
-"""Occupancy maps: 0 free, 1 obstacle, walls on the border.
+"""Occupancy maps: 0 free, 1 obstacle, walls on the border; and a world's map with its
+ray tables (WorldMap), shared by the worlds that run on it.
 
 Row i, column j is the cell whose centre is at x = (j + 0.5) * cell, y = (i + 0.5) * cell.
 """
 
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from fql_sim.config import WorldConfig
+from fql_sim.rays import ray_hits
+from fql_sim.sonar import heard, sonar_rays
+from fql_sonar.reward import sonar_reward, step_reward
 
 
 def with_walls(grid):
@@ -56,3 +63,81 @@ def load_map(path):
     if not (grid == 0).any():
         raise ValueError(f'map {path} has no free cell')
     return grid
+
+
+@dataclass
+class WorldMap:
+    """A grid and, for grid motion, its ray tables; shared by worlds on the same map."""
+
+    grid: np.ndarray
+    config: WorldConfig
+    sonar_m: np.ndarray = field(init=False)  # (headings, 3, H, W) ranges in metres
+    moves: np.ndarray = field(init=False)  # (headings, 2) cell offsets (di, dj)
+    blocked: np.ndarray = field(init=False)  # (headings, H, W) forward would collide
+
+    def __post_init__(self):
+        cfg = self.config
+        self.free_cells = np.argwhere(self.grid == 0)
+        # Where episodes start. A disc on a cell centre touches its neighbours' faces, and
+        # the gait's first push may shift it a little: continuous starts keep a free ring.
+        self.start_cells = self.free_cells
+        if cfg.continuous:
+            ring = np.pad(self.grid, 1, constant_values=1)
+            h, w = self.grid.shape
+            clear = ~np.any([ring[1 + di:1 + di + h, 1 + dj:1 + dj + w] == 1
+                             for di in (-1, 0, 1) for dj in (-1, 0, 1)], axis=0)
+            if clear.any():
+                self.start_cells = np.argwhere(clear)
+        # At contact the sonars that look along the heading read 0 (too close).
+        self.contact = np.abs(np.asarray(cfg.sonar_angles_deg)) < 1e-9
+        if not cfg.continuous:  # continuous motion casts its rays at every step
+            self._tables()
+
+    def _tables(self):
+        cfg = self.config
+        heading = np.radians(cfg.turn_deg) * np.arange(cfg.headings)
+        rays = sonar_rays(cfg, heading)  # (headings, 3, cone rays)
+        # Cast each direction once: sonars of one heading look where others' front does.
+        angles = np.concatenate([rays.ravel(), heading])
+        keys = np.round(np.mod(angles, 2 * np.pi), 9) % np.round(2 * np.pi, 9)
+        _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+        max_cells = cfg.max_range_m / cfg.cell_m
+        dist, kind = ray_hits(self.grid, angles[first], max_cells + 2 * cfg.forward_cells)
+        table, kind = dist[inverse], kind[inverse]
+        n_sonar = rays.size
+        shape = rays.shape + self.grid.shape
+        self.sonar_m = heard(table[:n_sonar].reshape(shape), kind[:n_sonar].reshape(shape),
+                             rays, cfg, axis=2)
+        steps = cfg.forward_cells * np.stack([np.sin(heading), np.cos(heading)], axis=1)
+        self.moves = np.rint(steps).astype(int)
+        step_len = np.hypot(self.moves[:, 0], self.moves[:, 1])
+        self.blocked = table[n_sonar:] < step_len[:, None, None]
+        # Without noise a pose always reads the same, so its sonar reward is a lookup.
+        self.sonar_rewards = sonar_reward(self.sonar_m.transpose(0, 2, 3, 1),
+                                          cfg.min_range_m, cfg.max_range_m)
+
+    def reward(self, obs_m, collided, turned, heading, i, j):
+        """The step reward at pose (heading, i, j); obs_m, what the robot read there,
+        counts when readings vary between visits (noise, continuous poses)."""
+        cfg = self.config
+        if cfg.noisy or cfg.continuous:
+            sonar = sonar_reward(obs_m, cfg.min_range_m, cfg.max_range_m)
+        else:
+            sonar = self.sonar_rewards[heading, i, j]
+        return step_reward(sonar, collided, turned, cfg.fuzzy_reward, cfg.collision_penalty,
+                           cfg.turn_cost)
+
+
+def make_map(config, rng):
+    if config.map_path:
+        grid = load_map(config.map_path)
+    else:
+        c = config
+        grid = generate_map(rng, c.size, c.clusters, c.cluster_radius, c.density)
+    return WorldMap(grid, config)
+
+
+def random_start(rng, free_cells, headings):
+    """A free cell and a heading index, uniform. Scaled floats: a quarter of
+    the cost of `rng.integers`, which dominates the batched world's resets."""
+    return free_cells[int(rng.random() * len(free_cells))], int(rng.random() * headings)

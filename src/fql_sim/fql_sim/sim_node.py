@@ -17,10 +17,11 @@ from sensor_msgs.msg import Range
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
+from fql_sim.config import WorldConfig
 from fql_sim.markers import sim_markers
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
-from fql_sim.world import GridWorld, WorldConfig
+from fql_sim.world import GridWorld
 from fql_sonar.lifecycle import run
 from fql_sonar.messages import (
     CMD_VEL_QOS,

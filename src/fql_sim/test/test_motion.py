@@ -5,10 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from fql_sim.maps import with_walls
+from fql_sim.config import WorldConfig
+from fql_sim.maps import WorldMap, with_walls
 from fql_sim.motion import MOTIONS, motion
 from fql_sim.rays import X_FACE, Y_FACE, cast
-from fql_sim.world import GridWorld, WorldConfig, WorldMap
+from fql_sim.world import GridWorld
 from fql_sonar import Action
 
 

@@ -5,10 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from fql_sim.maps import with_walls
+from fql_sim.config import WorldConfig
+from fql_sim.maps import WorldMap, with_walls
 from fql_sim.rays import CORNER, X_FACE, Y_FACE, incidence_deg, ray_hits
 from fql_sim.sonar import SONAR_PRESETS, FaultDraws, add_faults, preset, quantise
-from fql_sim.world import GridWorld, WorldConfig, WorldMap
+from fql_sim.world import GridWorld
 
 EAST, NORTH_EAST, NORTH = 0, 1, 2
 

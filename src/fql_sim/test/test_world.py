@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 
 from fql_sim.batched import BatchedGridWorld
-from fql_sim.maps import generate_map, load_map, with_walls
+from fql_sim.config import WorldConfig
+from fql_sim.maps import WorldMap, generate_map, load_map, with_walls
 from fql_sim.motion import motion
 from fql_sim.sonar import preset
-from fql_sim.world import GridWorld, WorldConfig, WorldMap
+from fql_sim.world import GridWorld
 from fql_sonar import Action
 
 EAST, NORTH_EAST = 0, 1  # heading indices for 45 degree turns

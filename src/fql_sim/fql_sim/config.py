@@ -1,0 +1,83 @@
+"""The world's settings: one frozen dataclass, checked when it is made."""
+
+from dataclasses import dataclass
+
+from fql_sim import motion
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    size: int = 40
+    cell_m: float = 0.1
+    clusters: int = 8
+    cluster_radius: float = 3.0
+    density: float = 0.7
+    map_path: str | None = None
+    new_map_on_reset: bool = False
+    sonar_angles_deg: tuple[float, ...] = (45.0, 0.0, -45.0)  # left, front, right
+    # The sonar model; SONAR_PRESETS names sets of these (fql_sim.sonar).
+    cone_deg: float = 0.0  # beam width: 0 casts one ray, else cone_rays across the cone
+    cone_rays: int = 3  # rays that sample a cone; the nearest echo wins
+    specular_deg: float = 90.0  # a flat face met past this incidence sends no echo back
+    min_range_m: float = 0.02
+    max_range_m: float = 2.5
+    noise_m: float = 0.0  # std dev of Gaussian range noise
+    dropout: float = 0.0  # probability that a reading is lost (+inf: no echo)
+    crosstalk: float = 0.0  # probability of a spurious short reading (another ping heard)
+    quantum_m: float = 0.0  # readings rounded to this (0.01: the sonar line's whole cm)
+    contact_loss: float = 0.0  # probability that at contact the front hears nothing (+inf), not 0
+    # Motion; MOTIONS (fql_sim.motion) names sets of these.
+    motion: str = 'grid'  # grid (the paper's) or continuous (the gait's)
+    turn_deg: float = 45.0
+    forward_cells: int = 1  # grid: cells of one forward step
+    stride_m: float = 0.04  # continuous: one forward step (the gait's stride)
+    body_radius_m: float = 0.05  # continuous: the robot's disc (grid: half a cell)
+    max_steps: int = 100
+    fuzzy_reward: bool = True
+    collision_penalty: float = -100.0
+    # Subtracted from a turn's reward. 0 is the paper's reward, under which spinning in
+    # place is optimal (see docs/results.md); 2 makes the learned policies move.
+    turn_cost: float = 2.0
+
+    def __post_init__(self):
+        checks = [
+            (self.cell_m > 0, 'cell_m must be > 0'),
+            (0 <= self.min_range_m < self.max_range_m, 'need 0 <= min_range_m < max_range_m'),
+            (self.noise_m >= 0, 'noise_m must be >= 0'),
+            (0 <= self.dropout <= 1, 'dropout must be in [0, 1]'),
+            (0 < self.turn_deg <= 180, 'turn_deg must be in (0, 180]'),
+            (_whole(360.0 / self.turn_deg), 'turn_deg must divide 360'),
+            (self.forward_cells >= 1, 'forward_cells must be >= 1'),
+            (self.motion in motion.MOTIONS, f'motion must be one of {sorted(motion.MOTIONS)}'),
+            (0 < self.stride_m <= self.cell_m, 'stride_m must be in (0, cell_m]'),
+            (0 < self.body_radius_m <= self.cell_m, 'body_radius_m must be in (0, cell_m]'),
+            (self.max_steps >= 1, 'max_steps must be >= 1'),
+            (self.cone_deg >= 0, 'cone_deg must be >= 0'),
+            (self.cone_rays >= 1, 'cone_rays must be >= 1'),
+            (0 <= self.specular_deg <= 90, 'specular_deg must be in [0, 90]'),
+            (0 <= self.crosstalk <= 1, 'crosstalk must be in [0, 1]'),
+            (self.quantum_m >= 0, 'quantum_m must be >= 0'),
+            (0 <= self.contact_loss <= 1, 'contact_loss must be in [0, 1]'),
+            (self.turn_cost >= 0, 'turn_cost must be >= 0'),
+            (len(self.sonar_angles_deg) == 3, 'need three sonar angles (left, front, right)'),
+        ]
+        for ok, message in checks:
+            if not ok:
+                raise ValueError(f'WorldConfig: {message}')
+
+    @property
+    def noisy(self):
+        """Readings vary between visits of a pose (noise, dropouts or crosstalk)."""
+        return self.noise_m > 0 or self.dropout > 0 or self.crosstalk > 0
+
+    @property
+    def continuous(self):
+        return self.motion == 'continuous'
+
+    @property
+    def headings(self):
+        return round(360.0 / self.turn_deg)
+
+
+def _whole(x):
+    return abs(x - round(x)) < 1e-9
