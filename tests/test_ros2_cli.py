@@ -58,6 +58,28 @@ def test_echo_streams_until_stopped(sim_20hz, tmp_path):
     assert first[2] == 'sonar_left_link' and len(first) == 9
 
 
+def test_echo_started_before_the_sim_hears_its_best_effort_sonar(tmp_path, probe):
+    log = tmp_path / 'echo.txt'
+    with log.open('w') as f:
+        echo = subprocess.Popen([ROS2, 'topic', 'echo', 'sonar/left', 'sensor_msgs/msg/Range',
+                                 '--csv'], stdout=f, stderr=subprocess.STDOUT)
+        try:
+            # Its reader exists before any publisher does: no QoS to copy.
+            wait_for(lambda: probe.node.count_subscribers('/sonar/left') >= 1, what='echo')
+            sim = subprocess.Popen([ROS2, 'run', 'fql_sim', 'sim', '--ros-args', '-p',
+                                    'mode:=realtime', '-p', 'rate_hz:=20.0'],
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                   cwd=tmp_path, start_new_session=True)
+            try:
+                wait_for(lambda: log.read_text().count('\n') >= 3, 30, 'three csv lines')
+            finally:
+                sim.send_signal(signal.SIGINT)
+                sim.wait(10)
+        finally:
+            echo.send_signal(signal.SIGINT)
+            echo.wait(10)
+
+
 def test_hz_reports_the_published_rate(sim_20hz, tmp_path):
     log = tmp_path / 'hz.txt'
     with log.open('w') as f:

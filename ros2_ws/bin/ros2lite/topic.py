@@ -103,7 +103,10 @@ def matching_qos(node, topic, reliability=None, durability=None):
     qos = QoSProfile(depth=10)
     if reliability:
         qos.reliability = ReliabilityPolicy[reliability.upper()]
-    elif any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT for i in infos):
+    elif not infos or any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
+                          for i in infos):
+        # With no publisher yet, best effort: it hears a reliable publisher too, where a
+        # reliable reader would never hear the best-effort sonar that starts later.
         qos.reliability = ReliabilityPolicy.BEST_EFFORT
     if durability:
         qos.durability = DurabilityPolicy[durability.upper()]
