@@ -6,7 +6,7 @@ import subprocess
 
 import pytest
 from geometry_msgs.msg import Twist
-from helpers import PARAMS, ROOT, wait_for
+from helpers import PARAMS, ROOT, Probe, wait_for
 
 from fql_policy.qtable import load_q_table
 from fql_sonar.messages import CMD_VEL_QOS
@@ -26,6 +26,13 @@ def sim_20hz(tmp_path):
                           '-p', 'rate_hz:=20.0', '-p', 'seed:=5'],
                          stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path,
                          start_new_session=True)
+    # The commands wait 3 s for discovery, as ros2cli does; a sim slow to start (numba,
+    # a loaded machine) must not make them miss it.
+    probe = Probe()
+    try:
+        wait_for(lambda: probe.node.count_publishers('/sonar/front') >= 1, 60, 'the sim')
+    finally:
+        probe.close()
     yield p
     p.send_signal(signal.SIGINT)
     p.wait(10)
