@@ -226,6 +226,9 @@ def test_a_resent_scan_is_answered_again_only_when_the_answer_was_lost(launch, p
     send(first, 2.0)  # the resend crossed our answer: the sim has it, do not step it twice
     time.sleep(0.3)  # past the guard: a resend now means the answer was lost
     send(first, 2.0)
+    # Answered before the next scan goes out: sent back to back, their readings can
+    # interleave in the learner's three queues and make neither a whole scan.
+    wait_for(lambda: forwards() >= count + 1, what='the answer to the late resend')
     send(probe.node.get_clock().now().to_msg(), 0.3)  # a new scan, with a near front: a turn
     wait_for(lambda: any(c.angular.z > 0 for c in cmds), what='the answer to the new scan')
     assert forwards() == count + 1, cmds  # answered in order: every repeat came before
