@@ -8,7 +8,8 @@
 - paper_probe: Algorithm 1 literally: each active state tries an action in a copy
   of the world (`probe`) and learns from it; the fused action is then taken.
 
-phi is always the normalised activation vector (27,) of `fuzzify.phi`.
+phi is always the normalised activation vector (27,) of `fuzzify.phi`. The arithmetic
+is in `kernels`, shared by one agent and a batch of N.
 """
 
 from dataclasses import dataclass
@@ -16,11 +17,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from fql_policy import kernels
 from fql_sonar.fuzzy import N_STATES
 
 N_ACTIONS = 3
 VARIANTS = ('paper', 'fql', 'crisp', 'paper_probe')
 CLOCKS = ('episode', 'total')
+BATCHED_VARIANTS = ('paper', 'fql', 'crisp')  # paper_probe probes one world: runs.learn_probe
 
 
 @dataclass(frozen=True)
@@ -51,130 +54,158 @@ class Choice(NamedTuple):
     local: np.ndarray | None = None  # fql: each state's local action
 
 
-class Agent:
-    def __init__(self, config=None, seed=None, q=None):
-        self.config = config or AgentConfig()
-        self.rng = np.random.default_rng(seed)
-        self.q = np.zeros((N_STATES, N_ACTIONS)) if q is None else np.array(q, dtype=float)
-        if self.q.shape != (N_STATES, N_ACTIONS):
-            raise ValueError(f'Q-table must be {N_STATES}x{N_ACTIONS}, got {self.q.shape}')
-        self.steps = 0
-        self.episode_steps = 0
-        self._act = _ACT[self.config.variant]
-        self._update = _UPDATE[self.config.variant]
+class BatchedAgent:
+    """N independent agents of one variant: Q-tables q (N, 27, 3), an eq. 8 clock each,
+    one Generator for the batch's exploration. `Agent` is its N = 1 case."""
 
-    def begin_episode(self):
-        self.episode_steps = 0
+    def __init__(self, config, n, seed=None):
+        self.config = config
+        self.n = n
+        self.rng = np.random.default_rng(seed)
+        self.q = np.zeros((n, N_STATES, N_ACTIONS))
+        self.clocks = np.zeros((2, n), dtype=np.int64)  # steps, steps in the episode
+        self.t = self.clocks[1] if config.clock == 'episode' else self.clocks[0]
 
     @property
-    def t(self):
-        return self.episode_steps if self.config.clock == 'episode' else self.steps
+    def steps(self):
+        return self.clocks[0]
+
+    @property
+    def episode_steps(self):
+        return self.clocks[1]
+
+    def begin_episodes(self, done):
+        self.clocks[1, done] = 0
+
+    def _schedule(self, base):
+        out = np.empty(self.n)
+        kernels.rates(base, self.t, out)
+        return out
 
     @property
     def alpha(self):
-        return self.config.alpha0 / (0.01 * self.t + 1)
+        return self._schedule(self.config.alpha0)
 
     @property
     def epsilon(self):
-        return self.config.epsilon0 / (0.01 * self.t + 1)
+        return self._schedule(self.config.epsilon0)
 
     def act(self, phi, explore=True):
-        return self._act(self, phi, self.epsilon if explore else 0.0)
+        """phi (N, 27) -> (actions (N,), local (N, 27) for fql, else None).
+        paper_probe explores in `probe`, not here."""
+        phi = np.ascontiguousarray(phi, dtype=float)
+        variant, eps0 = self.config.variant, self.config.epsilon0
+        if not explore or variant == 'paper_probe' or eps0 == 0:
+            return greedy_actions(variant, self.q, phi)
+        if variant == 'fql':
+            actions = np.empty(self.n, dtype=np.int64)
+            local = np.empty((self.n, N_STATES), dtype=np.int64)
+            u = self.rng.random((self.n, N_STATES))
+            rand = self.rng.integers(N_ACTIONS, size=(self.n, N_STATES))
+            kernels.explore_fql(self.q, phi, eps0, self.t, u, rand, actions, local)
+            return actions, local
+        actions, _ = greedy_actions(variant, self.q, phi)
+        u = self.rng.random(self.n)
+        kernels.explore_flip(eps0, self.t, u, self.rng.integers(N_ACTIONS, size=self.n), actions)
+        return actions, None
 
-    def update(self, phi, choice, reward, phi_next, terminated):
-        """One learning step; returns the TD error (per active state for `paper`).
-        Advances the eq. 8 clock."""
-        delta = self._update(self, phi, choice, reward, phi_next, terminated)
-        self.steps += 1
-        self.episode_steps += 1
+    def update(self, phi, actions, local, reward, phi_next, terminated):
+        """One learning step of every agent (reward and terminated (N,)); returns the TD
+        errors ((N, 27) for paper, one per active state; else (N,)). Advances the eq. 8
+        clocks."""
+        variant = self.config.variant
+        delta = np.zeros((self.n, N_STATES) if variant == 'paper' else self.n)
+        if variant == 'paper_probe':  # Algorithm 1 learns from the probes only
+            self.clocks += 1
+            return delta
+        cfg = self.config
+        chosen = local if variant == 'fql' else np.asarray(actions, dtype=np.int64)
+        _UPDATE[variant](self.q, np.ascontiguousarray(phi, dtype=float), chosen,
+                         np.asarray(reward, dtype=float),
+                         np.ascontiguousarray(phi_next, dtype=float),
+                         np.asarray(terminated, dtype=bool), cfg.gamma, cfg.alpha0, self.t,
+                         self.clocks, delta)
         return delta
 
-    def _explore(self, eps):
-        return eps > 0 and self.rng.random() < eps
 
-    def _target(self, reward, value_next, terminated):
-        return reward if terminated else reward + self.config.gamma * value_next
-
-
-def _act_paper(agent, phi, eps):
-    if agent._explore(eps):
-        return Choice(int(agent.rng.integers(N_ACTIONS)))
-    active = phi.nonzero()[0]
-    fused = phi[active, None] * agent.q[active]
-    return Choice(int(fused.argmax()) % N_ACTIONS)
-
-
-def _update_paper(agent, phi, choice, reward, phi_next, terminated):
-    q = agent.q
-    active = phi.nonzero()[0]
-    target = agent._target(reward, q[phi_next.argmax()].max(), terminated)
-    delta = target - q[active, choice.action]
-    q[active, choice.action] += agent.alpha * delta
-    return delta
+def greedy_actions(variant, q, phi):
+    """What each of N tables q (N, 27, 3) does for phi (N, 27) with no exploration:
+    (actions (N,), each state's local action (N, 27) for fql, else None)."""
+    actions = np.empty(len(phi), dtype=np.int64)
+    if variant == 'fql':
+        local = np.empty((len(phi), N_STATES), dtype=np.int64)
+        kernels.greedy_fql(q, phi, actions, local)
+        return actions, local
+    greedy = kernels.greedy_crisp if variant == 'crisp' else kernels.greedy_paper
+    greedy(q, phi, actions)
+    return actions, None
 
 
-def _act_crisp(agent, phi, eps):
-    if agent._explore(eps):
-        return Choice(int(agent.rng.integers(N_ACTIONS)))
-    return Choice(int(np.argmax(agent.q[np.argmax(phi)])))
+_UPDATE = {'paper': kernels.update_paper, 'fql': kernels.update_fql,
+           'crisp': kernels.update_crisp}
 
 
-def _update_crisp(agent, phi, choice, reward, phi_next, terminated):
-    s = np.argmax(phi)
-    target = agent._target(reward, agent.q[np.argmax(phi_next)].max(), terminated)
-    delta = target - agent.q[s, choice.action]
-    agent.q[s, choice.action] += agent.alpha * delta
-    return float(delta)
+class Agent:
+    """One agent: a 27 x 3 table, phi (27,) in, one action out."""
 
+    def __init__(self, config=None, seed=None, q=None):
+        self.config = config or AgentConfig()
+        self.batch = BatchedAgent(self.config, 1, seed)
+        self.rng = self.batch.rng
+        if q is not None:
+            self.q = q
 
-_STATES = np.arange(N_STATES)
+    @property
+    def q(self):
+        return self.batch.q[0]
 
+    @q.setter
+    def q(self, table):
+        table = np.asarray(table, dtype=float)
+        if table.shape != (N_STATES, N_ACTIONS):
+            raise ValueError(f'Q-table must be {N_STATES}x{N_ACTIONS}, got {table.shape}')
+        self.batch.q[0] = table
 
-def _act_fql(agent, phi, eps):
-    local = agent.q.argmax(axis=1)
-    if eps > 0:
-        explore = agent.rng.random(N_STATES) < eps
-        local = np.where(explore, agent.rng.integers(N_ACTIONS, size=N_STATES), local)
-    votes = np.bincount(local, weights=phi, minlength=N_ACTIONS)
-    return Choice(int(votes.argmax()), local)
+    @property
+    def steps(self):
+        return int(self.batch.steps[0])
 
+    @property
+    def episode_steps(self):
+        return int(self.batch.episode_steps[0])
 
-def _update_fql(agent, phi, choice, reward, phi_next, terminated):
-    q = agent.q
-    q_now = phi.dot(q[_STATES, choice.local])
-    target = agent._target(reward, phi_next.dot(q.max(axis=1)), terminated)
-    delta = target - q_now
-    q[_STATES, choice.local] += agent.alpha * delta * phi
-    return float(delta)
+    def begin_episode(self):
+        self.batch.episode_steps[0] = 0
 
+    @property
+    def alpha(self):
+        return float(self.batch.alpha[0])
 
-def _act_probe(agent, phi, eps):
-    return _act_paper(agent, phi, 0.0)  # exploration happened in `probe`
+    @property
+    def epsilon(self):
+        return float(self.batch.epsilon[0])
 
+    def act(self, phi, explore=True):
+        actions, local = self.batch.act(phi[None], explore)
+        return Choice(int(actions[0]), None if local is None else local[0])
 
-def _update_probe(agent, phi, choice, reward, phi_next, terminated):
-    return 0.0  # Algorithm 1 learns from the probes only
-
-
-_ACT = {'paper': _act_paper, 'fql': _act_fql, 'crisp': _act_crisp, 'paper_probe': _act_probe}
-_UPDATE = {
-    'paper': _update_paper,
-    'fql': _update_fql,
-    'crisp': _update_crisp,
-    'paper_probe': _update_probe,
-}
+    def update(self, phi, choice, reward, phi_next, terminated):
+        """One learning step; returns the TD error (per active state for `paper`)."""
+        local = None if choice.local is None else choice.local[None]
+        delta = self.batch.update(phi[None], [choice.action], local, [reward], phi_next[None],
+                                  [terminated])[0]
+        return delta[phi > 0] if self.config.variant == 'paper' else float(delta)
 
 
 def probe(agent, phi, world, fuzzify):
     """Algorithm 1, lines 9-13: every active state tries an epsilon-greedy action
     from the current pose (`world.peek`, which does not move the robot) and
     updates Q(s, a) by eq. 4 from what it reaches."""
-    eps = agent.epsilon
-    alpha = agent.alpha
+    eps, alpha, gamma = agent.epsilon, agent.alpha, agent.config.gamma
+    q = agent.q
     for s in np.flatnonzero(phi):
-        explore = agent._explore(eps)
-        a = int(agent.rng.integers(N_ACTIONS)) if explore else int(agent.q[s].argmax())
+        explore = eps > 0 and agent.rng.random() < eps
+        a = int(agent.rng.integers(N_ACTIONS)) if explore else int(q[s].argmax())
         obs, reward, terminated = world.peek(a)
-        value_next = 0.0 if terminated else agent.q[np.argmax(fuzzify(obs))].max()
-        target = agent._target(reward, value_next, terminated)
-        agent.q[s, a] += alpha * (target - agent.q[s, a])
+        target = reward if terminated else reward + gamma * q[np.argmax(fuzzify(obs))].max()
+        q[s, a] += alpha * (target - q[s, a])

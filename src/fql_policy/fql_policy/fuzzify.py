@@ -2,23 +2,47 @@
 
 import numpy as np
 
-from fql_sonar.fuzzy import activations, normalise
-from fql_sonar.ranges import to_centimetres
+from fql_policy import kernels
+from fql_sonar import fuzzy
+from fql_sonar.ranges import limits_error
 
 
 def phi(obs_m, min_range_m=0.02, max_range_m=2.5, threshold=1e-3):
     """Normalised activations of the active states, the rest zeroed.
 
     The dominant state always stays active, so any threshold in [0, 1) leaves a
-    state to act on. obs_m (..., 3) -> (..., 27). Raises ValueError for an invalid
-    scan (NaN).
+    state to act on. obs_m (..., 3) -> (..., 27), the bits of `fuzzy.activations`
+    normalised. Raises ValueError for an invalid scan (NaN).
     """
-    cm = to_centimetres(obs_m, min_range_m, max_range_m)
-    if np.isnan(cm).any():
+    obs = np.asarray(obs_m, dtype=float)
+    rows = np.ascontiguousarray(obs.reshape(-1, 3))
+    lo, hi = _limits(min_range_m, max_range_m)
+    exponents = np.empty((len(rows), 3, 3))
+    if not kernels.membership_exponents(rows, lo, hi, fuzzy.LOWER_CM, fuzzy.UPPER_CM,
+                                        fuzzy.LOWER_CLOSED, fuzzy.UPPER_CLOSED,
+                                        fuzzy.CENTRES_CM, fuzzy.SPREAD, exponents):
         raise ValueError(f'invalid scan (NaN reading): {obs_m}')
-    act = normalise(activations(cm))
-    act[(act < threshold) & (act < act.max(axis=-1, keepdims=True))] = 0.0
-    return normalise(act)
+    out = np.empty((len(rows), fuzzy.N_STATES))
+    if not kernels.activations(np.exp(exponents), threshold, out):
+        raise ValueError('activations have a zero or NaN total: invalid scan')
+    return out.reshape(obs.shape[:-1] + (fuzzy.N_STATES,))
+
+
+def _limits(min_range_m, max_range_m):
+    """The range limits as (1, 3) or (N, 3) arrays; ValueError unless 0 <= min < max."""
+    if np.ndim(min_range_m) == 0 and np.ndim(max_range_m) == 0:
+        error = limits_error(min_range_m, max_range_m)
+        if error:
+            raise ValueError(error)
+        return np.full((1, 3), float(min_range_m)), np.full((1, 3), float(max_range_m))
+    lo, hi = (np.ascontiguousarray(np.broadcast_to(x, np.broadcast_shapes(np.shape(x), (3,)))
+                                   .reshape(-1, 3), dtype=float)
+              for x in (min_range_m, max_range_m))
+    if not (np.isfinite(lo).all() and np.isfinite(hi).all() and (lo >= 0).all()
+            and (lo < hi).all()):
+        raise ValueError(f'range limits must satisfy 0 <= min < max, got min={min_range_m} '
+                         f'max={max_range_m}')
+    return lo, hi
 
 
 class Fuzzifier:

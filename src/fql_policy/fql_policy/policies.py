@@ -1,14 +1,14 @@
 """Greedy policies over batches of activations, and the two baselines.
 
 Every policy maps phi (N, 27) to actions (N,), so evaluation and the
-experiments run many worlds at once. `greedy` equals `Agent.act(explore=False)`.
+experiments run many worlds at once.
 """
 
 import numpy as np
 
-from fql_policy.agent import N_ACTIONS
+from fql_policy.agent import N_ACTIONS, VARIANTS, greedy_actions
 from fql_sonar import Action
-from fql_sonar.fuzzy import NEAR, STATE_DIGITS
+from fql_sonar.fuzzy import N_STATES, NEAR, STATE_DIGITS
 
 
 def _hand_rule(left, front, right):
@@ -35,16 +35,12 @@ def vote(phi, rule_actions):
 
 
 def greedy(q, variant, phi):
-    """The action each fusion takes with no exploration; phi (N, 27) -> (N,)."""
-    phi = np.atleast_2d(phi)
-    if variant in ('paper', 'paper_probe'):
-        fused = np.where(phi[:, :, None] > 0, phi[:, :, None] * q[None], -np.inf)
-        return np.argmax(fused.reshape(len(phi), -1), axis=1) % N_ACTIONS
-    if variant == 'fql':
-        return vote(phi, np.argmax(q, axis=1))
-    if variant == 'crisp':
-        return np.argmax(q[np.argmax(phi, axis=1)], axis=1)
-    raise ValueError(f'unknown variant {variant!r}')
+    """The action each fusion takes with no exploration: q (27, 3) or one per scan
+    (N, 27, 3), phi (N, 27) -> (N,)."""
+    if variant not in VARIANTS:
+        raise ValueError(f'unknown variant {variant!r}')
+    phi = np.ascontiguousarray(np.atleast_2d(phi), dtype=float)
+    return greedy_actions(variant, np.broadcast_to(q, (len(phi), N_STATES, N_ACTIONS)), phi)[0]
 
 
 def fuzzy_baseline(phi, rng=None):

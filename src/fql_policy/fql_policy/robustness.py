@@ -14,8 +14,7 @@ import csv
 import numpy as np
 
 from fql_policy import plots
-from fql_policy.agent import AgentConfig
-from fql_policy.batched_agent import BATCHED_VARIANTS
+from fql_policy.agent import BATCHED_VARIANTS, AgentConfig
 from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
 from fql_policy.policies import BASELINES, greedy
 from fql_policy.qtable import load_q_table

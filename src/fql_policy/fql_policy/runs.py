@@ -3,8 +3,7 @@ robustness)."""
 
 import numpy as np
 
-from fql_policy.agent import Agent, probe
-from fql_policy.batched_agent import BatchedAgent
+from fql_policy.agent import BATCHED_VARIANTS, Agent, BatchedAgent, probe
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.fuzzify import phi as fuzzify
 from fql_sim.batched import BatchedGridWorld
@@ -19,6 +18,8 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None):
     """Train one agent per seed, with a sonar filter (a FilterConfig) in the loop if
     given. Returns {reward, steps, collision, forward} arrays of shape (seeds,
     episodes) and the final Q-tables (seeds, 27, 3)."""
+    if agent_cfg.variant not in BATCHED_VARIANTS:
+        raise ValueError(f'learn runs {BATCHED_VARIANTS}; {agent_cfg.variant}: learn_probe')
     n = len(seeds)
     world = BatchedGridWorld(world_cfg, seeds)
     filt = SonarFilter(sonar_filter, (n, 3)) if sonar_filter else None
@@ -28,16 +29,17 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None):
     total = np.zeros(n)
     length = np.zeros(n, dtype=int)
     forward = np.zeros(n, dtype=int)
+    limits = world_cfg.min_range_m, world_cfg.max_range_m
     seen = world.reset()
     if filt:
         seen = filt(seen)
+    phi = fuzzify(seen, *limits)
     while done_count.min() < episodes:
-        phi = fuzzify(seen, world_cfg.min_range_m, world_cfg.max_range_m)
         actions, local = agent.act(phi)
         obs, reward, terminated, truncated, info = world.step(actions)
         # The filter sees each scan once: the last of an episode, or the next one.
         seen = filt(info['final_obs'], actions == Action.FORWARD) if filt else info['final_obs']
-        phi_next = fuzzify(seen, world_cfg.min_range_m, world_cfg.max_range_m)
+        phi_next = fuzzify(seen, *limits)
         agent.update(phi, actions, local, reward, phi_next, terminated)
         total += reward
         length += 1
@@ -52,10 +54,13 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None):
                 done_count[k] += 1
             total[k], length[k], forward[k] = 0.0, 0, 0
         agent.begin_episodes(ended)
+        phi = phi_next
         if ended.any():
             seen = np.where(ended[:, None], obs, seen)  # a new episode's first scan
             if filt:
                 filt.reset(ended, first=obs[ended])
+            phi = phi_next.copy()
+            phi[ended] = fuzzify(seen[ended], *limits)
         progress(done_count.min(), episodes)
     return out, agent.q
 

@@ -1,9 +1,11 @@
 import numpy as np
 import pytest
 
-from fql_policy.agent import Agent, AgentConfig
-from fql_policy.batched_agent import BatchedAgent
+from fql_policy import kernels
+from fql_policy.agent import Agent, AgentConfig, BatchedAgent
 from fql_policy.fuzzify import phi as fuzzify
+from fql_policy.runs import learn
+from fql_sim.config import WorldConfig
 
 
 @pytest.mark.parametrize('variant', ['paper', 'fql', 'crisp'])
@@ -37,6 +39,13 @@ def test_exploration_rate_follows_epsilon():
     assert np.mean(actions != 0) == pytest.approx(0.6 * 2 / 3, abs=0.03)
 
 
-def test_probe_variant_is_refused():
-    with pytest.raises(ValueError, match='batched variants'):
-        BatchedAgent(AgentConfig('paper_probe'), 2)
+def test_learn_refuses_the_probe_variant():
+    with pytest.raises(ValueError, match='learn_probe'):
+        learn(WorldConfig(), AgentConfig('paper_probe'), [0], 1, lambda *_: None)
+
+
+@pytest.mark.parametrize('n', [8, 9, 15, 16, 27, 64, 81, 128])
+def test_kernel_sum_has_numpys_bits(n):
+    # The kernels replaced numpy reductions: their sums must round the same way.
+    rows = np.random.default_rng(n).random((2000, n)) * 1e3
+    assert [kernels._sum(r) for r in rows] == rows.sum(axis=1).tolist()
