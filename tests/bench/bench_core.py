@@ -15,8 +15,11 @@ import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from fql_policy.agent import Agent, AgentConfig  # noqa: E402
+from fql_policy.agent import Agent, AgentConfig, BatchedAgent  # noqa: E402
+from fql_policy.evaluate import EVAL_SEED, run_episodes  # noqa: E402
 from fql_policy.fuzzify import Fuzzifier  # noqa: E402
+from fql_policy.fuzzify import phi as fuzzify  # noqa: E402
+from fql_policy.policies import greedy  # noqa: E402
 from fql_policy.train import main as train_main  # noqa: E402
 from fql_sim.batched import BatchedGridWorld  # noqa: E402
 from fql_sim.config import WorldConfig  # noqa: E402
@@ -61,6 +64,34 @@ def batched(forward_share, cfg=None, n=1024, maps=16, steps=300):
     return steps * n / (time.perf_counter() - t0)
 
 
+def batched_learning(n=1024, maps=16, steps=300):
+    """The learn loop's work per step: fuzzify, act, step, fuzzify, update (fql)."""
+    cfg = WorldConfig()
+    shared = [make_map(cfg, np.random.default_rng(s)) for s in range(maps)]
+    world = BatchedGridWorld(cfg, range(n), maps=[shared[k % maps] for k in range(n)])
+    agent = BatchedAgent(AgentConfig(), n, seed=0)
+    phi = fuzzify(world.reset())
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        actions, local = agent.act(phi)
+        obs, reward, terminated, truncated, info = world.step(actions)
+        phi_next = fuzzify(info['final_obs'])
+        agent.update(phi, actions, local, reward, phi_next, terminated)
+        agent.begin_episodes(terminated | truncated)
+        phi = fuzzify(obs)
+    return steps * n / (time.perf_counter() - t0)
+
+
+def greedy_evaluation(episodes=512, max_steps=400):
+    """evaluate's work: new maps (ray tables included), then greedy episodes on them."""
+    q = np.random.default_rng(0).normal(size=(27, 3))
+    cfg = WorldConfig(max_steps=max_steps)
+    t0 = time.perf_counter()
+    result, _ = run_episodes(lambda phi, rng: greedy(q, 'fql', phi), cfg,
+                             [EVAL_SEED + k for k in range(episodes)], np.random.default_rng(0))
+    return result['steps'].sum() / (time.perf_counter() - t0)
+
+
 def timed_train():
     t0 = time.perf_counter()
     train_main(['--out', '/tmp/fql_bench_q.yaml', '--quiet'])
@@ -69,10 +100,18 @@ def timed_train():
 
 if __name__ == '__main__':
     for variant in ('paper', 'fql', 'crisp'):
-        print(f'plain loop, {variant:5s}: {plain_loop(variant):10,.0f} steps/s   (target 50,000)')
+        print(f'plain loop, {variant:5s}: {plain_loop(variant):10,.0f} steps/s   (target 60,000)')
+    bare = {}
     for share in (1 / 3, 0.8):
+        bare[share] = batched(share)
         print(f'batched, 1024 worlds, random actions, {share:.0%} forward: '
-              f'{batched(share):12,.0f} env-steps/s (target 2,000,000)')
+              f'{bare[share]:12,.0f} env-steps/s')
+    print(f'batched, 1024 worlds, learning (fql, fuzzify included): '
+          f'{batched_learning():12,.0f} env-steps/s (target 2,000,000)')
+    evaluation = greedy_evaluation()
+    print(f'greedy evaluation, 512 new maps x 400 steps, maps built: {evaluation:12,.0f} '
+          f'env-steps/s = {evaluation / bare[0.8]:.3f} of the bare world at 80% forward '
+          '(target 0.3)')
     # The robot's world: rays cast at every step from a float pose, faults on every ping.
     robot = WorldConfig(**preset('hc_sr04'), **motion('continuous'))
     print(f'batched, 256 worlds, hc_sr04 continuous, 80% forward: '

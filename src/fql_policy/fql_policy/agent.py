@@ -203,7 +203,7 @@ def probe(agent, phi, world, fuzzify):
     updates Q(s, a) by eq. 4 from what it reaches."""
     eps, alpha, gamma = agent.epsilon, agent.alpha, agent.config.gamma
     q = agent.q
-    for s in np.flatnonzero(phi):
+    for s in phi.nonzero()[0]:
         explore = eps > 0 and agent.rng.random() < eps
         a = int(agent.rng.integers(N_ACTIONS)) if explore else int(q[s].argmax())
         obs, reward, terminated = world.peek(a)

@@ -45,7 +45,7 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None):
         length += 1
         forward += actions == Action.FORWARD
         ended = terminated | truncated
-        for k in np.flatnonzero(ended):
+        for k in ended.nonzero()[0]:
             if done_count[k] < episodes:
                 e = done_count[k]
                 out['reward'][k, e], out['steps'][k, e] = total[k], length[k]

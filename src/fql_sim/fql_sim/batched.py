@@ -104,7 +104,7 @@ class BatchedGridWorld:
         self.steps += 1
         final_obs = self._observe(everyone, flat)
         contact = self.maps[0].contact
-        for n in np.flatnonzero(collided):
+        for n in collided.nonzero()[0]:
             final_obs[n, contact] = contact_reading(cfg, self.rngs[n])
         if cfg.noisy or cfg.continuous:
             sonar = sonar_reward(final_obs, cfg.min_range_m, cfg.max_range_m)
@@ -119,7 +119,7 @@ class BatchedGridWorld:
         }
         if cfg.continuous:
             info.update(xy=self.xy.copy(), theta=self.theta.copy())
-        done = np.flatnonzero(collided | truncated)
+        done = (collided | truncated).nonzero()[0]
         obs = final_obs.copy()
         for n in done:
             self._reset_one(n)

@@ -18,6 +18,9 @@ from fql_sim.maps import make_map, random_start
 from fql_sim.sonar import FaultDraws, add_faults, contact_reading
 from fql_sonar import Action
 
+# Bound once: on Python 3.11 each Action.X lookup costs about a microsecond per step.
+FORWARD, TURN_LEFT, TURN_RIGHT = Action
+
 
 class GridWorld:
     """One world. `reset(*, seed=None) -> (obs, info)`,
@@ -136,9 +139,9 @@ class GridWorld:
 
     def _transition(self, action):
         """(new pose, obs, reward, collided) of an action, not yet taken."""
-        if action not in (Action.FORWARD, Action.TURN_LEFT, Action.TURN_RIGHT):
+        if action not in (FORWARD, TURN_LEFT, TURN_RIGHT):
             raise ValueError(f'unknown action {action!r}')
-        turned = action != Action.FORWARD
+        turned = action != FORWARD
         if self.config.continuous:
             return self._continuous(*motion.action_motion(self.config, [action]), turned)
         cell, heading, collided = self._move(action)
@@ -161,9 +164,9 @@ class GridWorld:
 
     def _move(self, action):
         h = self.heading
-        if action == Action.TURN_LEFT:
+        if action == TURN_LEFT:
             return self.cell, (h + 1) % self.config.headings, False
-        if action == Action.TURN_RIGHT:
+        if action == TURN_RIGHT:
             return self.cell, (h - 1) % self.config.headings, False
         i, j = self.cell
         if self.map.blocked[h, i, j]:

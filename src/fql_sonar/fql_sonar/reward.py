@@ -16,4 +16,6 @@ def step_reward(sonar_value, collided, turned, fuzzy=True, collision_penalty=-10
     """The collision penalty; else the sonar reward (0 without the fuzzy reward), less
     turn_cost for a turn. Elementwise over arrays."""
     base = sonar_value if fuzzy else 0.0
+    if np.ndim(collided) == 0 and np.ndim(base) == 0:  # one robot: a tenth of np.where's cost
+        return collision_penalty if collided else base - turn_cost * turned
     return np.where(collided, collision_penalty, base - turn_cost * np.asarray(turned))
