@@ -21,7 +21,7 @@ from cr6_driver.transport import Port
 from fql_sonar import Action
 from fql_sonar.lifecycle import run
 from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, scan_ranges, twist_to_action
-from fql_sonar.ros_params import Param, declare
+from fql_sonar.ros_params import Param, declare, settings_type
 
 GAIT = GaitConfig()
 HEARTBEAT_TIMEOUT = 2.5  # s
@@ -42,15 +42,17 @@ PARAMS = [
     Param('max_range_m', 2.5, 'sonar max range used by the learner', 0.01, 10.0),
     Param('field_of_view', 0.26, 'Range.field_of_view in radians', 0.0, 3.14),
 ]
+DriverSettings = settings_type('DriverSettings', PARAMS)
 
 
 class DriverNode(Node):
     def __init__(self):
         super().__init__('cr6_driver')
-        v = declare(self, PARAMS)
-        self.v = v
-        self.cal = load_calibration(v['calibration_path'] or default_calibration())
-        self.gait = GaitConfig(v['stride_m'], v['turn_deg'], v['lift_m'], v['phase_ms'])
+        v = DriverSettings(**declare(self, PARAMS))
+        self.settings = v
+        self.cal = load_calibration(v.calibration_path or default_calibration())
+        self.gait = GaitConfig(stride_m=v.stride_m, turn_deg=v.turn_deg, lift_m=v.lift_m,
+                               phase_ms=v.phase_ms)
         self.cycles = {a: phases(self.cal, a, self.gait) for a in (None, *Action)}
         for action, cycle in self.cycles.items():
             clamped = sorted({leg for _, legs in cycle for leg in legs})
@@ -65,16 +67,16 @@ class DriverNode(Node):
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_subscription(Twist, 'cmd_vel', self.on_cmd_vel, CMD_VEL_QOS)
         self.create_subscription(Bool, 'e_stop', self.on_e_stop, 10)
-        servo_url = v['servo_port'] or v['port']
-        sonar_url = v['sonar_port'] or v['port']
+        servo_url = v.servo_port or v.port
+        sonar_url = v.sonar_port or v.port
         if sonar_url == servo_url:  # one cable: sonar lines and Q replies interleave
             self.replies = self.reader
-            self.servo = self.sonar = Port(servo_url, v['baud'], self.on_sonar_data,
+            self.servo = self.sonar = Port(servo_url, v.baud, self.on_sonar_data,
                                            self.on_port_state)
         else:
             self.replies = ReplyCounter()
-            self.servo = Port(servo_url, v['baud'], self.replies.feed, self.on_port_state)
-            self.sonar = Port(sonar_url, v['baud'], self.on_sonar_data, self.on_port_state)
+            self.servo = Port(servo_url, v.baud, self.replies.feed, self.on_port_state)
+            self.sonar = Port(sonar_url, v.baud, self.on_sonar_data, self.on_port_state)
         self.action = None  # what the gait is doing; None stands
         self.wanted = None  # what cmd_vel asks; a walk changes at the end of a push
         self.phase = 0
@@ -82,7 +84,7 @@ class DriverNode(Node):
         self.e_stop = False
         self.scan_times = deque(maxlen=10_000)  # appended by the sonar thread
         self.latency = None  # s from the last new command to its first servo move
-        self.create_timer(v['phase_ms'] / 1000.0, self.on_phase)
+        self.create_timer(v.phase_ms / 1000.0, self.on_phase)
         self.create_timer(0.1, self.on_reconnect)
         self.create_timer(1.0, self.publish_diagnostics)
         self.replies_seen, self.last_reply, self.board_silent = 0, time.monotonic(), False
@@ -115,8 +117,8 @@ class DriverNode(Node):
         stamp = self.get_clock().now().to_msg()
         ranges = (scan.left, scan.front, scan.right)
         for pub, msg in zip(self.sonar_pubs, scan_ranges(
-                stamp, ranges, self.v['min_range_m'], self.v['max_range_m'],
-                self.v['field_of_view']), strict=True):
+                stamp, ranges, self.settings.min_range_m, self.settings.max_range_m,
+                self.settings.field_of_view), strict=True):
             pub.publish(msg)
         self.scan_times.append(time.monotonic())
 
@@ -164,7 +166,8 @@ class DriverNode(Node):
             self.latency = time.monotonic() - started
 
     def on_phase(self):
-        if self.action is not None and time.monotonic() - self.last_cmd > self.v['cmd_vel_timeout']:
+        silent = time.monotonic() - self.last_cmd
+        if self.action is not None and silent > self.settings.cmd_vel_timeout:
             self.get_logger().warning('no cmd_vel: standing', throttle_duration_sec=5.0)
             self.set_action(None)
             return
@@ -177,7 +180,7 @@ class DriverNode(Node):
         cycle = self.cycles[self.action]
         pulses, _ = cycle[self.phase % len(cycle)]
         self.phase += 1
-        return self.servo.write(encode_group_move(pulses, self.v['phase_ms']))
+        return self.servo.write(encode_group_move(pulses, self.settings.phase_ms))
 
     def on_reconnect(self):
         was_up = self.servo.up
@@ -207,7 +210,7 @@ class DriverNode(Node):
                   **{f'dropped {k}': str(n) for k, n in dict(self.reader.dropped).items()}}
         level, message = self.health(rate)
         status = DiagnosticStatus(
-            level=level, name='cr6_driver', hardware_id=self.v['port'], message=message,
+            level=level, name='cr6_driver', hardware_id=self.settings.port, message=message,
             values=[KeyValue(key=k, value=val) for k, val in values.items()])
         msg = DiagnosticArray(status=[status])
         msg.header.stamp = self.get_clock().now().to_msg()

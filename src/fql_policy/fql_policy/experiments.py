@@ -27,9 +27,11 @@ from fql_policy.robustness import robustness
 from fql_policy.runs import band, learn, learn_probe
 from fql_sim.config import WorldConfig
 from fql_sim.maps import make_map
+from fql_sonar.fuzzy import STATE_CODES
+from fql_sonar.reward import PAPER_REWARD, RewardConfig
 
 PAPER = AgentConfig('paper', alpha0=0.05, epsilon0=0.02)
-PAPER_WORLD = WorldConfig(turn_cost=0.0)
+PAPER_WORLD = WorldConfig(reward=PAPER_REWARD)
 DENSITIES = {'sparse': 4, 'medium': 8, 'dense': 14}  # obstacle blobs per map
 
 
@@ -60,13 +62,13 @@ def curves_figure(name, args, configs, title):
 
 
 def fig5(args):
-    configs = {'with fuzzy reward': (PAPER_WORLD, PAPER),
-               'without fuzzy reward': (WorldConfig(turn_cost=0.0, fuzzy_reward=False), PAPER)}
+    no_fuzzy = WorldConfig(reward=RewardConfig(fuzzy=False, turn_cost=0.0))
+    configs = {'with fuzzy reward': (PAPER_WORLD, PAPER), 'without fuzzy reward': (no_fuzzy, PAPER)}
     return curves_figure('fig5', args, configs, 'Fig. 5: with and without the fuzzy reward')
 
 
 def fig7(args):
-    configs = {f'{s} steps per episode': (WorldConfig(turn_cost=0.0, max_steps=s), PAPER)
+    configs = {f'{s} steps per episode': (WorldConfig(reward=PAPER_REWARD, max_steps=s), PAPER)
                for s in (100, 500)}
     return curves_figure('fig7', args, configs, 'Fig. 7: 100 vs 500 steps per episode')
 
@@ -103,8 +105,6 @@ def fig6(args):
 def heatmap(args):
     q = default_table(args)
     plots.plot_q_table(args.out / 'heatmap.png', q, 'Learned Q-table (fql, turn cost 2)')
-    from fql_sonar.fuzzy import STATE_CODES
-
     with (args.out / 'heatmap.csv').open('w', newline='') as f:
         w = csv.writer(f)
         w.writerow(['state', 'forward', 'turn_left', 'turn_right', 'greedy'])

@@ -34,13 +34,15 @@ from fql_policy.qtable import (
 from fql_sonar.lifecycle import run
 from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
 from fql_sonar.ranges import reading_error
-from fql_sonar.ros_params import Param, declare
+from fql_sonar.reward import RewardConfig
+from fql_sonar.ros_params import Param, declare, settings_type
 from fql_sonar.sonar_filter import FilterConfig, SonarFilter
 
 STATS_LABELS = ('episodes', 'mean_reward', 'collision_rate', 'mean_steps', 'steps_per_s',
                 'steps', 'decision_p50_ms', 'decision_p99_ms')
 AGENT = AgentConfig()
 ONLINE = OnlineConfig()
+REWARD = RewardConfig()
 FILTER = FilterConfig(hold_scans=0)  # the sim's ideal sonar loses no echo
 # A resent scan this soon after our answer crossed it: not lost. Half the sim's
 # lockstep_timeout, which is the soonest a resend of a lost answer comes.
@@ -54,9 +56,9 @@ PARAMS = [
     Param('active_threshold', AGENT.active_threshold,
           'normalised activation below which a state is inactive', 0.0, 0.5),
     Param('learning', True, 'learn online; false runs the table greedily'),
-    Param('fuzzy_reward', ONLINE.fuzzy_reward, 'eq. 6-7 reward; false: 0 per step'),
-    Param('collision_penalty', ONLINE.collision_penalty, 'reward of a collision', -1e6, 0.0),
-    Param('turn_cost', ONLINE.turn_cost, 'subtracted from the reward of a turn', 0.0, 100.0),
+    Param('fuzzy_reward', REWARD.fuzzy, 'eq. 6-7 reward; false: 0 per step'),
+    Param('collision_penalty', REWARD.collision_penalty, 'reward of a collision', -1e6, 0.0),
+    Param('turn_cost', REWARD.turn_cost, 'subtracted from the reward of a turn', 0.0, 100.0),
     Param('collision_distance', ONLINE.collision_distance,
           'm: a reading below this is a collision', 0.0, 10.0),
     Param('clear_distance', ONLINE.clear_distance,
@@ -84,6 +86,7 @@ PARAMS = [
     Param('log_every', 10, 'episodes between progress lines', 1, 10**6),
     Param('seed', 0, 'seed of the exploration', 0, 2**31 - 1),
 ]
+LearnerSettings = settings_type('LearnerSettings', PARAMS)
 NO_TABLE = ('learning:=false runs a trained table, and none was loaded: pass one with '
             '--params-file params/q_table.yaml (after params/learner.yaml)')
 
@@ -91,32 +94,35 @@ NO_TABLE = ('learning:=false runs a trained table, and none was loaded: pass one
 class LearnerNode(Node):
     def __init__(self, argv=None):
         super().__init__('learner')
-        v = declare(self, PARAMS)
+        v = LearnerSettings(**declare(self, PARAMS))
         self.q_params = self._declare_table()
         loaded = bool(self.q_params['q_table'])
         source = self._table_source(argv if argv is not None else sys.argv, loaded)
-        if not v['learning'] and not loaded:
+        if not v.learning and not loaded:
             raise QTableError(NO_TABLE)
-        if v['fusion'] == 'paper_probe':
+        if v.fusion == 'paper_probe':
             raise ValueError('fusion paper_probe needs a world to probe: use `train`')
-        agent = AgentConfig(variant=v['fusion'], alpha0=v['alpha0'], epsilon0=v['epsilon0'],
-                            gamma=v['gamma'], clock=v['clock'],
-                            active_threshold=v['active_threshold'])
-        config = OnlineConfig(agent, v['learning'], v['fuzzy_reward'], v['collision_penalty'],
-                              v['turn_cost'], v['collision_distance'], v['clear_distance'],
-                              v['steps_per_episode'])
+        agent = AgentConfig(variant=v.fusion, alpha0=v.alpha0, epsilon0=v.epsilon0,
+                            gamma=v.gamma, clock=v.clock, active_threshold=v.active_threshold)
+        reward = RewardConfig(fuzzy=v.fuzzy_reward, collision_penalty=v.collision_penalty,
+                              turn_cost=v.turn_cost)
+        config = OnlineConfig(agent=agent, learning=v.learning, reward=reward,
+                              collision_distance=v.collision_distance,
+                              clear_distance=v.clear_distance,
+                              steps_per_episode=v.steps_per_episode)
         q = q_from_params(self.q_params, 'parameters: ') if loaded else None
-        self.learner = OnlineLearner(config, q=q, seed=v['seed'])
-        self.filter = SonarFilter(FilterConfig(v['sonar_hold_scans'], v['sonar_hold_below_m'],
-                                               v['sonar_contact_below_m']))
-        self.v = v
+        self.learner = OnlineLearner(config, q=q, seed=v.seed)
+        self.filter = SonarFilter(FilterConfig(hold_scans=v.sonar_hold_scans,
+                                               hold_below_m=v.sonar_hold_below_m,
+                                               contact_below_m=v.sonar_contact_below_m))
+        self.settings = v
         self.base_episodes = self.q_params['episodes'] or 0
         self.base_steps = self.q_params['steps'] or 0
-        if v['learning'] and not _same_file(source, v['save_path']):
-            backup = keep_backup(v['save_path'])
+        if v.learning and not _same_file(source, v.save_path):
+            backup = keep_backup(v.save_path)
             if backup:
                 self.get_logger().warning(
-                    f'save_path {v["save_path"]} holds a table this run did not load from it: '
+                    f'save_path {v.save_path} holds a table this run did not load from it: '
                     f'kept a copy as {backup}')
 
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', CMD_VEL_QOS)
@@ -124,9 +130,9 @@ class LearnerNode(Node):
         for k, topic in enumerate(SONAR_TOPICS):
             self.create_subscription(Range, topic, lambda m, k=k: self.on_range(k, m), SONAR_QOS)
         self.create_service(Trigger, '~/save', self.on_save)
-        self.reset_client = (self.create_client(Trigger, v['reset_service'])
-                             if v['reset_service'] else None)
-        self.create_timer(v['sensor_timeout'] / 2, self.on_watchdog)
+        self.reset_client = (self.create_client(Trigger, v.reset_service)
+                             if v.reset_service else None)
+        self.create_timer(v.sensor_timeout / 2, self.on_watchdog)
         self.finished = Future()
 
         self.pending = [None, None, None]
@@ -139,10 +145,10 @@ class LearnerNode(Node):
         self.saved_steps = 0
         self.started = time.monotonic()
         self.latencies = deque(maxlen=2000)  # s, last Range in to Twist out
-        what = 'learning' if v['learning'] else 'running (no learning)'
+        what = 'learning' if v.learning else 'running (no learning)'
         origin = (f'the table in {source}' if source else 'a loaded table') if loaded else \
             'a zero table'
-        self.get_logger().info(f'{what} with fusion {v["fusion"]} from {origin}')
+        self.get_logger().info(f'{what} with fusion {v.fusion} from {origin}')
 
     def _declare_table(self):
         """The Q-table, its model and counts, from a params file when one is given.
@@ -189,10 +195,10 @@ class LearnerNode(Node):
             return
         stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in self.pending]
         spread = max(stamps) - min(stamps)
-        if spread > self.v['stamp_tolerance']:
+        if spread > self.settings.stamp_tolerance:
             self.get_logger().warning(
                 f'the three sonar stamps differ by {spread:.4f} s, more than stamp_tolerance '
-                f'{self.v["stamp_tolerance"]} s: waiting for a matching scan (a source that '
+                f'{self.settings.stamp_tolerance} s: waiting for a matching scan (a source that '
                 'stamps each reading on its own needs a larger stamp_tolerance)',
                 throttle_duration_sec=5.0)
             return  # not one scan yet: wait for the rest of the newest
@@ -238,19 +244,19 @@ class LearnerNode(Node):
             self.on_episode_end()
         if self.waiting_reset:
             return None
-        self.last_twist = action_to_twist(decision.action, self.v['linear_speed'],
-                                          self.v['angular_speed'])
+        self.last_twist = action_to_twist(decision.action, self.settings.linear_speed,
+                                          self.settings.angular_speed)
         self.cmd_pub.publish(self.last_twist)
         published = self.answered_at = time.monotonic()
         self.autosave()
         return published
 
     def on_episode_end(self):
-        if self.v['learning']:
+        if self.settings.learning:
             self.update_table_params()
         episodes = self.learner.episodes
-        last = self.v['max_episodes'] and episodes >= self.v['max_episodes']
-        if last or episodes % self.v['log_every'] == 0:
+        last = self.settings.max_episodes and episodes >= self.settings.max_episodes
+        if last or episodes % self.settings.log_every == 0:
             self.log_stats()
         if last:
             self.finished.set_result(True)  # main() saves on the way out
@@ -270,12 +276,13 @@ class LearnerNode(Node):
             self.process(*held)
 
     def on_watchdog(self):
-        if self.waiting_reset or time.monotonic() - self.last_scan_time < self.v['sensor_timeout']:
+        quiet = time.monotonic() - self.last_scan_time
+        if self.waiting_reset or quiet < self.settings.sensor_timeout:
             return
         self.learner.interrupt()
         self.stop()
         self.get_logger().warning(
-            f'no sonar scan for {self.v["sensor_timeout"]} s: stopping the robot',
+            f'no sonar scan for {self.settings.sensor_timeout} s: stopping the robot',
             throttle_duration_sec=5.0)
 
     def stats(self):
@@ -297,8 +304,9 @@ class LearnerNode(Node):
         self.stats_pub.publish(msg)
 
     def autosave(self):
-        every = self.v['autosave_steps']
-        if every and self.v['learning'] and self.learner.agent.steps - self.saved_steps >= every:
+        every = self.settings.autosave_steps
+        due = self.learner.agent.steps - self.saved_steps >= every
+        if every and self.settings.learning and due:
             self.save()
 
     def counts(self):
@@ -318,16 +326,16 @@ class LearnerNode(Node):
 
     def save(self):
         episodes, steps = self.counts()
-        save_q_table(self.v['save_path'], self.learner.agent.q, fusion=self.v['fusion'],
+        save_q_table(self.settings.save_path, self.learner.agent.q, fusion=self.settings.fusion,
                      episodes=episodes, steps=steps)
         self.saved_steps = self.learner.agent.steps
-        self.get_logger().info(f'saved the Q-table to {self.v["save_path"]}',
+        self.get_logger().info(f'saved the Q-table to {self.settings.save_path}',
                                throttle_duration_sec=10.0)
 
     def on_save(self, request, response):
         try:
             self.save()
-            response.success, response.message = True, f'saved {self.v["save_path"]}'
+            response.success, response.message = True, f'saved {self.settings.save_path}'
         except OSError as err:
             response.success, response.message = False, f'cannot save: {err}'
         return response
@@ -343,5 +351,5 @@ def _same_file(a, b):
 
 
 def _save_on_exit(node):
-    if node.v['learning']:
+    if node.v.learning:
         node.save()  # Ctrl-C and SIGTERM lose nothing

@@ -18,7 +18,7 @@ import numpy as np
 from fql_policy.agent import Agent, AgentConfig
 from fql_policy.fuzzify import phi as fuzzify
 from fql_sonar import Action
-from fql_sonar.reward import sonar_reward, step_reward
+from fql_sonar.reward import RewardConfig, sonar_reward, step_reward
 
 STATS_WINDOW = 20  # episodes behind the logged means
 
@@ -27,9 +27,7 @@ STATS_WINDOW = 20  # episodes behind the logged means
 class OnlineConfig:
     agent: AgentConfig = field(default_factory=AgentConfig)
     learning: bool = True
-    fuzzy_reward: bool = True
-    collision_penalty: float = -100.0
-    turn_cost: float = 2.0
+    reward: RewardConfig = field(default_factory=RewardConfig)
     collision_distance: float = 0.02  # m: a reading below this is contact
     clear_distance: float = 0.15  # m: recovery ends when every reading is above this
     steps_per_episode: int = 100
@@ -120,8 +118,7 @@ class OnlineLearner:
         cfg = self.config
         sonar = sonar_reward(ranges, min_range_m, max_range_m)
         turned = self.previous[1].action != Action.FORWARD
-        return float(step_reward(sonar, collided, turned, cfg.fuzzy_reward,
-                                 cfg.collision_penalty, cfg.turn_cost))
+        return float(step_reward(sonar, collided, turned, cfg.reward))
 
     def _end(self, collision):
         self.episode.collision = collision

@@ -1,10 +1,13 @@
-"""Figures: a trajectory on its map (the paper's Fig. 6)."""
+"""The figures, as PNGs: a trajectory on its map (Fig. 6), learning curves with their 95%
+bands (Figs. 5, 7, 8), the Q-table as a heat map, the baselines and the robustness bars."""
 
 import matplotlib
 
 matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+
+from fql_sonar.fuzzy import STATE_CODES  # noqa: E402
 
 
 def plot_trajectory(png, world_map, path, collided, title, rays_at=5):
@@ -68,8 +71,6 @@ def plot_curves(png, curves, title, seeds, smooth=10):
 
 
 def plot_q_table(png, q, title):
-    from fql_sonar.fuzzy import STATE_CODES
-
     fig, ax = plt.subplots(figsize=(4.5, 9))
     im = ax.imshow(q, cmap='RdYlGn', aspect='auto')
     for s, row in enumerate(q):

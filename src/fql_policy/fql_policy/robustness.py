@@ -22,10 +22,11 @@ from fql_policy.runs import band, learn
 from fql_sim.config import WorldConfig
 from fql_sim.motion import motion
 from fql_sim.sonar import preset
+from fql_sonar.reward import RewardConfig
 from fql_sonar.sonar_filter import FilterConfig
 
 ROBOT_FILTER = FilterConfig(hold_scans=3, hold_below_m=1.0, contact_below_m=0.1)
-ROBOT_RECIPE = dict(collision_penalty=-500.0, turn_cost=3.0, max_steps=200)
+ROBOT_RECIPE = dict(reward=RewardConfig(collision_penalty=-500.0, turn_cost=3.0), max_steps=200)
 ROBOT_AGENT = dict(gamma=0.95)
 IDEAL = preset('ideal')
 HC_SR04 = preset('hc_sr04')

@@ -17,9 +17,9 @@ from fql_policy.agent import VARIANTS, Agent, AgentConfig, probe
 from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.qtable import save_q_table
-from fql_sim.config import WorldConfig
 from fql_sim.world import GridWorld
 from fql_sonar import Action
+from fql_sonar.reward import RewardConfig
 from fql_sonar.sonar_filter import SonarFilter
 
 LOG_FIELDS = ['episode', 'reward', 'steps', 'collision', 'alpha', 'epsilon']
@@ -38,8 +38,9 @@ def parse_args(argv=None):
                    help='what t in eq. 8 counts (default %(default)s)')
     p.add_argument('--no-fuzzy-reward', action='store_true',
                    help='0 per step, only the collision penalty (the Fig. 5 baseline)')
-    p.add_argument('--collision-penalty', type=float, default=WorldConfig.collision_penalty)
-    p.add_argument('--turn-cost', type=float, default=WorldConfig.turn_cost,
+    p.add_argument('--collision-penalty', type=float,
+                   default=RewardConfig.collision_penalty)
+    p.add_argument('--turn-cost', type=float, default=RewardConfig.turn_cost,
                    help='subtracted from the reward of a turn (default %(default)s; 0: the paper)')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--out', type=Path, default=Path('q_table.yaml'), help='Q-table file')
@@ -61,9 +62,8 @@ def main(argv=None):
         agent_cfg = AgentConfig(variant=args.variant, alpha0=args.alpha0,
                                 epsilon0=args.epsilon0, gamma=args.gamma, clock=args.clock)
         world_cfg = world_config(args, max_steps=args.steps_per_episode,
-                                 fuzzy_reward=not args.no_fuzzy_reward,
-                                 collision_penalty=args.collision_penalty,
-                                 turn_cost=args.turn_cost)
+                                 reward=RewardConfig(not args.no_fuzzy_reward,
+                                                     args.collision_penalty, args.turn_cost))
         sonar_filter = filter_config(args)
     except ValueError as err:
         sys.exit(f'train: {err}')

@@ -7,6 +7,7 @@ from fql_policy.agent import AgentConfig
 from fql_policy.online import Event, OnlineConfig, OnlineLearner
 from fql_sonar import Action
 from fql_sonar.fuzzy import STATE_CODES
+from fql_sonar.reward import RewardConfig
 
 FAR = [2.5, 2.5, 2.5]  # state 222, one-hot
 S222 = STATE_CODES.index('222')
@@ -110,7 +111,7 @@ def test_no_learning_leaves_the_table_alone():
 
 
 def test_fuzzy_reward_off_is_zero_per_step():
-    lrn = learner(fuzzy_reward=False)
+    lrn = learner(reward=RewardConfig(fuzzy=False))
     scan(lrn, FAR)
     scan(lrn, FAR)
     assert lrn.episode.reward == 0.0

@@ -110,8 +110,7 @@ class BatchedGridWorld:
             sonar = sonar_reward(final_obs, cfg.min_range_m, cfg.max_range_m)
         else:
             sonar = self.rewards[flat]
-        reward = step_reward(sonar, collided, actions != Action.FORWARD, cfg.fuzzy_reward,
-                             cfg.collision_penalty, cfg.turn_cost)
+        reward = step_reward(sonar, collided, actions != Action.FORWARD, cfg.reward)
         truncated = ~collided & (self.steps >= cfg.max_steps)
         info = {
             'final_obs': final_obs, 'collision': collided,

@@ -1,8 +1,9 @@
 """The world's settings: one frozen dataclass, checked when it is made."""
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from fql_sim import motion
+from fql_sonar.reward import RewardConfig
 
 
 @dataclass(frozen=True)
@@ -33,11 +34,7 @@ class WorldConfig:
     stride_m: float = 0.04  # continuous: one forward step (the gait's stride)
     body_radius_m: float = 0.05  # continuous: the robot's disc (grid: half a cell)
     max_steps: int = 100
-    fuzzy_reward: bool = True
-    collision_penalty: float = -100.0
-    # Subtracted from a turn's reward. 0 is the paper's reward, under which spinning in
-    # place is optimal (see docs/results.md); 2 makes the learned policies move.
-    turn_cost: float = 2.0
+    reward: RewardConfig = field(default_factory=RewardConfig)
 
     def __post_init__(self):
         checks = [
@@ -58,7 +55,6 @@ class WorldConfig:
             (0 <= self.crosstalk <= 1, 'crosstalk must be in [0, 1]'),
             (self.quantum_m >= 0, 'quantum_m must be >= 0'),
             (0 <= self.contact_loss <= 1, 'contact_loss must be in [0, 1]'),
-            (self.turn_cost >= 0, 'turn_cost must be >= 0'),
             (len(self.sonar_angles_deg) == 3, 'need three sonar angles (left, front, right)'),
         ]
         for ok, message in checks:

@@ -124,8 +124,7 @@ class WorldMap:
             sonar = sonar_reward(obs_m, cfg.min_range_m, cfg.max_range_m)
         else:
             sonar = self.sonar_rewards[heading, i, j]
-        return step_reward(sonar, collided, turned, cfg.fuzzy_reward, cfg.collision_penalty,
-                           cfg.turn_cost)
+        return step_reward(sonar, collided, turned, cfg.reward)
 
 
 def make_map(config, rng):

@@ -10,6 +10,7 @@ from fql_sim.motion import motion
 from fql_sim.sonar import preset
 from fql_sim.world import GridWorld
 from fql_sonar import Action
+from fql_sonar.reward import RewardConfig
 
 EAST, NORTH_EAST = 0, 1  # heading indices for 45 degree turns
 
@@ -102,17 +103,17 @@ def test_truncation_at_the_step_limit():
 
 def test_fuzzy_reward_and_without():
     grid = np.zeros((60, 60))
-    w = world(grid, turn_cost=0.0)
+    w = world(grid, reward=RewardConfig(turn_cost=0.0))
     w.place((30, 30), EAST)
     assert w.step(Action.TURN_LEFT)[1] == 20.0  # all far
     assert w.step(Action.FORWARD)[1] == 20.0
-    w = world(grid, fuzzy_reward=False, turn_cost=0.0)
+    w = world(grid, reward=RewardConfig(fuzzy=False, turn_cost=0.0))
     w.place((30, 30), EAST)
     assert w.step(Action.TURN_LEFT)[1] == 0.0
 
 
 def test_turn_cost_lowers_turns_only():
-    w = world(np.zeros((60, 60)), turn_cost=2.0)
+    w = world(np.zeros((60, 60)), reward=RewardConfig(turn_cost=2.0))
     w.place((30, 30), EAST)
     assert w.step(Action.TURN_RIGHT)[1] == 18.0
     assert w.step(Action.FORWARD)[1] == 20.0

@@ -1,9 +1,30 @@
 """The step reward: one definition for the sim, the batched world and the online learner."""
 
+import math
+from dataclasses import dataclass
+
 import numpy as np
 
 from fql_sonar.fuzzy import fuzzy_reward
 from fql_sonar.ranges import to_centimetres
+
+
+@dataclass(frozen=True)
+class RewardConfig:
+    fuzzy: bool = True  # eqs. 6-7 of what the sonars read; False: 0 a step (Fig. 5)
+    collision_penalty: float = -100.0
+    # Subtracted from a turn's reward. 0 is the paper's reward, under which spinning in
+    # place is optimal (see docs/results.md); 2 makes the learned policies move.
+    turn_cost: float = 2.0
+
+    def __post_init__(self):
+        if not math.isfinite(self.collision_penalty):
+            raise ValueError(f'collision_penalty must be finite, got {self.collision_penalty}')
+        if not (math.isfinite(self.turn_cost) and self.turn_cost >= 0):
+            raise ValueError(f'turn_cost must be >= 0, got {self.turn_cost}')
+
+
+PAPER_REWARD = RewardConfig(turn_cost=0.0)
 
 
 def sonar_reward(ranges_m, min_range_m, max_range_m):
@@ -11,11 +32,11 @@ def sonar_reward(ranges_m, min_range_m, max_range_m):
     return fuzzy_reward(to_centimetres(ranges_m, min_range_m, max_range_m))
 
 
-def step_reward(sonar_value, collided, turned, fuzzy=True, collision_penalty=-100.0,
-                turn_cost=0.0):
+def step_reward(sonar_value, collided, turned, config=RewardConfig()):
     """The collision penalty; else the sonar reward (0 without the fuzzy reward), less
-    turn_cost for a turn. Elementwise over arrays."""
-    base = sonar_value if fuzzy else 0.0
+    the turn cost for a turn. Elementwise over arrays."""
+    base = sonar_value if config.fuzzy else 0.0
     if np.ndim(collided) == 0 and np.ndim(base) == 0:  # one robot: a tenth of np.where's cost
-        return collision_penalty if collided else base - turn_cost * turned
-    return np.where(collided, collision_penalty, base - turn_cost * np.asarray(turned))
+        return config.collision_penalty if collided else base - config.turn_cost * turned
+    return np.where(collided, config.collision_penalty,
+                    base - config.turn_cost * np.asarray(turned))

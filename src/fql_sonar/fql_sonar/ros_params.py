@@ -1,5 +1,6 @@
 """Declare a node's parameters from one table, with descriptions and ranges."""
 
+import dataclasses
 from dataclasses import dataclass
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -41,3 +42,10 @@ def declare(node, params):
         except (InvalidParameterTypeException, InvalidParameterValueException) as err:
             raise ValueError(f'parameter {p.name}: {err}') from err
     return values
+
+
+def settings_type(name, params):
+    """A frozen dataclass with a field per Param, typed by its default: the node reads
+    `settings.name`, and a misspelt name fails at once."""
+    return dataclasses.make_dataclass(name, [(p.name, type(p.default)) for p in params],
+                                      frozen=True)

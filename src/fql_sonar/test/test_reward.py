@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from fql_sonar.reward import sonar_reward, step_reward
+from fql_sonar.reward import RewardConfig, sonar_reward, step_reward
 
 
 def test_sonar_reward_of_a_scan_in_metres():
@@ -19,11 +19,18 @@ def test_sonar_reward_of_a_scan_in_metres():
     (False, False, False, 0.0),
 ])
 def test_step_reward_rules(collided, turned, fuzzy, expected):
-    got = step_reward(12.5, collided, turned, fuzzy, collision_penalty=-100.0, turn_cost=2.0)
-    assert got == expected
+    config = RewardConfig(fuzzy=fuzzy, collision_penalty=-100.0, turn_cost=2.0)
+    assert step_reward(12.5, collided, turned, config) == expected
 
 
 def test_step_reward_is_elementwise():
     got = step_reward(np.array([20.0, 20.0, 3.0]), np.array([False, True, False]),
-                      np.array([True, False, False]), turn_cost=2.0)
+                      np.array([True, False, False]), RewardConfig(turn_cost=2.0))
     np.testing.assert_array_equal(got, [18.0, -100.0, 3.0])
+
+
+@pytest.mark.parametrize('bad', [dict(turn_cost=-1.0), dict(turn_cost=math.nan),
+                                 dict(collision_penalty=-math.inf)])
+def test_bad_reward_config_is_refused(bad):
+    with pytest.raises(ValueError, match=next(iter(bad))):
+        RewardConfig(**bad)
