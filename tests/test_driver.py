@@ -16,7 +16,7 @@ from cr6_driver.gait import phases
 from cr6_driver.kinematics import load_calibration
 from cr6_driver.ssc32 import decode_group_move
 from fql_sonar import Action
-from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
+from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
 
 pytestmark = pytest.mark.ros
 CAL = load_calibration(PARAMS / 'cr6_calibration.yaml')

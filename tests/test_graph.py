@@ -13,7 +13,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import Range
 
 from fql_policy.qtable import load_q_table, save_q_table
-from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
+from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
 
 pytestmark = pytest.mark.ros
 SIM = ('--params-file', PARAMS / 'sim.yaml')
@@ -143,7 +143,7 @@ def test_a_signal_saves_the_table(launch, tmp_path, sig):
 
 
 def publish_scan(pub_list, probe, ranges):
-    from fql_sonar.messages import scan_ranges
+    from fql_sonar.ros.messages import scan_ranges
 
     now = probe.node.get_clock().now().to_msg()
     for pub, msg in zip(pub_list, scan_ranges(now, ranges, 0.02, 2.5), strict=True):

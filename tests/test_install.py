@@ -7,7 +7,7 @@ import pytest
 from helpers import ROOT, Proc, wait_for
 from sensor_msgs.msg import Range
 
-from fql_sonar.messages import SONAR_QOS
+from fql_sonar.ros.messages import SONAR_QOS
 
 pytestmark = pytest.mark.ros
 

@@ -14,7 +14,7 @@ from std_srvs.srv import Trigger
 
 from fql_policy.qtable import load_q_table, save_q_table
 from fql_sonar.fuzzy import STATE_DIGITS
-from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, scan_ranges
+from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, scan_ranges
 
 pytestmark = pytest.mark.ros
 SIM = ('--params-file', PARAMS / 'sim.yaml')

@@ -9,7 +9,7 @@ from geometry_msgs.msg import Twist
 from helpers import PARAMS, ROOT, Probe, wait_for
 
 from fql_policy.qtable import load_q_table
-from fql_sonar.messages import CMD_VEL_QOS
+from fql_sonar.ros.messages import CMD_VEL_QOS
 
 pytestmark = pytest.mark.ros
 ROS2 = str(ROOT / 'ros2_ws' / 'bin' / 'ros2')

@@ -10,8 +10,8 @@ from visualization_msgs.msg import MarkerArray
 
 from fql_sim.markers import SET_COLOURS
 from fql_sonar import Action
-from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
 from fql_sonar.ranges import winning_sets
+from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
 
 pytestmark = pytest.mark.ros
 

@@ -9,7 +9,7 @@ from helpers import PARAMS, wait_for
 from sensor_msgs.msg import Range
 
 from fql_sonar import Action
-from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, action_to_twist
+from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, action_to_twist
 
 pytestmark = pytest.mark.ros
 SIM = ('--params-file', PARAMS / 'sim.yaml')

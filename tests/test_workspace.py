@@ -40,15 +40,24 @@ def test_console_scripts_land_where_ros2_run_looks(package):
         assert os.access(lib / name, os.X_OK), f'{lib / name} missing or not executable'
 
 
-CORE = ['fql_sonar', 'fql_sonar.fuzzy', 'fql_sonar.ranges', 'fql_sim.world', 'fql_sim.batched',
-        'fql_policy.agent', 'fql_policy.online', 'fql_policy.qtable', 'fql_policy.experiments',
-        'cr6_driver.ssc32', 'cr6_driver.sonar_line', 'cr6_driver.gait', 'cr6_driver.emulator']
+# fql_sonar is ROS-free but for its glue subpackage fql_sonar.ros; every other module is
+# found, not listed, so a new one is guarded too.
+CORE = ['fql_sim.world', 'fql_sim.batched', 'fql_policy.agent', 'fql_policy.kernels',
+        'fql_policy.fuzzify', 'fql_policy.online', 'fql_policy.qtable',
+        'fql_policy.experiments', 'cr6_driver.ssc32', 'cr6_driver.sonar_line', 'cr6_driver.gait',
+        'cr6_driver.emulator']
 
 
 def test_the_core_imports_no_rclpy():
-    code = ('import importlib, sys\n'
-            f'for m in {CORE!r}: importlib.import_module(m)\n'
-            "print(sorted(m for m in sys.modules if m.split('.')[0] == 'rclpy'))")
+    code = ('import importlib, pkgutil, sys\n'
+            'import fql_sonar\n'
+            "sonar = [m.name for m in pkgutil.walk_packages(fql_sonar.__path__, 'fql_sonar.')\n"
+            "         if not m.name.startswith('fql_sonar.ros')]\n"
+            f'for m in sonar + {CORE!r}: importlib.import_module(m)\n'
+            "ros = ('rclpy', 'sensor_msgs', 'geometry_msgs')\n"
+            "print(len(sonar), sorted(m for m in sys.modules if m.split('.')[0] in ros))")
     out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                          check=True).stdout
-    assert out.strip() == '[]'
+    count, found = out.split(' ', 1)
+    assert int(count) >= 5  # actions, fuzzy, ranges, reward, sonar_filter: discovery worked
+    assert found.strip() == '[]'

@@ -15,7 +15,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist
 from sensor_msgs.msg import Range
 
-from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, action_to_twist
+from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, action_to_twist
 
 ROOT = Path(__file__).resolve().parents[2]
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'

@@ -12,7 +12,7 @@ from geometry_msgs.msg import Twist
 from rclpy.executors import ExternalShutdownException
 from sensor_msgs.msg import Range
 
-from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, make_range
+from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, make_range
 
 
 def pong():

@@ -19,9 +19,15 @@ from cr6_driver.sonar_line import ReplyCounter, SonarReader
 from cr6_driver.ssc32 import QUERY, encode_group_move
 from cr6_driver.transport import Port
 from fql_sonar import Action
-from fql_sonar.lifecycle import run
-from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, scan_ranges, twist_to_action
-from fql_sonar.ros_params import Param, declare, settings_type
+from fql_sonar.ros.lifecycle import run
+from fql_sonar.ros.messages import (
+    CMD_VEL_QOS,
+    SONAR_QOS,
+    SONAR_TOPICS,
+    scan_ranges,
+    twist_to_action,
+)
+from fql_sonar.ros.params import Param, declare, settings_type
 
 GAIT = GaitConfig()
 HEARTBEAT_TIMEOUT = 2.5  # s

@@ -31,11 +31,11 @@ from fql_policy.qtable import (
     save_q_table,
     table_sources,
 )
-from fql_sonar.lifecycle import run
-from fql_sonar.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
 from fql_sonar.ranges import reading_error
 from fql_sonar.reward import RewardConfig
-from fql_sonar.ros_params import Param, declare, settings_type
+from fql_sonar.ros.lifecycle import run
+from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
+from fql_sonar.ros.params import Param, declare, settings_type
 from fql_sonar.sonar_filter import FilterConfig, SonarFilter
 
 STATS_LABELS = ('episodes', 'mean_reward', 'collision_rate', 'mean_steps', 'steps_per_s',

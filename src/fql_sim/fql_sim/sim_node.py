@@ -22,15 +22,15 @@ from fql_sim.markers import sim_markers
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
 from fql_sim.world import GridWorld
-from fql_sonar.lifecycle import run
-from fql_sonar.messages import (
+from fql_sonar.ros.lifecycle import run
+from fql_sonar.ros.messages import (
     CMD_VEL_QOS,
     SONAR_QOS,
     SONAR_TOPICS,
     scan_ranges,
     twist_to_action,
 )
-from fql_sonar.ros_params import Param, declare
+from fql_sonar.ros.params import Param, declare
 
 WORLD = WorldConfig()
 MARKER_HZ = 10.0

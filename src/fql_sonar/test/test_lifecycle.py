@@ -6,7 +6,7 @@ rclpy = pytest.importorskip('rclpy')
 def test_spin_until_finished_leaves_no_callback_per_wake():
     from rclpy.task import Future
 
-    from fql_sonar.lifecycle import spin
+    from fql_sonar.ros.lifecycle import spin
 
     rclpy.init()
     try:

@@ -10,7 +10,7 @@ from rclpy.qos import ReliabilityPolicy  # noqa: E402
 from sensor_msgs.msg import Range  # noqa: E402
 
 from fql_sonar import Action  # noqa: E402
-from fql_sonar.messages import (  # noqa: E402
+from fql_sonar.ros.messages import (  # noqa: E402
     CMD_VEL_QOS,
     SONAR_QOS,
     action_to_twist,
