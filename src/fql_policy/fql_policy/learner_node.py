@@ -351,5 +351,5 @@ def _same_file(a, b):
 
 
 def _save_on_exit(node):
-    if node.v.learning:
+    if node.settings.learning:
         node.save()  # Ctrl-C and SIGTERM lose nothing
