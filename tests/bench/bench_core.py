@@ -29,9 +29,9 @@ from fql_sim.sonar import preset  # noqa: E402
 from fql_sim.world import GridWorld  # noqa: E402
 
 
-def plain_loop(variant, steps=100_000):
+def plain_loop(fusion, steps=100_000):
     world = GridWorld(WorldConfig(), seed=0)
-    agent = Agent(AgentConfig(variant=variant), seed=1)
+    agent = Agent(AgentConfig(fusion=fusion), seed=1)
     fuzzify = Fuzzifier()
     obs, _ = world.reset()
     phi = fuzzify(obs)
@@ -99,8 +99,8 @@ def timed_train():
 
 
 if __name__ == '__main__':
-    for variant in ('paper', 'fql', 'crisp'):
-        print(f'plain loop, {variant:5s}: {plain_loop(variant):10,.0f} steps/s   (target 60,000)')
+    for fusion in ('paper', 'fql', 'crisp'):
+        print(f'plain loop, {fusion:5s}: {plain_loop(fusion):10,.0f} steps/s   (target 60,000)')
     bare = {}
     for share in (1 / 3, 0.8):
         bare[share] = batched(share)

@@ -1,4 +1,4 @@
-"""The fuzzy Q-learning agent: a 27 x 3 Q-table and its four variants.
+"""The fuzzy Q-learning agent: a 27 x 3 Q-table and its four fusions.
 
 - paper: act by argmax over active (s, a) of phi_s Q(s, a); every active s moves
   Q(s, a_t) toward r + gamma max_a Q(s', a), s' the dominant next state (eq. 4).
@@ -13,6 +13,7 @@ is in `kernels`, shared by one agent and a batch of N.
 """
 
 from dataclasses import dataclass
+from enum import StrEnum
 from typing import NamedTuple
 
 import numpy as np
@@ -21,15 +22,27 @@ from fql_policy import kernels
 from fql_sonar.fuzzy import N_STATES
 
 N_ACTIONS = 3
-VARIANTS = ('paper', 'fql', 'crisp', 'paper_probe')
+
+
+class Fusion(StrEnum):
+    """How the active rules pick the action and share the update (the module docstring)."""
+
+    PAPER = 'paper'
+    FQL = 'fql'
+    CRISP = 'crisp'
+    PAPER_PROBE = 'paper_probe'
+
+
+FUSIONS = tuple(Fusion)
 CLOCKS = ('episode', 'total')
-BATCHED_VARIANTS = ('paper', 'fql', 'crisp')  # paper_probe probes one world: runs.learn_probe
+# paper_probe probes one world at a time: runs.learn_probe.
+BATCHED_FUSIONS = (Fusion.PAPER, Fusion.FQL, Fusion.CRISP)
 
 
 @dataclass(frozen=True)
 class AgentConfig:
     # fql, not the paper's fusion: see docs/results.md for why `paper` is not the default.
-    variant: str = 'fql'
+    fusion: Fusion = Fusion.FQL
     alpha0: float = 0.05  # eq. 8
     epsilon0: float = 0.02  # eq. 8 (the text also says 0.1)
     gamma: float = 0.9  # not given in the paper
@@ -37,8 +50,10 @@ class AgentConfig:
     active_threshold: float = 1e-3  # normalised activation below which a state is inactive
 
     def __post_init__(self):
-        if self.variant not in VARIANTS:
-            raise ValueError(f'variant must be one of {VARIANTS}, got {self.variant!r}')
+        if self.fusion not in FUSIONS:
+            raise ValueError(f'fusion must be one of {[str(f) for f in FUSIONS]}, '
+                             f'got {self.fusion!r}')
+        object.__setattr__(self, 'fusion', Fusion(self.fusion))
         if self.clock not in CLOCKS:
             raise ValueError(f'clock must be one of {CLOCKS}, got {self.clock!r}')
         for name, lo, hi in (('alpha0', 0, 1), ('epsilon0', 0, 1), ('gamma', 0, 1)):
@@ -55,7 +70,7 @@ class Choice(NamedTuple):
 
 
 class BatchedAgent:
-    """N independent agents of one variant: Q-tables q (N, 27, 3), an eq. 8 clock each,
+    """N independent agents of one fusion: Q-tables q (N, 27, 3), an eq. 8 clock each,
     one Generator for the batch's exploration. `Agent` is its N = 1 case."""
 
     def __init__(self, config, n, seed=None):
@@ -94,17 +109,17 @@ class BatchedAgent:
         """phi (N, 27) -> (actions (N,), local (N, 27) for fql, else None).
         paper_probe explores in `probe`, not here."""
         phi = np.ascontiguousarray(phi, dtype=float)
-        variant, eps0 = self.config.variant, self.config.epsilon0
-        if not explore or variant == 'paper_probe' or eps0 == 0:
-            return greedy_actions(variant, self.q, phi)
-        if variant == 'fql':
+        fusion, eps0 = self.config.fusion, self.config.epsilon0
+        if not explore or fusion == Fusion.PAPER_PROBE or eps0 == 0:
+            return greedy_actions(fusion, self.q, phi)
+        if fusion == Fusion.FQL:
             actions = np.empty(self.n, dtype=np.int64)
             local = np.empty((self.n, N_STATES), dtype=np.int64)
             u = self.rng.random((self.n, N_STATES))
             rand = self.rng.integers(N_ACTIONS, size=(self.n, N_STATES))
             kernels.explore_fql(self.q, phi, eps0, self.t, u, rand, actions, local)
             return actions, local
-        actions, _ = greedy_actions(variant, self.q, phi)
+        actions, _ = greedy_actions(fusion, self.q, phi)
         u = self.rng.random(self.n)
         kernels.explore_flip(eps0, self.t, u, self.rng.integers(N_ACTIONS, size=self.n), actions)
         return actions, None
@@ -113,14 +128,14 @@ class BatchedAgent:
         """One learning step of every agent (reward and terminated (N,)); returns the TD
         errors ((N, 27) for paper, one per active state; else (N,)). Advances the eq. 8
         clocks."""
-        variant = self.config.variant
-        delta = np.zeros((self.n, N_STATES) if variant == 'paper' else self.n)
-        if variant == 'paper_probe':  # Algorithm 1 learns from the probes only
+        fusion = self.config.fusion
+        delta = np.zeros((self.n, N_STATES) if fusion == Fusion.PAPER else self.n)
+        if fusion == Fusion.PAPER_PROBE:  # Algorithm 1 learns from the probes only
             self.clocks += 1
             return delta
         cfg = self.config
-        chosen = local if variant == 'fql' else np.asarray(actions, dtype=np.int64)
-        _UPDATE[variant](self.q, np.ascontiguousarray(phi, dtype=float), chosen,
+        chosen = local if fusion == Fusion.FQL else np.asarray(actions, dtype=np.int64)
+        _UPDATE[fusion](self.q, np.ascontiguousarray(phi, dtype=float), chosen,
                          np.asarray(reward, dtype=float),
                          np.ascontiguousarray(phi_next, dtype=float),
                          np.asarray(terminated, dtype=bool), cfg.gamma, cfg.alpha0, self.t,
@@ -128,21 +143,21 @@ class BatchedAgent:
         return delta
 
 
-def greedy_actions(variant, q, phi):
+def greedy_actions(fusion, q, phi):
     """What each of N tables q (N, 27, 3) does for phi (N, 27) with no exploration:
     (actions (N,), each state's local action (N, 27) for fql, else None)."""
     actions = np.empty(len(phi), dtype=np.int64)
-    if variant == 'fql':
+    if fusion == Fusion.FQL:
         local = np.empty((len(phi), N_STATES), dtype=np.int64)
         kernels.greedy_fql(q, phi, actions, local)
         return actions, local
-    greedy = kernels.greedy_crisp if variant == 'crisp' else kernels.greedy_paper
+    greedy = kernels.greedy_crisp if fusion == Fusion.CRISP else kernels.greedy_paper
     greedy(q, phi, actions)
     return actions, None
 
 
-_UPDATE = {'paper': kernels.update_paper, 'fql': kernels.update_fql,
-           'crisp': kernels.update_crisp}
+_UPDATE = {Fusion.PAPER: kernels.update_paper, Fusion.FQL: kernels.update_fql,
+           Fusion.CRISP: kernels.update_crisp}
 
 
 class Agent:
@@ -194,7 +209,7 @@ class Agent:
         local = None if choice.local is None else choice.local[None]
         delta = self.batch.update(phi[None], [choice.action], local, [reward], phi_next[None],
                                   [terminated])[0]
-        return delta[phi > 0] if self.config.variant == 'paper' else float(delta)
+        return delta[phi > 0] if self.config.fusion == Fusion.PAPER else float(delta)
 
 
 def probe(agent, phi, world, fuzzify):

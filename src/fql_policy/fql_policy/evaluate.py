@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fql_policy.agent import VARIANTS
+from fql_policy.agent import FUSIONS, Fusion
 from fql_policy.animate import animate, record
 from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
 from fql_policy.fuzzify import phi as fuzzify
@@ -36,7 +36,7 @@ def parse_args(argv=None):
     who = p.add_mutually_exclusive_group(required=True)
     who.add_argument('--table', type=Path, help='a Q-table file written by train or learner')
     who.add_argument('--baseline', choices=sorted(BASELINES))
-    p.add_argument('--variant', choices=VARIANTS, help="fusion to act with (default: the file's)")
+    p.add_argument('--fusion', choices=FUSIONS, help="fusion to act with (default: the file's)")
     p.add_argument('--episodes', type=positive_int, default=200)
     p.add_argument('--max-steps', type=positive_int, default=500)
     p.add_argument('--seed', type=int, default=EVAL_SEED)
@@ -52,8 +52,8 @@ def make_policy(args):
     if args.baseline:
         return BASELINES[args.baseline], args.baseline
     q, meta = load_q_table(args.table)
-    variant = args.variant or meta.get('fusion', 'fql')
-    return (lambda phi, rng: greedy(q, variant, phi)), f'{args.table} ({variant})'
+    fusion = args.fusion or meta.get('fusion', Fusion.FQL)
+    return (lambda phi, rng: greedy(q, fusion, phi)), f'{args.table} ({fusion})'
 
 
 def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None):

@@ -4,7 +4,7 @@
     experiments fig5 --seeds 2 --episodes 5 --out /tmp/smoke
 
 Each learning curve is the mean over seeds with a 95% band (1.96 standard errors).
-Paper settings (variant paper, eq. 8 with alpha0 0.05 and epsilon0 0.02, no turn
+Paper settings (fusion paper, eq. 8 with alpha0 0.05 and epsilon0 0.02, no turn
 cost) reproduce Figs. 5, 7 and 8; the product defaults (fql, turn cost 2) are
 compared in the baselines. Every figure is a PNG with its data in a CSV beside it.
 """
@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from fql_policy import plots
-from fql_policy.agent import AgentConfig
+from fql_policy.agent import AgentConfig, Fusion
 from fql_policy.cli import positive_int
 from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
 from fql_policy.policies import BASELINES, greedy
@@ -30,7 +30,7 @@ from fql_sim.maps import make_map
 from fql_sonar.fuzzy import STATE_CODES
 from fql_sonar.reward import PAPER_REWARD, RewardConfig
 
-PAPER = AgentConfig('paper', alpha0=0.05, epsilon0=0.02)
+PAPER = AgentConfig(Fusion.PAPER, alpha0=0.05, epsilon0=0.02)
 PAPER_WORLD = WorldConfig(reward=PAPER_REWARD)
 DENSITIES = {'sparse': 4, 'medium': 8, 'dense': 14}  # obstacle blobs per map
 
@@ -74,7 +74,7 @@ def fig7(args):
 
 
 def fig8(args):
-    configs = {f'alpha0 = {a}': (PAPER_WORLD, AgentConfig('paper', alpha0=a, epsilon0=0.02))
+    configs = {f'alpha0 = {a}': (PAPER_WORLD, AgentConfig(Fusion.PAPER, alpha0=a, epsilon0=0.02))
                for a in (0.01, 0.08, 0.20)}
     return curves_figure('fig8', args, configs, 'Fig. 8: learning rates')
 
@@ -89,7 +89,7 @@ def fig6(args):
     cfg = WorldConfig(max_steps=500)
     seed = EVAL_SEED + 500  # a map no table was trained on
     world_map = make_map(cfg, np.random.default_rng(seed))
-    result, path = run_episodes(lambda p, rng: greedy(q, 'fql', p), cfg, [seed],
+    result, path = run_episodes(lambda p, rng: greedy(q, Fusion.FQL, p), cfg, [seed],
                                 np.random.default_rng(0), maps=[world_map])
     collided = bool(result['collided'][0])
     plots.plot_trajectory(args.out / 'fig6.png', world_map, path, collided,
@@ -115,10 +115,10 @@ def heatmap(args):
 
 BASELINE_ROWS = [
     ('paper (paper settings)', PAPER_WORLD, PAPER),
-    ('paper', WorldConfig(), AgentConfig('paper')),
-    ('fql (default)', WorldConfig(), AgentConfig('fql')),
-    ('crisp', WorldConfig(), AgentConfig('crisp')),
-    ('paper_probe', WorldConfig(), AgentConfig('paper_probe')),
+    ('paper', WorldConfig(), AgentConfig(Fusion.PAPER)),
+    ('fql (default)', WorldConfig(), AgentConfig(Fusion.FQL)),
+    ('crisp', WorldConfig(), AgentConfig(Fusion.CRISP)),
+    ('paper_probe', WorldConfig(), AgentConfig(Fusion.PAPER_PROBE)),
 ]
 METRICS = ('survival_rate', 'mean_steps_before_collision', 'forward_fraction',
            'mean_cells_visited')
@@ -133,11 +133,11 @@ def baselines(args, maps_per_density=20, max_steps=500):
     policies = {}
     for i, (label, wc, ac) in enumerate(BASELINE_ROWS):
         report = args.progress(f'baselines: training {label}', i, len(BASELINE_ROWS))
-        if ac.variant == 'paper_probe':
+        if ac.fusion == Fusion.PAPER_PROBE:
             tables = learn_probe(wc, ac, seeds, args.episodes, report)
         else:
             tables = learn(wc, ac, seeds, args.episodes, report)[1]
-        policies[label] = [lambda p, rng, q=q, v=ac.variant: greedy(q, v, p) for q in tables]
+        policies[label] = [lambda p, rng, q=q, v=ac.fusion: greedy(q, v, p) for q in tables]
     for name, fn in BASELINES.items():
         policies[f'{name} (baseline)'] = [fn] * args.seeds
     rows = []

@@ -1,5 +1,5 @@
 """The agent's arithmetic, compiled: greedy actions, exploration and the update of N
-agents of one variant at once (N = 1 is the single agent).
+agents of one fusion at once (N = 1 is the single agent).
 
 q is (N, 27, 3), phi and phi_next (N, 27). Exploration draws come from the caller's
 numpy Generator as arrays: handing the Generator itself to a kernel costs more than a

@@ -19,7 +19,7 @@ from sensor_msgs.msg import Range
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from std_srvs.srv import Trigger
 
-from fql_policy.agent import AgentConfig
+from fql_policy.agent import AgentConfig, Fusion
 from fql_policy.online import Event, OnlineConfig, OnlineLearner
 from fql_policy.qtable import (
     COUNTS,
@@ -48,7 +48,7 @@ FILTER = FilterConfig(hold_scans=0)  # the sim's ideal sonar loses no echo
 # lockstep_timeout, which is the soonest a resend of a lost answer comes.
 RESEND_GUARD_S = 0.1
 PARAMS = [
-    Param('fusion', AGENT.variant, 'agent variant: paper, fql or crisp'),
+    Param('fusion', AGENT.fusion, 'how the rules fuse and learn: paper, fql or crisp'),
     Param('alpha0', AGENT.alpha0, 'eq. 8 initial learning rate', 0.0, 1.0),
     Param('epsilon0', AGENT.epsilon0, 'eq. 8 initial exploration rate', 0.0, 1.0),
     Param('gamma', AGENT.gamma, 'discount factor', 0.0, 1.0),
@@ -100,9 +100,9 @@ class LearnerNode(Node):
         source = self._table_source(argv if argv is not None else sys.argv, loaded)
         if not v.learning and not loaded:
             raise QTableError(NO_TABLE)
-        if v.fusion == 'paper_probe':
+        if v.fusion == Fusion.PAPER_PROBE:
             raise ValueError('fusion paper_probe needs a world to probe: use `train`')
-        agent = AgentConfig(variant=v.fusion, alpha0=v.alpha0, epsilon0=v.epsilon0,
+        agent = AgentConfig(fusion=v.fusion, alpha0=v.alpha0, epsilon0=v.epsilon0,
                             gamma=v.gamma, clock=v.clock, active_threshold=v.active_threshold)
         reward = RewardConfig(fuzzy=v.fuzzy_reward, collision_penalty=v.collision_penalty,
                               turn_cost=v.turn_cost)

@@ -6,7 +6,7 @@ experiments run many worlds at once.
 
 import numpy as np
 
-from fql_policy.agent import N_ACTIONS, VARIANTS, greedy_actions
+from fql_policy.agent import FUSIONS, N_ACTIONS, greedy_actions
 from fql_sonar import Action
 from fql_sonar.fuzzy import N_STATES, NEAR, STATE_DIGITS
 
@@ -34,13 +34,13 @@ def vote(phi, rule_actions):
     return np.argmax(votes, axis=1)
 
 
-def greedy(q, variant, phi):
+def greedy(q, fusion, phi):
     """The action each fusion takes with no exploration: q (27, 3) or one per scan
     (N, 27, 3), phi (N, 27) -> (N,)."""
-    if variant not in VARIANTS:
-        raise ValueError(f'unknown variant {variant!r}')
+    if fusion not in FUSIONS:
+        raise ValueError(f'unknown fusion {fusion!r}')
     phi = np.ascontiguousarray(np.atleast_2d(phi), dtype=float)
-    return greedy_actions(variant, np.broadcast_to(q, (len(phi), N_STATES, N_ACTIONS)), phi)[0]
+    return greedy_actions(fusion, np.broadcast_to(q, (len(phi), N_STATES, N_ACTIONS)), phi)[0]
 
 
 def fuzzy_baseline(phi, rng=None):

@@ -95,8 +95,9 @@ def _param_value(key, value):
     """ROS parameters are scalars or lists of one type."""
     if isinstance(value, np.generic):
         value = value.item()
-    if isinstance(value, bool | int | str):
-        return value
+    for kind in (bool, int, str):
+        if isinstance(value, kind):
+            return kind(value)  # an enum member (Fusion.FQL) is written as its plain value
     if isinstance(value, float):
         if not math.isfinite(value):
             raise QTableError(f'{key} is not finite: {value}')

@@ -1,6 +1,6 @@
 """Robustness: tables and baselines on sonar as the robot hears it (experiments robustness).
 
-Every batched variant is trained with the robot's recipe (params/train_robot.yaml: the
+Every batched fusion is trained with the robot's recipe (params/train_robot.yaml: the
 hc_sr04 sonar, the filter in the loop, collision penalty -500, gamma 0.95, turn cost 3)
 in each motion mode, over --seeds seeds. Each table, both baselines and the two shipped
 tables then run on --eval-episodes unseen maps, --eval-steps steps an episode (1000),
@@ -14,7 +14,7 @@ import csv
 import numpy as np
 
 from fql_policy import plots
-from fql_policy.agent import BATCHED_VARIANTS, AgentConfig
+from fql_policy.agent import BATCHED_FUSIONS, AgentConfig, Fusion
 from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
 from fql_policy.policies import BASELINES, greedy
 from fql_policy.qtable import load_q_table
@@ -81,22 +81,22 @@ def _shipped(folder):
     out = {}
     for label, file in SHIPPED.items():
         q, meta = load_q_table(folder / file)  # QTableError names a missing or bad file
-        fusion = meta.get('fusion', 'fql')
+        fusion = meta.get('fusion', Fusion.FQL)
         out[label] = lambda p, rng, q=q, v=fusion: greedy(q, v, p)
     return out
 
 
 def _train(args, mode, index):
-    """{label: [policy per training seed]} of every batched variant, robot recipe."""
+    """{label: [policy per training seed]} of every batched fusion, robot recipe."""
     cfg = WorldConfig(**HC_SR04, **motion(mode), **ROBOT_RECIPE)
     seeds = list(range(args.seeds))
     out = {}
-    for k, variant in enumerate(BATCHED_VARIANTS):
-        report = args.progress(f'robustness: training {variant}, {mode}',
-                               index * len(BATCHED_VARIANTS) + k, 2 * len(BATCHED_VARIANTS))
-        agent = AgentConfig(variant, **ROBOT_AGENT)
+    for k, fusion in enumerate(BATCHED_FUSIONS):
+        report = args.progress(f'robustness: training {fusion}, {mode}',
+                               index * len(BATCHED_FUSIONS) + k, 2 * len(BATCHED_FUSIONS))
+        agent = AgentConfig(fusion, **ROBOT_AGENT)
         tables = learn(cfg, agent, seeds, args.episodes, report, ROBOT_FILTER)[1]
-        out[f'{variant} (robot recipe)'] = [lambda p, rng, q=q, v=variant: greedy(q, v, p)
+        out[f'{fusion} (robot recipe)'] = [lambda p, rng, q=q, v=fusion: greedy(q, v, p)
                                             for q in tables]
     return out
 

@@ -3,7 +3,7 @@ robustness)."""
 
 import numpy as np
 
-from fql_policy.agent import BATCHED_VARIANTS, Agent, BatchedAgent, probe
+from fql_policy.agent import BATCHED_FUSIONS, Agent, BatchedAgent, probe
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.fuzzify import phi as fuzzify
 from fql_sim.batched import BatchedGridWorld
@@ -18,8 +18,8 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None):
     """Train one agent per seed, with a sonar filter (a FilterConfig) in the loop if
     given. Returns {reward, steps, collision, forward} arrays of shape (seeds,
     episodes) and the final Q-tables (seeds, 27, 3)."""
-    if agent_cfg.variant not in BATCHED_VARIANTS:
-        raise ValueError(f'learn runs {BATCHED_VARIANTS}; {agent_cfg.variant}: learn_probe')
+    if agent_cfg.fusion not in BATCHED_FUSIONS:
+        raise ValueError(f'learn runs {BATCHED_FUSIONS}; {agent_cfg.fusion}: learn_probe')
     n = len(seeds)
     world = BatchedGridWorld(world_cfg, seeds)
     filt = SonarFilter(sonar_filter, (n, 3)) if sonar_filter else None

@@ -18,6 +18,7 @@ import sys
 
 import numpy as np
 
+from fql_policy.agent import Fusion
 from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
 from fql_policy.evaluate import run_episodes, summarise
 from fql_policy.policies import HAND_RULES, greedy
@@ -85,13 +86,13 @@ def main(argv=None):
 
     def evaluate(rules):
         q = rule_table(rules)
-        result, _ = run_episodes(lambda phi, rng: greedy(q, 'fql', phi), config, seeds,
+        result, _ = run_episodes(lambda phi, rng: greedy(q, Fusion.FQL, phi), config, seeds,
                                  np.random.default_rng(SEARCH_SEED), sonar_filter=sonar_filter)
         return score(summarise(result), args.max_steps, args.min_forward, args.forward_weight)
 
     def keep(rules):
         # No episodes learned: the learner needs the counts to take the file as complete.
-        save_q_table(args.out, rule_table(rules), fusion='fql', episodes=0, steps=0)
+        save_q_table(args.out, rule_table(rules), fusion=Fusion.FQL, episodes=0, steps=0)
 
     keep(HAND_RULES)
     top = 1.0 + args.forward_weight * args.min_forward  # all survived, forward enough

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fql_policy.agent import VARIANTS, Agent, AgentConfig, probe
+from fql_policy.agent import FUSIONS, Agent, AgentConfig, Fusion, probe
 from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.qtable import save_q_table
@@ -28,7 +28,7 @@ LOG_FIELDS = ['episode', 'reward', 'steps', 'collision', 'alpha', 'epsilon']
 def parse_args(argv=None):
     p = argparse.ArgumentParser(prog='train', description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument('--variant', choices=VARIANTS, default=AgentConfig.variant)
+    p.add_argument('--fusion', choices=FUSIONS, default=AgentConfig.fusion)
     p.add_argument('--episodes', type=positive_int, default=400)
     p.add_argument('--steps-per-episode', type=positive_int, default=100)
     p.add_argument('--alpha0', type=float, default=AgentConfig.alpha0)
@@ -59,7 +59,7 @@ def main(argv=None):
     signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
-        agent_cfg = AgentConfig(variant=args.variant, alpha0=args.alpha0,
+        agent_cfg = AgentConfig(fusion=args.fusion, alpha0=args.alpha0,
                                 epsilon0=args.epsilon0, gamma=args.gamma, clock=args.clock)
         world_cfg = world_config(args, max_steps=args.steps_per_episode,
                                  reward=RewardConfig(not args.no_fuzzy_reward,
@@ -82,7 +82,7 @@ def train(agent_cfg, world_cfg, args, sonar_filter=None):
     started = last_print = time.monotonic()
 
     def save():
-        save_q_table(args.out, agent.q, fusion=agent_cfg.variant, episodes=len(rows),
+        save_q_table(args.out, agent.q, fusion=agent_cfg.fusion, episodes=len(rows),
                      steps=agent.steps, seed=args.seed)
 
     try:
@@ -94,7 +94,7 @@ def train(agent_cfg, world_cfg, args, sonar_filter=None):
             phi = fuzzify(filt(obs) if filt else obs)
             total, done, collision = 0.0, False, False
             while not done:
-                if agent_cfg.variant == 'paper_probe':
+                if agent_cfg.fusion == Fusion.PAPER_PROBE:
                     probe(agent, phi, world, fuzzify)
                 choice = agent.act(phi)
                 obs, reward, terminated, truncated, info = world.step(choice.action)

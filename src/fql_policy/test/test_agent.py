@@ -21,8 +21,8 @@ def two_states(a, b, wa):
     return p
 
 
-def agent(variant, **kw):
-    return Agent(AgentConfig(variant=variant, alpha0=0.5, epsilon0=0.0, gamma=0.9, **kw), seed=0)
+def agent(fusion, **kw):
+    return Agent(AgentConfig(fusion=fusion, alpha0=0.5, epsilon0=0.0, gamma=0.9, **kw), seed=0)
 
 
 def test_paper_fusion_picks_max_of_activation_times_q():
@@ -77,7 +77,7 @@ def test_crisp_uses_the_dominant_state_only():
     assert a.q[S['212']].tolist() == [0.0, 0.0, 0.0]
 
 
-def test_variants_reduce_to_tabular_q_learning_at_the_set_centres():
+def test_fusions_reduce_to_tabular_q_learning_at_the_set_centres():
     # Readings at 0, 125 and 250 cm give one-hot activations.
     centres = [0.0, 1.25, 2.5]
     rng = np.random.default_rng(3)
@@ -121,13 +121,13 @@ def test_epsilon_greedy_is_seeded():
     assert 0.2 < share < 0.45  # half explore, two thirds of those pick another action
 
 
-@pytest.mark.parametrize('variant', ['paper', 'fql', 'crisp', 'paper_probe'])
-def test_policies_greedy_over_many_scans_equals_agent_act(variant):
+@pytest.mark.parametrize('fusion', ['paper', 'fql', 'crisp', 'paper_probe'])
+def test_policies_greedy_over_many_scans_equals_agent_act(fusion):
     rng = np.random.default_rng(0)
-    ag = Agent(AgentConfig(variant=variant), q=rng.normal(size=(27, 3)))
+    ag = Agent(AgentConfig(fusion=fusion), q=rng.normal(size=(27, 3)))
     scans = fuzzify(rng.uniform(0, 2.5, size=(300, 3)))
     expected = [ag.act(p, explore=False).action for p in scans]
-    assert greedy(ag.q, variant, scans).tolist() == expected
+    assert greedy(ag.q, fusion, scans).tolist() == expected
 
 
 def test_probe_learns_from_peeked_steps_without_moving():
@@ -149,8 +149,8 @@ def test_probe_learns_from_peeked_steps_without_moving():
 
 
 def test_bad_config_and_table_are_refused():
-    with pytest.raises(ValueError, match='variant must be one of'):
-        AgentConfig(variant='sarsa')
+    with pytest.raises(ValueError, match='fusion must be one of'):
+        AgentConfig(fusion='sarsa')
     with pytest.raises(ValueError, match='gamma'):
         AgentConfig(gamma=1.5)
     with pytest.raises(ValueError, match='27x3'):

@@ -8,9 +8,9 @@ from fql_policy.runs import learn
 from fql_sim.config import WorldConfig
 
 
-@pytest.mark.parametrize('variant', ['paper', 'fql', 'crisp'])
-def test_batch_equals_single_agents_without_exploration(variant):
-    cfg = AgentConfig(variant, alpha0=0.3, epsilon0=0.0)
+@pytest.mark.parametrize('fusion', ['paper', 'fql', 'crisp'])
+def test_batch_equals_single_agents_without_exploration(fusion):
+    cfg = AgentConfig(fusion, alpha0=0.3, epsilon0=0.0)
     n = 4
     batch = BatchedAgent(cfg, n)
     singles = [Agent(cfg) for _ in range(n)]
@@ -39,7 +39,7 @@ def test_exploration_rate_follows_epsilon():
     assert np.mean(actions != 0) == pytest.approx(0.6 * 2 / 3, abs=0.03)
 
 
-def test_learn_refuses_the_probe_variant():
+def test_learn_refuses_the_probe_fusion():
     with pytest.raises(ValueError, match='learn_probe'):
         learn(WorldConfig(), AgentConfig('paper_probe'), [0], 1, lambda *_: None)
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import yaml
 
+from fql_policy.agent import Fusion
 from fql_policy.qtable import QTableError, load_q_table, save_q_table
 
 
@@ -213,3 +214,9 @@ def test_table_sources_tell_ours_from_another_nodes(tmp_path):
     assert table_sources([plain, ours], '/learner') == (ours, [])
     assert table_sources([theirs], '/learner') == (None, [(theirs, 'driver')])
     assert table_sources([ours], '/r1/learner') == (None, [(ours, 'learner')])
+
+
+def test_an_enum_member_is_written_as_its_plain_value(tmp_path):
+    save_q_table(tmp_path / 'q.yaml', np.zeros((27, 3)), fusion=Fusion.CRISP)
+    assert '    fusion: crisp\n' in (tmp_path / 'q.yaml').read_text()
+    assert load_q_table(tmp_path / 'q.yaml')[1]['fusion'] == 'crisp'
