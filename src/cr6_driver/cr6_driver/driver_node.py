@@ -17,7 +17,7 @@ from cr6_driver.gait import GaitConfig, phases
 from cr6_driver.kinematics import default_calibration, load_calibration
 from cr6_driver.sonar_line import ReplyCounter, SonarReader
 from cr6_driver.ssc32 import QUERY, encode_group_move
-from cr6_driver.transport import Port
+from cr6_driver.transport import Port, PortState
 from fql_sonar import Action
 from fql_sonar.ros.lifecycle import run
 from fql_sonar.ros.messages import (
@@ -130,7 +130,7 @@ class DriverNode(Node):
 
     def on_port_state(self, url, state, detail):
         text = f'port {url} {state}' + (f': {detail}' if detail else '')
-        if state == 'open':  # rclpy wants one severity per call site
+        if state == PortState.OPEN:  # rclpy wants one severity per call site
             self.get_logger().info(text)
         else:
             self.get_logger().warning(text)

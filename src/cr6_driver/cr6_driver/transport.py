@@ -9,11 +9,18 @@ before the port is reopened.
 import contextlib
 import threading
 import time
+from enum import StrEnum
 
 import serial
 
 READ_ERRORS = (serial.SerialException, OSError, TypeError, ValueError)
 
+
+
+class PortState(StrEnum):
+    CLOSED = 'closed'  # not opened yet, or closed on purpose
+    OPEN = 'open'
+    DOWN = 'down'  # lost or never reached: reconnect() retries
 
 class Port:
     """open() and write() never raise: a failure marks the port down, and
@@ -33,12 +40,12 @@ class Port:
         self.serial = None
         self.thread = None
         self.lock = threading.Lock()  # serial, thread and state change together
-        self.state = 'closed'
+        self.state = PortState.CLOSED
         self.losses = 0
 
     @property
     def up(self):
-        return self.state == 'open'
+        return self.state == PortState.OPEN
 
     def _set(self, state, detail=''):
         if state != self.state:
@@ -53,13 +60,13 @@ class Port:
                 ser = serial.serial_for_url(self.url, baudrate=self.baud, timeout=0.1)
             except (serial.SerialException, OSError, ValueError) as err:
                 self._backoff()
-                self._set('down', str(err))
+                self._set(PortState.DOWN, str(err))
                 return
             self.serial = ser
             self.thread = threading.Thread(target=self._read, args=(ser,), daemon=True,
                                            name=f'serial {self.url}')
             self.delay = self.backoff_min
-            self._set('open')
+            self._set(PortState.OPEN)
             self.thread.start()
 
     def _backoff(self):
@@ -86,7 +93,7 @@ class Port:
             self._drop_serial()
             self.losses += 1
             self._backoff()
-            self._set('down', detail)
+            self._set(PortState.DOWN, detail)
 
     def _drop_serial(self):
         ser, self.serial, self.thread = self.serial, None, None
@@ -105,13 +112,13 @@ class Port:
                 self._drop_serial()
                 self.losses += 1
                 self._backoff()
-                self._set('down', str(err))
+                self._set(PortState.DOWN, str(err))
                 return False
 
     def close(self):
         with self.lock:
             thread = self.thread
             self._drop_serial()
-            self.state = 'closed'
+            self.state = PortState.CLOSED
         if thread is not None and thread is not threading.current_thread():
             thread.join(1.0)
