@@ -47,13 +47,13 @@ def write_curves(path, curves):
                 w.writerow([label, e + 1] + [f'{v[e]:.6g}' for pair in stats for v in pair])
 
 
-def curves_figure(name, args, configs, title):
+def curves_figure(name, args, run, configs, title):
     """configs: {label: (world_cfg, agent_cfg)}; one learning run per label."""
     curves = {}
     seeds = list(range(args.seeds))
     for i, (label, (wc, ac)) in enumerate(configs.items()):
-        data, _ = learn(wc, ac, seeds, args.episodes, args.progress(f'{name} {label}',
-                                                                       i, len(configs)))
+        data, _ = learn(wc, ac, seeds, args.episodes, run.progress(f'{name} {label}', i,
+                                                                      len(configs)))
         curves[label] = data
     write_curves(args.out / f'{name}.csv', curves)
     summary = {label: {m: band(v) for m, v in data.items()} for label, data in curves.items()}
@@ -61,31 +61,26 @@ def curves_figure(name, args, configs, title):
     return curves
 
 
-def fig5(args):
+def fig5(args, run):
     no_fuzzy = WorldConfig(reward=RewardConfig(fuzzy=False, turn_cost=0.0))
     configs = {'with fuzzy reward': (PAPER_WORLD, PAPER), 'without fuzzy reward': (no_fuzzy, PAPER)}
-    return curves_figure('fig5', args, configs, 'Fig. 5: with and without the fuzzy reward')
+    return curves_figure('fig5', args, run, configs, 'Fig. 5: with and without the fuzzy reward')
 
 
-def fig7(args):
+def fig7(args, run):
     configs = {f'{s} steps per episode': (WorldConfig(reward=PAPER_REWARD, max_steps=s), PAPER)
                for s in (100, 500)}
-    return curves_figure('fig7', args, configs, 'Fig. 7: 100 vs 500 steps per episode')
+    return curves_figure('fig7', args, run, configs, 'Fig. 7: 100 vs 500 steps per episode')
 
 
-def fig8(args):
+def fig8(args, run):
     configs = {f'alpha0 = {a}': (PAPER_WORLD, AgentConfig(Fusion.PAPER, alpha0=a, epsilon0=0.02))
                for a in (0.01, 0.08, 0.20)}
-    return curves_figure('fig8', args, configs, 'Fig. 8: learning rates')
+    return curves_figure('fig8', args, run, configs, 'Fig. 8: learning rates')
 
 
-def default_table(args):
-    _, q = learn(WorldConfig(), AgentConfig(), [0], args.episodes, lambda *_: None)
-    return q[0]
-
-
-def fig6(args):
-    q = default_table(args)
+def fig6(args, run):
+    q = run.default_table()
     cfg = WorldConfig(max_steps=500)
     seed = EVAL_SEED + 500  # a map no table was trained on
     world_map = make_map(cfg, np.random.default_rng(seed))
@@ -102,8 +97,8 @@ def fig6(args):
     return path
 
 
-def heatmap(args):
-    q = default_table(args)
+def heatmap(args, run):
+    q = run.default_table()
     plots.plot_q_table(args.out / 'heatmap.png', q, 'Learned Q-table (fql, turn cost 2)')
     with (args.out / 'heatmap.csv').open('w', newline='') as f:
         w = csv.writer(f)
@@ -124,7 +119,7 @@ METRICS = ('survival_rate', 'mean_steps_before_collision', 'forward_fraction',
            'mean_cells_visited')
 
 
-def baselines(args, maps_per_density=20, max_steps=500):
+def baselines(args, run, maps_per_density=20, max_steps=500):
     seeds = list(range(args.seeds))
     eval_cfgs = {d: WorldConfig(clusters=c, max_steps=max_steps) for d, c in DENSITIES.items()}
     eval_seeds = [EVAL_SEED + 1000 + k for k in range(maps_per_density)]
@@ -132,7 +127,7 @@ def baselines(args, maps_per_density=20, max_steps=500):
             for d, c in eval_cfgs.items()}
     policies = {}
     for i, (label, wc, ac) in enumerate(BASELINE_ROWS):
-        report = args.progress(f'baselines: training {label}', i, len(BASELINE_ROWS))
+        report = run.progress(f'baselines: training {label}', i, len(BASELINE_ROWS))
         if ac.fusion == Fusion.PAPER_PROBE:
             tables = learn_probe(wc, ac, seeds, args.episodes, report)
         else:
@@ -183,31 +178,45 @@ def parse_args(argv=None):
     return p.parse_args(argv)
 
 
-def main(argv=None):
-    args = parse_args(argv)
-    args.out.mkdir(parents=True, exist_ok=True)
-    started = time.monotonic()
-    last = [0.0]
+class Run:
+    """One invocation: its progress lines (at most one every 2 s) and the default table,
+    which fig6 and heatmap share."""
 
-    def progress(name, index, count):
+    def __init__(self, args):
+        self.args = args
+        self.started = time.monotonic()
+        self.last = 0.0
+        self.table = None
+
+    def progress(self, name, index, count):
         def report(done, total):
             now = time.monotonic()
-            if not args.quiet and (now - last[0] > 2.0 or done == total):
-                last[0] = now
-                print(f'[{now - started:6.1f} s] {name} ({index + 1}/{count}): '
+            if not self.args.quiet and (now - self.last > 2.0 or done == total):
+                self.last = now
+                print(f'[{now - self.started:6.1f} s] {name} ({index + 1}/{count}): '
                       f'{done}/{total} episodes', flush=True)
         return report
 
-    args.progress = progress
+    def default_table(self):
+        if self.table is None:
+            _, q = learn(WorldConfig(), AgentConfig(), [0], self.args.episodes, lambda *_: None)
+            self.table = q[0]
+        return self.table
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    run = Run(args)
     chosen = list(EXPERIMENTS) if args.which == 'all' else [args.which]
     for name in chosen:
         t0 = time.monotonic()
         try:
-            EXPERIMENTS[name](args)
+            EXPERIMENTS[name](args, run)
         except QTableError as err:
             sys.exit(f'experiments: {err}')
         print(f'{name}: {time.monotonic() - t0:.1f} s -> {args.out}/{name}.*', flush=True)
-    print(f'experiments: done in {time.monotonic() - started:.1f} s', file=sys.stderr)
+    print(f'experiments: done in {time.monotonic() - run.started:.1f} s', file=sys.stderr)
 
 
 if __name__ == '__main__':

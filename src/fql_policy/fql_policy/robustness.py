@@ -45,12 +45,12 @@ METRICS = ('survival_rate', 'mean_steps_before_collision', 'forward_fraction')
 SHIPPED = {'shipped robot table': 'q_table.yaml', 'shipped paper table': 'q_table_paper.yaml'}
 
 
-def robustness(args, groups=5):
+def robustness(args, run, groups=5):
     eval_seeds = [EVAL_SEED + 2000 + k for k in range(args.eval_episodes)]
     shipped = _shipped(args.params) if args.params else {}  # a bad file fails before training
     rows = []
     for m, mode in enumerate(('grid', 'continuous')):
-        policies = _train(args, mode, m)
+        policies = _train(args, run, mode, m)
         for name, fn in BASELINES.items():
             policies[f'{name} (baseline)'] = fn
         policies.update(shipped)
@@ -86,14 +86,14 @@ def _shipped(folder):
     return out
 
 
-def _train(args, mode, index):
+def _train(args, run, mode, index):
     """{label: [policy per training seed]} of every batched fusion, robot recipe."""
     cfg = WorldConfig(**HC_SR04, **motion(mode), **ROBOT_RECIPE)
     seeds = list(range(args.seeds))
     out = {}
     for k, fusion in enumerate(BATCHED_FUSIONS):
-        report = args.progress(f'robustness: training {fusion}, {mode}',
-                               index * len(BATCHED_FUSIONS) + k, 2 * len(BATCHED_FUSIONS))
+        report = run.progress(f'robustness: training {fusion}, {mode}',
+                              index * len(BATCHED_FUSIONS) + k, 2 * len(BATCHED_FUSIONS))
         agent = AgentConfig(fusion, **ROBOT_AGENT)
         tables = learn(cfg, agent, seeds, args.episodes, report, ROBOT_FILTER)[1]
         out[f'{fusion} (robot recipe)'] = [lambda p, rng, q=q, v=fusion: greedy(q, v, p)
