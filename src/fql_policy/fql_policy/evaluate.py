@@ -24,7 +24,7 @@ from fql_policy.policies import BASELINES, greedy
 from fql_policy.qtable import load_q_table
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.maps import make_map
-from fql_sonar import Action
+from fql_sonar.actions import FORWARD
 from fql_sonar.sonar_filter import SonarFilter
 
 EVAL_SEED = 10_000  # training uses small seeds; these maps are unseen
@@ -77,7 +77,7 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None):
         seen = filt(obs, walked) if filt else obs
         actions = policy(fuzzify(seen, config.min_range_m, config.max_range_m), rng)
         obs, _, terminated, truncated, info = world.step(actions)
-        walked = actions == Action.FORWARD
+        walked = actions == FORWARD
         steps += alive
         forward += alive & walked
         collided |= alive & terminated

@@ -1,5 +1,7 @@
 """Sonar ranges in metres to the agent's normalised rule activations."""
 
+import functools
+
 import numpy as np
 
 from fql_policy import kernels
@@ -31,10 +33,7 @@ def phi(obs_m, min_range_m=0.02, max_range_m=2.5, threshold=1e-3):
 def _limits(min_range_m, max_range_m):
     """The range limits as (1, 3) or (N, 3) arrays; ValueError unless 0 <= min < max."""
     if np.ndim(min_range_m) == 0 and np.ndim(max_range_m) == 0:
-        error = limits_error(min_range_m, max_range_m)
-        if error:
-            raise ValueError(error)
-        return np.full((1, 3), float(min_range_m)), np.full((1, 3), float(max_range_m))
+        return _scalar_limits(float(min_range_m), float(max_range_m))
     lo, hi = (np.ascontiguousarray(np.broadcast_to(x, np.broadcast_shapes(np.shape(x), (3,)))
                                    .reshape(-1, 3), dtype=float)
               for x in (min_range_m, max_range_m))
@@ -42,6 +41,16 @@ def _limits(min_range_m, max_range_m):
             and (lo < hi).all()):
         raise ValueError(f'range limits must satisfy 0 <= min < max, got min={min_range_m} '
                          f'max={max_range_m}')
+    return lo, hi
+
+
+@functools.lru_cache(maxsize=64)  # a run uses one or two pairs: build their arrays once
+def _scalar_limits(min_range_m, max_range_m):
+    error = limits_error(min_range_m, max_range_m)
+    if error:
+        raise ValueError(error)
+    lo, hi = np.full((1, 3), min_range_m), np.full((1, 3), max_range_m)
+    lo.flags.writeable = hi.flags.writeable = False
     return lo, hi
 
 

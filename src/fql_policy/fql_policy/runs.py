@@ -8,7 +8,7 @@ from fql_policy.fuzzify import Fuzzifier
 from fql_policy.fuzzify import phi as fuzzify
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.world import GridWorld
-from fql_sonar import Action
+from fql_sonar.actions import FORWARD
 from fql_sonar.sonar_filter import SonarFilter
 
 CURVE_METRICS = ('reward', 'steps', 'collision', 'forward')
@@ -38,12 +38,12 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None):
         actions, local = agent.act(phi)
         obs, reward, terminated, truncated, info = world.step(actions)
         # The filter sees each scan once: the last of an episode, or the next one.
-        seen = filt(info['final_obs'], actions == Action.FORWARD) if filt else info['final_obs']
+        seen = filt(info['final_obs'], actions == FORWARD) if filt else info['final_obs']
         phi_next = fuzzify(seen, *limits)
         agent.update(phi, actions, local, reward, phi_next, terminated)
         total += reward
         length += 1
-        forward += actions == Action.FORWARD
+        forward += actions == FORWARD
         ended = terminated | truncated
         for k in ended.nonzero()[0]:
             if done_count[k] < episodes:

@@ -15,7 +15,7 @@ from fql_sim import motion
 from fql_sim.config import WorldConfig
 from fql_sim.maps import make_map, random_start
 from fql_sim.sonar import FaultDraws, add_faults, contact_reading
-from fql_sonar import Action
+from fql_sonar.actions import FORWARD
 from fql_sonar.reward import sonar_reward, step_reward
 
 
@@ -95,7 +95,7 @@ class BatchedGridWorld:
             collided = self._advance(actions)
             flat = None
         else:
-            fwd = actions == Action.FORWARD
+            fwd = actions == FORWARD
             collided = fwd & self.blocked[self._flat(everyone)]
             move = fwd & ~collided
             self.cells[move] += self.moves[self.headings[move]]
@@ -110,7 +110,7 @@ class BatchedGridWorld:
             sonar = sonar_reward(final_obs, cfg.min_range_m, cfg.max_range_m)
         else:
             sonar = self.rewards[flat]
-        reward = step_reward(sonar, collided, actions != Action.FORWARD, cfg.reward)
+        reward = step_reward(sonar, collided, actions != FORWARD, cfg.reward)
         truncated = ~collided & (self.steps >= cfg.max_steps)
         info = {
             'final_obs': final_obs, 'collision': collided,

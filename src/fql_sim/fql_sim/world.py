@@ -16,10 +16,7 @@ from fql_sim import motion
 from fql_sim.config import WorldConfig
 from fql_sim.maps import make_map, random_start
 from fql_sim.sonar import FaultDraws, add_faults, contact_reading
-from fql_sonar import Action
-
-# Bound once: on Python 3.11 each Action.X lookup costs about a microsecond per step.
-FORWARD, TURN_LEFT, TURN_RIGHT = Action
+from fql_sonar.actions import FORWARD, TURN_LEFT, TURN_RIGHT
 
 
 class GridWorld:

@@ -10,3 +10,8 @@ class Action(IntEnum):
 
 
 ACTION_NAMES = tuple(a.name.lower() for a in Action)
+
+
+# The members as module names, for per-step code: on Python 3.11 every Action.X is a
+# class attribute lookup that costs about a microsecond.
+FORWARD, TURN_LEFT, TURN_RIGHT = Action
