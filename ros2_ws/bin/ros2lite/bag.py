@@ -10,9 +10,9 @@ import rclpy
 import yaml
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
+from fql_sonar.ros.graph import matching_qos, message_class
 from ros2lite.graph import command_node
-from ros2lite.messages import message_class
-from ros2lite.topic import absolute, matching_qos
+from ros2lite.topic import absolute
 
 EXTRAS = 'ros2 bag needs the rosbags library: bash ros2_ws/setup.sh --extras'
 BAG_VERSION = 9  # rosbag2_storage in Jazzy writes metadata version 9
@@ -124,7 +124,7 @@ def subscribe(node, writer, store, interfaces, topic, types):
         print(f"[WARN] [rosbag2_recorder]: Topic '{topic}' not recorded: type "
               f"{', '.join(types)} is not one a Jazzy install ships", flush=True)
         return None
-    qos = matching_qos(node, topic)
+    qos = matching_qos(node.get_publishers_info_by_topic(topic))
     qos.depth = RECORD_DEPTH
     offered = [bag_qos(interfaces, i.qos_profile) for i in node.get_publishers_info_by_topic(topic)]
     conn = writer.add_connection(topic, types[0], typestore=store, offered_qos_profiles=offered)

@@ -1,22 +1,8 @@
-"""Messages as ros2cli shows and reads them: types by name, YAML in and out."""
+"""Messages as ros2cli shows and reads them: YAML and CSV out, YAML values in."""
 
 import array
-import importlib
 
 import yaml
-
-
-def message_class(type_name):
-    """'sensor_msgs/msg/Range' (or 'sensor_msgs/Range') -> the class."""
-    parts = type_name.split('/')
-    if len(parts) == 2:
-        parts = [parts[0], 'msg', parts[1]]
-    if len(parts) != 3 or not all(parts):
-        raise RuntimeError(f"The passed message type '{type_name}' is invalid")
-    try:
-        return getattr(importlib.import_module(f'{parts[0]}.{parts[1]}'), parts[2])
-    except (ImportError, AttributeError) as err:
-        raise RuntimeError(f"The passed message type '{type_name}' is invalid") from err
 
 
 def to_plain(value, truncate=128):

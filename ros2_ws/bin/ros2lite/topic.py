@@ -6,13 +6,13 @@ import time
 
 import rclpy
 from rclpy.qos import (
-    DurabilityPolicy,
     QoSProfile,
     ReliabilityPolicy,
 )
 
+from fql_sonar.ros.graph import matching_qos, message_class
 from ros2lite.graph import command_node, spin, topic_type
-from ros2lite.messages import fill, message_class, parse_values, to_csv, to_yaml
+from ros2lite.messages import fill, parse_values, to_csv, to_yaml
 
 
 def add_parser(verbs, why):
@@ -97,25 +97,6 @@ def spin_for(node, seconds):
         rclpy.spin_once(node, timeout_sec=min(0.1, left))
 
 
-def matching_qos(node, topic, reliability=None, durability=None):
-    """A profile that every publisher of topic can serve, as ros2 topic echo picks it."""
-    infos = node.get_publishers_info_by_topic(topic)
-    qos = QoSProfile(depth=10)
-    if reliability:
-        qos.reliability = ReliabilityPolicy[reliability.upper()]
-    elif not infos or any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT
-                          for i in infos):
-        # With no publisher yet, best effort: it hears a reliable publisher too, where a
-        # reliable reader would never hear the best-effort sonar that starts later.
-        qos.reliability = ReliabilityPolicy.BEST_EFFORT
-    if durability:
-        qos.durability = DurabilityPolicy[durability.upper()]
-    elif infos and all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
-                       for i in infos):
-        qos.durability = DurabilityPolicy.TRANSIENT_LOCAL
-    return qos
-
-
 def subscribe(node, topic, type_name, callback, args=None):
     type_name = type_name or topic_type(node, topic)
     if type_name is None:
@@ -124,7 +105,8 @@ def subscribe(node, topic, type_name, callback, args=None):
     # reliable reader would never hear the best-effort sonar.
     deadline = time.monotonic() + 3.0
     spin(node, until=lambda: node.count_publishers(topic) or time.monotonic() > deadline)
-    qos = matching_qos(node, topic, getattr(args, 'qos_reliability', None),
+    qos = matching_qos(node.get_publishers_info_by_topic(topic),
+                       getattr(args, 'qos_reliability', None),
                        getattr(args, 'qos_durability', None))
     return node.create_subscription(message_class(type_name), topic, callback, qos,
                                     raw=False)

@@ -14,7 +14,6 @@ Needs the extras (foxglove-sdk, rosbags): bash ros2_ws/setup.sh --extras.
 """
 
 import argparse
-import importlib
 import queue
 import sys
 import time
@@ -22,7 +21,8 @@ import time
 import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+
+from fql_sonar.ros.graph import matching_qos, message_class
 
 DISCOVERY_S = 0.5  # how often new topics are looked for
 HIDDEN = ('/parameter_events', '/rosout')
@@ -35,23 +35,6 @@ def extras():
     except ImportError:
         raise RuntimeError('live_view needs the extras: bash ros2_ws/setup.sh --extras') from None
     return foxglove, get_typestore(Stores.ROS2_JAZZY)
-
-
-def message_class(type_name):
-    package, kind, name = type_name.split('/')
-    return getattr(importlib.import_module(f'{package}.{kind}'), name)
-
-
-def matching_qos(infos):
-    """A profile every publisher can serve: best effort if one of them is, latched if all
-    of them are (the map)."""
-    qos = QoSProfile(depth=10)
-    if any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT for i in infos):
-        qos.reliability = ReliabilityPolicy.BEST_EFFORT
-    if infos and all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
-                     for i in infos):
-        qos.durability = DurabilityPolicy.TRANSIENT_LOCAL
-    return qos
 
 
 class LiveView(Node):
