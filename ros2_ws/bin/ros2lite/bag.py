@@ -1,7 +1,6 @@
 """ros2 bag record | play | info, on rosbags: rosbag2 version 9 (what Jazzy writes), mcap
 or sqlite3 storage, messages stored as the CDR bytes that came over the wire."""
 
-import argparse
 import datetime
 import time
 from pathlib import Path
@@ -31,10 +30,8 @@ def rosbags():
     return interfaces, rosbag2, typesys
 
 
-def add_parser(verbs, why):
-    p = verbs.add_parser('bag', help='Various rosbag related sub-commands',
-                         description='Various rosbag related sub-commands\n\n' + why,
-                         formatter_class=argparse.RawDescriptionHelpFormatter)
+def add_parser(command):
+    p = command('bag', 'Various rosbag related sub-commands')
     sub = p.add_subparsers(dest='bag_verb', metavar='verb', required=True)
 
     rec = sub.add_parser('record', help='Record ROS data to a bag')

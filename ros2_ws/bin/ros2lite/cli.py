@@ -17,10 +17,13 @@ def build_parser():
     parser = argparse.ArgumentParser(prog='ros2', description=WHY,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     verbs = parser.add_subparsers(dest='verb', metavar='verb', required=True)
-    run.add_parser(verbs, WHY)
-    topic.add_parser(verbs, WHY)
-    param.add_parser(verbs, WHY)
-    bag.add_parser(verbs, WHY)
+
+    def command(name, summary):
+        return verbs.add_parser(name, help=summary, description=f'{summary}\n\n{WHY}',
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+
+    for module in (run, topic, param, bag):
+        module.add_parser(command)
     return parser
 
 

@@ -1,6 +1,5 @@
 """ros2 param dump: a running node's parameters as a parameter file."""
 
-import argparse
 
 import yaml
 from rcl_interfaces.msg import ParameterType
@@ -21,10 +20,8 @@ VALUE_FIELDS = {
 }
 
 
-def add_parser(verbs, why):
-    p = verbs.add_parser('param', help='Various param related sub-commands',
-                         description='Various param related sub-commands\n\n' + why,
-                         formatter_class=argparse.RawDescriptionHelpFormatter)
+def add_parser(command):
+    p = command('param', 'Various param related sub-commands')
     sub = p.add_subparsers(dest='param_verb', metavar='verb', required=True)
     dump = sub.add_parser('dump', help='Show all of the parameters of a node in a YAML file '
                           'format')

@@ -12,10 +12,8 @@ from pathlib import Path
 PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 
 
-def add_parser(verbs, why):
-    p = verbs.add_parser('run', help='Run a package specific executable',
-                         description='Run a package specific executable\n\n' + why,
-                         formatter_class=argparse.RawDescriptionHelpFormatter)
+def add_parser(command):
+    p = command('run', 'Run a package specific executable')
     p.add_argument('--prefix', help='Prefix command, which should go before the executable. '
                    "Command must be wrapped in quotes if it contains spaces "
                    "(e.g. --prefix 'gdb -ex run --args').")

@@ -1,6 +1,5 @@
 """ros2 topic list | echo | hz | pub."""
 
-import argparse
 import math
 import time
 
@@ -15,10 +14,8 @@ from ros2lite.graph import command_node, spin, topic_type
 from ros2lite.messages import fill, parse_values, to_csv, to_yaml
 
 
-def add_parser(verbs, why):
-    p = verbs.add_parser('topic', help='Various topic related sub-commands',
-                         description='Various topic related sub-commands\n\n' + why,
-                         formatter_class=argparse.RawDescriptionHelpFormatter)
+def add_parser(command):
+    p = command('topic', 'Various topic related sub-commands')
     sub = p.add_subparsers(dest='topic_verb', metavar='verb', required=True)
 
     ls = sub.add_parser('list', help='Output a list of available topics')
