@@ -32,26 +32,31 @@ def phi(obs_m, min_range_m=0.02, max_range_m=2.5, threshold=1e-3):
 
 def _limits(min_range_m, max_range_m):
     """The range limits as (1, 3) or (N, 3) arrays; ValueError unless 0 <= min < max."""
-    if np.ndim(min_range_m) == 0 and np.ndim(max_range_m) == 0:
-        return _scalar_limits(float(min_range_m), float(max_range_m))
+    if np.ndim(min_range_m) <= 1 and np.ndim(max_range_m) <= 1:  # one value, or per sensor
+        return _sensor_limits(tuple(np.ravel(min_range_m).tolist()),
+                              tuple(np.ravel(max_range_m).tolist()))
     lo, hi = (np.ascontiguousarray(np.broadcast_to(x, np.broadcast_shapes(np.shape(x), (3,)))
                                    .reshape(-1, 3), dtype=float)
               for x in (min_range_m, max_range_m))
-    if not (np.isfinite(lo).all() and np.isfinite(hi).all() and (lo >= 0).all()
-            and (lo < hi).all()):
-        raise ValueError(f'range limits must satisfy 0 <= min < max, got min={min_range_m} '
-                         f'max={max_range_m}')
+    for pair in zip(lo.ravel(), hi.ravel(), strict=True):
+        _check(*pair)
     return lo, hi
 
 
-@functools.lru_cache(maxsize=64)  # a run uses one or two pairs: build their arrays once
-def _scalar_limits(min_range_m, max_range_m):
+@functools.lru_cache(maxsize=64)  # a run sees one or two sets of limits: build them once
+def _sensor_limits(min_range_m, max_range_m):
+    lo, hi = (np.ascontiguousarray(np.broadcast_to(np.array(x, dtype=float), (1, 3)))
+              for x in (min_range_m, max_range_m))
+    for pair in zip(lo[0], hi[0], strict=True):
+        _check(*pair)
+    lo.flags.writeable = hi.flags.writeable = False
+    return lo, hi
+
+
+def _check(min_range_m, max_range_m):
     error = limits_error(min_range_m, max_range_m)
     if error:
         raise ValueError(error)
-    lo, hi = np.full((1, 3), min_range_m), np.full((1, 3), max_range_m)
-    lo.flags.writeable = hi.flags.writeable = False
-    return lo, hi
 
 
 class Fuzzifier:
