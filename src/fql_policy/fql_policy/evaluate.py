@@ -20,7 +20,8 @@ from fql_policy.agent import FUSIONS, Fusion
 from fql_policy.animate import animate, record
 from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
 from fql_policy.fuzzify import phi as fuzzify
-from fql_policy.policies import BASELINES, greedy
+from fql_policy.plots import plot_trajectory
+from fql_policy.policies import BASELINES, committed, greedy
 from fql_policy.qtable import load_q_table
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.maps import make_map
@@ -40,6 +41,9 @@ def parse_args(argv=None):
     p.add_argument('--episodes', type=positive_int, default=200)
     p.add_argument('--max-steps', type=positive_int, default=500)
     p.add_argument('--seed', type=int, default=EVAL_SEED)
+    p.add_argument('--commit-turns', action='store_true',
+                   help='no turn reverses the last one before a forward step, as the learner '
+                   'runs a table with commit_turns:=true (the robot does)')
     p.add_argument('--json', action='store_true', help='print the figures as one JSON object')
     p.add_argument('--plot', type=Path, help='draw the first episode as a PNG (as Fig. 6)')
     p.add_argument('--animate', type=Path, help='the first episode as an animated GIF')
@@ -114,17 +118,20 @@ def main(argv=None):
     except ValueError as err:  # QTableError is one
         sys.exit(f'evaluate: {err}')
     seeds = [args.seed + k for k in range(args.episodes)]
-    result, path = run_episodes(policy, config, seeds, np.random.default_rng(args.seed),
+
+    def run_policy():  # committed turns remember the last turn: a new one for each run
+        return committed(policy) if args.commit_turns else policy
+
+    result, path = run_episodes(run_policy(), config, seeds, np.random.default_rng(args.seed),
                                 sonar_filter=sonar_filter)
     figures = {'policy': name, 'max_steps': args.max_steps, 'sonar': args.sonar_preset,
-               'motion': args.motion, 'hold_scans': args.hold_scans, **summarise(result)}
+               'motion': args.motion, 'hold_scans': args.hold_scans,
+               'commit_turns': args.commit_turns, **summarise(result)}
     if args.plot:
-        from fql_policy.plots import plot_trajectory
-
         world_map = make_map(config, np.random.default_rng(seeds[0]))  # episode 0's map
         plot_trajectory(args.plot, world_map, path, bool(result['collided'][0]), name)
     if args.animate:
-        grid, poses, readings, collided = record(policy, config, seeds[0],
+        grid, poses, readings, collided = record(run_policy(), config, seeds[0],
                                                  np.random.default_rng(args.seed), sonar_filter)
         animate(args.animate, grid, config, poses, readings, collided,
                 f'{name}, {args.sonar_preset} sonar, {args.motion} motion')

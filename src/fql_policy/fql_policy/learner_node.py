@@ -64,6 +64,9 @@ PARAMS = [
     Param('clear_distance', ONLINE.clear_distance,
           'm: without a reset service, turn away until every reading is above this', 0.0, 10.0),
     Param('steps_per_episode', ONLINE.steps_per_episode, 'episode length (truncation)', 1, 10**9),
+    Param('commit_turns', ONLINE.commit_turns,
+          'running a table (learning:=false): no turn reverses the last one before a '
+          'forward step (stops left-right dithering in continuous motion)'),
     Param('max_episodes', 0, 'save and exit after this many episodes; 0 runs forever', 0, 10**9),
     Param('sensor_timeout', 0.5, 's without a scan before the robot is stopped', 0.01, 60.0),
     Param('sonar_hold_scans', FILTER.hold_scans,
@@ -109,7 +112,8 @@ class LearnerNode(Node):
         config = OnlineConfig(agent=agent, learning=v.learning, reward=reward,
                               collision_distance=v.collision_distance,
                               clear_distance=v.clear_distance,
-                              steps_per_episode=v.steps_per_episode)
+                              steps_per_episode=v.steps_per_episode,
+                              commit_turns=v.commit_turns)
         q = q_from_params(self.q_params, 'parameters: ') if loaded else None
         self.learner = OnlineLearner(config, q=q, seed=v.seed)
         self.filter = SonarFilter(FilterConfig(hold_scans=v.sonar_hold_scans,

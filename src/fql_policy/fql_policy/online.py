@@ -17,6 +17,7 @@ import numpy as np
 
 from fql_policy.agent import Agent, AgentConfig
 from fql_policy.fuzzify import phi as fuzzify
+from fql_policy.policies import CommitTurns
 from fql_sonar import Action
 from fql_sonar.reward import RewardConfig, sonar_reward, step_reward
 
@@ -31,6 +32,7 @@ class OnlineConfig:
     collision_distance: float = 0.02  # m: a reading below this is contact
     clear_distance: float = 0.15  # m: recovery ends when every reading is above this
     steps_per_episode: int = 100
+    commit_turns: bool = False  # running a table: policies.CommitTurns (learning: ignored)
 
     def __post_init__(self):
         if self.collision_distance >= self.clear_distance:
@@ -71,10 +73,14 @@ class OnlineLearner:
         self.previous = None  # (phi, choice) awaiting its reward
         self.recovering = False
         self.steps = 0  # closed steps, learning or not
+        committing = self.config.commit_turns and not self.config.learning
+        self.commit = CommitTurns() if committing else None
 
     def interrupt(self):
         """Stale or invalid input: the next scan does not close a step."""
         self.previous = None
+        if self.commit:
+            self.commit.reset()
 
     def on_scan(self, ranges_m, min_range_m, max_range_m, can_reset):
         """ranges_m: (left, front, right) in metres, REP 117. Returns a Decision."""
@@ -112,7 +118,8 @@ class OnlineLearner:
                 return Decision(None, Event.TRUNCATED)
         choice = self.agent.act(phi, explore=cfg.learning)
         self.previous = (phi, choice)
-        return Decision(Action(choice.action), Event.TRUNCATED if truncated else Event.STEP)
+        action = int(self.commit([choice.action])[0]) if self.commit else choice.action
+        return Decision(Action(action), Event.TRUNCATED if truncated else Event.STEP)
 
     def _reward(self, ranges, min_range_m, max_range_m, collided):
         cfg = self.config
@@ -127,6 +134,8 @@ class OnlineLearner:
         self.episode = Episode()
         self.agent.begin_episode()
         self.previous = None
+        if self.commit:
+            self.commit.reset()
 
     def stats(self):
         """(episodes, mean reward, collision rate, mean steps) over the last STATS_WINDOW."""

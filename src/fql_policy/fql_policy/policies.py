@@ -8,6 +8,7 @@ import numpy as np
 
 from fql_policy.agent import FUSIONS, N_ACTIONS, greedy_actions
 from fql_sonar import Action
+from fql_sonar.actions import FORWARD
 from fql_sonar.fuzzy import N_STATES, NEAR, STATE_DIGITS
 
 
@@ -41,6 +42,35 @@ def greedy(q, fusion, phi):
         raise ValueError(f'unknown fusion {fusion!r}')
     phi = np.ascontiguousarray(np.atleast_2d(phi), dtype=float)
     return greedy_actions(fusion, np.broadcast_to(q, (len(phi), N_STATES, N_ACTIONS)), phi)[0]
+
+
+class CommitTurns:
+    """No turn reverses the turn before it unless a forward step came between.
+
+    A table without memory dithers in continuous motion: 15 degrees left, then right,
+    in front of what it can neither pass nor face away from. Committed, it keeps turning
+    the way it started until the way ahead is clear (docs/results.md, "Robustness").
+    Acts on actions (N,), one robot each; reset() forgets the last turns."""
+
+    def __init__(self):
+        self.last = None
+
+    def __call__(self, actions):
+        actions = np.asarray(actions)
+        if self.last is not None:
+            reverse = (actions != FORWARD) & (self.last != FORWARD) & (actions != self.last)
+            actions = np.where(reverse, self.last, actions)
+        self.last = actions
+        return actions
+
+    def reset(self):
+        self.last = None
+
+
+def committed(policy):
+    """policy (phi, rng) -> actions with its turns committed; make one per run."""
+    commit = CommitTurns()
+    return lambda phi, rng: commit(policy(phi, rng))
 
 
 def fuzzy_baseline(phi, rng=None):

@@ -150,3 +150,23 @@ def test_episode_bookkeeping_stays_bounded():
     for _ in range(3 * STATS_WINDOW):
         lrn.on_scan([2.0, 2.0, 2.0], 0.02, 2.5, can_reset=False)
     assert lrn.episodes > 2 * STATS_WINDOW and len(lrn.finished) == STATS_WINDOW
+
+
+def test_running_a_table_with_committed_turns_does_not_dither():
+    near_left, near_right = [0.3, 2.5, 2.5], [2.5, 2.5, 0.3]  # states 022, 220
+    q = np.zeros((27, 3))
+    q[STATE_CODES.index('022'), Action.TURN_RIGHT] = 1.0
+    q[STATE_CODES.index('220'), Action.TURN_LEFT] = 1.0
+    q[S222, Action.FORWARD] = 1.0
+    scans = [near_left, near_right, near_left, FAR, near_right]
+    plain = learner(q=q, learning=False)
+    assert [scan(plain, s).action for s in scans] == [
+        Action.TURN_RIGHT, Action.TURN_LEFT, Action.TURN_RIGHT, Action.FORWARD,
+        Action.TURN_LEFT]
+    firm = learner(q=q, learning=False, commit_turns=True)
+    assert [scan(firm, s).action for s in scans] == [
+        Action.TURN_RIGHT, Action.TURN_RIGHT, Action.TURN_RIGHT, Action.FORWARD,
+        Action.TURN_LEFT]
+    learning = learner(q=q, commit_turns=True)  # learning acts as it learns: no commitment
+    assert [scan(learning, s).action for s in scans[:2]] == [Action.TURN_RIGHT,
+                                                             Action.TURN_LEFT]

@@ -101,6 +101,14 @@ def test_train_and_evaluate_in_the_robots_model(tmp_path):
     assert 0 < got['mean_steps_before_collision'] <= 100
 
 
+def test_committed_turns_change_what_a_controller_does():
+    robot = ('--baseline', 'fuzzy', '--sonar-preset', 'hc_sr04', '--motion', 'continuous',
+             '--max-steps', 200)
+    plain, firm = evaluate(*robot), evaluate(*robot, '--commit-turns')
+    assert (plain['commit_turns'], firm['commit_turns']) == (False, True)
+    assert firm['forward_fraction'] != plain['forward_fraction']
+
+
 @pytest.mark.parametrize('args, message', [
     (('--sonar-preset', 'hc_sr04', '--dropout', 1.5), 'dropout must be in [0, 1]'),
     (('--motion', 'continuous', '--stride-m', 0.5), 'stride_m must be in (0, cell_m]'),
