@@ -112,8 +112,9 @@ def greedy_survival(q):
     from fql_policy.policies import greedy
     from fql_sim.config import WorldConfig
 
-    result, _ = run_episodes(lambda phi, rng: greedy(q, 'fql', phi), WorldConfig(max_steps=300),
-                             list(range(10_000, 10_040)), np.random.default_rng(0))
+    result, _ = run_episodes(lambda phi, rng: greedy(q, 'fql', phi),
+                             WorldConfig(steps_per_episode=300), list(range(10_000, 10_040)),
+                             np.random.default_rng(0))
     return summarise(result)
 
 

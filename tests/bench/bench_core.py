@@ -82,10 +82,10 @@ def batched_learning(n=1024, maps=16, steps=300):
     return steps * n / (time.perf_counter() - t0)
 
 
-def greedy_evaluation(episodes=512, max_steps=400):
+def greedy_evaluation(episodes=512, steps_per_episode=400):
     """evaluate's work: new maps (ray tables included), then greedy episodes on them."""
     q = np.random.default_rng(0).normal(size=(27, 3))
-    cfg = WorldConfig(max_steps=max_steps)
+    cfg = WorldConfig(steps_per_episode=steps_per_episode)
     t0 = time.perf_counter()
     result, _ = run_episodes(lambda phi, rng: greedy(q, 'fql', phi), cfg,
                              [EVAL_SEED + k for k in range(episodes)], np.random.default_rng(0))

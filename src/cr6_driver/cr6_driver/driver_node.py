@@ -19,9 +19,11 @@ from cr6_driver.sonar_line import ReplyCounter, SonarReader
 from cr6_driver.ssc32 import QUERY, encode_group_move
 from cr6_driver.transport import Port, PortState
 from fql_sonar import Action
+from fql_sonar.ranges import MAX_RANGE_M, MIN_RANGE_M
 from fql_sonar.ros.lifecycle import run
 from fql_sonar.ros.messages import (
     CMD_VEL_QOS,
+    FIELD_OF_VIEW,
     SONAR_QOS,
     SONAR_TOPICS,
     scan_ranges,
@@ -44,9 +46,9 @@ PARAMS = [
     Param('turn_deg', GAIT.turn_deg, 'yaw of one turning step', 0.0, 45.0),
     Param('lift_m', GAIT.lift_m, 'foot lift of the swinging tripod', 0.0, 0.1),
     Param('phase_ms', GAIT.phase_ms, 'duration of one gait phase (one SSC-32 move)', 20, 5000),
-    Param('min_range_m', 0.02, 'sonar min range (HC-SR04: 2 cm)', 0.0, 10.0),
-    Param('max_range_m', 2.5, 'sonar max range used by the learner', 0.01, 10.0),
-    Param('field_of_view', 0.26, 'Range.field_of_view in radians', 0.0, 3.14),
+    Param('min_range_m', MIN_RANGE_M, 'sonar min range (HC-SR04: 2 cm)', 0.0, 10.0),
+    Param('max_range_m', MAX_RANGE_M, 'sonar max range used by the learner', 0.01, 10.0),
+    Param('field_of_view', FIELD_OF_VIEW, 'Range.field_of_view in radians', 0.0, 3.14),
 ]
 DriverSettings = settings_type('DriverSettings', PARAMS)
 

@@ -19,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from fql_policy import kernels
-from fql_sonar.fuzzy import N_STATES
+from fql_sonar.fuzzy import ACTIVE_THRESHOLD, N_STATES
 
 N_ACTIONS = 3
 
@@ -47,7 +47,7 @@ class AgentConfig:
     epsilon0: float = 0.02  # eq. 8 (the text also says 0.1)
     gamma: float = 0.9  # not given in the paper
     clock: str = 'episode'  # what t in eq. 8 counts: steps in the episode, or all steps
-    active_threshold: float = 1e-3  # normalised activation below which a state is inactive
+    active_threshold: float = ACTIVE_THRESHOLD
 
     def __post_init__(self):
         if self.fusion not in FUSIONS:

@@ -5,7 +5,7 @@
     evaluate --table params/q_table.yaml --plot trajectory.png
 
 Each episode runs on a new random map from a random free start, until a
-collision or --max-steps. A policy that only spins never collides, so the
+collision or --steps-per-episode. A policy that only spins never collides, so the
 forward fraction and the cells visited are reported next to survival.
 """
 
@@ -39,7 +39,7 @@ def parse_args(argv=None):
     who.add_argument('--baseline', choices=sorted(BASELINES))
     p.add_argument('--fusion', choices=FUSIONS, help="fusion to act with (default: the file's)")
     p.add_argument('--episodes', type=positive_int, default=200)
-    p.add_argument('--max-steps', type=positive_int, default=500)
+    p.add_argument('--steps-per-episode', type=positive_int, default=500)
     p.add_argument('--seed', type=int, default=EVAL_SEED)
     p.add_argument('--commit-turns', action='store_true',
                    help='no turn reverses the last one before a forward step, as the learner '
@@ -111,7 +111,7 @@ def main(argv=None):
     args = parse_args(argv)
     try:
         policy, name = make_policy(args)
-        config = world_config(args, max_steps=args.max_steps)
+        config = world_config(args, steps_per_episode=args.steps_per_episode)
         if args.plot and config.continuous:
             raise ValueError('--plot draws grid motion only, whose poses are cells')
         sonar_filter = filter_config(args)
@@ -124,8 +124,8 @@ def main(argv=None):
 
     result, path = run_episodes(run_policy(), config, seeds, np.random.default_rng(args.seed),
                                 sonar_filter=sonar_filter)
-    figures = {'policy': name, 'max_steps': args.max_steps, 'sonar': args.sonar_preset,
-               'motion': args.motion, 'hold_scans': args.hold_scans,
+    figures = {'policy': name, 'steps_per_episode': args.steps_per_episode,
+               'sonar': args.sonar_preset, 'motion': args.motion, 'hold_scans': args.hold_scans,
                'commit_turns': args.commit_turns, **summarise(result)}
     if args.plot:
         world_map = make_map(config, np.random.default_rng(seeds[0]))  # episode 0's map

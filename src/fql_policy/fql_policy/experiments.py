@@ -68,7 +68,8 @@ def fig5(args, run):
 
 
 def fig7(args, run):
-    configs = {f'{s} steps per episode': (WorldConfig(reward=PAPER_REWARD, max_steps=s), PAPER)
+    configs = {f'{s} steps per episode': (WorldConfig(reward=PAPER_REWARD, steps_per_episode=s),
+                                          PAPER)
                for s in (100, 500)}
     return curves_figure('fig7', args, run, configs, 'Fig. 7: 100 vs 500 steps per episode')
 
@@ -81,7 +82,7 @@ def fig8(args, run):
 
 def fig6(args, run):
     q = run.default_table()
-    cfg = WorldConfig(max_steps=500)
+    cfg = WorldConfig(steps_per_episode=500)
     seed = EVAL_SEED + 500  # a map no table was trained on
     world_map = make_map(cfg, np.random.default_rng(seed))
     result, path = run_episodes(lambda p, rng: greedy(q, Fusion.FQL, p), cfg, [seed],
@@ -119,9 +120,10 @@ METRICS = ('survival_rate', 'mean_steps_before_collision', 'forward_fraction',
            'mean_cells_visited')
 
 
-def baselines(args, run, maps_per_density=20, max_steps=500):
+def baselines(args, run, maps_per_density=20, steps_per_episode=500):
     seeds = list(range(args.seeds))
-    eval_cfgs = {d: WorldConfig(clusters=c, max_steps=max_steps) for d, c in DENSITIES.items()}
+    eval_cfgs = {d: WorldConfig(clusters=c, steps_per_episode=steps_per_episode)
+                 for d, c in DENSITIES.items()}
     eval_seeds = [EVAL_SEED + 1000 + k for k in range(maps_per_density)]
     maps = {d: [make_map(c, np.random.default_rng(s)) for s in eval_seeds]
             for d, c in eval_cfgs.items()}

@@ -6,10 +6,11 @@ import numpy as np
 
 from fql_policy import kernels
 from fql_sonar import fuzzy
-from fql_sonar.ranges import limits_error
+from fql_sonar.fuzzy import ACTIVE_THRESHOLD
+from fql_sonar.ranges import MAX_RANGE_M, MIN_RANGE_M, limits_error
 
 
-def phi(obs_m, min_range_m=0.02, max_range_m=2.5, threshold=1e-3):
+def phi(obs_m, min_range_m=MIN_RANGE_M, max_range_m=MAX_RANGE_M, threshold=ACTIVE_THRESHOLD):
     """Normalised activations of the active states, the rest zeroed.
 
     The dominant state always stays active, so any threshold in [0, 1) leaves a
@@ -62,7 +63,8 @@ def _check(min_range_m, max_range_m):
 class Fuzzifier:
     """`phi` of one scan, cached: a noise-free world yields a few thousand distinct scans."""
 
-    def __init__(self, min_range_m=0.02, max_range_m=2.5, threshold=1e-3, max_entries=200_000):
+    def __init__(self, min_range_m=MIN_RANGE_M, max_range_m=MAX_RANGE_M,
+                 threshold=ACTIVE_THRESHOLD, max_entries=200_000):
         self.args = (min_range_m, max_range_m, threshold)
         self.cache = {}
         self.max_entries = max_entries

@@ -26,7 +26,8 @@ from fql_sonar.reward import RewardConfig
 from fql_sonar.sonar_filter import FilterConfig
 
 ROBOT_FILTER = FilterConfig(hold_scans=3, hold_below_m=1.0, contact_below_m=0.1)
-ROBOT_RECIPE = dict(reward=RewardConfig(collision_penalty=-500.0, turn_cost=3.0), max_steps=200)
+ROBOT_RECIPE = dict(reward=RewardConfig(collision_penalty=-500.0, turn_cost=3.0),
+                    steps_per_episode=200)
 ROBOT_AGENT = dict(gamma=0.95)
 IDEAL = preset('ideal')
 HC_SR04 = preset('hc_sr04')
@@ -55,7 +56,7 @@ def robustness(args, run, groups=5):
             policies[f'{name} (baseline)'] = fn
         policies.update(shipped)
         for condition, sonar in CONDITIONS.items():
-            cfg = WorldConfig(**sonar, **motion(mode), max_steps=args.eval_steps)
+            cfg = WorldConfig(**sonar, **motion(mode), steps_per_episode=args.eval_steps)
             for label, fns in policies.items():
                 per = _evaluate(fns, cfg, eval_seeds, groups)
                 row = {'motion': mode, 'condition': condition, 'policy': label}

@@ -36,8 +36,8 @@ def rule_table(rules):
     return q
 
 
-def score(figures, max_steps, min_forward, weight):
-    return (figures['mean_steps_before_collision'] / max_steps
+def score(figures, steps_per_episode, min_forward, weight):
+    return (figures['mean_steps_before_collision'] / steps_per_episode
             + weight * min(figures['forward_fraction'], min_forward))
 
 
@@ -71,14 +71,14 @@ def main(argv=None):
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--out', required=True, help='the Q-table file to write')
     p.add_argument('--episodes', type=positive_int, default=192, help='search maps')
-    p.add_argument('--max-steps', type=positive_int, default=1000)
+    p.add_argument('--steps-per-episode', type=positive_int, default=1000)
     p.add_argument('--min-forward', type=float, default=0.5)
     p.add_argument('--forward-weight', type=float, default=2.0)
     p.add_argument('--sweeps', type=positive_int, default=3)
     add_world_options(p)
     args = p.parse_args(argv)
     try:
-        config = world_config(args, max_steps=args.max_steps)
+        config = world_config(args, steps_per_episode=args.steps_per_episode)
         sonar_filter = filter_config(args)
     except ValueError as err:
         sys.exit(f'table_search: {err}')
@@ -88,7 +88,8 @@ def main(argv=None):
         q = rule_table(rules)
         result, _ = run_episodes(lambda phi, rng: greedy(q, Fusion.FQL, phi), config, seeds,
                                  np.random.default_rng(SEARCH_SEED), sonar_filter=sonar_filter)
-        return score(summarise(result), args.max_steps, args.min_forward, args.forward_weight)
+        return score(summarise(result), args.steps_per_episode, args.min_forward,
+                     args.forward_weight)
 
     def keep(rules):
         # No episodes learned: the learner needs the counts to take the file as complete.

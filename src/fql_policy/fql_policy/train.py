@@ -61,7 +61,7 @@ def main(argv=None):
     try:
         agent_cfg = AgentConfig(fusion=args.fusion, alpha0=args.alpha0,
                                 epsilon0=args.epsilon0, gamma=args.gamma, clock=args.clock)
-        world_cfg = world_config(args, max_steps=args.steps_per_episode,
+        world_cfg = world_config(args, steps_per_episode=args.steps_per_episode,
                                  reward=RewardConfig(not args.no_fuzzy_reward,
                                                      args.collision_penalty, args.turn_cost))
         sonar_filter = filter_config(args)

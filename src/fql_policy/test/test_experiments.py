@@ -80,9 +80,9 @@ def test_robustness_has_every_motion_condition_and_policy(out):
 
 def test_a_table_trained_with_the_filter_survives_longer_with_it_under_loss():
     filt = FilterConfig(hold_scans=3)
-    _, tables = learn(WorldConfig(dropout=0.3, max_steps=100), AgentConfig('fql'), [0, 1, 2],
-                      150, lambda done, total: None, filt)
-    unseen = WorldConfig(dropout=0.3, max_steps=300)
+    _, tables = learn(WorldConfig(dropout=0.3, steps_per_episode=100), AgentConfig('fql'),
+                      [0, 1, 2], 150, lambda done, total: None, filt)
+    unseen = WorldConfig(dropout=0.3, steps_per_episode=300)
     for q in tables:
         steps = [summarise(run_episodes(lambda p, rng, q=q: greedy(q, 'fql', p), unseen,
                                         list(range(10_000, 10_040)), np.random.default_rng(0),

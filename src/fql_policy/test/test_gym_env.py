@@ -34,7 +34,7 @@ def episodes(reset, step, agent, fuzzify, count):
 
 @pytest.mark.parametrize('model', MODELS, ids=['ideal-grid', 'hc_sr04-continuous'])
 def test_the_agent_learns_the_same_through_gymnasium(model):
-    env = gymnasium.make(ENV_ID, max_steps=60, **model)
+    env = gymnasium.make(ENV_ID, steps_per_episode=60, **model)
     cfg = env.unwrapped.config
     fuzzify = Fuzzifier(cfg.min_range_m, cfg.max_range_m)
     seeded = iter([7])

@@ -96,14 +96,14 @@ def test_train_and_evaluate_in_the_robots_model(tmp_path):
     robot = ('--sonar-preset', 'hc_sr04', '--motion', 'continuous', '--hold-scans', 3)
     run('train', '--episodes', 20, '--steps-per-episode', 50, '--quiet', '--out',
         tmp_path / 'q.yaml', *robot)
-    got = evaluate('--table', tmp_path / 'q.yaml', '--max-steps', 100, *robot)
+    got = evaluate('--table', tmp_path / 'q.yaml', '--steps-per-episode', 100, *robot)
     assert (got['sonar'], got['motion'], got['hold_scans']) == ('hc_sr04', 'continuous', 3)
     assert 0 < got['mean_steps_before_collision'] <= 100
 
 
 def test_committed_turns_change_what_a_controller_does():
     robot = ('--baseline', 'fuzzy', '--sonar-preset', 'hc_sr04', '--motion', 'continuous',
-             '--max-steps', 200)
+             '--steps-per-episode', 200)
     plain, firm = evaluate(*robot), evaluate(*robot, '--commit-turns')
     assert (plain['commit_turns'], firm['commit_turns']) == (False, True)
     assert firm['forward_fraction'] != plain['forward_fraction']
@@ -124,7 +124,7 @@ def test_evaluate_refuses_a_bad_model_option(tmp_path, args, message):
 @pytest.mark.parametrize('motion', ['grid', 'continuous'])
 def test_animate_writes_a_gif_of_the_first_episode(tmp_path, motion):
     gif = tmp_path / 'episode.gif'
-    run('evaluate', '--baseline', 'fuzzy', '--episodes', 1, '--max-steps', 12, '--motion',
+    run('evaluate', '--baseline', 'fuzzy', '--episodes', 1, '--steps-per-episode', 12, '--motion',
         motion, '--animate', gif)
     with Image.open(gif) as im:
         assert im.format == 'GIF' and im.n_frames == 13  # the start and 12 steps

@@ -111,7 +111,7 @@ class BatchedGridWorld:
         else:
             sonar = self.rewards[flat]
         reward = step_reward(sonar, collided, actions != FORWARD, cfg.reward)
-        truncated = ~collided & (self.steps >= cfg.max_steps)
+        truncated = ~collided & (self.steps >= cfg.steps_per_episode)
         info = {
             'final_obs': final_obs, 'collision': collided,
             'cells': self.cells.copy(), 'headings': self.headings.copy(),

@@ -3,6 +3,7 @@
 from dataclasses import dataclass, field
 
 from fql_sim import motion
+from fql_sonar.ranges import MAX_RANGE_M, MIN_RANGE_M
 from fql_sonar.reward import RewardConfig
 
 
@@ -20,8 +21,8 @@ class WorldConfig:
     cone_deg: float = 0.0  # beam width: 0 casts one ray, else cone_rays across the cone
     cone_rays: int = 3  # rays that sample a cone; the nearest echo wins
     specular_deg: float = 90.0  # a flat face met past this incidence sends no echo back
-    min_range_m: float = 0.02
-    max_range_m: float = 2.5
+    min_range_m: float = MIN_RANGE_M
+    max_range_m: float = MAX_RANGE_M
     noise_m: float = 0.0  # std dev of Gaussian range noise
     dropout: float = 0.0  # probability that a reading is lost (+inf: no echo)
     crosstalk: float = 0.0  # probability of a spurious short reading (another ping heard)
@@ -33,7 +34,7 @@ class WorldConfig:
     forward_cells: int = 1  # grid: cells of one forward step
     stride_m: float = 0.04  # continuous: one forward step (the gait's stride)
     body_radius_m: float = 0.05  # continuous: the robot's disc (grid: half a cell)
-    max_steps: int = 100
+    steps_per_episode: int = 100
     reward: RewardConfig = field(default_factory=RewardConfig)
 
     def __post_init__(self):
@@ -48,7 +49,7 @@ class WorldConfig:
             (self.motion in motion.MOTIONS, f'motion must be one of {sorted(motion.MOTIONS)}'),
             (0 < self.stride_m <= self.cell_m, 'stride_m must be in (0, cell_m]'),
             (0 < self.body_radius_m <= self.cell_m, 'body_radius_m must be in (0, cell_m]'),
-            (self.max_steps >= 1, 'max_steps must be >= 1'),
+            (self.steps_per_episode >= 1, 'steps_per_episode must be >= 1'),
             (self.cone_deg >= 0, 'cone_deg must be >= 0'),
             (self.cone_rays >= 1, 'cone_rays must be >= 1'),
             (0 <= self.specular_deg <= 90, 'specular_deg must be in [0, 90]'),

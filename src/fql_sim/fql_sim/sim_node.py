@@ -25,6 +25,7 @@ from fql_sim.world import GridWorld
 from fql_sonar.ros.lifecycle import run
 from fql_sonar.ros.messages import (
     CMD_VEL_QOS,
+    FIELD_OF_VIEW,
     SONAR_QOS,
     SONAR_TOPICS,
     scan_ranges,
@@ -41,7 +42,7 @@ PARAMS = [
     Param('lockstep_timeout', 0.2, 'lockstep: seconds before an unanswered scan is resent',
           0.001, 60.0),
     Param('seed', 0, 'seed of the map and of the starts', 0, 2**31 - 1),
-    Param('field_of_view', 0.26, 'Range.field_of_view in radians', 0.0, 3.14),
+    Param('field_of_view', FIELD_OF_VIEW, 'Range.field_of_view in radians', 0.0, 3.14),
     Param('frame_id', 'map', 'frame of the map and the pose'),
     Param('size', WORLD.size, 'cells per side of a random map', 3, 1000),
     Param('cell_m', WORLD.cell_m, 'cell size in metres', 0.001, 10.0),

@@ -34,13 +34,14 @@ Numbers of the `hc_sr04` preset, and where they come from:
 import numpy as np
 
 from fql_sim.rays import incidence_deg
+from fql_sonar.ranges import MAX_RANGE_M, MIN_RANGE_M
 
 SONAR_PRESETS = {
     # The paper's world: one ray, every echo returns, exact distances.
-    'ideal': dict(cone_deg=0.0, cone_rays=3, specular_deg=90.0, min_range_m=0.02,
-                  max_range_m=2.5, noise_m=0.0, dropout=0.0, crosstalk=0.0, quantum_m=0.0,
+    'ideal': dict(cone_deg=0.0, cone_rays=3, specular_deg=90.0, min_range_m=MIN_RANGE_M,
+                  max_range_m=MAX_RANGE_M, noise_m=0.0, dropout=0.0, crosstalk=0.0, quantum_m=0.0,
                   contact_loss=0.0),
-    'hc_sr04': dict(cone_deg=30.0, cone_rays=9, specular_deg=30.0, min_range_m=0.02,
+    'hc_sr04': dict(cone_deg=30.0, cone_rays=9, specular_deg=30.0, min_range_m=MIN_RANGE_M,
                     max_range_m=4.0, noise_m=0.01, dropout=0.02, crosstalk=0.01,
                     quantum_m=0.01, contact_loss=0.5),
 }

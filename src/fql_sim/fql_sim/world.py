@@ -94,7 +94,7 @@ class GridWorld:
     def step(self, action):
         obs, reward, collided = self._commit(self._transition(action))
         self.steps += 1
-        truncated = not collided and self.steps >= self.config.max_steps
+        truncated = not collided and self.steps >= self.config.steps_per_episode
         return obs, reward, collided, truncated, self._info(collided)
 
     def move(self, forward_m, turn_rad):

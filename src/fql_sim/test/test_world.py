@@ -95,7 +95,7 @@ def test_walls_stop_the_robot():
 
 
 def test_truncation_at_the_step_limit():
-    w = world(np.zeros((7, 7)), max_steps=3)
+    w = world(np.zeros((7, 7)), steps_per_episode=3)
     w.place((3, 3), EAST)
     flags = [w.step(Action.TURN_LEFT)[2:4] for _ in range(3)]
     assert flags == [(False, False), (False, False), (False, True)]
@@ -204,7 +204,7 @@ def test_bad_config_is_refused():
 
 @pytest.mark.parametrize('sonar', [{}, preset('hc_sr04')], ids=['ideal', 'hc_sr04'])
 def test_batched_equals_single_worlds_in_continuous_motion(sonar):
-    cfg = WorldConfig(**sonar, **motion('continuous'), max_steps=200)
+    cfg = WorldConfig(**sonar, **motion('continuous'), steps_per_episode=200)
     seeds = [3, 4, 5]
     singles = [GridWorld(cfg, seed=s) for s in seeds]
     batch = BatchedGridWorld(cfg, seeds)

@@ -19,6 +19,8 @@ LOWER_CLOSED = np.array([True, False, False])
 UPPER_CLOSED = np.array([False, False, True])
 
 NEAR, MIDDLE, FAR = 0, 1, 2
+# Normalised activation below which a state is inactive (the agent's default).
+ACTIVE_THRESHOLD = 1e-3
 
 N_STATES = 27
 STATE_DIGITS = np.array(list(itertools.product(range(3), repeat=3)))

@@ -4,7 +4,12 @@ import math
 
 import numpy as np
 
-from fql_sonar.fuzzy import memberships
+from fql_sonar.fuzzy import DOMAIN_CM, memberships
+
+# The sonar's limits as the learner reads them: the HC-SR04's 2 cm minimum, and the
+# fuzzy domain's 250 cm (farther is `far` anyway). One home for every module's defaults.
+MIN_RANGE_M = 0.02
+MAX_RANGE_M = DOMAIN_CM[1] / 100.0
 
 
 def limits_error(min_range_m, max_range_m):
