@@ -35,7 +35,7 @@ class Fusion(StrEnum):
 
 FUSIONS = tuple(Fusion)
 CLOCKS = ('episode', 'total')
-# paper_probe probes one world at a time: runs.learn_probe.
+# paper_probe probes one world at a time: runs.learn_probe_one.
 BATCHED_FUSIONS = (Fusion.PAPER, Fusion.FQL, Fusion.CRISP)
 
 

@@ -24,7 +24,7 @@ from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
 from fql_policy.policies import BASELINES, greedy
 from fql_policy.qtable import QTableError
 from fql_policy.robustness import robustness
-from fql_policy.runs import band, learn, learn_probe
+from fql_policy.runs import band, in_parallel, learn, learn_probe_one, quiet
 from fql_sim.config import WorldConfig
 from fql_sim.maps import make_map
 from fql_sonar.fuzzy import STATE_CODES
@@ -48,13 +48,11 @@ def write_curves(path, curves):
 
 
 def curves_figure(name, args, run, configs, title):
-    """configs: {label: (world_cfg, agent_cfg)}; one learning run per label."""
-    curves = {}
+    """configs: {label: (world_cfg, agent_cfg)}; one learning run per label, in parallel."""
     seeds = list(range(args.seeds))
-    for i, (label, (wc, ac)) in enumerate(configs.items()):
-        data, _ = learn(wc, ac, seeds, args.episodes, run.progress(f'{name} {label}', i,
-                                                                      len(configs)))
-        curves[label] = data
+    jobs = [(learn, wc, ac, seeds, args.episodes, quiet) for wc, ac in configs.values()]
+    results = in_parallel(jobs, run.finished(name, len(jobs)))
+    curves = {label: data for label, (data, _) in zip(configs, results, strict=True)}
     write_curves(args.out / f'{name}.csv', curves)
     summary = {label: {m: band(v) for m, v in data.items()} for label, data in curves.items()}
     plots.plot_curves(args.out / f'{name}.png', summary, title, args.seeds)
@@ -127,13 +125,18 @@ def baselines(args, run, maps_per_density=20, steps_per_episode=500):
     eval_seeds = [EVAL_SEED + 1000 + k for k in range(maps_per_density)]
     maps = {d: [make_map(c, np.random.default_rng(s)) for s in eval_seeds]
             for d, c in eval_cfgs.items()}
-    policies = {}
-    for i, (label, wc, ac) in enumerate(BASELINE_ROWS):
-        report = run.progress(f'baselines: training {label}', i, len(BASELINE_ROWS))
+    # The batched runs and paper_probe's seeds, one process each, all at once.
+    jobs = []
+    for _, wc, ac in BASELINE_ROWS:
         if ac.fusion == Fusion.PAPER_PROBE:
-            tables = learn_probe(wc, ac, seeds, args.episodes, report)
+            jobs += [(learn_probe_one, wc, ac, seed, args.episodes) for seed in seeds]
         else:
-            tables = learn(wc, ac, seeds, args.episodes, report)[1]
+            jobs.append((learn, wc, ac, seeds, args.episodes, quiet))
+    results = iter(in_parallel(jobs, run.finished('baselines: training', len(jobs))))
+    policies = {}
+    for label, _, ac in BASELINE_ROWS:
+        tables = ([next(results) for _ in seeds] if ac.fusion == Fusion.PAPER_PROBE
+                  else next(results)[1])
         policies[label] = [lambda p, rng, q=q, v=ac.fusion: greedy(q, v, p) for q in tables]
     for name, fn in BASELINES.items():
         policies[f'{name} (baseline)'] = [fn] * args.seeds
@@ -197,6 +200,14 @@ class Run:
                 self.last = now
                 print(f'[{now - self.started:6.1f} s] {name} ({index + 1}/{count}): '
                       f'{done}/{total} episodes', flush=True)
+        return report
+
+    def finished(self, name, count):
+        """A progress callback for `in_parallel`: a line as each of count runs ends."""
+        def report(done):
+            if not self.args.quiet:
+                print(f'[{time.monotonic() - self.started:6.1f} s] {name}: {done}/{count} '
+                      'runs done', flush=True)
         return report
 
     def default_table(self):

@@ -1,6 +1,9 @@
 """Training many agents at once, and the 95% band over their seeds (experiments,
 robustness)."""
 
+import os
+from concurrent.futures import ProcessPoolExecutor, as_completed
+
 import numpy as np
 
 from fql_policy.agent import BATCHED_FUSIONS, Agent, BatchedAgent, probe
@@ -19,7 +22,7 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None):
     given. Returns {reward, steps, collision, forward} arrays of shape (seeds,
     episodes) and the final Q-tables (seeds, 27, 3)."""
     if agent_cfg.fusion not in BATCHED_FUSIONS:
-        raise ValueError(f'learn runs {BATCHED_FUSIONS}; {agent_cfg.fusion}: learn_probe')
+        raise ValueError(f'learn runs {BATCHED_FUSIONS}; {agent_cfg.fusion}: learn_probe_one')
     n = len(seeds)
     world = BatchedGridWorld(world_cfg, seeds)
     filt = SonarFilter(sonar_filter, (n, 3)) if sonar_filter else None
@@ -65,25 +68,36 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None):
     return out, agent.q
 
 
-def learn_probe(world_cfg, agent_cfg, seeds, episodes, progress):
-    """paper_probe needs `peek` on a single world: one seed after another."""
-    tables = []
-    for i, seed in enumerate(seeds):
-        world = GridWorld(world_cfg, seed=seed)
-        agent = Agent(agent_cfg, seed=seed + 7919)
-        fz = Fuzzifier(threshold=agent_cfg.active_threshold)
-        for e in range(episodes):
-            obs, _ = world.reset()
-            agent.begin_episode()
-            phi, done = fz(obs), False
-            while not done:
-                probe(agent, phi, world, fz)
-                choice = agent.act(phi)
-                obs, reward, terminated, truncated, _ = world.step(choice.action)
-                phi, done = fz(obs), terminated or truncated
-            progress(i * episodes + e + 1, len(seeds) * episodes)
-        tables.append(agent.q.copy())
-    return np.array(tables)
+def in_parallel(calls, progress=None):
+    """[(function, *args)] in as many processes as there are cores, results in order;
+    progress(done) after each. The runs are seeded, so any process gives the same."""
+    with ProcessPoolExecutor(min(len(calls), os.cpu_count() or 1)) as pool:
+        futures = [pool.submit(*call) for call in calls]
+        for done, _ in enumerate(as_completed(futures), 1):
+            if progress:
+                progress(done)
+        return [f.result() for f in futures]
+
+
+def quiet(done, total):
+    """A progress callback that says nothing (and pickles, for `in_parallel`)."""
+
+
+def learn_probe_one(world_cfg, agent_cfg, seed, episodes):
+    """One seed of paper_probe: its final Q-table (27, 3)."""
+    world = GridWorld(world_cfg, seed=seed)
+    agent = Agent(agent_cfg, seed=seed + 7919)
+    fz = Fuzzifier(threshold=agent_cfg.active_threshold)
+    for _ in range(episodes):
+        obs, _ = world.reset()
+        agent.begin_episode()
+        phi, done = fz(obs), False
+        while not done:
+            probe(agent, phi, world, fz)
+            choice = agent.act(phi)
+            obs, reward, terminated, truncated, _ = world.step(choice.action)
+            phi, done = fz(obs), terminated or truncated
+    return agent.q.copy()
 
 
 def band(x):

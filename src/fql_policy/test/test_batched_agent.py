@@ -40,7 +40,7 @@ def test_exploration_rate_follows_epsilon():
 
 
 def test_learn_refuses_the_probe_fusion():
-    with pytest.raises(ValueError, match='learn_probe'):
+    with pytest.raises(ValueError, match='learn_probe_one'):
         learn(WorldConfig(), AgentConfig('paper_probe'), [0], 1, lambda *_: None)
 
 
