@@ -160,6 +160,11 @@ _UPDATE = {Fusion.PAPER: kernels.update_paper, Fusion.FQL: kernels.update_fql,
            Fusion.CRISP: kernels.update_crisp}
 
 
+def _first(name, kind):
+    """An Agent property: the batch's value for its one agent, as a plain number."""
+    return property(lambda agent: kind(getattr(agent.batch, name)[0]))
+
+
 class Agent:
     """One agent: a 27 x 3 table, phi (27,) in, one action out."""
 
@@ -181,24 +186,13 @@ class Agent:
             raise ValueError(f'Q-table must be {N_STATES}x{N_ACTIONS}, got {table.shape}')
         self.batch.q[0] = table
 
-    @property
-    def steps(self):
-        return int(self.batch.steps[0])
-
-    @property
-    def episode_steps(self):
-        return int(self.batch.episode_steps[0])
+    steps = _first('steps', int)
+    episode_steps = _first('episode_steps', int)
+    alpha = _first('alpha', float)
+    epsilon = _first('epsilon', float)
 
     def begin_episode(self):
         self.batch.episode_steps[0] = 0
-
-    @property
-    def alpha(self):
-        return float(self.batch.alpha[0])
-
-    @property
-    def epsilon(self):
-        return float(self.batch.epsilon[0])
 
     def act(self, phi, explore=True):
         actions, local = self.batch.act(phi[None], explore)

@@ -9,8 +9,10 @@ from fql_sonar.reward import RewardConfig
 
 @dataclass(frozen=True)
 class WorldConfig:
-    size: int = 40
-    cell_m: float = 0.1
+    size: int = 40  # cells a side: the paper's 40 x 40 grid world
+    cell_m: float = 0.1  # the paper gives no scale: 10 cm, the sim robot's diameter
+    # Random maps (the paper's Fig. 4: obstacles of random number and place): blobs of
+    # radius cluster_radius cells, each cell inside filled with probability density.
     clusters: int = 8
     cluster_radius: float = 3.0
     density: float = 0.7

@@ -22,15 +22,8 @@ from fql_sim.markers import sim_markers
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
 from fql_sim.world import GridWorld
+from fql_sonar.ros import messages
 from fql_sonar.ros.lifecycle import run
-from fql_sonar.ros.messages import (
-    CMD_VEL_QOS,
-    FIELD_OF_VIEW,
-    SONAR_QOS,
-    SONAR_TOPICS,
-    scan_ranges,
-    twist_to_action,
-)
 from fql_sonar.ros.params import Param, declare
 
 WORLD = WorldConfig()
@@ -42,7 +35,7 @@ PARAMS = [
     Param('lockstep_timeout', 0.2, 'lockstep: seconds before an unanswered scan is resent',
           0.001, 60.0),
     Param('seed', 0, 'seed of the map and of the starts', 0, 2**31 - 1),
-    Param('field_of_view', FIELD_OF_VIEW, 'Range.field_of_view in radians', 0.0, 3.14),
+    Param('field_of_view', messages.FIELD_OF_VIEW, 'Range.field_of_view in radians', 0.0, 3.14),
     Param('frame_id', 'map', 'frame of the map and the pose'),
     Param('size', WORLD.size, 'cells per side of a random map', 3, 1000),
     Param('cell_m', WORLD.cell_m, 'cell size in metres', 0.001, 10.0),
@@ -100,7 +93,8 @@ class SimNode(Node):
             raise ValueError(f"parameter mode must be lockstep or realtime, got {values['mode']!r}")
         self.world = GridWorld(self.config, seed=self.settings.seed)
 
-        self.sonar_pubs = [self.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+        self.sonar_pubs = [self.create_publisher(Range, t, messages.SONAR_QOS)
+                           for t in messages.SONAR_TOPICS]
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.map_pub = self.create_publisher(OccupancyGrid, 'map', latched)
         self.pose_pub = self.create_publisher(PoseStamped, '~/pose', 10)
@@ -108,7 +102,7 @@ class SimNode(Node):
         self.marker_pub = self.create_publisher(MarkerArray, '~/markers', 10)
         self.path = deque(maxlen=PATH_POSES)
         self.create_timer(1.0 / MARKER_HZ, self.publish_markers)
-        self.create_subscription(Twist, 'cmd_vel', self.on_cmd_vel, CMD_VEL_QOS)
+        self.create_subscription(Twist, 'cmd_vel', self.on_cmd_vel, messages.CMD_VEL_QOS)
         self.create_service(Trigger, '~/reset', self.on_reset)
         if self.settings.mode == 'lockstep':
             self.timer = self.create_timer(self.settings.lockstep_timeout, self.on_timeout)
@@ -125,7 +119,7 @@ class SimNode(Node):
 
     def on_cmd_vel(self, msg):
         try:
-            action = twist_to_action(msg)
+            action = messages.twist_to_action(msg)
         except ValueError as err:
             self.get_logger().warning(f'cmd_vel rejected, not moving: {err}',
                                       throttle_duration_sec=1.0)
@@ -170,8 +164,8 @@ class SimNode(Node):
 
     def publish_scan(self):
         stamp = self.get_clock().now().to_msg()
-        self.scan = scan_ranges(stamp, self.obs, self.config.min_range_m, self.config.max_range_m,
-                                self.settings.field_of_view)
+        self.scan = messages.scan_ranges(stamp, self.obs, self.config.min_range_m,
+                                         self.config.max_range_m, self.settings.field_of_view)
         for pub, msg in zip(self.sonar_pubs, self.scan, strict=True):
             pub.publish(msg)
         self.fresh = True
