@@ -34,6 +34,8 @@ class Fusion(StrEnum):
 
 
 FUSIONS = tuple(Fusion)
+# Bound once for the per-step code, as fql_sonar.actions does for Action (Python 3.11).
+PAPER, FQL, CRISP, PAPER_PROBE = FUSIONS
 CLOCKS = ('episode', 'total')
 # paper_probe probes one world at a time: runs.learn_probe_one.
 BATCHED_FUSIONS = (Fusion.PAPER, Fusion.FQL, Fusion.CRISP)
@@ -110,9 +112,9 @@ class BatchedAgent:
         paper_probe explores in `probe`, not here."""
         phi = np.ascontiguousarray(phi, dtype=float)
         fusion, eps0 = self.config.fusion, self.config.epsilon0
-        if not explore or fusion == Fusion.PAPER_PROBE or eps0 == 0:
+        if not explore or fusion == PAPER_PROBE or eps0 == 0:
             return greedy_actions(fusion, self.q, phi)
-        if fusion == Fusion.FQL:
+        if fusion == FQL:
             actions = np.empty(self.n, dtype=np.int64)
             local = np.empty((self.n, N_STATES), dtype=np.int64)
             u = self.rng.random((self.n, N_STATES))
@@ -129,12 +131,12 @@ class BatchedAgent:
         errors ((N, 27) for paper, one per active state; else (N,)). Advances the eq. 8
         clocks."""
         fusion = self.config.fusion
-        delta = np.zeros((self.n, N_STATES) if fusion == Fusion.PAPER else self.n)
-        if fusion == Fusion.PAPER_PROBE:  # Algorithm 1 learns from the probes only
+        delta = np.zeros((self.n, N_STATES) if fusion == PAPER else self.n)
+        if fusion == PAPER_PROBE:  # Algorithm 1 learns from the probes only
             self.clocks += 1
             return delta
         cfg = self.config
-        chosen = local if fusion == Fusion.FQL else np.asarray(actions, dtype=np.int64)
+        chosen = local if fusion == FQL else np.asarray(actions, dtype=np.int64)
         _UPDATE[fusion](self.q, np.ascontiguousarray(phi, dtype=float), chosen,
                          np.asarray(reward, dtype=float),
                          np.ascontiguousarray(phi_next, dtype=float),
@@ -147,11 +149,11 @@ def greedy_actions(fusion, q, phi):
     """What each of N tables q (N, 27, 3) does for phi (N, 27) with no exploration:
     (actions (N,), each state's local action (N, 27) for fql, else None)."""
     actions = np.empty(len(phi), dtype=np.int64)
-    if fusion == Fusion.FQL:
+    if fusion == FQL:
         local = np.empty((len(phi), N_STATES), dtype=np.int64)
         kernels.greedy_fql(q, phi, actions, local)
         return actions, local
-    greedy = kernels.greedy_crisp if fusion == Fusion.CRISP else kernels.greedy_paper
+    greedy = kernels.greedy_crisp if fusion == CRISP else kernels.greedy_paper
     greedy(q, phi, actions)
     return actions, None
 
@@ -203,7 +205,7 @@ class Agent:
         local = None if choice.local is None else choice.local[None]
         delta = self.batch.update(phi[None], [choice.action], local, [reward], phi_next[None],
                                   [terminated])[0]
-        return delta[phi > 0] if self.config.fusion == Fusion.PAPER else float(delta)
+        return delta[phi > 0] if self.config.fusion == PAPER else float(delta)
 
 
 def probe(agent, phi, world, fuzzify):
