@@ -3,7 +3,7 @@
 # A trained table (params/q_table.yaml) can be given as a second --params-file.
 /**/learner:
   ros__parameters:
-    fusion: fql               # agent variant: paper, fql or crisp (docs/results.md compares them)
+    fusion: fql               # how the rules fuse and learn: paper, fql or crisp (docs/results.md)
     alpha0: 0.05              # eq. 8: initial learning rate
     epsilon0: 0.02            # eq. 8: initial exploration rate
     gamma: 0.9                # discount factor (the paper gives none)
@@ -16,6 +16,9 @@
     collision_distance: 0.02  # m: a reading below this (or -inf) is a collision
     clear_distance: 0.15      # m: on the robot, turn away after a collision until all are above
     steps_per_episode: 100    # episode length; reaching it is truncation, not failure
+    commit_turns: false       # running a table (learning: false): no turn reverses the last
+                              # one before a forward step, so a memoryless table cannot dither
+                              # left-right; run_robot.sh sets true (docs/results.md: robustness)
     max_episodes: 0           # save and exit after this many episodes; 0 runs until Ctrl-C
     sensor_timeout: 0.5       # s without a whole scan before the robot is stopped
     sonar_hold_scans: 0       # sonar filter: hold the last near reading over this many lost
