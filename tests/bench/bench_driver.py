@@ -6,6 +6,7 @@
 import os
 import random
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -18,13 +19,12 @@ from sensor_msgs.msg import Range
 from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, action_to_twist
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / 'tests'))
+from helpers import exe  # noqa: E402  (finds installed executables with ament_index)
+
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(60, 101)))
 HANGUP_AFTER, HANGUP_FOR = 6.0, 2.0
-
-
-def exe(package, name):
-    return str(ROOT / 'ros2_ws' / 'install' / package / 'lib' / package / name)
 
 
 def main():

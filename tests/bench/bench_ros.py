@@ -3,7 +3,7 @@
     source ros2_ws/env.sh && python tests/bench/bench_ros.py
 
 Prints figures measured in one run (the machine is shared: compare the ratio).
-Targets: lockstep >= 40% of the ping-pong rate; decision p99 < 1 ms.
+Targets: lockstep >= 40% of the ping-pong rate; decision p99 < 0.5 ms.
 """
 
 import os
@@ -18,12 +18,11 @@ from std_msgs.msg import Float64MultiArray
 
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[1]
+sys.path.insert(0, str(ROOT / 'tests'))
+from helpers import exe  # noqa: E402  (finds installed executables with ament_index)
+
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(60, 101)))
-
-
-def exe(package, name):
-    return str(ROOT / 'ros2_ws' / 'install' / package / 'lib' / package / name)
 
 
 def pingpong(seconds=8):
@@ -76,4 +75,4 @@ if __name__ == '__main__':
     print(f'lockstep sim + learner:            {rate:8.0f} steps/s  '
           f'= {rate / ceiling:.0%} of ping-pong (target >= 40%)')
     print(f'learner decision latency:          p50 {p50:.3f} ms  p99 {p99:.3f} ms '
-          f'(target p99 < 1 ms)')
+          f'(target p99 < 0.5 ms)')

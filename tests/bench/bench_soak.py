@@ -19,11 +19,10 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / 'tests'))
+from helpers import exe  # noqa: E402  (finds installed executables with ament_index)
+
 TARGET_MB_PER_10MIN = 1.0
-
-
-def exe(package, name):
-    return str(ROOT / 'ros2_ws' / 'install' / package / 'lib' / package / name)
 
 
 def rss_mb(pid):
