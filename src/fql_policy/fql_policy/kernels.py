@@ -10,24 +10,9 @@ the bits that the numpy code they replaced gave.
 import numba
 import numpy as np
 
+from fql_sonar.kernels import sum_row
+
 _jit = numba.njit(cache=True, nogil=True)
-
-
-@_jit
-def _sum(x):
-    """x.sum() for a contiguous row of 8 to 128 values, in numpy's pairwise order."""
-    n = x.shape[0]
-    r = x[:8].copy()
-    i = 8
-    while i < n - n % 8:
-        for j in range(8):
-            r[j] += x[i + j]
-        i += 8
-    total = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
-    while i < n:
-        total += x[i]
-        i += 1
-    return total
 
 
 @_jit
@@ -119,7 +104,7 @@ def update_fql(q, phi, local, reward, phi_next, terminated, gamma, alpha0, t, cl
             now[s] = phi[n, s] * q[n, s, local[n, s]]
             ahead[s] = phi_next[n, s] * q[n, s].max()
         g = 0.0 if terminated[n] else gamma
-        delta[n] = reward[n] + g * _sum(ahead) - _sum(now)
+        delta[n] = reward[n] + g * sum_row(ahead) - sum_row(now)
         step = rate(alpha0, t[n]) * delta[n]
         for s in range(states):
             q[n, s, local[n, s]] += step * phi[n, s]
@@ -153,60 +138,3 @@ def update_crisp(q, phi, actions, reward, phi_next, terminated, gamma, alpha0, t
         delta[n] = reward[n] + g * q[n, _argmax(phi_next[n])].max() - q[n, s, a]
         q[n, s, a] += rate(alpha0, t[n]) * delta[n]
     clocks += 1
-
-
-# Fuzzification after eq. 5's exponential, which stays numpy's: numba's exp differs from
-# it in the last bit for about 1 argument in 20.
-
-@_jit
-def membership_exponents(ranges_m, min_m, max_m, lower, upper, lower_closed, upper_closed,
-                         centres, spread, out):
-    """out[n, k, j]: the exponent of reading k's membership in set j, -inf outside the
-    set's interval (exp gives 0). ranges_m (N, 3) in metres as `ranges.to_centimetres`
-    reads them; limits (1, 3) or (N, 3). False if a reading is NaN."""
-    lo, hi = lower[0], upper[upper.shape[0] - 1]
-    for n in range(ranges_m.shape[0]):
-        row = n if min_m.shape[0] > 1 else 0
-        for k in range(3):
-            r = ranges_m[n, k]
-            if np.isnan(r):
-                return False
-            cm = np.inf if r > max_m[row, k] else (0.0 if r < min_m[row, k] else r * 100.0)
-            d = min(max(cm, lo), hi)
-            for j in range(3):
-                above = d >= lower[j] if lower_closed[j] else d > lower[j]
-                below = d <= upper[j] if upper_closed[j] else d < upper[j]
-                x = d - centres[j]
-                out[n, k, j] = -(x * x) / spread if above and below else -np.inf
-    return True
-
-
-@_jit
-def _normalise(act):
-    total = _sum(act)
-    if not total > 0.0:
-        return False
-    for s in range(act.shape[0]):
-        act[s] /= total
-    return True
-
-
-@_jit
-def activations(mu, threshold, out):
-    """Normalised product activations of (left, front, right) memberships mu (N, 3, 3),
-    those below threshold zeroed (never the largest) and renormalised. False where a
-    scan activates nothing."""
-    for n in range(mu.shape[0]):
-        act = out[n]
-        for a in range(3):
-            for b in range(3):
-                for c in range(3):
-                    act[9 * a + 3 * b + c] = mu[n, 0, a] * mu[n, 1, b] * mu[n, 2, c]
-        if not _normalise(act):
-            return False
-        top = act.max()
-        for s in range(act.shape[0]):
-            if act[s] < threshold and act[s] < top:
-                act[s] = 0.0
-        _normalise(act)
-    return True

@@ -1,7 +1,6 @@
 import numpy as np
 import pytest
 
-from fql_policy import kernels
 from fql_policy.agent import Agent, AgentConfig, BatchedAgent
 from fql_policy.fuzzify import phi as fuzzify
 from fql_policy.runs import learn
@@ -42,10 +41,3 @@ def test_exploration_rate_follows_epsilon():
 def test_learn_refuses_the_probe_fusion():
     with pytest.raises(ValueError, match='learn_probe_one'):
         learn(WorldConfig(), AgentConfig('paper_probe'), [0], 1, lambda *_: None)
-
-
-@pytest.mark.parametrize('n', [8, 9, 15, 16, 27, 64, 81, 128])
-def test_kernel_sum_has_numpys_bits(n):
-    # The kernels replaced numpy reductions: their sums must round the same way.
-    rows = np.random.default_rng(n).random((2000, n)) * 1e3
-    assert [kernels._sum(r) for r in rows] == rows.sum(axis=1).tolist()

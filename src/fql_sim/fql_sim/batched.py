@@ -1,7 +1,7 @@
 """N independent grid worlds stepped at once with numpy, for the experiments.
 
-Both motion modes: grid (flat ray tables) and continuous (the maps stacked in one
-grid, every world's rays cast in one call).
+Both motion modes: grid (flat tables, filled as the robots reach new cells) and
+continuous (the maps stacked in one grid, every world's rays cast in one call).
 
 World n behaves exactly like `GridWorld(config, seed=seeds[n])` (or with
 `world_map=maps[n]`) that is reset whenever its episode ends: the batched world
@@ -15,6 +15,7 @@ from fql_sim import motion
 from fql_sim.config import WorldConfig
 from fql_sim.maps import make_map, random_start
 from fql_sim.sonar import FaultDraws, add_faults, contact_reading
+from fql_sim.tables import cell_tables, geometry
 from fql_sonar.actions import FORWARD
 from fql_sonar.reward import sonar_reward, step_reward
 
@@ -41,17 +42,25 @@ class BatchedGridWorld:
         self.cells = np.zeros((self.n, 2), dtype=int)
         self.headings = np.zeros(self.n, dtype=int)
         self.steps = np.zeros(self.n, dtype=int)
+        self.stacked = np.concatenate([m.grid for m in stack])
+        self.row0 = self.map_index * self.h
         if self.config.continuous:
-            self.stacked = np.concatenate([m.grid for m in stack])
-            self.row0 = self.map_index * self.h
             self.xy = np.zeros((self.n, 2))
             self.theta = np.zeros(self.n)
             return
-        # Flat tables indexed by ((map * K + heading) * H + i) * W + j.
-        self.sonar = np.stack([m.sonar_m.transpose(0, 2, 3, 1) for m in stack]).reshape(-1, 3)
-        self.blocked = np.stack([m.blocked for m in stack]).ravel()
-        self.rewards = np.stack([m.sonar_rewards for m in stack]).ravel()
-        self.moves = stack[0].moves
+        # What each pose reads, at rows slot * K + heading of flat tables: a cell (all its
+        # headings) gets a slot when a robot first stands on it, so new maps cost what
+        # their robots visit. Maps whose tables are built already lend them.
+        self.slot = np.full((len(stack), self.h, self.w), -1)
+        self.sonar, self.blocked, self.rewards = np.empty((0, 3)), np.empty(0, bool), np.empty(0)
+        self.used = 0
+        for k, m in enumerate(stack):
+            if 'tables' in m.__dict__:
+                cells = self.h * self.w
+                per_cell = (np.moveaxis(x, 0, 2).reshape((cells,) + x.shape[:1] + x.shape[3:])
+                            for x in m.tables)  # (K, H, W, ...) -> (H * W, K, ...)
+                self._store(np.full(cells, k), *np.divmod(np.arange(cells), self.w), *per_cell)
+        self.moves = geometry(self.config).moves
 
     def reset(self):
         for n in range(self.n):
@@ -69,9 +78,29 @@ class BatchedGridWorld:
 
     def _flat(self, idx):
         """Row in the flat tables of the worlds `idx` (a slice or an index array)."""
-        cells = self.cells[idx]
-        base = (self.map_index[idx] * self.k + self.headings[idx]) * self.h
-        return (base + cells[:, 0]) * self.w + cells[:, 1]
+        cells, maps = self.cells[idx], self.map_index[idx]
+        slots = self.slot[maps, cells[:, 0], cells[:, 1]]
+        new = slots < 0
+        if new.any():
+            key = np.unique((maps[new] * self.h + cells[new, 0]) * self.w + cells[new, 1])
+            m, i, j = np.unravel_index(key, self.slot.shape)
+            self._store(m, i, j, *cell_tables(self.stacked, self.config, i, j, m * self.h))
+            slots = self.slot[maps, cells[:, 0], cells[:, 1]]
+        return slots * self.k + self.headings[idx]
+
+    def _store(self, maps, i, j, sonar, blocked, rewards):
+        """Slots for cells (maps, i, j), and their tables, each (n, K, ...)."""
+        end = self.used + len(maps)
+        if end * self.k > len(self.rewards):  # grow by doubling: amortised O(1) a cell
+            size = 2 * end * self.k
+            self.sonar = np.concatenate([self.sonar, np.empty((size - len(self.sonar), 3))])
+            self.blocked = np.concatenate([self.blocked, np.empty(size - len(self.blocked), bool)])
+            self.rewards = np.concatenate([self.rewards, np.empty(size - len(self.rewards))])
+        rows = slice(self.used * self.k, end * self.k)
+        self.sonar[rows] = sonar.reshape(-1, 3)
+        self.blocked[rows], self.rewards[rows] = blocked.ravel(), rewards.ravel()
+        self.slot[maps, i, j] = np.arange(self.used, end)
+        self.used = end
 
     def _observe(self, idx, flat=None):
         if self.config.continuous:
@@ -79,7 +108,8 @@ class BatchedGridWorld:
             obs = motion.sense(self.stacked, self.config, xy[:, 0], xy[:, 1], self.theta[idx],
                                self.row0[idx])
         else:
-            obs = self.sonar[self._flat(idx) if flat is None else flat]
+            flat = self._flat(idx) if flat is None else flat  # before the tables: it may grow them
+            obs = self.sonar[flat]
         if self.config.noisy:
             obs = add_faults(obs, self.config, self.faults.take(np.arange(self.n)[idx]))
         return obs
@@ -96,7 +126,8 @@ class BatchedGridWorld:
             flat = None
         else:
             fwd = actions == FORWARD
-            collided = fwd & self.blocked[self._flat(everyone)]
+            here = self._flat(everyone)
+            collided = fwd & self.blocked[here]
             move = fwd & ~collided
             self.cells[move] += self.moves[self.headings[move]]
             self.headings = (self.headings + _TURN[actions]) % self.k

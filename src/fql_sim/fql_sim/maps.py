@@ -1,17 +1,17 @@
 """Occupancy maps: 0 free, 1 obstacle, walls on the border; and a world's map with its
-ray tables (WorldMap), shared by the worlds that run on it.
+tables (WorldMap), shared by the worlds that run on it.
 
 Row i, column j is the cell whose centre is at x = (j + 0.5) * cell, y = (i + 0.5) * cell.
 """
 
-from dataclasses import dataclass, field
+import functools
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from fql_sim.config import WorldConfig
-from fql_sim.rays import ray_hits
-from fql_sim.sonar import heard, sonar_rays
+from fql_sim.tables import cell_tables, geometry
 from fql_sonar.reward import sonar_reward, step_reward
 
 
@@ -67,13 +67,11 @@ def load_map(path):
 
 @dataclass
 class WorldMap:
-    """A grid and, for grid motion, its ray tables; shared by worlds on the same map."""
+    """A grid and, for grid motion, its tables (built on first use); shared by worlds on
+    the same map."""
 
     grid: np.ndarray
     config: WorldConfig
-    sonar_m: np.ndarray = field(init=False)  # (headings, 3, H, W) ranges in metres
-    moves: np.ndarray = field(init=False)  # (headings, 2) cell offsets (di, dj)
-    blocked: np.ndarray = field(init=False)  # (headings, H, W) forward would collide
 
     def __post_init__(self):
         cfg = self.config
@@ -90,31 +88,27 @@ class WorldMap:
                 self.start_cells = np.argwhere(clear)
         # At contact the sonars that look along the heading read 0 (too close).
         self.contact = np.abs(np.asarray(cfg.sonar_angles_deg)) < 1e-9
-        if not cfg.continuous:  # continuous motion casts its rays at every step
-            self._tables()
 
-    def _tables(self):
-        cfg = self.config
-        heading = np.radians(cfg.turn_deg) * np.arange(cfg.headings)
-        rays = sonar_rays(cfg, heading)  # (headings, 3, cone rays)
-        # Cast each direction once: sonars of one heading look where others' front does.
-        angles = np.concatenate([rays.ravel(), heading])
-        keys = np.round(np.mod(angles, 2 * np.pi), 9) % np.round(2 * np.pi, 9)
-        _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
-        max_cells = cfg.max_range_m / cfg.cell_m
-        dist, kind = ray_hits(self.grid, angles[first], max_cells + 2 * cfg.forward_cells)
-        table, kind = dist[inverse], kind[inverse]
-        n_sonar = rays.size
-        shape = rays.shape + self.grid.shape
-        self.sonar_m = heard(table[:n_sonar].reshape(shape), kind[:n_sonar].reshape(shape),
-                             rays, cfg, axis=2)
-        steps = cfg.forward_cells * np.stack([np.sin(heading), np.cos(heading)], axis=1)
-        self.moves = np.rint(steps).astype(int)
-        step_len = np.hypot(self.moves[:, 0], self.moves[:, 1])
-        self.blocked = table[n_sonar:] < step_len[:, None, None]
-        # Without noise a pose always reads the same, so its sonar reward is a lookup.
-        self.sonar_rewards = sonar_reward(self.sonar_m.transpose(0, 2, 3, 1),
-                                          cfg.min_range_m, cfg.max_range_m)
+    @functools.cached_property
+    def tables(self):
+        """(sonar_m (K, H, W, 3) ranges in metres, blocked (K, H, W): forward would
+        collide, sonar_rewards (K, H, W): without noise a pose always reads the same)."""
+        h, w = self.grid.shape
+        rows, cols = np.divmod(np.arange(h * w), w)
+        return tuple(np.ascontiguousarray(np.moveaxis(x.reshape((h, w) + x.shape[1:]), 2, 0))
+                     for x in cell_tables(self.grid, self.config, rows, cols))
+
+    @property
+    def sonar_m(self):
+        return self.tables[0]
+
+    @property
+    def blocked(self):
+        return self.tables[1]
+
+    @property
+    def moves(self):
+        return geometry(self.config).moves
 
     def reward(self, obs_m, collided, turned, heading, i, j):
         """The step reward at pose (heading, i, j); obs_m, what the robot read there,
@@ -123,7 +117,7 @@ class WorldMap:
         if cfg.noisy or cfg.continuous:
             sonar = sonar_reward(obs_m, cfg.min_range_m, cfg.max_range_m)
         else:
-            sonar = self.sonar_rewards[heading, i, j]
+            sonar = self.tables[2][heading, i, j]
         return step_reward(sonar, collided, turned, cfg.reward)
 
 

@@ -68,44 +68,47 @@ def _occupied(grid, i, j):
 
 @numba.njit(cache=True, nogil=True)
 def _cast(grid, u, v, dx, dy, max_cells, row0, dist, kind):
-    h, w = grid.shape
     for r in range(len(u)):
-        j, i = int(np.floor(u[r])), int(np.floor(v[r]))
-        fx, fy = u[r] - j, v[r] - i
-        i += row0[r]
-        dist[r], kind[r] = np.inf, CORNER
-        if 0 <= i < h and 0 <= j < w and grid[i, j] == 1:
-            dist[r] = 0.0
-            continue
-        ex = 0.0 if abs(dx[r]) < 1e-12 else dx[r]
-        ey = 0.0 if abs(dy[r]) < 1e-12 else dy[r]
-        sx, tdx, tx = _axis(ex, fx)
-        sy, tdy, ty = _axis(ey, fy)
-        while True:
-            t = min(tx, ty)
-            if t > max_cells:
-                break
-            step_x, step_y = tx <= t + _EPS, ty <= t + _EPS
-            occ_x = step_x and _occupied(grid, i, j + sx)
-            occ_y = step_y and _occupied(grid, i + sy, j)
-            occ_d = step_x and step_y and _occupied(grid, i + sy, j + sx)
-            if occ_x or occ_y or occ_d:
-                dist[r] = t
-                if not (step_x and step_y):
-                    kind[r] = X_FACE if occ_x else Y_FACE
-                elif occ_x and occ_d and not occ_y:
-                    # Through a grid point, a wall that goes on past it is a flat face;
-                    # two walls meeting, or a lone edge, reflect from any angle.
-                    kind[r] = X_FACE
-                elif occ_y and occ_d and not occ_x:
-                    kind[r] = Y_FACE
-                break
-            if step_y:
-                i, ty = i + sy, ty + tdy
-            if step_x:
-                j, tx = j + sx, tx + tdx
-            if not (0 <= i < h and 0 <= j < w):
-                break
+        dist[r], kind[r] = cast_one(grid, u[r], v[r], dx[r], dy[r], max_cells, row0[r])
+
+
+@numba.njit(cache=True, nogil=True)
+def cast_one(grid, u, v, dx, dy, max_cells, row0):
+    """One ray of `cast`: (distance in cells, hit kind)."""
+    h, w = grid.shape
+    j, i = int(np.floor(u)), int(np.floor(v))
+    fx, fy = u - j, v - i
+    i += row0
+    if 0 <= i < h and 0 <= j < w and grid[i, j] == 1:
+        return 0.0, CORNER
+    ex = 0.0 if abs(dx) < 1e-12 else dx
+    ey = 0.0 if abs(dy) < 1e-12 else dy
+    sx, tdx, tx = _axis(ex, fx)
+    sy, tdy, ty = _axis(ey, fy)
+    while True:
+        t = min(tx, ty)
+        if t > max_cells:
+            return np.inf, CORNER
+        step_x, step_y = tx <= t + _EPS, ty <= t + _EPS
+        occ_x = step_x and _occupied(grid, i, j + sx)
+        occ_y = step_y and _occupied(grid, i + sy, j)
+        occ_d = step_x and step_y and _occupied(grid, i + sy, j + sx)
+        if occ_x or occ_y or occ_d:
+            if not (step_x and step_y):
+                return t, (X_FACE if occ_x else Y_FACE)
+            if occ_x and occ_d and not occ_y:
+                # Through a grid point, a wall that goes on past it is a flat face;
+                # two walls meeting, or a lone edge, reflect from any angle.
+                return t, X_FACE
+            if occ_y and occ_d and not occ_x:
+                return t, Y_FACE
+            return t, CORNER
+        if step_y:
+            i, ty = i + sy, ty + tdy
+        if step_x:
+            j, tx = j + sx, tx + tdx
+        if not (0 <= i < h and 0 <= j < w):
+            return np.inf, CORNER
 
 
 def incidence_deg(angles, kind):

@@ -87,8 +87,12 @@ def heard(dist_cells, kind, angles, config, axis):
     echo off a flat face met past specular_deg, the nearest echo wins, quantised,
     +inf past the max range."""
     echo = incidence_deg(angles, kind) <= config.specular_deg + 1e-9
-    nearest = np.where(echo, dist_cells, np.inf).min(axis=axis)
-    range_m = quantise(nearest * config.cell_m, config.quantum_m)
+    return metres(np.where(echo, dist_cells, np.inf).min(axis=axis), config)
+
+
+def metres(nearest_cells, config):
+    """Readings from the nearest echoes in cells: quantised, +inf past the max range."""
+    range_m = quantise(nearest_cells * config.cell_m, config.quantum_m)
     return np.where(range_m > config.max_range_m, np.inf, range_m)
 
 

@@ -48,7 +48,7 @@ class GridWorld:
         # Python scalars and row-major views: a grid step is a handful of lookups.
         self._map = world_map
         if not self.config.continuous:
-            self._sonar = np.ascontiguousarray(world_map.sonar_m.transpose(0, 2, 3, 1))
+            self._sonar = world_map.sonar_m
             self._moves = [tuple(int(v) for v in m) for m in world_map.moves]
 
     @property

@@ -5,8 +5,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fql_sonar.fuzzy import fuzzy_reward
-from fql_sonar.ranges import to_centimetres
+from fql_sonar import kernels
+from fql_sonar.fuzzy import STATE_REWARDS
+from fql_sonar.ranges import fuzzy_memberships
 
 
 @dataclass(frozen=True)
@@ -28,8 +29,13 @@ PAPER_REWARD = RewardConfig(turn_cost=0.0)
 
 
 def sonar_reward(ranges_m, min_range_m, max_range_m):
-    """Eqs. 6-7 of what the sonars read (metres, REP 117); shape ranges.shape[:-1]."""
-    return fuzzy_reward(to_centimetres(ranges_m, min_range_m, max_range_m))
+    """Eqs. 6-7 of what the sonars read (metres, REP 117); shape ranges.shape[:-1], NaN
+    where a reading is NaN. The bits of `fuzzy.fuzzy_reward(to_centimetres(...))`."""
+    mu, _ = fuzzy_memberships(ranges_m, min_range_m, max_range_m)
+    out = np.empty(len(mu))
+    if not kernels.rewards(mu, STATE_REWARDS, out):
+        raise ValueError('activations have a zero total: invalid scan')
+    return out.reshape(np.shape(ranges_m)[:-1])[()]
 
 
 def step_reward(sonar_value, collided, turned, config=RewardConfig()):

@@ -3,12 +3,52 @@ import math
 import numpy as np
 import pytest
 
+from fql_sonar.fuzzy import fuzzy_reward
+from fql_sonar.kernels import sum_row
+from fql_sonar.ranges import to_centimetres
 from fql_sonar.reward import RewardConfig, sonar_reward, step_reward
+
+
+def scans(n, seed=0):
+    rng = np.random.default_rng(seed)
+    x = rng.uniform(-0.1, 3.0, size=(n, 3))
+    x[rng.random(x.shape) < 0.05] = np.inf
+    x[rng.random(x.shape) < 0.02] = -np.inf
+    return x
 
 
 def test_sonar_reward_of_a_scan_in_metres():
     assert sonar_reward([2.5, math.inf, 3.0], 0.02, 2.5) == 20.0  # all far
     assert sonar_reward([2.5, -math.inf, 2.5], 0.02, 2.5) == pytest.approx(20 * math.exp(-2))
+
+
+def test_compiled_reward_has_the_numpy_models_bits():
+    x = scans(50_000)
+    assert np.array_equal(sonar_reward(x, 0.02, 2.5), fuzzy_reward(to_centimetres(x, 0.02, 2.5)))
+    # Every half centimetre, and the set edges (25, 100, 150, 225 cm) where memberships jump.
+    cm = np.arange(0.0, 2.6, 0.005)
+    grid = np.stack(np.meshgrid(cm, cm[::7], cm[::11]), axis=-1).reshape(4, -1, 3)
+    reference = fuzzy_reward(to_centimetres(grid, 0.02, 4.0))
+    assert np.array_equal(sonar_reward(grid, 0.02, 4.0), reference)
+    one = sonar_reward(x[5], 0.02, 2.5)
+    assert np.ndim(one) == 0 and one == fuzzy_reward(to_centimetres(x[5], 0.02, 2.5))
+
+
+def test_nan_reading_gives_a_nan_reward_and_bad_limits_an_error():
+    x = scans(10, seed=2)
+    x[4, 2] = np.nan
+    got = sonar_reward(x, 0.02, 2.5)
+    assert np.isnan(got[4]) and np.isfinite(np.delete(got, 4)).all()
+    with pytest.raises(ValueError, match='range limits'):
+        sonar_reward(x, 0.5, 0.5)
+
+
+@pytest.mark.parametrize('n', [8, 9, 15, 16, 27, 64, 81, 128])
+def test_kernel_sum_has_numpys_bits(n):
+    # The kernels replaced numpy reductions: their sums must round the same way.
+    rows = np.random.default_rng(n).random((2000, n)) * 1e3
+    assert [sum_row(r) for r in rows] == rows.sum(axis=1).tolist()
+
 
 
 @pytest.mark.parametrize(('collided', 'turned', 'fuzzy', 'expected'), [

@@ -1,0 +1,112 @@
+"""Eqs. 5-7 of `fql_sonar.fuzzy` for readings in metres, compiled, with its bits.
+
+numpy keeps eq. 5's exponential: numba's exp differs from it in the last bit for about
+1 argument in 20. Sums over the 27 states add in numpy's pairwise order.
+"""
+
+import numba
+import numpy as np
+
+_jit = numba.njit(cache=True, nogil=True)
+
+
+@_jit
+def sum_row(x):
+    """x.sum() for a contiguous row of 8 to 128 values, in numpy's pairwise order: eight
+    running sums, combined as a tree, then the tail. Scalars, not an array: no allocation."""
+    n = x.shape[0]
+    r0, r1, r2, r3, r4, r5, r6, r7 = x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7]
+    i = 8
+    while i < n - n % 8:
+        r0 += x[i]
+        r1 += x[i + 1]
+        r2 += x[i + 2]
+        r3 += x[i + 3]
+        r4 += x[i + 4]
+        r5 += x[i + 5]
+        r6 += x[i + 6]
+        r7 += x[i + 7]
+        i += 8
+    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        total += x[i]
+        i += 1
+    return total
+
+
+@_jit
+def membership_exponents(ranges_m, min_m, max_m, lower, upper, lower_closed, upper_closed,
+                         centres, spread, out):
+    """out[n, k, j]: the exponent of reading k's membership in set j, -inf outside the
+    set's interval (exp gives 0), NaN for a NaN reading. ranges_m (N, 3) in metres as
+    `ranges.to_centimetres` reads them; limits (1, 3) or (N, 3). False if a reading is NaN."""
+    lo, hi = lower[0], upper[upper.shape[0] - 1]
+    valid = True
+    for n in range(ranges_m.shape[0]):
+        row = n if min_m.shape[0] > 1 else 0
+        for k in range(3):
+            r = ranges_m[n, k]
+            if np.isnan(r):
+                out[n, k, :] = np.nan
+                valid = False
+                continue
+            cm = np.inf if r > max_m[row, k] else (0.0 if r < min_m[row, k] else r * 100.0)
+            d = min(max(cm, lo), hi)
+            for j in range(3):
+                above = d >= lower[j] if lower_closed[j] else d > lower[j]
+                below = d <= upper[j] if upper_closed[j] else d < upper[j]
+                x = d - centres[j]
+                out[n, k, j] = -(x * x) / spread if above and below else -np.inf
+    return valid
+
+
+@_jit
+def _products(mu, act):
+    """The 27 product activations of (left, front, right) memberships mu (3, 3)."""
+    for a in range(3):
+        for b in range(3):
+            for c in range(3):
+                act[9 * a + 3 * b + c] = mu[0, a] * mu[1, b] * mu[2, c]
+
+
+@_jit
+def _normalise(act):
+    total = sum_row(act)
+    if not total > 0.0:
+        return False
+    for s in range(act.shape[0]):
+        act[s] /= total
+    return True
+
+
+@_jit
+def activations(mu, threshold, out):
+    """Normalised product activations of memberships mu (N, 3, 3), those below threshold
+    zeroed (never the largest) and renormalised. False where a scan activates nothing."""
+    for n in range(mu.shape[0]):
+        act = out[n]
+        _products(mu[n], act)
+        if not _normalise(act):
+            return False
+        top = act.max()
+        for s in range(act.shape[0]):
+            if act[s] < threshold and act[s] < top:
+                act[s] = 0.0
+        _normalise(act)
+    return True
+
+
+@_jit
+def rewards(mu, state_rewards, out):
+    """Eq. 6's activation-weighted mean of state_rewards (27,) for memberships mu (N, 3, 3);
+    NaN memberships give NaN. False where a scan activates nothing."""
+    act, weighted = np.empty(27), np.empty(27)
+    for n in range(mu.shape[0]):
+        _products(mu[n], act)
+        for s in range(27):
+            weighted[s] = act[s] * state_rewards[s]
+        total = sum_row(act)
+        if total == 0.0:
+            return False
+        out[n] = sum_row(weighted) / total
+    return True
