@@ -18,8 +18,8 @@ import numpy as np  # noqa: E402
 from fql_policy.agent import Agent, AgentConfig, BatchedAgent  # noqa: E402
 from fql_policy.evaluate import EVAL_SEED, run_episodes  # noqa: E402
 from fql_policy.fuzzify import Fuzzifier  # noqa: E402
-from fql_policy.fuzzify import phi as fuzzify  # noqa: E402
 from fql_policy.policies import greedy  # noqa: E402
+from fql_policy.runs import Curves, learn_compiled, learn_stepped, quiet  # noqa: E402
 from fql_policy.train import main as train_main  # noqa: E402
 from fql_sim.batched import BatchedGridWorld  # noqa: E402
 from fql_sim.config import WorldConfig  # noqa: E402
@@ -64,22 +64,16 @@ def batched(forward_share, cfg=None, n=1024, maps=16, steps=300):
     return steps * n / (time.perf_counter() - t0)
 
 
-def batched_learning(n=1024, maps=16, steps=300):
-    """The learn loop's work per step: fuzzify, act, step, fuzzify, update (fql)."""
+def batched_learning(learner, n=1024, maps=16, episodes=3):
+    """runs.learn's work (fql, fuzzify included) on shared maps, with either loop."""
     cfg = WorldConfig()
     shared = [make_map(cfg, np.random.default_rng(s)) for s in range(maps)]
     world = BatchedGridWorld(cfg, range(n), maps=[shared[k % maps] for k in range(n)])
     agent = BatchedAgent(AgentConfig(), n, seed=0)
-    phi = fuzzify(world.reset())
     t0 = time.perf_counter()
-    for _ in range(steps):
-        actions, local = agent.act(phi)
-        obs, reward, terminated, truncated, info = world.step(actions)
-        phi_next = fuzzify(info['final_obs'])
-        agent.update(phi, actions, local, reward, phi_next, terminated)
-        agent.begin_episodes(terminated | truncated)
-        phi = fuzzify(obs)
-    return steps * n / (time.perf_counter() - t0)
+    args = (None,) if learner is learn_stepped else ()
+    learner(world, agent, Curves(n, episodes), quiet, *args)
+    return agent.steps.sum() / (time.perf_counter() - t0)
 
 
 def greedy_evaluation(episodes=512, steps_per_episode=400):
@@ -106,8 +100,9 @@ if __name__ == '__main__':
         bare[share] = batched(share)
         print(f'batched, 1024 worlds, random actions, {share:.0%} forward: '
               f'{bare[share]:12,.0f} env-steps/s')
-    print(f'batched, 1024 worlds, learning (fql, fuzzify included): '
-          f'{batched_learning():12,.0f} env-steps/s (target 2,000,000)')
+    for learner in (learn_stepped, learn_compiled):
+        print(f'batched, 1024 worlds, learning (fql, fuzzify included), {learner.__name__}: '
+              f'{batched_learning(learner):12,.0f} env-steps/s (target 2,000,000)')
     evaluation = greedy_evaluation()
     print(f'greedy evaluation, 512 new maps x 400 steps, maps built: {evaluation:12,.0f} '
           f'env-steps/s = {evaluation / bare[0.8]:.3f} of the bare world at 80% forward '

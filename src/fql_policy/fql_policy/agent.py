@@ -117,14 +117,17 @@ class BatchedAgent:
         if fusion == FQL:
             actions = np.empty(self.n, dtype=np.int64)
             local = np.empty((self.n, N_STATES), dtype=np.int64)
-            u = self.rng.random((self.n, N_STATES))
-            rand = self.rng.integers(N_ACTIONS, size=(self.n, N_STATES))
-            kernels.explore_fql(self.q, phi, eps0, self.t, u, rand, actions, local)
+            kernels.explore_fql(self.q, phi, eps0, self.t, *self.draws(), actions, local)
             return actions, local
         actions, _ = greedy_actions(fusion, self.q, phi)
-        u = self.rng.random(self.n)
-        kernels.explore_flip(eps0, self.t, u, self.rng.integers(N_ACTIONS, size=self.n), actions)
+        kernels.explore_flip(eps0, self.t, *self.draws(), actions)
         return actions, None
+
+    def draws(self):
+        """One step's exploration draws (uniforms, random actions): per state for fql,
+        per agent for paper and crisp."""
+        shape = (self.n, N_STATES) if self.config.fusion == FQL else self.n
+        return self.rng.random(shape), self.rng.integers(N_ACTIONS, size=shape)
 
     def update(self, phi, actions, local, reward, phi_next, terminated):
         """One learning step of every agent (reward and terminated (N,)); returns the TD

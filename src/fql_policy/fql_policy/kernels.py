@@ -10,9 +10,11 @@ the bits that the numpy code they replaced gave.
 import numba
 import numpy as np
 
+from fql_sim.batched import grid_move
 from fql_sonar.kernels import sum_row
 
 _jit = numba.njit(cache=True, nogil=True)
+_inline = numba.njit(cache=True, nogil=True, inline='always')
 
 
 @_jit
@@ -25,11 +27,40 @@ def _argmax(row):
 
 
 @_jit
+def _best(a0, a1, a2):
+    """The argmax of three values, the first on a tie."""
+    if a1 > a0:
+        return 2 if a2 > a1 else 1
+    return 2 if a2 > a0 else 0
+
+
+# Inlined: a call that passes an array counts references to it, which costs five times the
+# comparisons.
+
+@_inline
+def _row_best(q, n, s):
+    """_argmax(q[n, s])."""
+    return _best(q[n, s, 0], q[n, s, 1], q[n, s, 2])
+
+
+@_inline
+def _top(q, n, s):
+    """q[n, s].max()."""
+    return max(q[n, s, 0], q[n, s, 1], q[n, s, 2])
+
+
+@_jit
 def _vote(phi, local):
-    votes = np.zeros(3)
+    """The action with the most activation behind it (the first on a tie). Each state adds
+    phi_s to its action's sum and +0.0, which changes no sum, to the others: the actions
+    of a learning table are a coin toss, and a branch on them costs twice the vote."""
+    v0 = v1 = v2 = 0.0
     for s in range(phi.shape[0]):
-        votes[local[s]] += phi[s]
-    return _argmax(votes)
+        a, p = local[s], phi[s]
+        v0 += p * (a == 0)
+        v1 += p * (a == 1)
+        v2 += p * (a == 2)
+    return _best(v0, v1, v2)
 
 
 @_jit
@@ -49,7 +80,7 @@ def greedy_fql(q, phi, actions, local):
     """Each state's greedy action, and their activation-weighted vote."""
     for n in range(q.shape[0]):
         for s in range(q.shape[1]):
-            local[n, s] = _argmax(q[n, s])
+            local[n, s] = _row_best(q, n, s)
         actions[n] = _vote(phi[n], local[n])
 
 
@@ -59,7 +90,7 @@ def explore_fql(q, phi, epsilon0, t, u, rand, actions, local):
     for n in range(q.shape[0]):
         eps = rate(epsilon0, t[n])
         for s in range(q.shape[1]):
-            local[n, s] = rand[n, s] if u[n, s] < eps else _argmax(q[n, s])
+            local[n, s] = rand[n, s] if u[n, s] < eps else _row_best(q, n, s)
         actions[n] = _vote(phi[n], local[n])
 
 
@@ -88,7 +119,7 @@ def greedy_paper(q, phi, actions):
 @_jit
 def greedy_crisp(q, phi, actions):
     for n in range(q.shape[0]):
-        actions[n] = _argmax(q[n, _argmax(phi[n])])
+        actions[n] = _row_best(q, n, _argmax(phi[n]))
 
 
 # The updates: agent n learns with alpha from its clock t[n], bootstraps unless
@@ -102,7 +133,7 @@ def update_fql(q, phi, local, reward, phi_next, terminated, gamma, alpha0, t, cl
     for n in range(q.shape[0]):
         for s in range(states):
             now[s] = phi[n, s] * q[n, s, local[n, s]]
-            ahead[s] = phi_next[n, s] * q[n, s].max()
+            ahead[s] = phi_next[n, s] * _top(q, n, s)
         g = 0.0 if terminated[n] else gamma
         delta[n] = reward[n] + g * sum_row(ahead) - sum_row(now)
         step = rate(alpha0, t[n]) * delta[n]
@@ -119,7 +150,7 @@ def update_paper(q, phi, actions, reward, phi_next, terminated, gamma, alpha0, t
     for n in range(q.shape[0]):
         a, alpha = actions[n], rate(alpha0, t[n])
         g = 0.0 if terminated[n] else gamma
-        target = reward[n] + g * q[n, _argmax(phi_next[n])].max()
+        target = reward[n] + g * _top(q, n, _argmax(phi_next[n]))
         for s in range(q.shape[1]):
             delta[n, s] = 0.0
             if phi[n, s] > 0.0:
@@ -135,6 +166,64 @@ def update_crisp(q, phi, actions, reward, phi_next, terminated, gamma, alpha0, t
     for n in range(q.shape[0]):
         s, a = _argmax(phi[n]), actions[n]
         g = 0.0 if terminated[n] else gamma
-        delta[n] = reward[n] + g * q[n, _argmax(phi_next[n])].max() - q[n, s, a]
+        delta[n] = reward[n] + g * _top(q, n, _argmax(phi_next[n])) - q[n, s, a]
         q[n, s, a] += rate(alpha0, t[n]) * delta[n]
     clocks += 1
+
+
+# One learning step of N agents in N noise-free grid worlds whose every cell's tables are
+# built: act, move, reward, update, with no Python in between. The agents' fusion is a
+# code (FUSION_CODES); the exploration draws are the ones BatchedAgent.act would take.
+
+FUSION_CODES = {'paper': 0, 'fql': 1, 'crisp': 2}
+
+
+@_inline
+def _copy_row(source, row, target, n):
+    """target[n] = source[row], element by element: a slice would be two views a call."""
+    for s in range(source.shape[1]):
+        target[n, s] = source[row, s]
+
+
+@_jit
+def grid_learn_step(fusion, q, phi_rows, u, rand, epsilon0, alpha0, gamma, t, clocks,
+                    rows, slot, map_index, cells, headings, steps, blocked, rewards, moves,
+                    fuzzy, penalty, turn_cost, horizon,
+                    phi, phi_next, actions, local, reward, collided, truncated, delta):
+    """rows (N,): each world's table row, in and out; phi_rows: each row's phi. The draws
+    u and rand are (N, 27) for fql, (N, 1) for the others; delta (N, 27) gets the TD
+    errors (column 0 for fql and crisp)."""
+    n_worlds, k = rows.shape[0], moves.shape[0]
+    for n in range(n_worlds):
+        _copy_row(phi_rows, rows[n], phi, n)
+    explore = epsilon0 > 0.0
+    if fusion == 1:
+        if explore:
+            explore_fql(q, phi, epsilon0, t, u, rand, actions, local)
+        else:
+            greedy_fql(q, phi, actions, local)
+    else:
+        if fusion == 0:
+            greedy_paper(q, phi, actions)
+        else:
+            greedy_crisp(q, phi, actions)
+        if explore:
+            explore_flip(epsilon0, t, u[:, 0], rand[:, 0], actions)
+    grid_move(actions, rows, blocked, moves, k, cells, headings, collided)
+    for n in range(n_worlds):
+        steps[n] += 1
+        rows[n] = slot[map_index[n], cells[n, 0], cells[n, 1]] * k + headings[n]
+        _copy_row(phi_rows, rows[n], phi_next, n)
+        turned = 1.0 if actions[n] != 0 else 0.0
+        reward[n] = penalty if collided[n] else (
+            (rewards[rows[n]] if fuzzy else 0.0) - turn_cost * turned)
+        truncated[n] = not collided[n] and steps[n] >= horizon
+    if fusion == 1:
+        update_fql(q, phi, local, reward, phi_next, collided, gamma, alpha0, t, clocks,
+                   delta[:, 0])
+    elif fusion == 0:
+        update_paper(q, phi, actions, reward, phi_next, collided, gamma, alpha0, t, clocks,
+                     delta)
+    else:
+        update_crisp(q, phi, actions, reward, phi_next, collided, gamma, alpha0, t, clocks,
+                     delta[:, 0])

@@ -6,12 +6,14 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
+from fql_policy import kernels
 from fql_policy.agent import BATCHED_FUSIONS, Agent, BatchedAgent, probe
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.fuzzify import phi as fuzzify
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.world import GridWorld
-from fql_sonar.actions import FORWARD
+from fql_sonar.actions import FORWARD_ID
+from fql_sonar.fuzzy import N_STATES
 from fql_sonar.sonar_filter import SonarFilter
 
 CURVE_METRICS = ('reward', 'steps', 'collision', 'forward')
@@ -23,39 +25,71 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None):
     episodes) and the final Q-tables (seeds, 27, 3)."""
     if agent_cfg.fusion not in BATCHED_FUSIONS:
         raise ValueError(f'learn runs {BATCHED_FUSIONS}; {agent_cfg.fusion}: learn_probe_one')
-    n = len(seeds)
     world = BatchedGridWorld(world_cfg, seeds)
-    filt = SonarFilter(sonar_filter, (n, 3)) if sonar_filter else None
-    agent = BatchedAgent(agent_cfg, n, seed=seeds[0] + 7919)
-    out = {k: np.zeros((n, episodes)) for k in CURVE_METRICS}
-    done_count = np.zeros(n, dtype=int)
-    total = np.zeros(n)
-    length = np.zeros(n, dtype=int)
-    forward = np.zeros(n, dtype=int)
-    limits = world_cfg.min_range_m, world_cfg.max_range_m
+    agent = BatchedAgent(agent_cfg, len(seeds), seed=seeds[0] + 7919)
+    curves = Curves(len(seeds), episodes)
+    if sonar_filter is None and compiled_grid(world_cfg):
+        learn_compiled(world, agent, curves, progress)
+    else:
+        learn_stepped(world, agent, curves, progress, sonar_filter)
+    return curves.out, agent.q
+
+
+def compiled_grid(config):
+    """Whether `learn_compiled` gives this world's numbers: grid motion, every pose
+    reading the same on every visit, and no random draw at contact."""
+    return not (config.continuous or config.noisy or config.contact_loss > 0)
+
+
+class Curves:
+    """The learning curves of N runs, an episode at a time, up to `episodes` each."""
+
+    def __init__(self, n, episodes):
+        self.episodes = episodes
+        self.out = {k: np.zeros((n, episodes)) for k in CURVE_METRICS}
+        self.done = np.zeros(n, dtype=int)
+        self.total = np.zeros(n)
+        self.length = np.zeros(n, dtype=int)
+        self.forward = np.zeros(n, dtype=int)
+
+    def step(self, reward, actions):
+        self.total += reward
+        self.length += 1
+        self.forward += actions == FORWARD_ID
+
+    def end(self, ended, collided):
+        worlds = ended.nonzero()[0]
+        counted = worlds[self.done[worlds] < self.episodes]
+        e = self.done[counted]
+        self.out['reward'][counted, e] = self.total[counted]
+        self.out['steps'][counted, e] = self.length[counted]
+        self.out['collision'][counted, e] = collided[counted]
+        self.out['forward'][counted, e] = self.forward[counted] / self.length[counted]
+        self.done[counted] += 1
+        self.total[worlds], self.length[worlds], self.forward[worlds] = 0.0, 0, 0
+
+    def finished(self):
+        return self.done.min() >= self.episodes
+
+
+def learn_stepped(world, agent, curves, progress, sonar_filter):
+    """Any world, with a sonar filter or not: a world step and an agent step at a time."""
+    filt = SonarFilter(sonar_filter, (world.n, 3)) if sonar_filter else None
+    limits = world.config.min_range_m, world.config.max_range_m
     seen = world.reset()
     if filt:
         seen = filt(seen)
     phi = fuzzify(seen, *limits)
-    while done_count.min() < episodes:
+    while not curves.finished():
         actions, local = agent.act(phi)
         obs, reward, terminated, truncated, info = world.step(actions)
         # The filter sees each scan once: the last of an episode, or the next one.
-        seen = filt(info['final_obs'], actions == FORWARD) if filt else info['final_obs']
+        seen = filt(info['final_obs'], actions == FORWARD_ID) if filt else info['final_obs']
         phi_next = fuzzify(seen, *limits)
         agent.update(phi, actions, local, reward, phi_next, terminated)
-        total += reward
-        length += 1
-        forward += actions == FORWARD
+        curves.step(reward, actions)
         ended = terminated | truncated
-        for k in ended.nonzero()[0]:
-            if done_count[k] < episodes:
-                e = done_count[k]
-                out['reward'][k, e], out['steps'][k, e] = total[k], length[k]
-                out['collision'][k, e] = terminated[k]
-                out['forward'][k, e] = forward[k] / length[k]
-                done_count[k] += 1
-            total[k], length[k], forward[k] = 0.0, 0, 0
+        curves.end(ended, terminated)
         agent.begin_episodes(ended)
         phi = phi_next
         if ended.any():
@@ -64,8 +98,42 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None):
                 filt.reset(ended, first=obs[ended])
             phi = phi_next.copy()
             phi[ended] = fuzzify(seen[ended], *limits)
-        progress(done_count.min(), episodes)
-    return out, agent.q
+        progress(curves.done.min(), curves.episodes)
+
+
+def learn_compiled(world, agent, curves, progress):
+    """`learn_stepped`'s numbers in worlds where `compiled_grid` holds, a compiled step
+    at a time: every pose's phi is taken once, and a step is one kernel call."""
+    cfg, rc = agent.config, world.config.reward
+    world.build_all()
+    phi_rows = fuzzify(world.sonar[:world.used * world.k], world.config.min_range_m,
+                       world.config.max_range_m)
+    world.reset()
+    rows = world.rows(slice(None))
+    n = world.n
+    phi, phi_next = np.empty((n, N_STATES)), np.empty((n, N_STATES))
+    actions, local = np.empty(n, dtype=np.int64), np.empty((n, N_STATES), dtype=np.int64)
+    reward, collided, truncated = np.empty(n), np.empty(n, dtype=bool), np.empty(n, dtype=bool)
+    delta = np.empty((n, N_STATES))
+    no_draws = np.empty((n, N_STATES)), np.empty((n, N_STATES), dtype=np.int64)
+    fusion = kernels.FUSION_CODES[cfg.fusion]
+    while not curves.finished():
+        u, rand = (x.reshape(n, -1) for x in agent.draws()) if cfg.epsilon0 > 0 else no_draws
+        kernels.grid_learn_step(
+            fusion, agent.q, phi_rows, u, rand, cfg.epsilon0, cfg.alpha0, cfg.gamma, agent.t,
+            agent.clocks, rows, world.slot, world.map_index, world.cells, world.headings,
+            world.steps, world.blocked, world.rewards, world.moves, rc.fuzzy,
+            rc.collision_penalty, rc.turn_cost, world.config.steps_per_episode,
+            phi, phi_next, actions, local, reward, collided, truncated, delta)
+        curves.step(reward, actions)
+        ended = collided | truncated
+        if ended.any():
+            curves.end(ended, collided)
+            agent.begin_episodes(ended)
+            restarted = ended.nonzero()[0]
+            world.restart(restarted)
+            rows[restarted] = world.rows(restarted)
+            progress(curves.done.min(), curves.episodes)
 
 
 def in_parallel(calls, progress=None):

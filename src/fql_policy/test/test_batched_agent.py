@@ -3,8 +3,10 @@ import pytest
 
 from fql_policy.agent import Agent, AgentConfig, BatchedAgent
 from fql_policy.fuzzify import phi as fuzzify
-from fql_policy.runs import learn
+from fql_policy.runs import Curves, compiled_grid, learn, learn_compiled, learn_stepped, quiet
+from fql_sim.batched import BatchedGridWorld
 from fql_sim.config import WorldConfig
+from fql_sonar.reward import PAPER_REWARD, RewardConfig
 
 
 @pytest.mark.parametrize('fusion', ['paper', 'fql', 'crisp'])
@@ -41,3 +43,29 @@ def test_exploration_rate_follows_epsilon():
 def test_learn_refuses_the_probe_fusion():
     with pytest.raises(ValueError, match='learn_probe_one'):
         learn(WorldConfig(), AgentConfig('paper_probe'), [0], 1, lambda *_: None)
+
+
+@pytest.mark.parametrize(('world', 'agent'), [
+    (WorldConfig(), AgentConfig()),
+    (WorldConfig(reward=PAPER_REWARD), AgentConfig('paper', alpha0=0.05)),
+    (WorldConfig(steps_per_episode=40), AgentConfig('crisp', clock='total')),
+    (WorldConfig(reward=RewardConfig(fuzzy=False), turn_deg=30.0), AgentConfig(epsilon0=0.0)),
+])
+def test_compiled_learning_gives_the_stepped_loops_numbers(world, agent):
+    assert compiled_grid(world)
+    runs = []
+    for loop in (learn_stepped, learn_compiled):
+        agents, curves = BatchedAgent(agent, 3, 11), Curves(3, 40)
+        loop(BatchedGridWorld(world, [5, 6, 7]), agents, curves, quiet,
+             *([None] if loop is learn_stepped else []))
+        runs.append((curves.out, agents.q))
+    (stepped, q_stepped), (compiled, q_compiled) = runs
+    assert np.array_equal(q_stepped, q_compiled) and q_stepped.any()
+    for metric in stepped:
+        assert np.array_equal(stepped[metric], compiled[metric])
+
+
+def test_compiled_learning_only_where_a_pose_reads_the_same():
+    assert not compiled_grid(WorldConfig(noise_m=0.01))
+    assert not compiled_grid(WorldConfig(motion='continuous'))
+    assert not compiled_grid(WorldConfig(contact_loss=0.5))

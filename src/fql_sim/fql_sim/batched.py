@@ -9,6 +9,7 @@ resets it in the same step (Gymnasium's same-step autoreset). `step` returns the
 observations to act on next; `info['final_obs']` holds those that ended episodes.
 """
 
+import numba
 import numpy as np
 
 from fql_sim import motion
@@ -16,7 +17,7 @@ from fql_sim.config import WorldConfig
 from fql_sim.maps import make_map, random_start
 from fql_sim.sonar import FaultDraws, add_faults, contact_reading
 from fql_sim.tables import cell_tables, geometry
-from fql_sonar.actions import FORWARD
+from fql_sonar.actions import FORWARD_ID, LEFT_ID, RIGHT_ID
 from fql_sonar.reward import sonar_reward, step_reward
 
 
@@ -63,9 +64,13 @@ class BatchedGridWorld:
         self.moves = geometry(self.config).moves
 
     def reset(self):
-        for n in range(self.n):
-            self._reset_one(n)
+        self.restart(range(self.n))
         return self._observe(slice(None))
+
+    def restart(self, worlds):
+        """New episodes in these worlds, from random starts (no observation)."""
+        for n in worlds:
+            self._reset_one(n)
 
     def _reset_one(self, n):
         free = self.maps[n].start_cells
@@ -76,17 +81,24 @@ class BatchedGridWorld:
             self.xy[n] = (self.cells[n, 1] + 0.5) * c, (self.cells[n, 0] + 0.5) * c
             self.theta[n] = np.radians(self.config.turn_deg) * self.headings[n]
 
-    def _flat(self, idx):
-        """Row in the flat tables of the worlds `idx` (a slice or an index array)."""
+    def rows(self, idx):
+        """Rows in the flat tables of the worlds `idx` (a slice or an index array), their
+        cells' tables built if they were not."""
         cells, maps = self.cells[idx], self.map_index[idx]
         slots = self.slot[maps, cells[:, 0], cells[:, 1]]
         new = slots < 0
         if new.any():
             key = np.unique((maps[new] * self.h + cells[new, 0]) * self.w + cells[new, 1])
-            m, i, j = np.unravel_index(key, self.slot.shape)
-            self._store(m, i, j, *cell_tables(self.stacked, self.config, i, j, m * self.h))
+            self._build(*np.unravel_index(key, self.slot.shape))
             slots = self.slot[maps, cells[:, 0], cells[:, 1]]
         return slots * self.k + self.headings[idx]
+
+    def build_all(self):
+        """Every cell's tables now, not as robots reach them (learning reaches most)."""
+        self._build(*np.nonzero(self.slot < 0))
+
+    def _build(self, maps, i, j):
+        self._store(maps, i, j, *cell_tables(self.stacked, self.config, i, j, maps * self.h))
 
     def _store(self, maps, i, j, sonar, blocked, rewards):
         """Slots for cells (maps, i, j), and their tables, each (n, K, ...)."""
@@ -108,7 +120,7 @@ class BatchedGridWorld:
             obs = motion.sense(self.stacked, self.config, xy[:, 0], xy[:, 1], self.theta[idx],
                                self.row0[idx])
         else:
-            flat = self._flat(idx) if flat is None else flat  # before the tables: it may grow them
+            flat = self.rows(idx) if flat is None else flat  # before the tables: it may grow them
             obs = self.sonar[flat]
         if self.config.noisy:
             obs = add_faults(obs, self.config, self.faults.take(np.arange(self.n)[idx]))
@@ -118,20 +130,18 @@ class BatchedGridWorld:
         """actions: (N,) ints. Returns obs (N, 3), reward (N,), terminated (N,),
         truncated (N,), info with final_obs (N, 3), collision (N,), and the cells (N, 2)
         and headings (N,) reached before any reset."""
-        actions = np.asarray(actions)
+        actions = np.ascontiguousarray(actions, dtype=np.int64)
         everyone = slice(None)
         cfg = self.config
         if cfg.continuous:
             collided = self._advance(actions)
             flat = None
         else:
-            fwd = actions == FORWARD
-            here = self._flat(everyone)
-            collided = fwd & self.blocked[here]
-            move = fwd & ~collided
-            self.cells[move] += self.moves[self.headings[move]]
-            self.headings = (self.headings + _TURN[actions]) % self.k
-            flat = self._flat(everyone)
+            collided = np.empty(self.n, dtype=bool)
+            if not grid_move(actions, self.rows(everyone), self.blocked, self.moves, self.k,
+                             self.cells, self.headings, collided):
+                raise ValueError(f'actions must be 0, 1 or 2 (forward, left, right): {actions}')
+            flat = self.rows(everyone)
         self.steps += 1
         final_obs = self._observe(everyone, flat)
         contact = self.maps[0].contact
@@ -141,7 +151,7 @@ class BatchedGridWorld:
             sonar = sonar_reward(final_obs, cfg.min_range_m, cfg.max_range_m)
         else:
             sonar = self.rewards[flat]
-        reward = step_reward(sonar, collided, actions != FORWARD, cfg.reward)
+        reward = step_reward(sonar, collided, actions != FORWARD_ID, cfg.reward)
         truncated = ~collided & (self.steps >= cfg.steps_per_episode)
         info = {
             'final_obs': final_obs, 'collision': collided,
@@ -151,8 +161,7 @@ class BatchedGridWorld:
             info.update(xy=self.xy.copy(), theta=self.theta.copy())
         done = (collided | truncated).nonzero()[0]
         obs = final_obs.copy()
-        for n in done:
-            self._reset_one(n)
+        self.restart(done)
         if len(done):
             obs[done] = self._observe(done)
         return obs, reward, collided, truncated, info
@@ -168,4 +177,22 @@ class BatchedGridWorld:
         return collided
 
 
-_TURN = np.array([0, 1, -1])  # heading change of forward, turn left, turn right
+@numba.njit(cache=True, nogil=True)
+def grid_move(actions, rows, blocked, moves, headings_count, cells, headings, collided):
+    """Grid motion of N robots, in place: forward moves a robot one `moves` step unless
+    its pose (table row `rows`) is blocked, where it stays and collides; turns rotate it.
+    False on an action that is none of the three."""
+    for n in range(actions.shape[0]):
+        a, h = actions[n], headings[n]
+        collided[n] = a == FORWARD_ID and blocked[rows[n]]
+        if a == FORWARD_ID:
+            if not collided[n]:
+                cells[n, 0] += moves[h, 0]
+                cells[n, 1] += moves[h, 1]
+        elif a == LEFT_ID:
+            headings[n] = (h + 1) % headings_count
+        elif a == RIGHT_ID:
+            headings[n] = (h - 1) % headings_count
+        else:
+            return False
+    return True
