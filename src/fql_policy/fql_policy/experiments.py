@@ -11,6 +11,7 @@ compared in the baselines. Every figure is a PNG with its data in a CSV beside i
 
 import argparse
 import csv
+import functools
 import sys
 import time
 from pathlib import Path
@@ -133,19 +134,20 @@ def baselines(args, run, maps_per_density=20, steps_per_episode=500):
         else:
             jobs.append((learn, wc, ac, seeds, args.episodes, quiet))
     results = iter(in_parallel(jobs, run.finished('baselines: training', len(jobs))))
-    policies = {}
+    # Each row's policies on a density's maps, one summary per seed. Policies that draw no
+    # random numbers run every seed's episodes in one batch (a table per world).
+    evaluations = {}
     for label, _, ac in BASELINE_ROWS:
         tables = ([next(results) for _ in seeds] if ac.fusion == Fusion.PAPER_PROBE
                   else next(results)[1])
-        policies[label] = [lambda p, rng, q=q, v=ac.fusion: greedy(q, v, p) for q in tables]
-    for name, fn in BASELINES.items():
-        policies[f'{name} (baseline)'] = [fn] * args.seeds
+        evaluations[label] = functools.partial(_tables_per_seed, np.array(tables), ac.fusion)
+    evaluations['fuzzy (baseline)'] = functools.partial(_per_seed, BASELINES['fuzzy'],
+                                                        args.seeds)
+    evaluations['random (baseline)'] = functools.partial(_random_per_seed, args.seeds)
     rows = []
-    for label, fns in policies.items():
+    for label, evaluate in evaluations.items():
         for density, cfg in eval_cfgs.items():
-            per_seed = [summarise(run_episodes(fn, cfg, eval_seeds, np.random.default_rng(k),
-                                               maps=maps[density])[0])
-                        for k, fn in enumerate(fns)]
+            per_seed = evaluate(cfg, eval_seeds, maps[density])
             row = {'policy': label, 'density': density,
                    'obstacle_fraction': float(np.mean([m.grid[1:-1, 1:-1].mean()
                                                        for m in maps[density]]))}
@@ -159,6 +161,30 @@ def baselines(args, run, maps_per_density=20, steps_per_episode=500):
         w.writerows(rows)
     plots.plot_baselines(args.out / 'baselines.png', rows, METRICS)
     return rows
+
+
+def _tables_per_seed(tables, fusion, cfg, eval_seeds, maps):
+    """Each of the tables (seeds, 27, 3) greedy on every map, all in one batch."""
+    q = np.repeat(tables, len(maps), axis=0)
+    return _per_seed(lambda phi, rng: greedy(q, fusion, phi), len(tables), cfg, eval_seeds,
+                     maps)
+
+
+def _per_seed(policy, seeds, cfg, eval_seeds, maps):
+    """A policy (phi, rng) that draws nothing from rng on every map, for each seed: all in
+    one batch, world k * len(maps) + m being seed k's episode on map m."""
+    result, _ = run_episodes(policy, cfg, eval_seeds * seeds, np.random.default_rng(0),
+                             maps=maps * seeds)
+    n = len(maps)
+    return [summarise({k: v[i * n:(i + 1) * n] for k, v in result.items()})
+            for i in range(seeds)]
+
+
+def _random_per_seed(seeds, cfg, eval_seeds, maps):
+    """The random baseline's seed k draws from np.random.default_rng(k)."""
+    return [summarise(run_episodes(BASELINES['random'], cfg, eval_seeds,
+                                   np.random.default_rng(k), maps=maps)[0])
+            for k in range(seeds)]
 
 
 EXPERIMENTS = {'fig5': fig5, 'fig6': fig6, 'fig7': fig7, 'fig8': fig8,
