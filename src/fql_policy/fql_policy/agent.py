@@ -126,6 +126,9 @@ class BatchedAgent:
     def draws(self):
         """One step's exploration draws (uniforms, random actions): per state for fql,
         per agent for paper and crisp."""
+        if self.config.fusion != FQL and self.n == 1:
+            # Scalar draws take the same numbers as size=1, in a quarter of the time.
+            return np.array([self.rng.random()]), np.array([self.rng.integers(N_ACTIONS)])
         shape = (self.n, N_STATES) if self.config.fusion == FQL else self.n
         return self.rng.random(shape), self.rng.integers(N_ACTIONS, size=shape)
 
@@ -179,6 +182,9 @@ class Agent:
         self.rng = self.batch.rng
         if q is not None:
             self.q = q
+        # The step handed to the batch: filled in place, not built from lists a step.
+        self._action, self._reward = np.empty(1, dtype=np.int64), np.empty(1)
+        self._terminated = np.empty(1, dtype=bool)
 
     @property
     def q(self):
@@ -206,8 +212,9 @@ class Agent:
     def update(self, phi, choice, reward, phi_next, terminated):
         """One learning step; returns the TD error (per active state for `paper`)."""
         local = None if choice.local is None else choice.local[None]
-        delta = self.batch.update(phi[None], [choice.action], local, [reward], phi_next[None],
-                                  [terminated])[0]
+        self._action[0], self._reward[0], self._terminated[0] = choice.action, reward, terminated
+        delta = self.batch.update(phi[None], self._action, local, self._reward, phi_next[None],
+                                  self._terminated)[0]
         return delta[phi > 0] if self.config.fusion == PAPER else float(delta)
 
 

@@ -1,5 +1,6 @@
 """The world's settings: one frozen dataclass, checked when it is made."""
 
+import functools
 from dataclasses import dataclass, field
 
 from fql_sim import motion
@@ -64,16 +65,17 @@ class WorldConfig:
             if not ok:
                 raise ValueError(f'WorldConfig: {message}')
 
-    @property
+    # Cached: the grid world asks at every step, and a property call costs 0.5 us.
+    @functools.cached_property
     def noisy(self):
         """Readings vary between visits of a pose (noise, dropouts or crosstalk)."""
         return self.noise_m > 0 or self.dropout > 0 or self.crosstalk > 0
 
-    @property
+    @functools.cached_property
     def continuous(self):
         return self.motion == 'continuous'
 
-    @property
+    @functools.cached_property
     def headings(self):
         return round(360.0 / self.turn_deg)
 

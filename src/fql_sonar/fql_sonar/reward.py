@@ -38,11 +38,15 @@ def sonar_reward(ranges_m, min_range_m, max_range_m):
     return out.reshape(np.shape(ranges_m)[:-1])[()]
 
 
+_SCALARS = (bool, int, float, np.generic)
+
+
 def step_reward(sonar_value, collided, turned, config=RewardConfig()):
     """The collision penalty; else the sonar reward (0 without the fuzzy reward), less
     the turn cost for a turn. Elementwise over arrays."""
     base = sonar_value if config.fuzzy else 0.0
-    if np.ndim(collided) == 0 and np.ndim(base) == 0:  # one robot: a tenth of np.where's cost
+    if isinstance(collided, _SCALARS) and isinstance(base, _SCALARS):
+        # One robot: a tenth of np.where's cost (and of np.ndim's test).
         return config.collision_penalty if collided else base - config.turn_cost * turned
     return np.where(collided, config.collision_penalty,
                     base - config.turn_cost * np.asarray(turned))
