@@ -17,10 +17,15 @@ def phi(obs_m, min_range_m=MIN_RANGE_M, max_range_m=MAX_RANGE_M, threshold=ACTIV
     mu, valid = fuzzy_memberships(obs_m, min_range_m, max_range_m)
     if not valid:
         raise ValueError(f'invalid scan (NaN reading): {obs_m}')
+    return phi_of(mu, threshold).reshape(np.shape(obs_m)[:-1] + (fuzzy.N_STATES,))
+
+
+def phi_of(mu, threshold=ACTIVE_THRESHOLD):
+    """`phi` of memberships mu (N, 3, 3) from `ranges.fuzzy_memberships`: (N, 27)."""
     out = np.empty((len(mu), fuzzy.N_STATES))
     if not kernels.activations(mu, threshold, out):
         raise ValueError('activations have a zero or NaN total: invalid scan')
-    return out.reshape(np.shape(obs_m)[:-1] + (fuzzy.N_STATES,))
+    return out
 
 
 class Fuzzifier:

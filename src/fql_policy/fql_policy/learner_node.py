@@ -7,7 +7,7 @@
 import sys
 import time
 from collections import deque
-from math import nan
+from math import inf, nan
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +34,7 @@ from fql_policy.qtable import (
 from fql_sonar.ranges import reading_error
 from fql_sonar.reward import RewardConfig
 from fql_sonar.ros.lifecycle import run
-from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
+from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist, read_range
 from fql_sonar.ros.params import Param, declare, settings_type
 from fql_sonar.sonar_filter import FilterConfig, SonarFilter
 
@@ -47,6 +47,7 @@ FILTER = FilterConfig(hold_scans=0)  # the sim's ideal sonar loses no echo
 # A resent scan this soon after our answer crossed it: not lost. Half the sim's
 # lockstep_timeout, which is the soonest a resend of a lost answer comes.
 RESEND_GUARD_S = 0.1
+RESET_CHECK_S = 0.5
 PARAMS = [
     Param('fusion', AGENT.fusion, 'how the rules fuse and learn: paper, fql or crisp'),
     Param('alpha0', AGENT.alpha0, 'eq. 8 initial learning rate', 0.0, 1.0),
@@ -132,7 +133,9 @@ class LearnerNode(Node):
         self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', CMD_VEL_QOS)
         self.stats_pub = self.create_publisher(Float64MultiArray, '~/stats', 10)
         for k, topic in enumerate(SONAR_TOPICS):
-            self.create_subscription(Range, topic, lambda m, k=k: self.on_range(k, m), SONAR_QOS)
+            # Raw: read_range takes the four numbers it needs from the bytes.
+            self.create_subscription(Range, topic, lambda m, k=k: self.on_range(k, m), SONAR_QOS,
+                                     raw=True)
         self.create_service(Trigger, '~/save', self.on_save)
         self.reset_client = (self.create_client(Trigger, v.reset_service)
                              if v.reset_service else None)
@@ -140,6 +143,7 @@ class LearnerNode(Node):
         self.finished = Future()
 
         self.pending = [None, None, None]
+        self.reset_checked = (-inf, False)  # (when, can_reset)
         self.last_stamp = None
         self.last_scan_time = time.monotonic()
         self.last_twist = Twist()
@@ -189,15 +193,27 @@ class LearnerNode(Node):
     def can_reset(self):
         return self.reset_client is not None and self.reset_client.service_is_ready()
 
-    def on_range(self, k, msg):
-        error = reading_error(msg.range, msg.min_range, msg.max_range)
+    def can_reset_lately(self):
+        """can_reset as of at most RESET_CHECK_S ago: the question costs 10 us, a tenth of
+        a lockstep step's work, and its answer changes when a sim starts or stops."""
+        now = time.monotonic()
+        if now - self.reset_checked[0] > RESET_CHECK_S:
+            self.reset_checked = (now, self.can_reset())
+        return self.reset_checked[1]
+
+    def on_range(self, k, data):
+        try:
+            msg = read_range(data)
+            error = reading_error(msg.range, msg.min_range, msg.max_range)
+        except ValueError as err:
+            error = str(err)
         if error:
             self.reject(SONAR_TOPICS[k], error)
             return
         self.pending[k] = msg
         if any(m is None for m in self.pending):
             return
-        stamps = [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in self.pending]
+        stamps = [m.stamp for m in self.pending]
         spread = max(stamps) - min(stamps)
         if spread > self.settings.stamp_tolerance:
             self.get_logger().warning(
@@ -240,7 +256,7 @@ class LearnerNode(Node):
         walked = self.last_twist.linear.x > 0  # what the robot did since the last scan
         ranges = self.filter([m.range for m in scan], walked).tolist()
         decision = self.learner.on_scan(ranges, [m.min_range for m in scan],
-                                        [m.max_range for m in scan], self.can_reset())
+                                        [m.max_range for m in scan], self.can_reset_lately())
         if decision.event == Event.INVALID:
             self.get_logger().warning(f'invalid scan {ranges}: stopping, not learning',
                                       throttle_duration_sec=2.0)

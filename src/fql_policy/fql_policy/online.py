@@ -16,10 +16,11 @@ from typing import NamedTuple
 import numpy as np
 
 from fql_policy.agent import Agent, AgentConfig
-from fql_policy.fuzzify import phi as fuzzify
+from fql_policy.fuzzify import phi_of
 from fql_policy.policies import CommitTurns
 from fql_sonar import Action
-from fql_sonar.reward import RewardConfig, sonar_reward, step_reward
+from fql_sonar.ranges import fuzzy_memberships
+from fql_sonar.reward import RewardConfig, reward_of, step_reward
 
 STATS_WINDOW = 20  # episodes behind the logged means
 
@@ -84,20 +85,21 @@ class OnlineLearner:
 
     def on_scan(self, ranges_m, min_range_m, max_range_m, can_reset):
         """ranges_m: (left, front, right) in metres, REP 117. Returns a Decision."""
-        ranges = np.asarray(ranges_m, dtype=float)
-        if np.isnan(ranges).any():
+        ranges = [float(r) for r in ranges_m]
+        if any(math.isnan(r) for r in ranges):
             self.interrupt()
             return Decision(None, Event.INVALID)
         cfg = self.config
-        phi = fuzzify(ranges, min_range_m, max_range_m, cfg.agent.active_threshold)
-        nearest = float(np.min(np.maximum(ranges, 0.0)))  # -inf: too close, so 0
+        mu, _ = fuzzy_memberships(ranges, min_range_m, max_range_m)  # for phi and the reward
+        phi = phi_of(mu, cfg.agent.active_threshold)[0]
+        nearest = min(max(r, 0.0) for r in ranges)  # -inf: too close, so 0
         collided = nearest < cfg.collision_distance
         if self.recovering:
             if nearest <= cfg.clear_distance:
                 return Decision(_away(ranges), Event.RECOVERING)
             self.recovering = False
         if self.previous is not None:
-            reward = self._reward(ranges, min_range_m, max_range_m, collided)
+            reward = self._reward(mu, collided)
             if cfg.learning:
                 self.agent.update(*self.previous, reward, phi, collided)
             self.episode.reward += reward
@@ -121,9 +123,9 @@ class OnlineLearner:
         action = int(self.commit([choice.action])[0]) if self.commit else choice.action
         return Decision(Action(action), Event.TRUNCATED if truncated else Event.STEP)
 
-    def _reward(self, ranges, min_range_m, max_range_m, collided):
+    def _reward(self, mu, collided):
         cfg = self.config
-        sonar = sonar_reward(ranges, min_range_m, max_range_m)
+        sonar = reward_of(mu)[0]
         turned = self.previous[1].action != Action.FORWARD
         return float(step_reward(sonar, collided, turned, cfg.reward))
 

@@ -111,6 +111,9 @@ class SimNode(Node):
         self.command = None  # realtime: the latest action
         self.fresh = True  # a scan went out since the last lockstep tick
         self.obs, _ = self.world.reset()
+        self.scan = messages.scan_ranges(self.get_clock().now().to_msg(), self.obs,
+                                         self.config.min_range_m, self.config.max_range_m,
+                                         self.settings.field_of_view)
         self.publish_map()
         self.publish_scan()
         self.get_logger().info(
@@ -137,7 +140,7 @@ class SimNode(Node):
         if not self.fresh:  # no command came for a whole timeout: resend
             for pub, msg in zip(self.sonar_pubs, self.scan, strict=True):
                 pub.publish(msg)  # the same scan, with its stamp
-            self.pose_pub.publish(self.pose)  # and its pose, for whoever joined late
+            self.pose_pub.publish(self.pose_message())  # and its pose, for whoever joined late
         self.fresh = False
 
     def step(self, action):
@@ -164,8 +167,8 @@ class SimNode(Node):
 
     def publish_scan(self):
         stamp = self.get_clock().now().to_msg()
-        self.scan = messages.scan_ranges(stamp, self.obs, self.config.min_range_m,
-                                         self.config.max_range_m, self.settings.field_of_view)
+        for msg, r in zip(self.scan, self.obs, strict=True):
+            messages.set_reading(msg, stamp, r)
         for pub, msg in zip(self.sonar_pubs, self.scan, strict=True):
             pub.publish(msg)
         self.fresh = True
@@ -179,16 +182,22 @@ class SimNode(Node):
                                             self.obs, self.config, self.path))
 
     def publish_pose(self, stamp):
-        x, y, heading = self.world.pose()
-        self.path.append((x, y))
+        """The pose, to its subscribers: lockstep training, with none, pays no message."""
+        pose = self.world.pose()
+        self.path.append(pose[:2])
+        self.pose = (stamp, pose)
+        if self.pose_pub.get_subscription_count():
+            self.pose_pub.publish(self.pose_message())
+
+    def pose_message(self):
+        stamp, (x, y, heading) = self.pose
         msg = PoseStamped()
         msg.header.stamp = stamp
         msg.header.frame_id = self.settings.frame_id
         msg.pose.position.x, msg.pose.position.y = x, y
         msg.pose.orientation.z = float(np.sin(heading / 2))
         msg.pose.orientation.w = float(np.cos(heading / 2))
-        self.pose = msg
-        self.pose_pub.publish(msg)
+        return msg
 
     def publish_map(self):
         grid = self.world.grid

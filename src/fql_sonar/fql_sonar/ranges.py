@@ -79,6 +79,9 @@ def fuzzy_memberships(obs_m, min_range_m=MIN_RANGE_M, max_range_m=MAX_RANGE_M):
 
 def _limit_rows(min_range_m, max_range_m):
     """The range limits as (1, 3) or (N, 3) arrays; ValueError unless 0 <= min < max."""
+    lo, hi = _plain(min_range_m), _plain(max_range_m)
+    if lo is not None and hi is not None:  # the learner's lists, the worlds' floats: 1 us
+        return _sensor_limits(lo, hi)
     if np.ndim(min_range_m) <= 1 and np.ndim(max_range_m) <= 1:  # one value, or per sensor
         return _sensor_limits(tuple(np.ravel(min_range_m).tolist()),
                               tuple(np.ravel(max_range_m).tolist()))
@@ -87,6 +90,15 @@ def _limit_rows(min_range_m, max_range_m):
               for x in (min_range_m, max_range_m))
     _check(lo, hi)
     return lo, hi
+
+
+def _plain(limit):
+    """A float, or a list or tuple of floats, as the cache's key; None for anything else."""
+    if isinstance(limit, float | int):
+        return (float(limit),)
+    if isinstance(limit, list | tuple) and all(isinstance(x, float | int) for x in limit):
+        return tuple(float(x) for x in limit)
+    return None
 
 
 @functools.lru_cache(maxsize=64)  # a run sees one or two sets of limits: build them once

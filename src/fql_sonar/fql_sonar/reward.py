@@ -32,10 +32,15 @@ def sonar_reward(ranges_m, min_range_m, max_range_m):
     """Eqs. 6-7 of what the sonars read (metres, REP 117); shape ranges.shape[:-1], NaN
     where a reading is NaN. The bits of `fuzzy.fuzzy_reward(to_centimetres(...))`."""
     mu, _ = fuzzy_memberships(ranges_m, min_range_m, max_range_m)
+    return reward_of(mu).reshape(np.shape(ranges_m)[:-1])[()]
+
+
+def reward_of(mu):
+    """`sonar_reward` of memberships mu (N, 3, 3) from `ranges.fuzzy_memberships`: (N,)."""
     out = np.empty(len(mu))
     if not kernels.rewards(mu, STATE_REWARDS, out):
         raise ValueError('activations have a zero total: invalid scan')
-    return out.reshape(np.shape(ranges_m)[:-1])[()]
+    return out
 
 
 _SCALARS = (bool, int, float, np.generic)

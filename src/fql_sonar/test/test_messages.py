@@ -7,6 +7,7 @@ pytest.importorskip('rclpy')
 from builtin_interfaces.msg import Time  # noqa: E402
 from geometry_msgs.msg import Twist  # noqa: E402
 from rclpy.qos import ReliabilityPolicy  # noqa: E402
+from rclpy.serialization import deserialize_message, serialize_message  # noqa: E402
 from sensor_msgs.msg import Range  # noqa: E402
 
 from fql_sonar import Action  # noqa: E402
@@ -15,7 +16,9 @@ from fql_sonar.ros.messages import (  # noqa: E402
     SONAR_QOS,
     action_to_twist,
     make_range,
+    read_range,
     scan_ranges,
+    set_reading,
     twist_to_action,
 )
 
@@ -66,3 +69,29 @@ def test_bad_twists_are_refused(field, value, message):
     setattr(getattr(msg, part), axis, value)
     with pytest.raises(ValueError, match=message):
         twist_to_action(msg)
+
+
+@pytest.mark.parametrize('frame', ['', 'a', 'ab', 'abc', 'sonar_front_link'])
+@pytest.mark.parametrize('reading', [1.25, math.inf, -math.inf, 0.3, math.nan])
+def test_read_range_gives_what_rclpy_deserialises(frame, reading):
+    data = serialize_message(make_range(Time(sec=5, nanosec=7), frame, reading, 0.02, 2.5))
+    msg = deserialize_message(data, Range)
+    got = read_range(data)
+    assert got.stamp == 5 + 7e-9 == msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+    assert (got.min_range, got.max_range) == (msg.min_range, msg.max_range)
+    assert got.range == msg.range or math.isnan(got.range) and math.isnan(msg.range)
+
+
+def test_read_range_refuses_bytes_that_are_no_range():
+    data = serialize_message(make_range(Time(sec=5, nanosec=7), 'front', 1.0, 0.02, 2.5))
+    with pytest.raises(ValueError, match='cut short'):
+        read_range(data[:30])
+    with pytest.raises(ValueError, match='not a CDR'):
+        read_range(b'\x07\x07' + data[2:])
+
+
+def test_set_reading_refills_a_message_at_its_limits():
+    msg = make_range(Time(sec=1), 'front', 1.0, 0.02, 2.5)
+    assert set_reading(msg, Time(sec=2), 3.0).range == math.inf
+    assert set_reading(msg, Time(sec=3), 0.01).range == -math.inf
+    assert set_reading(msg, Time(sec=4), 0.5).range == 0.5 and msg.header.stamp.sec == 4

@@ -17,39 +17,35 @@ class StopRequest:
 
     rclpy's own handlers shut the context down at once, so whatever a node does on
     the way out (save its table, stand the robot up, log) would meet a dead context.
-    The signal's byte on a wakeup pipe lets a thread trigger a guard condition,
-    which wakes the executor even while it waits in C.
+    The signal's byte on a wakeup pipe lets a thread wake the executor, even while it
+    waits in C.
     """
 
     def __init__(self):
         self.requested = False
-        self._lock = threading.Lock()  # the guard condition lives no longer than the node
-        self._guard = None
+        self._lock = threading.Lock()  # the executor is woken only while it lives
+        self._executor = None
         self._read_fd, write_fd = os.pipe()
         os.set_blocking(write_fd, False)
         signal.set_wakeup_fd(write_fd)
         for sig in STOP_SIGNALS:  # also lifts a SIG_IGN inherited from a shell's `&`
             signal.signal(sig, self._on_signal)
+        threading.Thread(target=self._relay, daemon=True, name='signal relay').start()
 
     def _on_signal(self, _sig, _frame):
         self.requested = True
 
-    def wake(self, node):
-        """From now on a signal also wakes the node's executor."""
-        self._guard = node.create_guard_condition(lambda: None)
-        threading.Thread(target=self._relay, daemon=True, name='signal relay').start()
+    def wake(self, executor):
+        """From now on a signal also wakes this executor (None: no executor)."""
+        with self._lock:
+            self._executor = executor
 
     def _relay(self):
         while os.read(self._read_fd, 1):
             self.requested = True
             with self._lock:
-                if self._guard is not None:
-                    self._guard.trigger()
-
-    def close(self):
-        """Before the node goes: a late signal must not trigger a destroyed guard."""
-        with self._lock:
-            self._guard = None
+                if self._executor is not None:
+                    self._executor.wake()
 
 
 def run(name, make_node, args=None, errors=(ValueError,), on_exit=None):
@@ -70,13 +66,11 @@ def run(name, make_node, args=None, errors=(ValueError,), on_exit=None):
         rclpy.try_shutdown()
         print(f'{name}: {err}', file=sys.stderr, flush=True)
         sys.exit(2)
-    stop.wake(node)
     try:
         spin(node, getattr(node, 'finished', None), stop)
     finally:
         if on_exit:
             on_exit(node)
-        stop.close()
         node.destroy_node()
         rclpy.try_shutdown()
 
@@ -87,14 +81,20 @@ def spin(node, finished=None, stop=None):
     Not rclpy.spin_until_future_complete: in Jazzy it adds a done-callback to the
     future on every wake, so a node that runs for days grows without bound. The
     future is only ever completed inside a callback, and spin_once returns after
-    each callback, so checking it between callbacks is enough.
+    each callback, so checking it between callbacks is enough. Not the events executor:
+    it would save a tenth of a lockstep step, but in Jazzy its spin_once without a
+    timeout spins a core and never returns, and it has open crash reports (rclpy #1644).
     """
-    executor = SingleThreadedExecutor()
+    executor = SingleThreadedExecutor(context=node.context)
     executor.add_node(node)
+    if stop is not None:
+        stop.wake(executor)
     try:
         while (rclpy.ok() and not (stop is not None and stop.requested)
                and not (finished is not None and finished.done())):
             executor.spin_once()
     finally:
+        if stop is not None:
+            stop.wake(None)
         executor.remove_node(node)
         executor.shutdown()
