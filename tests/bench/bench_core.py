@@ -86,6 +86,15 @@ def greedy_evaluation(episodes=512, steps_per_episode=400):
     return result['steps'].sum() / (time.perf_counter() - t0)
 
 
+def map_tables(cfg, maps=50):
+    """ms to build a map's tables for every cell (the single world's, and learning's)."""
+    built = [make_map(cfg, np.random.default_rng(s)) for s in range(maps)]
+    t0 = time.perf_counter()
+    for m in built:
+        assert m.tables
+    return (time.perf_counter() - t0) / maps * 1e3
+
+
 def timed_train():
     t0 = time.perf_counter()
     train_main(['--out', '/tmp/fql_bench_q.yaml', '--quiet'])
@@ -103,6 +112,8 @@ if __name__ == '__main__':
     for learner in (learn_stepped, learn_compiled):
         print(f'batched, 1024 worlds, learning (fql, fuzzify included), {learner.__name__}: '
               f'{batched_learning(learner):12,.0f} env-steps/s (target 2,000,000)')
+    print(f'map tables, every cell: ideal {map_tables(WorldConfig()):.2f} ms, hc_sr04 '
+          f'{map_tables(WorldConfig(**preset("hc_sr04"))):.2f} ms a map (target 2 ms)')
     evaluation = greedy_evaluation()
     print(f'greedy evaluation, 512 new maps x 400 steps, maps built: {evaluation:12,.0f} '
           f'env-steps/s = {evaluation / bare[0.8]:.3f} of the bare world at 80% forward '

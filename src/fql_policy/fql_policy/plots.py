@@ -25,7 +25,7 @@ def plot_trajectory(png, world_map, path, collided, title, rays_at=5):
             ms=10, label='collision' if collided else 'end')
     for k in np.linspace(0, len(path) - 1, rays_at).astype(int):
         (i, j), heading = path[k]
-        reading = world_map.sonar_m[heading, i, j]
+        reading = world_map.tables.sonar_m[heading, i, j]
         for offset, r in zip(cfg.sonar_angles_deg, reading, strict=True):
             a = np.radians(cfg.turn_deg * heading + offset)
             length = min(r, cfg.max_range_m)

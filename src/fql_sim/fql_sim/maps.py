@@ -7,6 +7,7 @@ Row i, column j is the cell whose centre is at x = (j + 0.5) * cell, y = (i + 0.
 import functools
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -65,6 +66,12 @@ def load_map(path):
     return grid
 
 
+class Tables(NamedTuple):
+    sonar_m: np.ndarray  # (K, H, W, 3) what the sonars read, metres
+    blocked: np.ndarray  # (K, H, W) a step forward would collide
+    rewards: np.ndarray  # (K, H, W) the sonar reward: without noise a pose reads the same
+
+
 @dataclass
 class WorldMap:
     """A grid and, for grid motion, its tables (built on first use); shared by worlds on
@@ -91,20 +98,11 @@ class WorldMap:
 
     @functools.cached_property
     def tables(self):
-        """(sonar_m (K, H, W, 3) ranges in metres, blocked (K, H, W): forward would
-        collide, sonar_rewards (K, H, W): without noise a pose always reads the same)."""
+        """The grid motion's Tables of every pose, built on first use."""
         h, w = self.grid.shape
         rows, cols = np.divmod(np.arange(h * w), w)
-        return tuple(np.ascontiguousarray(np.moveaxis(x.reshape((h, w) + x.shape[1:]), 2, 0))
-                     for x in cell_tables(self.grid, self.config, rows, cols))
-
-    @property
-    def sonar_m(self):
-        return self.tables[0]
-
-    @property
-    def blocked(self):
-        return self.tables[1]
+        return Tables(*(np.ascontiguousarray(np.moveaxis(x.reshape((h, w) + x.shape[1:]), 2, 0))
+                        for x in cell_tables(self.grid, self.config, rows, cols)))
 
     @property
     def moves(self):
@@ -117,7 +115,7 @@ class WorldMap:
         if cfg.noisy or cfg.continuous:
             sonar = sonar_reward(obs_m, cfg.min_range_m, cfg.max_range_m)
         else:
-            sonar = self.tables[2][heading, i, j]
+            sonar = self.tables.rewards[heading, i, j]
         return step_reward(sonar, collided, turned, cfg.reward)
 
 

@@ -48,7 +48,7 @@ class GridWorld:
         # Python scalars and row-major views: a grid step is a handful of lookups.
         self._map = world_map
         if not self.config.continuous:
-            self._sonar = world_map.sonar_m
+            self._sonar, self._blocked = world_map.tables.sonar_m, world_map.tables.blocked
             self._moves = [tuple(int(v) for v in m) for m in world_map.moves]
 
     @property
@@ -166,7 +166,7 @@ class GridWorld:
         if action == TURN_RIGHT:
             return self.cell, (h - 1) % self.config.headings, False
         i, j = self.cell
-        if self.map.blocked[h, i, j]:
+        if self._blocked[h, i, j]:
             return self.cell, h, True  # stops at contact
         di, dj = self._moves[h]
         return (i + di, j + dj), h, False

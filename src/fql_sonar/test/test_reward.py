@@ -10,11 +10,10 @@ from fql_sonar.reward import RewardConfig, sonar_reward, step_reward
 
 
 def scans(n, seed=0):
+    """Readings in metres, past both limits too, with a few REP 117 infinities."""
     rng = np.random.default_rng(seed)
-    x = rng.uniform(-0.1, 3.0, size=(n, 3))
-    x[rng.random(x.shape) < 0.05] = np.inf
-    x[rng.random(x.shape) < 0.02] = -np.inf
-    return x
+    infinities = rng.choice([np.inf, -np.inf], size=(n, 3))
+    return np.where(rng.random((n, 3)) < 0.07, infinities, rng.uniform(-0.1, 3.0, (n, 3)))
 
 
 def test_sonar_reward_of_a_scan_in_metres():
