@@ -54,6 +54,9 @@ def plain_loop(fusion, steps=100_000):
 def batched(forward_share, cfg=None, n=1024, maps=16, steps=300):
     cfg = cfg or WorldConfig()
     shared = [make_map(cfg, np.random.default_rng(s)) for s in range(maps)]
+    if not cfg.continuous:
+        for m in shared:
+            assert m.tables  # built before the clock starts: the world's step alone
     world = BatchedGridWorld(cfg, range(n), maps=[shared[k % maps] for k in range(n)])
     world.reset()
     turn = (1 - forward_share) / 2
@@ -64,8 +67,9 @@ def batched(forward_share, cfg=None, n=1024, maps=16, steps=300):
     return steps * n / (time.perf_counter() - t0)
 
 
-def batched_learning(learner, n=1024, maps=16, episodes=3):
-    """runs.learn's work (fql, fuzzify included) on shared maps, with either loop."""
+def batched_learning(learner, n=1024, maps=16, episodes=20):
+    """runs.learn's work (fql, fuzzify included) on shared maps, with either loop; the
+    compiled loop's set-up (every cell's tables and phi) inside the clock."""
     cfg = WorldConfig()
     shared = [make_map(cfg, np.random.default_rng(s)) for s in range(maps)]
     world = BatchedGridWorld(cfg, range(n), maps=[shared[k % maps] for k in range(n)])

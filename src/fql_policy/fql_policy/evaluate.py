@@ -19,10 +19,12 @@ import numpy as np
 from fql_policy.agent import FUSIONS, Fusion
 from fql_policy.animate import animate, record
 from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
+from fql_policy.fuzzify import PosePhi
 from fql_policy.fuzzify import phi as fuzzify
 from fql_policy.plots import plot_trajectory
 from fql_policy.policies import BASELINES, committed, greedy
 from fql_policy.qtable import load_q_table
+from fql_policy.runs import compiled_grid
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.maps import make_map
 from fql_sonar.actions import FORWARD
@@ -77,9 +79,16 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None):
     visited[rows, world.cells[:, 0], world.cells[:, 1]] = True
     path = [(tuple(world.cells[0]), int(world.headings[0]))]
     walked = np.zeros(n, dtype=bool)
+    # Where a pose always reads the same, its phi is a lookup.
+    by_pose = PosePhi(world) if filt is None and compiled_grid(config) else None
+    everyone = slice(None)
     while alive.any():
-        seen = filt(obs, walked) if filt else obs
-        actions = policy(fuzzify(seen, config.min_range_m, config.max_range_m), rng)
+        if by_pose:
+            phi = by_pose(world.rows(everyone))
+        else:
+            phi = fuzzify(filt(obs, walked) if filt else obs, config.min_range_m,
+                          config.max_range_m)
+        actions = policy(phi, rng)
         obs, _, terminated, truncated, info = world.step(actions)
         walked = actions == FORWARD
         steps += alive

@@ -46,3 +46,29 @@ class Fuzzifier:
             out = self.cache[key] = phi(obs_m, *self.args)
             out.flags.writeable = False
         return out
+
+
+class PosePhi:
+    """`phi` of a noise-free batched grid world's poses, by their table rows, each pose's
+    taken once: an episode comes back to the poses it turned through."""
+
+    def __init__(self, world, threshold=ACTIVE_THRESHOLD):
+        self.world, self.threshold = world, threshold
+        self.table = np.empty((0, fuzzy.N_STATES))
+        self.known = np.zeros(0, dtype=bool)
+
+    def __call__(self, rows):
+        """rows (N,) of world.rows: (N, 27), the bits of phi(world.sonar[rows])."""
+        size = len(self.world.rewards)  # the world's tables grow as robots reach new cells
+        if size > len(self.known):
+            grow = size - len(self.known)
+            self.table = np.concatenate([self.table, np.empty((grow, fuzzy.N_STATES))])
+            self.known = np.concatenate([self.known, np.zeros(grow, dtype=bool)])
+        new = rows[~self.known[rows]]
+        if len(new):
+            new = np.unique(new)
+            cfg = self.world.config
+            self.table[new] = phi(self.world.sonar[new], cfg.min_range_m, cfg.max_range_m,
+                                  self.threshold)
+            self.known[new] = True
+        return self.table[rows]

@@ -1,7 +1,9 @@
 import numpy as np
 import pytest
 
-from fql_policy.fuzzify import Fuzzifier, phi
+from fql_policy.fuzzify import Fuzzifier, PosePhi, phi
+from fql_sim.batched import BatchedGridWorld
+from fql_sim.config import WorldConfig
 from fql_sonar.fuzzy import activations, normalise
 from fql_sonar.ranges import to_centimetres
 
@@ -52,3 +54,14 @@ def test_nan_reading_is_refused_anywhere_in_a_batch():
     x[13, 1] = np.nan
     with pytest.raises(ValueError, match='NaN'):
         phi(x)
+
+
+def test_pose_phi_is_phi_of_what_the_world_reads():
+    world = BatchedGridWorld(WorldConfig(steps_per_episode=30), range(8))
+    by_pose = PosePhi(world)
+    obs = world.reset()
+    actions = np.random.default_rng(0).choice(3, p=[0.6, 0.2, 0.2], size=(200, 8))
+    for a in actions:  # resets and collisions included: obs is what the next action sees
+        assert np.array_equal(by_pose(world.rows(slice(None))), phi(obs))
+        obs = world.step(a)[0]
+    assert 0 < by_pose.known.sum() < 8 * 200  # poses came back: each was taken once

@@ -30,13 +30,16 @@ def generate_map(rng, size=40, clusters=8, cluster_radius=3.0, density=0.7):
         raise ValueError(f'map size must be at least 3, got {size}')
     if not 0.0 <= density <= 1.0:
         raise ValueError(f'density must be in [0, 1], got {density}')
-    grid = np.zeros((size, size), dtype=np.uint8)
-    rows, cols = np.mgrid[0:size, 0:size]
-    for _ in range(clusters):
-        ci, cj = rng.uniform(1, size - 1, size=2)
-        blob = (rows - ci) ** 2 + (cols - cj) ** 2 <= cluster_radius**2
-        grid[blob & (rng.random((size, size)) < density)] = 1
-    return with_walls(grid)
+    # Cluster by cluster, rng.uniform(1, size - 1, size=2) for the centre, then
+    # rng.random((size, size)) for the fill: one draw of them all is the same numbers.
+    draws = rng.random((clusters, 2 + size * size))
+    centres = 1.0 + (size - 2.0) * draws[:, :2]
+    line = np.arange(size)
+    rows = (line - centres[:, :1]) ** 2  # (clusters, size): each blob's squared distances
+    cols = (line - centres[:, 1:]) ** 2
+    blobs = rows[:, :, None] + cols[:, None, :] <= cluster_radius**2
+    filled = draws[:, 2:].reshape(clusters, size, size) < density
+    return with_walls((blobs & filled).any(axis=0).astype(np.uint8))
 
 
 def load_map(path):

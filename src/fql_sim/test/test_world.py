@@ -174,6 +174,25 @@ def test_generated_map_has_walls_and_clusters():
     assert generate_map(np.random.default_rng(0), clusters=0)[1:-1, 1:-1].sum() == 0
 
 
+def test_generated_map_draws_as_cluster_by_cluster_did():
+    """The maps of every seed (experiments, shipped tables) must not change: one draw
+    for all clusters, against the loop that drew a centre and a fill per cluster."""
+    def one_by_one(rng, size, clusters, radius, density):
+        grid = np.zeros((size, size), dtype=np.uint8)
+        rows, cols = np.mgrid[0:size, 0:size]
+        for _ in range(clusters):
+            ci, cj = rng.uniform(1, size - 1, size=2)
+            blob = (rows - ci) ** 2 + (cols - cj) ** 2 <= radius**2
+            grid[blob & (rng.random((size, size)) < density)] = 1
+        return with_walls(grid)
+
+    for seed in range(300):
+        for shape in ((40, 8, 3.0, 0.7), (40, 14, 3.0, 0.7), (17, 5, 2.5, 0.4), (40, 0, 3.0, 0.7)):
+            a, b = np.random.default_rng(seed), np.random.default_rng(seed)
+            assert np.array_equal(generate_map(a, *shape), one_by_one(b, *shape))
+            assert a.random() == b.random()  # and the stream goes on alike
+
+
 def test_load_map_text_and_npy(tmp_path):
     text = tmp_path / 'm.txt'
     text.write_text('# a room\n0000\n0010\n0000\n0000\n')
