@@ -174,6 +174,9 @@ def update_crisp(q, phi, actions, reward, phi_next, terminated, gamma, alpha0, t
 # One learning step of N agents in N noise-free grid worlds whose every cell's tables are
 # built: act, move, reward, update, with no Python in between. The agents' fusion is a
 # code (FUSION_CODES); the exploration draws are the ones BatchedAgent.act would take.
+# numba's cache keys this file's kernels on this file alone: after changing
+# fql_sim.batched.grid_move or fql_sonar.kernels, change this file too (or clear
+# __pycache__), or the cached step keeps the old code.
 
 FUSION_CODES = {'paper': 0, 'fql': 1, 'crisp': 2}
 
