@@ -100,6 +100,22 @@ def test_hz_reports_the_published_rate(sim_20hz, tmp_path):
                      log.read_text())
 
 
+def test_hz_waits_for_a_topic_that_is_not_there_yet(probe, tmp_path):
+    out, err = tmp_path / 'hz.txt', tmp_path / 'hz.err'
+    with out.open('w') as f, err.open('w') as e:
+        p = subprocess.Popen([ROS2, 'topic', 'hz', '/late_cmd'], stdout=f, stderr=e)
+        try:
+            wait_for(lambda: 'does not appear to be published yet' in err.read_text(),
+                     what='the warning that the topic is not there')
+            pub = probe.node.create_publisher(Twist, 'late_cmd', CMD_VEL_QOS)
+            timer = probe.node.create_timer(0.05, lambda: pub.publish(Twist()))
+            wait_for(lambda: 'average rate' in out.read_text(), 60, 'a rate once it appears')
+            timer.cancel()
+        finally:
+            p.send_signal(signal.SIGINT)
+            p.wait(10)
+
+
 def test_list_shows_topics_with_types(sim_20hz):
     # The sim may still be starting (a fresh install compiles its ray caster once).
     out = wait_for(lambda: (r := ros2('topic', 'list', '-t')).returncode == 0

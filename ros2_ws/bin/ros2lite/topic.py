@@ -1,6 +1,7 @@
 """ros2 topic list | echo | hz | pub."""
 
 import math
+import sys
 import time
 
 import rclpy
@@ -94,8 +95,14 @@ def spin_for(node, seconds):
         rclpy.spin_once(node, timeout_sec=min(0.1, left))
 
 
-def subscribe(node, topic, type_name, callback, args=None):
+def subscribe(node, topic, type_name, callback, args=None, wait=False):
+    """wait: as ros2cli's hz, wait for the topic to appear (saying so once), not fail."""
     type_name = type_name or topic_type(node, topic)
+    if type_name is None and wait:
+        print(f'WARNING: topic [{topic}] does not appear to be published yet', file=sys.stderr,
+              flush=True)
+        while type_name is None and rclpy.ok():
+            type_name = topic_type(node, topic)
     if type_name is None:
         raise RuntimeError(f'Could not determine the type for the passed topic {topic}')
     # Choose the QoS from the publishers, so wait until discovery shows some: a
@@ -135,7 +142,7 @@ def hz_main(args):
         del times[:-args.window - 1]
 
     with command_node('_ros2cli_topic_hz') as node:
-        subscribe(node, topic, None, tick)
+        subscribe(node, topic, None, tick, wait=True)
         last_print = time.monotonic()
         while rclpy.ok():
             rclpy.spin_once(node, timeout_sec=0.1)
