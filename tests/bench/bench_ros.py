@@ -6,6 +6,7 @@ Prints figures measured in one run (the machine is shared: compare the ratio).
 Targets: lockstep >= 40% of the ping-pong rate; decision p99 < 0.5 ms.
 """
 
+import argparse
 import os
 import random
 import subprocess
@@ -65,14 +66,22 @@ def lockstep(seconds=10):
 
 
 if __name__ == '__main__':
-    # Ping-pong before and after: the shared machine drifts, so the ceiling is their mean.
-    before = pingpong()
-    rate, p50, p99 = lockstep()
-    after = pingpong()
-    ceiling = (before + after) / 2
-    print(f'ping-pong (Range out, Twist back): {ceiling:8.0f} round trips/s '
-          f'(before {before:.0f}, after {after:.0f})')
-    print(f'lockstep sim + learner:            {rate:8.0f} steps/s  '
-          f'= {rate / ceiling:.0%} of ping-pong (target >= 40%)')
-    print(f'learner decision latency:          p50 {p50:.3f} ms  p99 {p99:.3f} ms '
-          f'(target p99 < 0.5 ms)')
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--rounds', type=int, default=3,
+                        help='lockstep runs, each between two ping-pongs (default 3)')
+    rounds = parser.parse_args().rounds
+    # Ping-pong before and after each lockstep run: the shared machine drifts, so each
+    # run's ceiling is their mean, and the median run is the figure.
+    pongs, runs = [pingpong()], []
+    for k in range(rounds):
+        rate, p50, p99 = lockstep()
+        pongs.append(pingpong())
+        ceiling = (pongs[-2] + pongs[-1]) / 2
+        runs.append((rate / ceiling, rate, ceiling, p50, p99))
+        print(f'run {k + 1}: lockstep {rate:6.0f} steps/s, ping-pong {ceiling:6.0f} round '
+              f'trips/s (before {pongs[-2]:.0f}, after {pongs[-1]:.0f}): {rate / ceiling:.0%}; '
+              f'decision p50 {p50:.3f} ms p99 {p99:.3f} ms', flush=True)
+    share, rate, ceiling, p50, p99 = sorted(runs)[len(runs) // 2]
+    print(f'median run: lockstep {rate:.0f} steps/s = {share:.0%} of ping-pong '
+          f'(target >= 40%); decision latency p50 {p50:.3f} ms p99 {p99:.3f} ms '
+          '(target p99 < 0.5 ms)')
