@@ -181,7 +181,10 @@ class BatchedGridWorld:
 def grid_move(actions, rows, blocked, moves, headings_count, cells, headings, collided):
     """Grid motion of N robots, in place: forward moves a robot one `moves` step unless
     its pose (table row `rows`) is blocked, where it stays and collides; turns rotate it.
-    False on an action that is none of the three."""
+    False, and nobody moved, if an action is none of the three."""
+    for n in range(actions.shape[0]):
+        if actions[n] not in (FORWARD_ID, LEFT_ID, RIGHT_ID):
+            return False
     for n in range(actions.shape[0]):
         a, h = actions[n], headings[n]
         collided[n] = a == FORWARD_ID and blocked[rows[n]]
@@ -191,8 +194,6 @@ def grid_move(actions, rows, blocked, moves, headings_count, cells, headings, co
                 cells[n, 1] += moves[h, 1]
         elif a == LEFT_ID:
             headings[n] = (h + 1) % headings_count
-        elif a == RIGHT_ID:
-            headings[n] = (h - 1) % headings_count
         else:
-            return False
+            headings[n] = (h - 1) % headings_count
     return True

@@ -67,3 +67,13 @@ def test_lazy_batched_tables_equal_lent_ones_and_cover_only_visited_cells(fields
         visited |= {(n, *got[4]['cells'][n]) for n in range(len(seeds))}
         visited |= {(n, *lazy.cells[n]) for n in range(len(seeds))}  # after resets
     assert lazy.used == len(visited) < lent.used / 5
+
+
+def test_a_bad_action_is_refused_and_moves_nobody():
+    world = BatchedGridWorld(WorldConfig(), [1, 2, 3])
+    world.reset()
+    cells, headings = world.cells.copy(), world.headings.copy()
+    with pytest.raises(ValueError, match='0, 1 or 2'):
+        world.step([2, 1, 5])
+    assert np.array_equal(world.cells, cells) and np.array_equal(world.headings, headings)
+    assert (world.steps == 0).all()
