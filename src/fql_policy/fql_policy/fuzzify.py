@@ -4,7 +4,8 @@ import numpy as np
 
 from fql_sonar import fuzzy, kernels
 from fql_sonar.fuzzy import ACTIVE_THRESHOLD
-from fql_sonar.ranges import MAX_RANGE_M, MIN_RANGE_M, fuzzy_memberships
+from fql_sonar.kernels import fuzzy_memberships
+from fql_sonar.ranges import MAX_RANGE_M, MIN_RANGE_M
 
 
 def phi(obs_m, min_range_m=MIN_RANGE_M, max_range_m=MAX_RANGE_M, threshold=ACTIVE_THRESHOLD):
@@ -21,7 +22,7 @@ def phi(obs_m, min_range_m=MIN_RANGE_M, max_range_m=MAX_RANGE_M, threshold=ACTIV
 
 
 def phi_of(mu, threshold=ACTIVE_THRESHOLD):
-    """`phi` of memberships mu (N, 3, 3) from `ranges.fuzzy_memberships`: (N, 27)."""
+    """`phi` of memberships mu (N, 3, 3) from `kernels.fuzzy_memberships`: (N, 27)."""
     out = np.empty((len(mu), fuzzy.N_STATES))
     if not kernels.activations(mu, threshold, out):
         raise ValueError('activations have a zero or NaN total: invalid scan')

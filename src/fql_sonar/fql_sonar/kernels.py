@@ -1,11 +1,17 @@
 """Eqs. 5-7 of `fql_sonar.fuzzy` for readings in metres, compiled, with its bits.
 
 numpy keeps eq. 5's exponential: numba's exp differs from it in the last bit for about
-1 argument in 20. Sums over the 27 states add in numpy's pairwise order.
+1 argument in 20. Sums over the 27 states add in numpy's pairwise order. A module of its
+own: what only reads ranges (the driver) does not load numba.
 """
+
+import functools
 
 import numba
 import numpy as np
+
+from fql_sonar import fuzzy
+from fql_sonar.ranges import MAX_RANGE_M, MIN_RANGE_M, limits_error
 
 _jit = numba.njit(cache=True, nogil=True)
 
@@ -110,3 +116,56 @@ def rewards(mu, state_rewards, out):
             return False
         out[n] = sum_row(weighted) / total
     return True
+
+
+def fuzzy_memberships(obs_m, min_range_m=MIN_RANGE_M, max_range_m=MAX_RANGE_M):
+    """Eq. 5 of readings in metres, compiled: (N, 3, 3) memberships of the rows of obs_m
+    (..., 3), with `fuzzy.memberships(to_centimetres(...))`'s bits (NaN rows stay NaN), and
+    whether every reading is a number. Limits: one value, per sensor (3,), or per row."""
+    rows = np.ascontiguousarray(np.asarray(obs_m, dtype=float).reshape(-1, 3))
+    lo, hi = _limit_rows(min_range_m, max_range_m)
+    exponents = np.empty((len(rows), 3, 3))
+    valid = membership_exponents(rows, lo, hi, fuzzy.LOWER_CM, fuzzy.UPPER_CM,
+                                         fuzzy.LOWER_CLOSED, fuzzy.UPPER_CLOSED,
+                                         fuzzy.CENTRES_CM, fuzzy.SPREAD, exponents)
+    return np.exp(exponents), valid
+
+
+def _limit_rows(min_range_m, max_range_m):
+    """The range limits as (1, 3) or (N, 3) arrays; ValueError unless 0 <= min < max."""
+    lo, hi = _plain(min_range_m), _plain(max_range_m)
+    if lo is not None and hi is not None:  # the learner's lists, the worlds' floats: 1 us
+        return _sensor_limits(lo, hi)
+    if np.ndim(min_range_m) <= 1 and np.ndim(max_range_m) <= 1:  # one value, or per sensor
+        return _sensor_limits(tuple(np.ravel(min_range_m).tolist()),
+                              tuple(np.ravel(max_range_m).tolist()))
+    lo, hi = (np.ascontiguousarray(np.broadcast_to(x, np.broadcast_shapes(np.shape(x), (3,)))
+                                   .reshape(-1, 3), dtype=float)
+              for x in (min_range_m, max_range_m))
+    _check(lo, hi)
+    return lo, hi
+
+
+def _plain(limit):
+    """A float, or a list or tuple of floats, as the cache's key; None for anything else."""
+    if isinstance(limit, float | int):
+        return (float(limit),)
+    if isinstance(limit, list | tuple) and all(isinstance(x, float | int) for x in limit):
+        return tuple(float(x) for x in limit)
+    return None
+
+
+@functools.lru_cache(maxsize=64)  # a run sees one or two sets of limits: build them once
+def _sensor_limits(min_range_m, max_range_m):
+    lo, hi = (np.ascontiguousarray(np.broadcast_to(np.array(x, dtype=float), (1, 3)))
+              for x in (min_range_m, max_range_m))
+    _check(lo, hi)
+    lo.flags.writeable = hi.flags.writeable = False
+    return lo, hi
+
+
+def _check(lo, hi):
+    for pair in zip(lo.ravel(), hi.ravel(), strict=True):
+        error = limits_error(*pair)
+        if error:
+            raise ValueError(error)

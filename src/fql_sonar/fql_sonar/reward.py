@@ -7,7 +7,7 @@ import numpy as np
 
 from fql_sonar import kernels
 from fql_sonar.fuzzy import STATE_REWARDS
-from fql_sonar.ranges import fuzzy_memberships
+from fql_sonar.kernels import fuzzy_memberships
 
 
 @dataclass(frozen=True)
@@ -36,7 +36,7 @@ def sonar_reward(ranges_m, min_range_m, max_range_m):
 
 
 def reward_of(mu):
-    """`sonar_reward` of memberships mu (N, 3, 3) from `ranges.fuzzy_memberships`: (N,)."""
+    """`sonar_reward` of memberships mu (N, 3, 3) from `kernels.fuzzy_memberships`: (N,)."""
     out = np.empty(len(mu))
     if not kernels.rewards(mu, STATE_REWARDS, out):
         raise ValueError('activations have a zero total: invalid scan')

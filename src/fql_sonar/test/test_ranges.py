@@ -71,3 +71,14 @@ def test_winning_sets_of_readings():
     got = winning_sets([0.3, 0.6, 0.7, 1.2, 2.0, math.inf, -math.inf], 0.02, 2.5)
     # 60 cm: near 0.603 of the mass, 70 cm: middle (memberships 0.038 and 0.133).
     assert got.tolist() == [NEAR, NEAR, MIDDLE, MIDDLE, FAR, FAR, NEAR]
+
+
+def test_reading_ranges_does_not_load_numba():
+    # The driver reads ranges and builds Range messages on the robot: numba's start-up
+    # (about half a second and 60 MB) belongs to the modules that fuzzify.
+    import subprocess
+    import sys
+
+    code = ('import sys, fql_sonar.ranges, fql_sonar.actions; '
+            'sys.exit("numba" in sys.modules)')
+    assert subprocess.run([sys.executable, '-c', code]).returncode == 0
