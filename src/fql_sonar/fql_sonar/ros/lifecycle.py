@@ -6,8 +6,9 @@ import sys
 import threading
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.signals import SignalHandlerOptions
+
+from fql_sonar.ros.wait_loop import WaitLoop
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -17,14 +18,14 @@ class StopRequest:
 
     rclpy's own handlers shut the context down at once, so whatever a node does on
     the way out (save its table, stand the robot up, log) would meet a dead context.
-    The signal's byte on a wakeup pipe lets a thread wake the executor, even while it
+    The signal's byte on a wakeup pipe lets a thread wake the spin loop, even while it
     waits in C.
     """
 
     def __init__(self):
         self.requested = False
-        self._lock = threading.Lock()  # the executor is woken only while it lives
-        self._executor = None
+        self._lock = threading.Lock()  # the loop is woken only while it lives
+        self._loop = None
         self._read_fd, write_fd = os.pipe()
         os.set_blocking(write_fd, False)
         signal.set_wakeup_fd(write_fd)
@@ -35,17 +36,17 @@ class StopRequest:
     def _on_signal(self, _sig, _frame):
         self.requested = True
 
-    def wake(self, executor):
-        """From now on a signal also wakes this executor (None: no executor)."""
+    def wake(self, loop):
+        """From now on a signal also wakes this loop (None: none)."""
         with self._lock:
-            self._executor = executor
+            self._loop = loop
 
     def _relay(self):
         while os.read(self._read_fd, 1):
             self.requested = True
             with self._lock:
-                if self._executor is not None:
-                    self._executor.wake()
+                if self._loop is not None:
+                    self._loop.wake()
 
 
 def run(name, make_node, args=None, errors=(ValueError,), on_exit=None):
@@ -80,21 +81,19 @@ def spin(node, finished=None, stop=None):
 
     Not rclpy.spin_until_future_complete: in Jazzy it adds a done-callback to the
     future on every wake, so a node that runs for days grows without bound. The
-    future is only ever completed inside a callback, and spin_once returns after
-    each callback, so checking it between callbacks is enough. Not the events executor:
-    it would save a tenth of a lockstep step, but in Jazzy its spin_once without a
-    timeout spins a core and never returns, and it has open crash reports (rclpy #1644).
+    future is only ever completed inside a callback, so checking it between wakes is
+    enough. Not the events executor: in Jazzy its spin_once without a timeout spins a
+    core and never returns, and it has open crash reports (rclpy #1644). WaitLoop
+    says why not SingleThreadedExecutor.spin_once either.
     """
-    executor = SingleThreadedExecutor(context=node.context)
-    executor.add_node(node)
+    loop = WaitLoop(node)
     if stop is not None:
-        stop.wake(executor)
+        stop.wake(loop)
     try:
         while (rclpy.ok() and not (stop is not None and stop.requested)
                and not (finished is not None and finished.done())):
-            executor.spin_once()
+            loop.spin_once()
     finally:
         if stop is not None:
             stop.wake(None)
-        executor.remove_node(node)
-        executor.shutdown()
+        loop.close()
