@@ -31,6 +31,7 @@ from fql_policy.qtable import (
     save_q_table,
     table_sources,
 )
+from fql_sonar.actions import Action
 from fql_sonar.ranges import reading_error
 from fql_sonar.reward import RewardConfig
 from fql_sonar.ros.lifecycle import run
@@ -146,7 +147,10 @@ class LearnerNode(Node):
         self.reset_checked = (-inf, False)  # (when, can_reset)
         self.last_stamp = None
         self.last_scan_time = time.monotonic()
-        self.last_twist = Twist()
+        # Built once: a Twist costs 20 us to make, a tenth of a decision. Never mutated.
+        self.twists = {a: action_to_twist(a, v.linear_speed, v.angular_speed)
+                       for a in (*Action, None)}
+        self.last_twist = self.twists[None]
         self.answered_at = 0.0
         self.waiting_reset = False
         self.held_scan = None  # the first scan that arrived while a reset was pending
@@ -247,7 +251,7 @@ class LearnerNode(Node):
                                   throttle_duration_sec=2.0)
 
     def stop(self):
-        self.last_twist = Twist()
+        self.last_twist = self.twists[None]
         self.cmd_pub.publish(self.last_twist)
 
     def process(self, stamp, scan):
@@ -264,8 +268,7 @@ class LearnerNode(Node):
             self.on_episode_end()
         if self.waiting_reset:
             return None
-        self.last_twist = action_to_twist(decision.action, self.settings.linear_speed,
-                                          self.settings.angular_speed)
+        self.last_twist = self.twists[decision.action]
         self.cmd_pub.publish(self.last_twist)
         published = self.answered_at = time.monotonic()
         self.autosave()
