@@ -14,6 +14,8 @@ from fql_sonar import fuzzy
 from fql_sonar.ranges import MAX_RANGE_M, MIN_RANGE_M, limits_error
 
 _jit = numba.njit(cache=True, nogil=True)
+# Helpers that take arrays: a call counts references to each, dearer than their work.
+_inline = numba.njit(cache=True, nogil=True, inline='always')
 
 
 @_jit
@@ -44,13 +46,13 @@ def sum_row(x):
 def membership_exponents(ranges_m, min_m, max_m, lower, upper, lower_closed, upper_closed,
                          centres, spread, out):
     """out[n, k, j]: the exponent of reading k's membership in set j, -inf outside the
-    set's interval (exp gives 0), NaN for a NaN reading. ranges_m (N, 3) in metres as
-    `ranges.to_centimetres` reads them; limits (1, 3) or (N, 3). False if a reading is NaN."""
+    set's interval (exp gives 0), NaN for a NaN reading. ranges_m (N, W) in metres as
+    `ranges.to_centimetres` reads them; limits (1, W) or (N, W). False if a reading is NaN."""
     lo, hi = lower[0], upper[upper.shape[0] - 1]
     valid = True
     for n in range(ranges_m.shape[0]):
         row = n if min_m.shape[0] > 1 else 0
-        for k in range(3):
+        for k in range(ranges_m.shape[1]):
             r = ranges_m[n, k]
             if np.isnan(r):
                 out[n, k, :] = np.nan
@@ -69,10 +71,15 @@ def membership_exponents(ranges_m, min_m, max_m, lower, upper, lower_closed, upp
 @_jit
 def _products(mu, act):
     """The 27 product activations of (left, front, right) memberships mu (3, 3)."""
+    _products_of(mu[0], mu[1], mu[2], act)
+
+
+@_inline
+def _products_of(left, front, right, act):
     for a in range(3):
         for b in range(3):
             for c in range(3):
-                act[9 * a + 3 * b + c] = mu[0, a] * mu[1, b] * mu[2, c]
+                act[9 * a + 3 * b + c] = left[a] * front[b] * right[c]
 
 
 @_jit
@@ -109,13 +116,40 @@ def rewards(mu, state_rewards, out):
     act, weighted = np.empty(27), np.empty(27)
     for n in range(mu.shape[0]):
         _products(mu[n], act)
-        for s in range(27):
-            weighted[s] = act[s] * state_rewards[s]
-        total = sum_row(act)
-        if total == 0.0:
+        out[n] = _weighted_mean(act, state_rewards, weighted)
+        if np.isinf(out[n]):
             return False
-        out[n] = sum_row(weighted) / total
     return True
+
+
+@_jit
+def cone_rewards(mu, cone_of, state_rewards, out):
+    """`rewards` of scans whose readings are gathered: out[n, k] is the reward of the
+    scan of readings (cone_of[k, 0], cone_of[k, 1], cone_of[k, 2]) of row n, with
+    memberships mu (N, D, 3). False where a scan activates nothing."""
+    act, weighted = np.empty(27), np.empty(27)
+    for n in range(mu.shape[0]):
+        for k in range(cone_of.shape[0]):
+            left, front, right = cone_of[k, 0], cone_of[k, 1], cone_of[k, 2]
+            for a in range(3):  # _products_of, on scalars: slices of mu cost more
+                for b in range(3):
+                    for c in range(3):
+                        act[9 * a + 3 * b + c] = mu[n, left, a] * mu[n, front, b] * mu[n, right, c]
+            out[n, k] = _weighted_mean(act, state_rewards, weighted)
+            if np.isinf(out[n, k]):
+                return False
+    return True
+
+
+@_inline
+def _weighted_mean(act, state_rewards, weighted):
+    """Eq. 6 of activations act (27,); inf when they sum to 0."""
+    for s in range(27):
+        weighted[s] = act[s] * state_rewards[s]
+    total = sum_row(act)
+    if total == 0.0:
+        return np.inf
+    return sum_row(weighted) / total
 
 
 def fuzzy_memberships(obs_m, min_range_m=MIN_RANGE_M, max_range_m=MAX_RANGE_M):
@@ -123,11 +157,23 @@ def fuzzy_memberships(obs_m, min_range_m=MIN_RANGE_M, max_range_m=MAX_RANGE_M):
     (..., 3), with `fuzzy.memberships(to_centimetres(...))`'s bits (NaN rows stay NaN), and
     whether every reading is a number. Limits: one value, per sensor (3,), or per row."""
     rows = np.ascontiguousarray(np.asarray(obs_m, dtype=float).reshape(-1, 3))
-    lo, hi = _limit_rows(min_range_m, max_range_m)
-    exponents = np.empty((len(rows), 3, 3))
+    return _memberships(rows, *_limit_rows(min_range_m, max_range_m))
+
+
+def reading_memberships(readings_m, min_range_m, max_range_m):
+    """Eq. 5 of readings (N, W) that share one pair of limits: (N, W, 3), and whether
+    every reading is a number."""
+    rows = np.ascontiguousarray(readings_m, dtype=float)
+    lo, hi = (np.full((1, rows.shape[1]), float(x)) for x in (min_range_m, max_range_m))
+    _check(lo[:, :1], hi[:, :1])
+    return _memberships(rows, lo, hi)
+
+
+def _memberships(rows, lo, hi):
+    exponents = np.empty(rows.shape + (3,))
     valid = membership_exponents(rows, lo, hi, fuzzy.LOWER_CM, fuzzy.UPPER_CM,
-                                         fuzzy.LOWER_CLOSED, fuzzy.UPPER_CLOSED,
-                                         fuzzy.CENTRES_CM, fuzzy.SPREAD, exponents)
+                                 fuzzy.LOWER_CLOSED, fuzzy.UPPER_CLOSED, fuzzy.CENTRES_CM,
+                                 fuzzy.SPREAD, exponents)
     return np.exp(exponents), valid
 
 

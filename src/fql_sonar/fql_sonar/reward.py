@@ -35,6 +35,18 @@ def sonar_reward(ranges_m, min_range_m, max_range_m):
     return reward_of(mu).reshape(np.shape(ranges_m)[:-1])[()]
 
 
+def cone_rewards(readings_m, cone_of, min_range_m, max_range_m):
+    """`sonar_reward` of scans gathered from readings (N, D) in metres: (N, K), the scan
+    of (cone_of[k, 0], cone_of[k, 1], cone_of[k, 2]) of each row. Each reading's
+    memberships are taken once, however many scans share it."""
+    mu, valid = kernels.reading_memberships(readings_m, min_range_m, max_range_m)
+    out = np.empty((len(mu), len(cone_of)))
+    if not (valid and kernels.cone_rewards(mu, np.ascontiguousarray(cone_of), STATE_REWARDS,
+                                           out)):
+        raise ValueError('a scan of NaN readings, or one that activates no state')
+    return out
+
+
 def reward_of(mu):
     """`sonar_reward` of memberships mu (N, 3, 3) from `kernels.fuzzy_memberships`: (N,)."""
     out = np.empty(len(mu))
