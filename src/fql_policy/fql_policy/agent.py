@@ -19,6 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from fql_policy import kernels
+from fql_policy.draws import uniforms_and_actions
 from fql_sonar.fuzzy import ACTIVE_THRESHOLD, N_STATES
 
 N_ACTIONS = 3
@@ -130,11 +131,9 @@ class BatchedAgent:
             # Scalar draws take the same numbers as size=1, in a quarter of the time.
             return np.array([self.rng.random()]), np.array([self.rng.integers(N_ACTIONS)])
         if self.config.fusion != FQL:
-            return self.rng.random(self.n), self.rng.integers(N_ACTIONS, size=self.n)
-        # A flat size, then reshaped: the same numbers, and integers() takes 2.6 us less.
-        size = self.n * N_STATES
-        return (self.rng.random(size).reshape(self.n, N_STATES),
-                self.rng.integers(N_ACTIONS, size=size).reshape(self.n, N_STATES))
+            return uniforms_and_actions(self.rng, self.n)
+        u, actions = uniforms_and_actions(self.rng, self.n * N_STATES)
+        return u.reshape(self.n, N_STATES), actions.reshape(self.n, N_STATES)
 
     def update(self, phi, actions, local, reward, phi_next, terminated):
         """One learning step of every agent (reward and terminated (N,)); returns the TD
