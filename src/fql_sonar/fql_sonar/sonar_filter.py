@@ -16,6 +16,7 @@ collision.
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 
@@ -39,7 +40,8 @@ class SonarFilter:
     def __init__(self, config=None, shape=(3,)):
         self.config = config or FilterConfig()
         self.last = np.full(shape, np.inf)  # the last finite reading of each sensor
-        self.held = np.zeros(shape, dtype=int)  # lost scans it has been held for
+        self.held = np.zeros(shape, dtype=np.int64)  # lost scans it has been held for
+        self.row_of = np.arange(self.last.size // 3).reshape(self.last.shape[:-1])
 
     def reset(self, rows=None, first=None):
         """Forget the past: a new episode (all rows, or those in `rows`), whose first
@@ -53,16 +55,32 @@ class SonarFilter:
     def __call__(self, ranges_m, walked=False, rows=None):
         """ranges_m (..., 3); walked (bool, or one per row): the robot stepped forward
         since the last scan; rows: the rows these ranges are (default: all)."""
-        index = slice(None) if rows is None else rows
-        last, held = self.last[index], self.held[index]
         r = np.array(ranges_m, dtype=float)
+        scans = r.reshape(-1, 3)
+        index = self.row_of.ravel() if rows is None else np.ravel(self.row_of[rows])
+        walked = np.ascontiguousarray(np.broadcast_to(walked, len(scans)), dtype=bool)
+        out = np.empty_like(scans)
         cfg = self.config
-        lost = np.isposinf(r)
-        hold = lost & (last < cfg.hold_below_m) & (held < cfg.hold_scans)
-        out = np.where(hold, last, r)
-        contact = np.asarray(walked) & lost[..., 1] & (last[..., 1] < cfg.contact_below_m)
-        out[..., 1] = np.where(contact, 0.0, out[..., 1])
-        self.held[index] = np.where(hold, held + 1, 0)
-        seen = np.isfinite(r) | np.isneginf(r)  # -inf is too close: 0; NaN is no reading
-        self.last[index] = np.where(seen, np.maximum(r, 0.0), np.where(lost & ~hold, np.inf, last))
-        return out
+        _filter(scans, walked, index, self.last.reshape(-1, 3), self.held.reshape(-1, 3),
+                cfg.hold_below_m, cfg.hold_scans, cfg.contact_below_m, out)
+        return out.reshape(r.shape)
+
+
+@numba.njit(cache=True, nogil=True)
+def _filter(scans, walked, rows, last, held, hold_below, hold_scans, contact_below, out):
+    """Scan m is row rows[m] of last and held, which it updates. Compiled: numpy's dozen
+    operations on three readings took 20 us of the learner's 100 us decision."""
+    for m in range(scans.shape[0]):
+        i = rows[m]
+        for k in range(3):
+            r, before = scans[m, k], last[i, k]
+            lost = r == np.inf
+            hold = lost and before < hold_below and held[i, k] < hold_scans
+            out[m, k] = before if hold else r
+            if k == 1 and walked[m] and lost and before < contact_below:
+                out[m, k] = 0.0  # contact
+            held[i, k] = held[i, k] + 1 if hold else 0
+            if np.isfinite(r) or r == -np.inf:  # -inf is too close: 0; NaN is no reading
+                last[i, k] = r if r >= 0.0 else 0.0  # np.maximum(r, 0.0), -0.0 included
+            elif lost and not hold:
+                last[i, k] = np.inf

@@ -88,3 +88,40 @@ def test_a_reset_row_starts_from_its_first_scan():
     f.reset(np.array([False, True]), first=np.full((1, 3), 0.6))
     out = f(np.full((2, 3), INF))
     assert out[:, 0].tolist() == [0.3, 0.6]  # each row holds its own last reading
+
+
+class NumpyFilter:
+    """The filter as it was written in numpy, before it was compiled: the reference."""
+
+    def __init__(self, config, shape):
+        self.config, self.last, self.held = config, np.full(shape, np.inf), np.zeros(shape, int)
+
+    def __call__(self, ranges_m, walked=False, rows=None):
+        index = slice(None) if rows is None else rows
+        last, held = self.last[index], self.held[index]
+        r = np.array(ranges_m, dtype=float)
+        cfg = self.config
+        lost = np.isposinf(r)
+        hold = lost & (last < cfg.hold_below_m) & (held < cfg.hold_scans)
+        out = np.where(hold, last, r)
+        contact = np.asarray(walked) & lost[..., 1] & (last[..., 1] < cfg.contact_below_m)
+        out[..., 1] = np.where(contact, 0.0, out[..., 1])
+        self.held[index] = np.where(hold, held + 1, 0)
+        seen = np.isfinite(r) | np.isneginf(r)
+        self.last[index] = np.where(seen, np.maximum(r, 0.0), np.where(lost & ~hold, np.inf, last))
+        return out
+
+
+def test_the_compiled_filter_gives_the_numpy_filters_readings():
+    rng = np.random.default_rng(7)
+    config = FilterConfig(hold_scans=2, hold_below_m=1.0, contact_below_m=0.1)
+    ours, reference = SonarFilter(config, (8, 3)), NumpyFilter(config, (8, 3))
+    values = np.array([INF, -INF, math.nan, 0.0, 0.05, 0.3, 0.9, 1.5])
+    for _ in range(400):
+        rows = np.sort(rng.choice(8, size=rng.integers(1, 9), replace=False))
+        scans = rng.choice(values, size=(len(rows), 3), p=[.3, .05, .05, .05, .15, .15, .15, .1])
+        walked = rng.random(len(rows)) < 0.5
+        assert np.array_equal(ours(scans, walked, rows=rows), reference(scans, walked, rows=rows),
+                              equal_nan=True)
+        assert np.array_equal(ours.last, reference.last, equal_nan=True)
+        assert np.array_equal(ours.held, reference.held)
