@@ -123,22 +123,53 @@ def rewards(mu, state_rewards, out):
 
 
 @_jit
-def cone_rewards(mu, cone_of, state_rewards, out):
+def cone_rewards(mu, index, cone_of, state_rewards, out):
     """`rewards` of scans whose readings are gathered: out[n, k] is the reward of the
-    scan of readings (cone_of[k, 0], cone_of[k, 1], cone_of[k, 2]) of row n, with
-    memberships mu (N, D, 3). False where a scan activates nothing."""
+    scan of readings (cone_of[k, 0], cone_of[k, 1], cone_of[k, 2]) of row n, reading d
+    of row n having memberships mu[index[n, d]] (mu (U, 3)). False where a scan
+    activates nothing."""
     act, weighted = np.empty(27), np.empty(27)
-    for n in range(mu.shape[0]):
+    for n in range(index.shape[0]):
         for k in range(cone_of.shape[0]):
-            left, front, right = cone_of[k, 0], cone_of[k, 1], cone_of[k, 2]
+            left, front = index[n, cone_of[k, 0]], index[n, cone_of[k, 1]]
+            right = index[n, cone_of[k, 2]]
             for a in range(3):  # _products_of, on scalars: slices of mu cost more
                 for b in range(3):
                     for c in range(3):
-                        act[9 * a + 3 * b + c] = mu[n, left, a] * mu[n, front, b] * mu[n, right, c]
+                        act[9 * a + 3 * b + c] = mu[left, a] * mu[front, b] * mu[right, c]
             out[n, k] = _weighted_mean(act, state_rewards, weighted)
             if np.isinf(out[n, k]):
                 return False
     return True
+
+
+@_jit
+def _distinct(keys, table, index, firsts):
+    """index[n]: which distinct key keys[n] is, numbered as first seen; firsts: where
+    each first stands. table (a power of 2 above twice the keys, all -1): open
+    addressing. Returns how many keys are distinct."""
+    mask = np.uint64(table.shape[0] - 1)
+    count = 0
+    for n in range(keys.shape[0]):
+        slot = (np.uint64(keys[n]) * np.uint64(0x9E3779B97F4A7C15)) >> np.uint64(32) & mask
+        while table[slot] >= 0 and keys[firsts[table[slot]]] != keys[n]:
+            slot = (slot + np.uint64(1)) & mask
+        if table[slot] < 0:
+            table[slot], firsts[count] = count, n
+            count += 1
+        index[n] = table[slot]
+    return count
+
+
+def distinct(values):
+    """(the distinct values of `values`, each value's index among them): a value is
+    its bits, so -0.0 is not 0.0 and a NaN is itself. A hash table, not np.unique's
+    sort, which took as long as the memberships it was to save."""
+    values = np.ascontiguousarray(values, dtype=float).ravel()
+    table = np.full(1 << (2 * len(values)).bit_length(), -1, dtype=np.int64)
+    index, firsts = np.empty(len(values), dtype=np.int64), np.empty(len(values), dtype=np.int64)
+    count = _distinct(values.view(np.int64), table, index, firsts)
+    return values[firsts[:count]], index
 
 
 @_inline

@@ -37,11 +37,14 @@ def sonar_reward(ranges_m, min_range_m, max_range_m):
 
 def cone_rewards(readings_m, cone_of, min_range_m, max_range_m):
     """`sonar_reward` of scans gathered from readings (N, D) in metres: (N, K), the scan
-    of (cone_of[k, 0], cone_of[k, 1], cone_of[k, 2]) of each row. Each reading's
-    memberships are taken once, however many scans share it."""
-    mu, valid = kernels.reading_memberships(readings_m, min_range_m, max_range_m)
-    out = np.empty((len(mu), len(cone_of)))
-    if not (valid and kernels.cone_rewards(mu, np.ascontiguousarray(cone_of), STATE_REWARDS,
+    of (cone_of[k, 0], cone_of[k, 1], cone_of[k, 2]) of each row. The memberships are
+    taken once for each distinct reading, however many scans share it: the 12800 cone
+    readings of a map with the ideal sonar are some 60 values."""
+    values, index = kernels.distinct(readings_m)
+    mu, valid = kernels.reading_memberships(values[:, None], min_range_m, max_range_m)
+    out = np.empty((len(readings_m), len(cone_of)))
+    if not (valid and kernels.cone_rewards(mu[:, 0], index.reshape(np.shape(readings_m)),
+                                           np.ascontiguousarray(cone_of), STATE_REWARDS,
                                            out)):
         raise ValueError('a scan of NaN readings, or one that activates no state')
     return out

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 
 from fql_sonar.fuzzy import fuzzy_reward
-from fql_sonar.kernels import sum_row
+from fql_sonar.kernels import distinct, sum_row
 from fql_sonar.ranges import to_centimetres
-from fql_sonar.reward import RewardConfig, sonar_reward, step_reward
+from fql_sonar.reward import RewardConfig, cone_rewards, sonar_reward, step_reward
 
 
 def scans(n, seed=0):
@@ -31,6 +31,24 @@ def test_compiled_reward_has_the_numpy_models_bits():
     assert np.array_equal(sonar_reward(grid, 0.02, 4.0), reference)
     one = sonar_reward(x[5], 0.02, 2.5)
     assert np.ndim(one) == 0 and one == fuzzy_reward(to_centimetres(x[5], 0.02, 2.5))
+
+
+def test_distinct_keeps_the_bits_and_numbers_values_as_first_seen():
+    values = np.array([0.5, -0.0, 0.5, np.nan, 0.0, np.inf, -0.0, np.nan, 0.5])
+    seen, index = distinct(values)
+    assert index.tolist() == [0, 1, 0, 2, 3, 4, 1, 2, 0]
+    assert np.array_equal(seen.view(np.int64), values[[0, 1, 3, 4, 5]].view(np.int64))
+    many = np.random.default_rng(1).integers(0, 5000, 40_000) * 0.01  # collisions, a full table
+    seen, index = distinct(many)
+    assert np.array_equal(seen[index], many) and len(seen) == len(np.unique(many))
+
+
+def test_cone_rewards_are_the_rewards_of_the_gathered_scans():
+    readings = scans(500, seed=3).reshape(-1, 6)  # 6 readings a row, scans of 3 of them
+    cone_of = np.array([[0, 1, 2], [3, 4, 5], [5, 0, 0], [2, 2, 2]])
+    out = cone_rewards(readings, cone_of, 0.02, 2.5)
+    expected = sonar_reward(readings[:, cone_of], 0.02, 2.5)
+    assert np.array_equal(out, expected)
 
 
 def test_nan_reading_gives_a_nan_reward_and_bad_limits_an_error():
