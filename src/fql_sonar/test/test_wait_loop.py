@@ -94,6 +94,19 @@ def test_a_subscription_callback_that_raises_stops_the_loop(node):
     loop.close()
 
 
+def test_nothing_runs_after_the_callback_that_makes_done_true(node):
+    calls = []
+    timers = [node.create_timer(0.01, lambda k=k: calls.append(k)) for k in range(2)]
+    loop = wait_loop.WaitLoop(node)
+    while any(t.time_until_next_call() > 0 for t in timers):  # both due at once
+        time.sleep(0.001)
+    loop.drain(done=lambda: len(calls) >= 1)
+    assert len(calls) == 1
+    loop.drain()
+    assert len(calls) >= 2  # the other one's turn comes at the next drain
+    loop.close()
+
+
 def test_wake_ends_a_long_wait_from_another_thread(node):
     loop = wait_loop.WaitLoop(node)
     threading.Timer(0.2, loop.wake).start()

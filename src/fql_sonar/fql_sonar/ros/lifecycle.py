@@ -81,18 +81,23 @@ def spin(node, finished=None, stop=None):
 
     Not rclpy.spin_until_future_complete: in Jazzy it adds a done-callback to the
     future on every wake, so a node that runs for days grows without bound. The
-    future is only ever completed inside a callback, so checking it between wakes is
-    enough. Not the events executor: in Jazzy its spin_once without a timeout spins a
-    core and never returns, and it has open crash reports (rclpy #1644). WaitLoop
-    says why not SingleThreadedExecutor.spin_once either.
+    future is only ever completed inside a callback, so the loop checks it after each
+    one: nothing runs after the callback that finished. Not the events executor: in
+    Jazzy its spin_once without a timeout spins a core and never returns, and it has
+    open crash reports (rclpy #1644). WaitLoop says why not
+    SingleThreadedExecutor.spin_once either.
     """
     loop = WaitLoop(node)
     if stop is not None:
         stop.wake(loop)
+
+    def done():
+        return ((stop is not None and stop.requested)
+                or (finished is not None and finished.done()))
+
     try:
-        while (rclpy.ok() and not (stop is not None and stop.requested)
-               and not (finished is not None and finished.done())):
-            loop.spin_once()
+        while rclpy.ok() and not done():
+            loop.spin_once(done=done)
     finally:
         if stop is not None:
             stop.wake(None)

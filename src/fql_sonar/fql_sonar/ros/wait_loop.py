@@ -46,7 +46,9 @@ class WaitLoop:
         self.executor.shutdown()
         self.guard.destroy()
 
-    def spin_once(self, timeout_s=DRAIN_S):
+    def spin_once(self, timeout_s=DRAIN_S, done=lambda: False):
+        """Wait up to timeout_s, then run what is ready, but nothing after a callback
+        that makes done() true (a learner that has finished takes no further scan)."""
         node = self.node
         subs = tuple(node.subscriptions)  # rclpy's Node yields its entities
         ws = self._fill(subs, tuple(node.timers), tuple(node.clients), tuple(node.services))
@@ -58,21 +60,24 @@ class WaitLoop:
                     taken = sub.handle.take_message(sub.msg_type, sub.raw)
                     if taken is not None:
                         sub.callback(taken[0])
+                        if done():
+                            return
         due = time.monotonic() - self.drained > DRAIN_S
         if due or any(ws.get_ready_entities(kind) for kind in LEVEL_KINDS):
-            self.drain()
+            self.drain(done)
 
-    def drain(self):
-        """Run every callback the executor finds ready, and the tasks they leave.
+    def drain(self, done=lambda: False):
+        """Run every callback the executor finds ready, and the tasks they leave, until
+        done() is true.
 
         A client's response completes its future in one pass and runs the future's
         done-callbacks as a task in the next, so passes go on until one runs nothing.
         """
         ran = True
-        while ran:
+        while ran and not done():
             ran = False
             try:
-                while True:
+                while not done():
                     handler, _, _ = self.executor.wait_for_ready_callbacks(timeout_sec=0)
                     handler()
                     handler.result()  # raises what the callback raised
