@@ -71,15 +71,10 @@ def membership_exponents(ranges_m, min_m, max_m, lower, upper, lower_closed, upp
 @_jit
 def _products(mu, act):
     """The 27 product activations of (left, front, right) memberships mu (3, 3)."""
-    _products_of(mu[0], mu[1], mu[2], act)
-
-
-@_inline
-def _products_of(left, front, right, act):
     for a in range(3):
         for b in range(3):
             for c in range(3):
-                act[9 * a + 3 * b + c] = left[a] * front[b] * right[c]
+                act[9 * a + 3 * b + c] = mu[0, a] * mu[1, b] * mu[2, c]
 
 
 @_jit
@@ -133,7 +128,7 @@ def cone_rewards(mu, index, cone_of, state_rewards, out):
         for k in range(cone_of.shape[0]):
             left, front = index[n, cone_of[k, 0]], index[n, cone_of[k, 1]]
             right = index[n, cone_of[k, 2]]
-            for a in range(3):  # _products_of, on scalars: slices of mu cost more
+            for a in range(3):  # _products, on scalars: slices of mu cost more
                 for b in range(3):
                     for c in range(3):
                         act[9 * a + 3 * b + c] = mu[left, a] * mu[front, b] * mu[right, c]
