@@ -19,7 +19,7 @@ from typing import NamedTuple
 import numpy as np
 
 from fql_policy import kernels
-from fql_policy.draws import uniforms_and_actions
+from fql_policy.draws import draw_into
 from fql_sonar.fuzzy import ACTIVE_THRESHOLD, N_STATES
 
 N_ACTIONS = 3
@@ -124,16 +124,17 @@ class BatchedAgent:
         kernels.explore_flip(eps0, self.t, *self.draws(), actions)
         return actions, None
 
-    def draws(self):
-        """One step's exploration draws (uniforms, random actions): per state for fql,
-        per agent for paper and crisp."""
-        if self.config.fusion != FQL and self.n == 1:
-            # Scalar draws take the same numbers as size=1, in a quarter of the time.
-            return np.array([self.rng.random()]), np.array([self.rng.integers(N_ACTIONS)])
-        if self.config.fusion != FQL:
-            return uniforms_and_actions(self.rng, self.n)
-        u, actions = uniforms_and_actions(self.rng, self.n * N_STATES)
-        return u.reshape(self.n, N_STATES), actions.reshape(self.n, N_STATES)
+    def draw_arrays(self):
+        """Room for one step's exploration draws (uniforms, random actions): (N, 27) for
+        fql, (N,) for paper and crisp."""
+        shape = (self.n, N_STATES) if self.config.fusion == FQL else (self.n,)
+        return np.empty(shape), np.empty(shape, dtype=np.int64)
+
+    def draws(self, out=None):
+        """One step's exploration draws, into out (from `draw_arrays`) if given."""
+        u, actions = out or self.draw_arrays()
+        draw_into(self.rng, u.reshape(-1), actions.reshape(-1))
+        return u, actions
 
     def update(self, phi, actions, local, reward, phi_next, terminated):
         """One learning step of every agent (reward and terminated (N,)); returns the TD

@@ -29,6 +29,22 @@ def phi_of(mu, threshold=ACTIVE_THRESHOLD):
     return out
 
 
+def distinct_phi(obs_m, min_range_m, max_range_m, threshold=ACTIVE_THRESHOLD):
+    """`phi` of scans obs_m (N, 3) that repeat, as a noise-free world's poses do, each
+    distinct scan's taken once: (table (S, 27), index (N,)), table[index] having the bits
+    of phi(obs_m). A table of every pose's phi would be most of a learning run's memory
+    (44 MB for 16 maps, where the distinct scans take 5.5 MB), and its first touch, on
+    this machine, a third of a second."""
+    readings, which = kernels.distinct(obs_m)
+    mu, valid = kernels.reading_memberships(readings[None], min_range_m, max_range_m)
+    if not valid:
+        raise ValueError('invalid scan (NaN reading) among the poses')
+    which = which.reshape(-1, 3)
+    firsts, index = kernels.distinct_keys((which[:, 0] * len(readings) + which[:, 1])
+                                          * len(readings) + which[:, 2])
+    return phi_of(mu[0][which[firsts]], threshold), index
+
+
 class Fuzzifier:
     """`phi` of one scan, cached: a noise-free world yields a few thousand distinct scans."""
 

@@ -10,7 +10,8 @@ the bits that the numpy code they replaced gave.
 import numba
 import numpy as np
 
-from fql_sim.batched import grid_move
+from fql_sim.batched import grid_move, restart_one
+from fql_sonar.actions import FORWARD_ID
 from fql_sonar.kernels import sum_row
 
 _jit = numba.njit(cache=True, nogil=True)
@@ -172,11 +173,12 @@ def update_crisp(q, phi, actions, reward, phi_next, terminated, gamma, alpha0, t
 
 
 # One learning step of N agents in N noise-free grid worlds whose every cell's tables are
-# built: act, move, reward, update, with no Python in between. The agents' fusion is a
-# code (FUSION_CODES); the exploration draws are the ones BatchedAgent.act would take.
+# built: act, move, reward, update, the curves' bookkeeping and the new episodes, with no
+# Python in between. The agents' fusion is a code (FUSION_CODES); the exploration draws
+# are the ones BatchedAgent.act would take.
 # numba's cache keys this file's kernels on this file alone: after changing
-# fql_sim.batched.grid_move or fql_sonar.kernels, change this file too (or clear
-# __pycache__), or the cached step keeps the old code.
+# fql_sim.batched (grid_move, restart_one), fql_sim.pcg64 or fql_sonar.kernels, change
+# this file too (or clear __pycache__), or the cached step keeps the old code.
 
 FUSION_CODES = {'paper': 0, 'fql': 1, 'crisp': 2}
 
@@ -189,16 +191,21 @@ def _copy_row(source, row, target, n):
 
 
 @_jit
-def grid_learn_step(fusion, q, phi_rows, u, rand, epsilon0, alpha0, gamma, t, clocks,
-                    rows, slot, map_index, cells, headings, steps, blocked, rewards, moves,
-                    fuzzy, penalty, turn_cost, horizon,
-                    phi, phi_next, actions, local, reward, collided, truncated, delta):
-    """rows (N,): each world's table row, in and out; phi_rows: each row's phi. The draws
-    u and rand are (N, 27) for fql, (N, 1) for the others; delta (N, 27) gets the TD
-    errors (column 0 for fql and crisp)."""
+def grid_learn_step(fusion, learning, world, curves, scratch):
+    """learning: (q, epsilon0, alpha0, gamma, t, clocks, phi_table, phi_index, u, rand),
+    phi_table[phi_index[row]] the phi of a table row, u and rand the draws, (N, 27) for
+    fql, (N, 1) for the others. world: (rows (N,), each world's table row, in and out; then
+    what the world's step and `restart_one` read). curves: `runs.Curves`' running sums,
+    episode counts and curves. Returns how many episodes ended."""
+    q, epsilon0, alpha0, gamma, t, clocks, phi_table, phi_index, u, rand = learning
+    (rows, slot, map_index, cells, headings, steps, blocked, rewards, moves, fuzzy, penalty,
+     turn_cost, horizon, addresses, starts, start_first, start_count) = world
+    total, length, forward, done, curve_reward, curve_steps, curve_collision, curve_forward = (
+        curves)
+    phi, phi_next, actions, local, reward, collided, truncated, delta = scratch
     n_worlds, k = rows.shape[0], moves.shape[0]
     for n in range(n_worlds):
-        _copy_row(phi_rows, rows[n], phi, n)
+        _copy_row(phi_table, phi_index[rows[n]], phi, n)
     explore = epsilon0 > 0.0
     if fusion == 1:
         if explore:
@@ -216,7 +223,7 @@ def grid_learn_step(fusion, q, phi_rows, u, rand, epsilon0, alpha0, gamma, t, cl
     for n in range(n_worlds):
         steps[n] += 1
         rows[n] = slot[map_index[n], cells[n, 0], cells[n, 1]] * k + headings[n]
-        _copy_row(phi_rows, rows[n], phi_next, n)
+        _copy_row(phi_table, phi_index[rows[n]], phi_next, n)
         turned = 1.0 if actions[n] != 0 else 0.0
         reward[n] = penalty if collided[n] else (
             (rewards[rows[n]] if fuzzy else 0.0) - turn_cost * turned)
@@ -230,3 +237,22 @@ def grid_learn_step(fusion, q, phi_rows, u, rand, epsilon0, alpha0, gamma, t, cl
     else:
         update_crisp(q, phi, actions, reward, phi_next, collided, gamma, alpha0, t, clocks,
                      delta[:, 0])
+    ended = 0
+    for n in range(n_worlds):
+        total[n] += reward[n]
+        length[n] += 1
+        forward[n] += actions[n] == FORWARD_ID
+        if not (collided[n] or truncated[n]):
+            continue
+        ended += 1
+        e = done[n]
+        if e < curve_reward.shape[1]:
+            curve_reward[n, e], curve_steps[n, e] = total[n], length[n]
+            curve_collision[n, e], curve_forward[n, e] = collided[n], forward[n] / length[n]
+            done[n] += 1
+        total[n], length[n], forward[n] = 0.0, 0, 0
+        clocks[1, n] = 0
+        restart_one(n, addresses, starts, start_first, start_count, map_index, k, cells,
+                    headings, steps)
+        rows[n] = slot[map_index[n], cells[n, 0], cells[n, 1]] * k + headings[n]
+    return ended

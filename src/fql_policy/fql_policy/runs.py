@@ -8,7 +8,7 @@ import numpy as np
 
 from fql_policy import kernels
 from fql_policy.agent import BATCHED_FUSIONS, Agent, BatchedAgent, probe
-from fql_policy.fuzzify import Fuzzifier
+from fql_policy.fuzzify import Fuzzifier, distinct_phi
 from fql_policy.fuzzify import phi as fuzzify
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.world import GridWorld
@@ -103,36 +103,33 @@ def learn_stepped(world, agent, curves, progress, sonar_filter):
 
 def learn_compiled(world, agent, curves, progress):
     """`learn_stepped`'s numbers in worlds where `compiled_grid` holds, a compiled step
-    at a time: every pose's phi is taken once, and a step is one kernel call."""
+    at a time: each distinct scan's phi is taken once, and a step is one kernel call."""
     cfg, rc = agent.config, world.config.reward
     world.build_all()
-    phi_rows = fuzzify(world.sonar[:world.used * world.k], world.config.min_range_m,
-                       world.config.max_range_m)
+    phi_table, phi_index = distinct_phi(world.sonar[:world.used * world.k],
+                                        world.config.min_range_m, world.config.max_range_m)
     world.reset()
-    rows = world.rows(slice(None))
     n = world.n
-    phi, phi_next = np.empty((n, N_STATES)), np.empty((n, N_STATES))
-    actions, local = np.empty(n, dtype=np.int64), np.empty((n, N_STATES), dtype=np.int64)
-    reward, collided, truncated = np.empty(n), np.empty(n, dtype=bool), np.empty(n, dtype=bool)
-    delta = np.empty((n, N_STATES))
-    no_draws = np.empty((n, N_STATES)), np.empty((n, N_STATES), dtype=np.int64)
+    drawn = agent.draw_arrays()
+    u, rand = (x.reshape(n, -1) for x in drawn)
+    learning = (agent.q, cfg.epsilon0, cfg.alpha0, cfg.gamma, agent.t, agent.clocks,
+                phi_table, phi_index, u, rand)
+    worlds = (world.rows(slice(None)), world.slot, world.map_index, world.cells,
+              world.headings, world.steps, world.blocked, world.rewards, world.moves,
+              rc.fuzzy, rc.collision_penalty, rc.turn_cost, world.config.steps_per_episode,
+              *world.restart_tables())
+    tracks = (curves.total, curves.length, curves.forward, curves.done,
+              *(curves.out[m] for m in CURVE_METRICS))
+    scratch = (np.empty((n, N_STATES)), np.empty((n, N_STATES)), np.empty(n, dtype=np.int64),
+               np.empty((n, N_STATES), dtype=np.int64), np.empty(n), np.empty(n, dtype=bool),
+               np.empty(n, dtype=bool), np.empty((n, N_STATES)))
     fusion = kernels.FUSION_CODES[cfg.fusion]
-    while not curves.finished():
-        u, rand = (x.reshape(n, -1) for x in agent.draws()) if cfg.epsilon0 > 0 else no_draws
-        kernels.grid_learn_step(
-            fusion, agent.q, phi_rows, u, rand, cfg.epsilon0, cfg.alpha0, cfg.gamma, agent.t,
-            agent.clocks, rows, world.slot, world.map_index, world.cells, world.headings,
-            world.steps, world.blocked, world.rewards, world.moves, rc.fuzzy,
-            rc.collision_penalty, rc.turn_cost, world.config.steps_per_episode,
-            phi, phi_next, actions, local, reward, collided, truncated, delta)
-        curves.step(reward, actions)
-        ended = collided | truncated
-        if ended.any():
-            curves.end(ended, collided)
-            agent.begin_episodes(ended)
-            restarted = ended.nonzero()[0]
-            world.restart(restarted)
-            rows[restarted] = world.rows(restarted)
+    finished = curves.finished()
+    while not finished:
+        if cfg.epsilon0 > 0:
+            agent.draws(drawn)
+        if kernels.grid_learn_step(fusion, learning, worlds, tracks, scratch):
+            finished = curves.finished()
             progress(curves.done.min(), curves.episodes)
 
 

@@ -41,3 +41,8 @@ def test_a_rejected_half_draws_the_next_as_numpy_does(size):
     assert np.array_equal(u, numpys.random(size))
     assert np.array_equal(actions, numpys.integers(3, size=size))
     same_next_draws(ours, numpys)
+
+
+def test_another_bit_generator_is_refused_by_name():
+    with pytest.raises(TypeError, match='step PCG64, not MT19937'):
+        uniforms_and_actions(np.random.Generator(np.random.MT19937(0)), 3)

@@ -12,9 +12,9 @@ observations to act on next; `info['final_obs']` holds those that ended episodes
 import numba
 import numpy as np
 
-from fql_sim import motion
+from fql_sim import motion, pcg64
 from fql_sim.config import WorldConfig
-from fql_sim.maps import make_map, random_start
+from fql_sim.maps import make_map
 from fql_sim.sonar import FaultDraws, add_faults, contact_reading
 from fql_sim.tables import cell_tables, geometry
 from fql_sonar.actions import FORWARD_ID, LEFT_ID, RIGHT_ID
@@ -40,6 +40,14 @@ class BatchedGridWorld:
             raise ValueError(f'all maps must have one shape, got {sorted(shapes)}')
         (self.h, self.w), self.k = shapes.pop(), self.config.headings
         stack = list(unique.values())
+        # Every map's start cells, and each world's generator, for the compiled restarts.
+        counts = [len(m.start_cells) for m in stack]
+        if min(counts) == 0:
+            raise ValueError('a map has no free cell to start from')
+        self.starts = np.concatenate([m.start_cells for m in stack]).astype(np.int64)
+        self.start_count = np.array(counts, dtype=np.int64)
+        self.start_first = np.cumsum(self.start_count) - self.start_count
+        self.addresses = np.array([pcg64.state_address(r) for r in self.rngs], dtype=np.intp)
         self.cells = np.zeros((self.n, 2), dtype=int)
         self.headings = np.zeros(self.n, dtype=int)
         self.steps = np.zeros(self.n, dtype=int)
@@ -68,18 +76,20 @@ class BatchedGridWorld:
         return self._observe(slice(None))
 
     def restart(self, worlds):
-        """New episodes in these worlds, from random starts (no observation)."""
-        for n in worlds:
-            self._reset_one(n)
-
-    def _reset_one(self, n):
-        free = self.maps[n].start_cells
-        self.cells[n], self.headings[n] = random_start(self.rngs[n], free, self.k)
-        self.steps[n] = 0
+        """New episodes in these worlds (indices), from random starts (no observation):
+        each world's start is `maps.random_start`'s, from its own generator."""
+        worlds = np.asarray(worlds, dtype=np.intp)
+        restart_worlds(worlds, *self.restart_tables(), self.map_index, self.k, self.cells,
+                       self.headings, self.steps)
         if self.config.continuous:
             c = self.config.cell_m
-            self.xy[n] = (self.cells[n, 1] + 0.5) * c, (self.cells[n, 0] + 0.5) * c
-            self.theta[n] = np.radians(self.config.turn_deg) * self.headings[n]
+            self.xy[worlds, 0] = (self.cells[worlds, 1] + 0.5) * c
+            self.xy[worlds, 1] = (self.cells[worlds, 0] + 0.5) * c
+            self.theta[worlds] = np.radians(self.config.turn_deg) * self.headings[worlds]
+
+    def restart_tables(self):
+        """What `restart_one` reads besides the worlds' maps and poses."""
+        return self.addresses, self.starts, self.start_first, self.start_count
 
     def rows(self, idx):
         """Rows in the flat tables of the worlds `idx` (a slice or an index array), their
@@ -175,6 +185,25 @@ class BatchedGridWorld:
         self.cells = np.stack(motion.cell_of(self.config, x, y), axis=1)
         self.headings = motion.heading_index(self.config, self.theta)
         return collided
+
+
+@numba.njit(cache=True, nogil=True, inline='always')
+def restart_one(n, addresses, starts, start_first, start_count, map_index, k, cells,
+                headings, steps):
+    """World n's random start, as `random_start` draws it from the world's generator."""
+    m = map_index[n]
+    cell = start_first[m] + np.int64(pcg64.next_double(addresses[n]) * start_count[m])
+    cells[n, 0], cells[n, 1] = starts[cell, 0], starts[cell, 1]
+    headings[n] = np.int64(pcg64.next_double(addresses[n]) * k)
+    steps[n] = 0
+
+
+@numba.njit(cache=True, nogil=True)
+def restart_worlds(worlds, addresses, starts, start_first, start_count, map_index, k, cells,
+                   headings, steps):
+    for n in worlds:
+        restart_one(n, addresses, starts, start_first, start_count, map_index, k, cells,
+                    headings, steps)
 
 
 @numba.njit(cache=True, nogil=True)

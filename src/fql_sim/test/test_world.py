@@ -221,6 +221,13 @@ def test_bad_config_is_refused():
         WorldConfig(min_range_m=3.0)
 
 
+def test_a_map_with_nowhere_to_start_is_refused():
+    cfg = WorldConfig()
+    full = WorldMap(np.ones((cfg.size, cfg.size), dtype=np.int8), cfg)
+    with pytest.raises(ValueError, match='no free cell to start from'):
+        BatchedGridWorld(cfg, [0, 1], maps=[GridWorld(cfg, seed=0).map, full])
+
+
 @pytest.mark.parametrize('sonar', [{}, preset('hc_sr04')], ids=['ideal', 'hc_sr04'])
 def test_batched_equals_single_worlds_in_continuous_motion(sonar):
     cfg = WorldConfig(**sonar, **motion('continuous'), steps_per_episode=200)

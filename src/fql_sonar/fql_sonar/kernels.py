@@ -161,10 +161,16 @@ def distinct(values):
     its bits, so -0.0 is not 0.0 and a NaN is itself. A hash table, not np.unique's
     sort, which took as long as the memberships it was to save."""
     values = np.ascontiguousarray(values, dtype=float).ravel()
-    table = np.full(1 << (2 * len(values)).bit_length(), -1, dtype=np.int64)
-    index, firsts = np.empty(len(values), dtype=np.int64), np.empty(len(values), dtype=np.int64)
-    count = _distinct(values.view(np.int64), table, index, firsts)
-    return values[firsts[:count]], index
+    firsts, index = distinct_keys(values.view(np.int64))
+    return values[firsts], index
+
+
+def distinct_keys(keys):
+    """(where each distinct int64 key first stands, each key's index among them)."""
+    table = np.full(1 << (2 * len(keys)).bit_length(), -1, dtype=np.int64)
+    index, firsts = np.empty(len(keys), dtype=np.int64), np.empty(len(keys), dtype=np.int64)
+    count = _distinct(keys, table, index, firsts)
+    return firsts[:count], index
 
 
 @_inline

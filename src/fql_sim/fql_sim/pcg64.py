@@ -1,0 +1,99 @@
+"""numpy's PCG64 stepped in its own memory by compiled code, with numpy's numbers
+(ROS-free).
+
+A call into numpy's Generator costs a microsecond or more, and a call through the bit
+generator's C function more than the generator's arithmetic. So kernels step numpy's
+PCG64 as numpy's pcg64.h does (a 128-bit LCG with the XSL-RR output), on the state in
+the bit generator itself: what a kernel draws, and the state it leaves, are what
+numpy's calls would have drawn and left. Tests hold this to numpy's own calls; a numpy
+that laid out its state otherwise would fail them.
+
+The state at `state_address(rng)` is pcg64.h's pcg64_state: a pointer to the LCG
+(state, then increment, 128-bit, low words first), then has_uint32 and uinteger, the
+half word `next_uint32` keeps for its next call.
+"""
+
+import ctypes
+
+import numba
+import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
+
+_inline = numba.njit(cache=True, nogil=True, inline='always')
+_MULTIPLIER = (2549297995355413924 << 64) | 4865540595714422341  # PCG_DEFAULT_MULTIPLIER_128
+
+
+def state_address(rng):
+    """Where rng's PCG64 keeps its state; TypeError for another bit generator. Read off
+    the bit generator's capsule, numpy's bitgen_t, whose first field it is: a tenth of the
+    cost of the `ctypes` interface, which a new world would pay for each generator."""
+    if type(rng.bit_generator) is not np.random.PCG64:
+        raise TypeError(f'the kernels step PCG64, not {type(rng.bit_generator).__name__}')
+    bitgen = _capsule_pointer(rng.bit_generator.capsule, b'BitGenerator')
+    return ctypes.c_void_p.from_address(bitgen).value
+
+
+_capsule_pointer = ctypes.pythonapi.PyCapsule_GetPointer
+_capsule_pointer.restype, _capsule_pointer.argtypes = ctypes.c_void_p, (ctypes.py_object,
+                                                                        ctypes.c_char_p)
+
+
+@intrinsic
+def _pointer(typingctx, address, kind):
+    """The memory at an address as a pointer to kind (a numba type, given as a value)."""
+    pointer = types.CPointer(kind.instance_type)
+
+    def codegen(context, builder, signature, args):
+        return builder.inttoptr(args[0], context.get_value_type(pointer))
+    return pointer(types.intp, kind), codegen
+
+
+@intrinsic
+def _lcg(typingctx, high, low, inc_high, inc_low):
+    """(high, low) of state * PCG_DEFAULT_MULTIPLIER_128 + inc, in 128-bit arithmetic."""
+    def codegen(context, builder, signature, args):
+        wide, word = ir.IntType(128), ir.IntType(64)
+
+        def join(hi, lo):
+            return builder.or_(builder.shl(builder.zext(hi, wide), wide(64)),
+                               builder.zext(lo, wide))
+        state = builder.add(builder.mul(join(*args[:2]), wide(_MULTIPLIER)), join(*args[2:]))
+        return context.make_tuple(builder, signature.return_type, (
+            builder.trunc(builder.lshr(state, wide(64)), word), builder.trunc(state, word)))
+    return types.UniTuple(types.uint64, 2)(*[types.uint64] * 4), codegen
+
+
+@_inline
+def views(address):
+    """(the LCG's four words: state low, high, increment low, high; the pcg64_state as
+    four uint32: its pointer's two, has_uint32, uinteger)."""
+    top = numba.carray(_pointer(address, types.uint32), 4)
+    lcg = numba.carray(_pointer(np.intp(numba.carray(_pointer(address, types.intp), 1)[0]),
+                                types.uint64), 4)
+    return lcg, top
+
+
+@_inline
+def step(high, low, inc_high, inc_low):
+    """The next state (high, low) and the 64-bit word it gives."""
+    high, low = _lcg(high, low, inc_high, inc_low)
+    x, rot = high ^ low, high >> np.uint64(58)
+    return high, low, (x >> rot) | (x << ((np.uint64(64) - rot) & np.uint64(63)))
+
+
+@_inline
+def as_double(word):
+    """numpy's next_double of a word: its top 53 bits over 2**53."""
+    return (word >> np.uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@_inline
+def next_double(address):
+    """rng.random() of the generator whose state is at address."""
+    lcg, _ = views(address)
+    high, low, word = step(lcg[1], lcg[0], lcg[3], lcg[2])
+    lcg[0], lcg[1] = low, high
+    return as_double(word)
+
