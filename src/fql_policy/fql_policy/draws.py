@@ -3,10 +3,10 @@ numbers, in one compiled call (ROS-free).
 
 For one agent's 27 states the two numpy calls take 4.5 us, a quarter of a training step,
 nearly all of it in `integers`' argument handling. This steps the Generator's PCG64 in
-place (`fql_sim.pcg64`): `random` is a word's top 53 bits, and `integers` below 2**32 is
-Lemire's method on 32-bit halves, the unused half kept in the bit generator for the
-next call. The numbers, and the state left behind, are numpy's; a test holds this to
-numpy's own calls.
+place (`fql_sim.pcg64`): `random` is a word's top 53 bits, and
+`integers` below 2**32 is Lemire's method on 32-bit halves, the unused half kept in the
+bit generator for the next call. The numbers, and the state left behind, are numpy's; a
+test holds this to numpy's own calls.
 """
 
 import numba
@@ -34,18 +34,42 @@ def draw_into(rng, u, actions):
 
 @numba.njit(cache=True, nogil=True)
 def _draw(address, u, actions):
+    """The uniforms come four at a time from four interleaved states (`pcg64.leap`), the
+    rest one at a time."""
     lcg, top = pcg64.views(address)
-    low, high, inc_low, inc_high = lcg[0], lcg[1], lcg[2], lcg[3]
-    for k in range(u.shape[0]):
-        high, low, word = pcg64.step(high, low, inc_high, inc_low)
-        u[k] = pcg64.as_double(word)
+    high, low, inc_high, inc_low = lcg[1], lcg[0], lcg[3], lcg[2]
+    k, size = 0, u.shape[0]
+    if size >= 8:
+        h0, l0 = pcg64.step(high, low, inc_high, inc_low)
+        h1, l1 = pcg64.step(h0, l0, inc_high, inc_low)
+        h2, l2 = pcg64.step(h1, l1, inc_high, inc_low)
+        h3, l3 = pcg64.step(h2, l2, inc_high, inc_low)
+        jh, jl = pcg64.leap_increment(inc_high, inc_low)
+        while True:
+            u[k] = pcg64.as_double(pcg64.output(h0, l0))
+            u[k + 1] = pcg64.as_double(pcg64.output(h1, l1))
+            u[k + 2] = pcg64.as_double(pcg64.output(h2, l2))
+            u[k + 3] = pcg64.as_double(pcg64.output(h3, l3))
+            k += 4
+            if k + 4 > size:
+                break
+            h0, l0 = pcg64.leap(h0, l0, jh, jl)
+            h1, l1 = pcg64.leap(h1, l1, jh, jl)
+            h2, l2 = pcg64.leap(h2, l2, jh, jl)
+            h3, l3 = pcg64.leap(h3, l3, jh, jl)
+        high, low = h3, l3
+    while k < size:
+        high, low = pcg64.step(high, low, inc_high, inc_low)
+        u[k] = pcg64.as_double(pcg64.output(high, low))
+        k += 1
     has_half, half = top[2] != 0, np.uint64(top[3])
     for k in range(actions.shape[0]):
         while True:
             if has_half:
                 bits, has_half = half, False
             else:
-                high, low, word = pcg64.step(high, low, inc_high, inc_low)
+                high, low = pcg64.step(high, low, inc_high, inc_low)
+                word = pcg64.output(high, low)
                 bits, half, has_half = word & _LOW32, word >> np.uint64(32), True
             m = bits * np.uint64(N_ACTIONS)
             if m & _LOW32 >= _THRESHOLD:

@@ -51,18 +51,31 @@ def _pointer(typingctx, address, kind):
 
 
 @intrinsic
-def _lcg(typingctx, high, low, inc_high, inc_low):
-    """(high, low) of state * PCG_DEFAULT_MULTIPLIER_128 + inc, in 128-bit arithmetic."""
+def _mul_add(typingctx, x_high, x_low, y_high, y_low, z_high, z_low):
+    """(high, low) of x * y + z mod 2**128, each given as (high, low) words."""
     def codegen(context, builder, signature, args):
         wide, word = ir.IntType(128), ir.IntType(64)
 
         def join(hi, lo):
             return builder.or_(builder.shl(builder.zext(hi, wide), wide(64)),
                                builder.zext(lo, wide))
-        state = builder.add(builder.mul(join(*args[:2]), wide(_MULTIPLIER)), join(*args[2:]))
+        x, y, z = join(*args[:2]), join(*args[2:4]), join(*args[4:])
+        out = builder.add(builder.mul(x, y), z)
         return context.make_tuple(builder, signature.return_type, (
-            builder.trunc(builder.lshr(state, wide(64)), word), builder.trunc(state, word)))
-    return types.UniTuple(types.uint64, 2)(*[types.uint64] * 4), codegen
+            builder.trunc(builder.lshr(out, wide(64)), word), builder.trunc(out, word)))
+    return types.UniTuple(types.uint64, 2)(*[types.uint64] * 6), codegen
+
+
+def _split(x):
+    return np.uint64(x >> 64), np.uint64(x & (2**64 - 1))
+
+
+# A state four steps on, for four interleaved states: a state's next waits for its
+# multiply, and four independent ones keep the multiplier busy.
+_M_HIGH, _M_LOW = _split(_MULTIPLIER)
+_M4_HIGH, _M4_LOW = _split(pow(_MULTIPLIER, 4, 2**128))
+_SERIES_HIGH, _SERIES_LOW = _split(sum(pow(_MULTIPLIER, j, 2**128) for j in range(4)) % 2**128)
+_ZERO = np.uint64(0)
 
 
 @_inline
@@ -76,11 +89,28 @@ def views(address):
 
 
 @_inline
-def step(high, low, inc_high, inc_low):
-    """The next state (high, low) and the 64-bit word it gives."""
-    high, low = _lcg(high, low, inc_high, inc_low)
+def output(high, low):
+    """XSL-RR: the 64-bit word a state gives."""
     x, rot = high ^ low, high >> np.uint64(58)
-    return high, low, (x >> rot) | (x << ((np.uint64(64) - rot) & np.uint64(63)))
+    return (x >> rot) | (x << ((np.uint64(64) - rot) & np.uint64(63)))
+
+
+@_inline
+def step(high, low, inc_high, inc_low):
+    """The next state (high, low)."""
+    return _mul_add(high, low, _M_HIGH, _M_LOW, inc_high, inc_low)
+
+
+@_inline
+def leap_increment(inc_high, inc_low):
+    """What `leap` adds: (1 + M + M^2 + M^3) inc."""
+    return _mul_add(inc_high, inc_low, _SERIES_HIGH, _SERIES_LOW, _ZERO, _ZERO)
+
+
+@_inline
+def leap(high, low, leap_high, leap_low):
+    """The state four steps on: M^4 s + leap_increment."""
+    return _mul_add(high, low, _M4_HIGH, _M4_LOW, leap_high, leap_low)
 
 
 @_inline
@@ -93,7 +123,7 @@ def as_double(word):
 def next_double(address):
     """rng.random() of the generator whose state is at address."""
     lcg, _ = views(address)
-    high, low, word = step(lcg[1], lcg[0], lcg[3], lcg[2])
+    high, low = step(lcg[1], lcg[0], lcg[3], lcg[2])
     lcg[0], lcg[1] = low, high
-    return as_double(word)
+    return as_double(output(high, low))
 
