@@ -109,10 +109,10 @@ def run_training(launch, tmp_path, episodes, *extra):
 
 def greedy_survival(q):
     from fql_policy.evaluate import run_episodes, summarise
-    from fql_policy.policies import greedy
+    from fql_policy.policies import Greedy
     from fql_sim.config import WorldConfig
 
-    result, _ = run_episodes(lambda phi, rng: greedy(q, 'fql', phi),
+    result, _ = run_episodes(Greedy(q, 'fql'),
                              WorldConfig(steps_per_episode=300), list(range(10_000, 10_040)),
                              np.random.default_rng(0))
     return summarise(result)

@@ -18,7 +18,7 @@ import numpy as np  # noqa: E402
 from fql_policy.agent import Agent, AgentConfig, BatchedAgent  # noqa: E402
 from fql_policy.evaluate import EVAL_SEED, run_episodes  # noqa: E402
 from fql_policy.fuzzify import Fuzzifier  # noqa: E402
-from fql_policy.policies import greedy  # noqa: E402
+from fql_policy.policies import Greedy  # noqa: E402
 from fql_policy.runs import Curves, learn_compiled, learn_stepped, quiet  # noqa: E402
 from fql_policy.train import main as train_main  # noqa: E402
 from fql_sim.batched import BatchedGridWorld  # noqa: E402
@@ -85,7 +85,7 @@ def greedy_evaluation(episodes=512, steps_per_episode=400):
     q = np.random.default_rng(0).normal(size=(27, 3))
     cfg = WorldConfig(steps_per_episode=steps_per_episode)
     t0 = time.perf_counter()
-    result, _ = run_episodes(lambda phi, rng: greedy(q, 'fql', phi), cfg,
+    result, _ = run_episodes(Greedy(q, 'fql'), cfg,
                              [EVAL_SEED + k for k in range(episodes)], np.random.default_rng(0))
     return result['steps'].sum() / (time.perf_counter() - t0)
 

@@ -21,13 +21,15 @@ from fql_policy.animate import animate, record
 from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
 from fql_policy.fuzzify import PosePhi
 from fql_policy.fuzzify import phi as fuzzify
+from fql_policy.kernels import FUSION_CODES, grid_greedy_step
 from fql_policy.plots import plot_trajectory
-from fql_policy.policies import BASELINES, committed, greedy
+from fql_policy.policies import BASELINES, Greedy, committed
 from fql_policy.qtable import load_q_table
 from fql_policy.runs import compiled_grid
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.maps import make_map
 from fql_sonar.actions import FORWARD
+from fql_sonar.fuzzy import N_STATES
 from fql_sonar.sonar_filter import SonarFilter
 
 EVAL_SEED = 10_000  # training uses small seeds; these maps are unseen
@@ -59,7 +61,7 @@ def make_policy(args):
         return BASELINES[args.baseline], args.baseline
     q, meta = load_q_table(args.table)
     fusion = args.fusion or meta.get('fusion', Fusion.FQL)
-    return (lambda phi, rng: greedy(q, fusion, phi)), f'{args.table} ({fusion})'
+    return Greedy(q, fusion), f'{args.table} ({fusion})'
 
 
 def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None):
@@ -79,10 +81,14 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None):
     visited[rows, world.cells[:, 0], world.cells[:, 1]] = True
     path = [(tuple(world.cells[0]), int(world.headings[0]))]
     walked = np.zeros(n, dtype=bool)
-    # Where a pose always reads the same, its phi is a lookup.
+    # Where a pose always reads the same, its phi is a lookup, and a table's greedy
+    # episodes run compiled.
     by_pose = PosePhi(world) if filt is None and compiled_grid(config) else None
     everyone = slice(None)
-    while alive.any():
+    if by_pose and isinstance(policy, Greedy):
+        tracks = alive, steps, forward, collided, visited
+        _greedy_compiled(world, policy, by_pose, tracks, path)
+    while alive.any():  # any other policy or world (none is alive after the kernel's)
         if by_pose:
             phi = by_pose(world.rows(everyone))
         else:
@@ -103,6 +109,32 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None):
         'steps': steps, 'collided': collided, 'forward': forward,
         'cells': visited.sum(axis=(1, 2)),
     }, path
+
+
+def _greedy_compiled(world, policy, by_pose, tracks, path):
+    """run_episodes' loop, a kernel call a step, for a Greedy policy where `PosePhi`
+    holds; path gets world 0's poses."""
+    n = world.n
+    rows = world.rows(slice(None))
+
+    def tables():  # new cells' tables grow the world's arrays into new ones
+        return by_pose.built(), (rows, world.slot, world.map_index, world.cells,
+                                         world.headings, world.blocked, world.moves,
+                                         world.config.steps_per_episode)
+    table, state = tables()
+    scratch = (np.empty((n, N_STATES)), np.empty(n, dtype=np.int64),
+               np.empty((n, N_STATES), dtype=np.int64), np.empty(n, dtype=bool))
+    q, fusion = policy.tables(n), FUSION_CODES[policy.fusion]
+    alive = tracks[0]
+    going = alive.sum()
+    while going:
+        first = alive[0]
+        going, unbuilt = grid_greedy_step(fusion, q, table, state, tracks, scratch)
+        if first:
+            path.append((tuple(world.cells[0]), int(world.headings[0])))
+        if unbuilt:
+            rows[:] = world.rows(slice(None))  # builds the cells reached
+            table, state = tables()
 
 
 def summarise(result):

@@ -22,7 +22,7 @@ from fql_policy import plots
 from fql_policy.agent import AgentConfig, Fusion
 from fql_policy.cli import positive_int
 from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
-from fql_policy.policies import BASELINES, greedy
+from fql_policy.policies import BASELINES, Greedy
 from fql_policy.qtable import QTableError
 from fql_policy.robustness import robustness
 from fql_policy.runs import band, in_parallel, learn, learn_probe_one, quiet
@@ -84,7 +84,7 @@ def fig6(args, run):
     cfg = WorldConfig(steps_per_episode=500)
     seed = EVAL_SEED + 500  # a map no table was trained on
     world_map = make_map(cfg, np.random.default_rng(seed))
-    result, path = run_episodes(lambda p, rng: greedy(q, Fusion.FQL, p), cfg, [seed],
+    result, path = run_episodes(Greedy(q, Fusion.FQL), cfg, [seed],
                                 np.random.default_rng(0), maps=[world_map])
     collided = bool(result['collided'][0])
     plots.plot_trajectory(args.out / 'fig6.png', world_map, path, collided,
@@ -166,7 +166,7 @@ def baselines(args, run, maps_per_density=20, steps_per_episode=500):
 def _tables_per_seed(tables, fusion, cfg, eval_seeds, maps):
     """Each of the tables (seeds, 27, 3) greedy on every map, all in one batch."""
     q = np.repeat(tables, len(maps), axis=0)
-    return _per_seed(lambda phi, rng: greedy(q, fusion, phi), len(tables), cfg, eval_seeds,
+    return _per_seed(Greedy(q, fusion), len(tables), cfg, eval_seeds,
                      maps)
 
 

@@ -73,9 +73,21 @@ class PosePhi:
         self.world, self.threshold = world, threshold
         self.table = np.empty((0, fuzzy.N_STATES))
         self.known = np.zeros(0, dtype=bool)
+        self.filled = 0  # rows below this are known
 
     def __call__(self, rows):
         """rows (N,) of world.rows: (N, 27), the bits of phi(world.sonar[rows])."""
+        return self._table_for(rows)[rows]
+
+    def built(self):
+        """The table, holding the phi of every pose whose cell's tables the world has built
+        (a new array when it grows)."""
+        end = self.world.used * self.world.k
+        table = self._table_for(np.arange(self.filled, end))
+        self.filled = end
+        return table
+
+    def _table_for(self, rows):
         size = len(self.world.rewards)  # the world's tables grow as robots reach new cells
         if size > len(self.known):
             grow = size - len(self.known)
@@ -88,4 +100,4 @@ class PosePhi:
             self.table[new] = phi(self.world.sonar[new], cfg.min_range_m, cfg.max_range_m,
                                   self.threshold)
             self.known[new] = True
-        return self.table[rows]
+        return self.table

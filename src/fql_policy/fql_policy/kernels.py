@@ -11,7 +11,7 @@ import numba
 import numpy as np
 
 from fql_sim.batched import grid_move, restart_one
-from fql_sonar.actions import FORWARD_ID
+from fql_sonar.actions import FORWARD_ID, LEFT_ID
 from fql_sonar.kernels import sum_row
 
 _jit = numba.njit(cache=True, nogil=True)
@@ -180,7 +180,7 @@ def update_crisp(q, phi, actions, reward, phi_next, terminated, gamma, alpha0, t
 # fql_sim.batched (grid_move, restart_one), fql_sim.pcg64 or fql_sonar.kernels, change
 # this file too (or clear __pycache__), or the cached step keeps the old code.
 
-FUSION_CODES = {'paper': 0, 'fql': 1, 'crisp': 2}
+FUSION_CODES = {'paper': 0, 'fql': 1, 'crisp': 2, 'paper_probe': 0}  # probes act as paper
 
 
 @_inline
@@ -256,3 +256,43 @@ def grid_learn_step(fusion, learning, world, curves, scratch):
                     headings, steps)
         rows[n] = slot[map_index[n], cells[n, 0], cells[n, 1]] * k + headings[n]
     return ended
+
+
+@_jit
+def grid_greedy_step(fusion, q, phi_table, world, tracks, scratch):
+    """One step of greedy evaluation episodes in noise-free grid worlds, those still
+    alive: act on phi_table[rows[n]], move, count. An episode that ends stays where it
+    ended (it turns in place, which reaches no new cell). world: (rows, slot, map_index,
+    cells, headings, blocked, moves, horizon); rows[n] is -1 where a world reached a cell
+    whose tables are not built. tracks: (alive, steps, forward, collided, visited).
+    Returns how many episodes go on, and whether a table must be built first."""
+    rows, slot, map_index, cells, headings, blocked, moves, horizon = world
+    alive, steps, forward, collided, visited = tracks
+    phi, actions, local, hit = scratch
+    n_worlds, k = rows.shape[0], moves.shape[0]
+    for n in range(n_worlds):
+        _copy_row(phi_table, rows[n], phi, n)
+    if fusion == 1:
+        greedy_fql(q, phi, actions, local)
+    elif fusion == 0:
+        greedy_paper(q, phi, actions)
+    else:
+        greedy_crisp(q, phi, actions)
+    for n in range(n_worlds):
+        if not alive[n]:
+            actions[n] = LEFT_ID
+    grid_move(actions, rows, blocked, moves, k, cells, headings, hit)
+    going, unbuilt = 0, False
+    for n in range(n_worlds):
+        if not alive[n]:
+            continue
+        steps[n] += 1
+        forward[n] += actions[n] == FORWARD_ID
+        collided[n] |= hit[n]
+        visited[n, cells[n, 0], cells[n, 1]] = True
+        where = slot[map_index[n], cells[n, 0], cells[n, 1]]
+        rows[n] = where * k + headings[n] if where >= 0 else -1
+        unbuilt |= where < 0
+        alive[n] = not hit[n] and steps[n] < horizon
+        going += alive[n]
+    return going, unbuilt

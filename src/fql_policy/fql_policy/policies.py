@@ -44,6 +44,24 @@ def greedy(q, fusion, phi):
     return greedy_actions(fusion, np.broadcast_to(q, (len(phi), N_STATES, N_ACTIONS)), phi)[0]
 
 
+class Greedy:
+    """A table's greedy policy (phi, rng) -> actions, for evaluation: `run_episodes` runs
+    it compiled where a pose always reads the same. q (27, 3), or (N, 27, 3) one per
+    world."""
+
+    def __init__(self, q, fusion):
+        if fusion not in FUSIONS:
+            raise ValueError(f'unknown fusion {fusion!r}')
+        self.q, self.fusion = np.asarray(q, dtype=float), fusion
+
+    def __call__(self, phi, rng=None):
+        return greedy(self.q, self.fusion, phi)
+
+    def tables(self, n):
+        """q as (n, 27, 3): one table per world."""
+        return np.broadcast_to(self.q, (n, N_STATES, N_ACTIONS))
+
+
 class CommitTurns:
     """No turn reverses the turn before it unless a forward step came between.
 

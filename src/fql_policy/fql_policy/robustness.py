@@ -16,7 +16,7 @@ import numpy as np
 from fql_policy import plots
 from fql_policy.agent import BATCHED_FUSIONS, AgentConfig, Fusion
 from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
-from fql_policy.policies import BASELINES, greedy
+from fql_policy.policies import BASELINES, Greedy
 from fql_policy.qtable import load_q_table
 from fql_policy.runs import band, learn
 from fql_sim.config import WorldConfig
@@ -83,7 +83,7 @@ def _shipped(folder):
     for label, file in SHIPPED.items():
         q, meta = load_q_table(folder / file)  # QTableError names a missing or bad file
         fusion = meta.get('fusion', Fusion.FQL)
-        out[label] = lambda p, rng, q=q, v=fusion: greedy(q, v, p)
+        out[label] = Greedy(q, fusion)
     return out
 
 
@@ -97,8 +97,7 @@ def _train(args, run, mode, index):
                               index * len(BATCHED_FUSIONS) + k, 2 * len(BATCHED_FUSIONS))
         agent = AgentConfig(fusion, **ROBOT_AGENT)
         tables = learn(cfg, agent, seeds, args.episodes, report, ROBOT_FILTER)[1]
-        out[f'{fusion} (robot recipe)'] = [lambda p, rng, q=q, v=fusion: greedy(q, v, p)
-                                            for q in tables]
+        out[f'{fusion} (robot recipe)'] = [Greedy(q, fusion) for q in tables]
     return out
 
 

@@ -21,7 +21,7 @@ import numpy as np
 from fql_policy.agent import Fusion
 from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
 from fql_policy.evaluate import run_episodes, summarise
-from fql_policy.policies import HAND_RULES, greedy
+from fql_policy.policies import HAND_RULES, Greedy
 from fql_policy.qtable import save_q_table
 from fql_sonar import Action
 from fql_sonar.fuzzy import N_STATES, STATE_CODES
@@ -86,7 +86,7 @@ def main(argv=None):
 
     def evaluate(rules):
         q = rule_table(rules)
-        result, _ = run_episodes(lambda phi, rng: greedy(q, Fusion.FQL, phi), config, seeds,
+        result, _ = run_episodes(Greedy(q, Fusion.FQL), config, seeds,
                                  np.random.default_rng(SEARCH_SEED), sonar_filter=sonar_filter)
         return score(summarise(result), args.steps_per_episode, args.min_forward,
                      args.forward_weight)

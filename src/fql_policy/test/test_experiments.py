@@ -8,7 +8,7 @@ import pytest
 from fql_policy import experiments
 from fql_policy.agent import AgentConfig
 from fql_policy.evaluate import run_episodes, summarise
-from fql_policy.policies import greedy
+from fql_policy.policies import Greedy
 from fql_policy.robustness import CONDITIONS
 from fql_policy.runs import learn
 from fql_sim.config import WorldConfig
@@ -84,7 +84,7 @@ def test_a_table_trained_with_the_filter_survives_longer_with_it_under_loss():
                       [0, 1, 2], 150, lambda done, total: None, filt)
     unseen = WorldConfig(dropout=0.3, steps_per_episode=300)
     for q in tables:
-        steps = [summarise(run_episodes(lambda p, rng, q=q: greedy(q, 'fql', p), unseen,
+        steps = [summarise(run_episodes(Greedy(q, 'fql'), unseen,
                                         list(range(10_000, 10_040)), np.random.default_rng(0),
                                         sonar_filter=f)[0])['mean_steps_before_collision']
                  for f in (filt, None)]

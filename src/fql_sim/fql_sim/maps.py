@@ -9,6 +9,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from fql_sim.config import WorldConfig
@@ -32,14 +33,24 @@ def generate_map(rng, size=40, clusters=8, cluster_radius=3.0, density=0.7):
         raise ValueError(f'density must be in [0, 1], got {density}')
     # Cluster by cluster, rng.uniform(1, size - 1, size=2) for the centre, then
     # rng.random((size, size)) for the fill: one draw of them all is the same numbers.
-    draws = rng.random((clusters, 2 + size * size))
-    centres = 1.0 + (size - 2.0) * draws[:, :2]
-    line = np.arange(size)
-    rows = (line - centres[:, :1]) ** 2  # (clusters, size): each blob's squared distances
-    cols = (line - centres[:, 1:]) ** 2
-    blobs = rows[:, :, None] + cols[:, None, :] <= cluster_radius**2
-    filled = draws[:, 2:].reshape(clusters, size, size) < density
-    return with_walls((blobs & filled).any(axis=0).astype(np.uint8))
+    grid = np.zeros((size, size), dtype=np.uint8)
+    _fill_blobs(rng.random((clusters, 2 + size * size)), float(cluster_radius)**2, density,
+                grid)
+    return with_walls(grid)
+
+
+@numba.njit(cache=True, nogil=True)
+def _fill_blobs(draws, radius_squared, density, grid):
+    """Each cluster's cells within the radius of its centre, filled where their draw is
+    below density: numpy's dozen operations a map took twice this whole map's time."""
+    size = grid.shape[0]
+    for c in range(draws.shape[0]):
+        row, col = 1.0 + (size - 2.0) * draws[c, 0], 1.0 + (size - 2.0) * draws[c, 1]
+        for i in range(size):
+            for j in range(size):
+                if ((i - row) * (i - row) + (j - col) * (j - col) <= radius_squared
+                        and draws[c, 2 + i * size + j] < density):
+                    grid[i, j] = 1
 
 
 def load_map(path):

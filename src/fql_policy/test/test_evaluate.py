@@ -1,0 +1,44 @@
+import numpy as np
+import pytest
+
+from fql_policy.evaluate import EVAL_SEED, run_episodes
+from fql_policy.policies import Greedy, greedy
+from fql_sim.config import WorldConfig
+from fql_sim.maps import make_map
+
+
+@pytest.mark.parametrize('fusion', ['fql', 'paper', 'crisp'])
+@pytest.mark.parametrize('per_world', [False, True])
+def test_compiled_greedy_episodes_give_the_stepped_loops_numbers(fusion, per_world):
+    n = 24
+    rng = np.random.default_rng(3)
+    # Tables that go forward more often than not: episodes that reach new cells.
+    q = rng.normal(size=(n, 27, 3) if per_world else (27, 3))
+    q[..., 0] += 0.8
+    cfg = WorldConfig(steps_per_episode=150, turn_deg=30.0)
+    seeds = [EVAL_SEED + k for k in range(n)]
+    compiled, path = run_episodes(Greedy(q, fusion), cfg, seeds, np.random.default_rng(0))
+    stepped, stepped_path = run_episodes(lambda phi, _: greedy(q, fusion, phi), cfg, seeds,
+                                         np.random.default_rng(0))
+    assert path == stepped_path and len(path) > 20
+    for key in stepped:
+        assert np.array_equal(compiled[key], stepped[key]), key
+    assert compiled['collided'].any() and not compiled['collided'].all()
+    assert compiled['cells'].max() > 10
+
+
+def test_compiled_episodes_on_shared_maps_stop_at_the_horizon():
+    cfg = WorldConfig(steps_per_episode=60)
+    maps = [make_map(cfg, np.random.default_rng(5))] * 3
+    spin = np.zeros((27, 3))
+    spin[:, 1] = 1.0  # always left: never collides
+    result, path = run_episodes(Greedy(spin, 'fql'), cfg, [1, 2, 3], np.random.default_rng(0),
+                                maps=maps)
+    assert result['steps'].tolist() == [60, 60, 60]
+    assert not result['collided'].any() and result['forward'].sum() == 0
+    assert result['cells'].tolist() == [1, 1, 1] and len(path) == 61
+
+
+def test_an_unknown_fusion_is_refused():
+    with pytest.raises(ValueError, match='unknown fusion'):
+        Greedy(np.zeros((27, 3)), 'fuzzy')
