@@ -40,12 +40,8 @@ def _best(a0, a1, a2):
 
 @_inline
 def _row_best(q, n, s):
-    """_argmax(q[n, s]), _best without a branch: a learning table's rows make its
-    branches a coin toss, which cost the explore step a third of its time."""
-    a0, a1, a2 = q[n, s, 0], q[n, s, 1], q[n, s, 2]
-    first = a1 > a0
-    last = a2 > (a1 if first else a0)
-    return np.int64(first) + np.int64(last) * (2 - np.int64(first))
+    """_argmax(q[n, s])."""
+    return _best(q[n, s, 0], q[n, s, 1], q[n, s, 2])
 
 
 @_inline
@@ -194,107 +190,28 @@ def _copy_row(source, row, target, n):
         target[n, s] = source[row, s]
 
 
-MAX_ACTIVE = 8  # two memberships of each sonar at most: 2**3 states
-
-
-@_jit
-def active_states(phi_table):
-    """(counts (S,), states (S, 8)): the active states of phi rows (S, 27), ascending."""
-    counts = np.zeros(phi_table.shape[0], dtype=np.int64)
-    states = np.zeros((phi_table.shape[0], MAX_ACTIVE), dtype=np.int64)
-    for r in range(phi_table.shape[0]):
-        for s in range(phi_table.shape[1]):
-            if phi_table[r, s] != 0.0:
-                if counts[r] == MAX_ACTIVE:
-                    raise ValueError('a scan activates more than 8 states')
-                states[r, counts[r]] = s
-                counts[r] += 1
-    return counts, states
-
-
-@_inline
-def _explore_active(q, phi, n, eps, u, rand, local, states, row, count):
-    """explore_fql of agent n, with its epsilon, on its active states alone (2.6 of 27 on
-    average): their local actions, and the vote, which the others' phi of 0 leave as they
-    are. The others take their random action, as any valid one changes no q (phi 0)."""
-    for s in range(local.shape[1]):
-        local[n, s] = rand[n, s]
-    v0 = v1 = v2 = 0.0
-    for j in range(count):
-        s = states[row, j]
-        a = rand[n, s] if u[n, s] < eps else _row_best(q, n, s)
-        local[n, s] = a
-        p = phi[n, s]
-        v0 += p * (a == 0)
-        v1 += p * (a == 1)
-        v2 += p * (a == 2)
-    return _best(v0, v1, v2)
-
-
-@_inline
-def _active_sum(terms, states, row, count, acc):
-    """sum_row of 27 terms that are terms[j] at the active states of `row` (j < count)
-    and 0 elsewhere. They add where numpy's pairwise sum would: the 24 lead terms in
-    eight running sums by state modulo 8, then the tree, then the tail. The zeros change
-    no sum but for the sign of a zero one, which moves no q."""
-    for j in range(8):
-        acc[j] = 0.0
-    j = 0
-    while j < count and states[row, j] < 24:
-        acc[states[row, j] & 7] += terms[j]
-        j += 1
-    total = ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]))
-    while j < count:
-        total += terms[j]
-        j += 1
-    return total
-
-
-@_inline
-def _update_active(q, n, phi, phi_next, local, reward, g, step_rate, states, row, count,
-                   after, count_after, terms, acc):
-    """update_fql of agent n on the active states of phi (row) and phi_next (after)."""
-    for j in range(count):
-        s = states[row, j]
-        terms[j] = phi[n, s] * q[n, s, local[n, s]]
-    now = _active_sum(terms, states, row, count, acc)
-    for j in range(count_after):
-        s = states[after, j]
-        terms[j] = phi_next[n, s] * _top(q, n, s)
-    ahead = _active_sum(terms, states, after, count_after, acc)
-    step = step_rate * (reward + g * ahead - now)
-    for j in range(count):
-        s = states[row, j]
-        q[n, s, local[n, s]] += step * phi[n, s]
-
-
 @_jit
 def grid_learn_step(fusion, learning, world, curves, scratch):
-    """learning: (q, epsilon0, alpha0, gamma, t, clocks, phi_table, phi_index, counts,
-    states, u, rand): phi_table[phi_index[row]] the phi of a table row, `active_states`
-    of phi_table, u and rand the draws, (N, 27) for fql, (N, 1) for the others. world:
-    (rows (N,), each world's table row, in and out; then what the world's step and
-    `restart_one` read). curves: `runs.Curves`' running sums, episode counts and curves.
-    Returns how many episodes ended."""
-    q, epsilon0, alpha0, gamma, t, clocks, phi_table, phi_index, counts, states, u, rand = (
-        learning)
+    """learning: (q, epsilon0, alpha0, gamma, t, clocks, phi_table, phi_index, u, rand),
+    phi_table[phi_index[row]] the phi of a table row, u and rand the draws, (N, 27) for
+    fql, (N, 1) for the others. world: (rows (N,), each world's table row, in and out; then
+    what the world's step and `restart_one` read). curves: `runs.Curves`' running sums,
+    episode counts and curves. Returns how many episodes ended."""
+    q, epsilon0, alpha0, gamma, t, clocks, phi_table, phi_index, u, rand = learning
     (rows, slot, map_index, cells, headings, steps, blocked, rewards, moves, fuzzy, penalty,
      turn_cost, horizon, addresses, starts, start_first, start_count) = world
     total, length, forward, done, curve_reward, curve_steps, curve_collision, curve_forward = (
         curves)
     phi, phi_next, actions, local, reward, collided, truncated, delta = scratch
     n_worlds, k = rows.shape[0], moves.shape[0]
-    before, terms, acc = rows.copy(), np.empty(MAX_ACTIVE), np.empty(8)
     for n in range(n_worlds):
         _copy_row(phi_table, phi_index[rows[n]], phi, n)
     explore = epsilon0 > 0.0
-    if fusion == 1 and explore:
-        for n in range(n_worlds):
-            row = phi_index[rows[n]]
-            actions[n] = _explore_active(q, phi, n, rate(epsilon0, t[n]), u, rand, local,
-                                         states, row, counts[row])
-    elif fusion == 1:
-        greedy_fql(q, phi, actions, local)
+    if fusion == 1:
+        if explore:
+            explore_fql(q, phi, epsilon0, t, u, rand, actions, local)
+        else:
+            greedy_fql(q, phi, actions, local)
     else:
         if fusion == 0:
             greedy_paper(q, phi, actions)
@@ -312,12 +229,8 @@ def grid_learn_step(fusion, learning, world, curves, scratch):
             (rewards[rows[n]] if fuzzy else 0.0) - turn_cost * turned)
         truncated[n] = not collided[n] and steps[n] >= horizon
     if fusion == 1:
-        for n in range(n_worlds):
-            row, after = phi_index[before[n]], phi_index[rows[n]]
-            _update_active(q, n, phi, phi_next, local, reward[n],
-                           0.0 if collided[n] else gamma, rate(alpha0, t[n]), states, row,
-                           counts[row], after, counts[after], terms, acc)
-        clocks += 1
+        update_fql(q, phi, local, reward, phi_next, collided, gamma, alpha0, t, clocks,
+                   delta[:, 0])
     elif fusion == 0:
         update_paper(q, phi, actions, reward, phi_next, collided, gamma, alpha0, t, clocks,
                      delta)

@@ -113,7 +113,7 @@ def learn_compiled(world, agent, curves, progress):
     drawn = agent.draw_arrays()
     u, rand = (x.reshape(n, -1) for x in drawn)
     learning = (agent.q, cfg.epsilon0, cfg.alpha0, cfg.gamma, agent.t, agent.clocks,
-                phi_table, phi_index, *kernels.active_states(phi_table), u, rand)
+                phi_table, phi_index, u, rand)
     worlds = (world.rows(slice(None)), world.slot, world.map_index, world.cells,
               world.headings, world.steps, world.blocked, world.rewards, world.moves,
               rc.fuzzy, rc.collision_penalty, rc.turn_cost, world.config.steps_per_episode,
