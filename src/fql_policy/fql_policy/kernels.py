@@ -40,8 +40,12 @@ def _best(a0, a1, a2):
 
 @_inline
 def _row_best(q, n, s):
-    """_argmax(q[n, s])."""
-    return _best(q[n, s, 0], q[n, s, 1], q[n, s, 2])
+    """_argmax(q[n, s]), _best without a branch: a learning table's rows make its
+    branches a coin toss."""
+    a0, a1, a2 = q[n, s, 0], q[n, s, 1], q[n, s, 2]
+    first = a1 > a0
+    last = a2 > (a1 if first else a0)
+    return np.int64(first) + np.int64(last) * (2 - np.int64(first))
 
 
 @_inline
