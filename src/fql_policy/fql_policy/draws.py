@@ -32,19 +32,52 @@ def draw_into(rng, u, actions):
     _draw(pcg64.state_address(rng), u, actions)
 
 
+_inline = numba.njit(cache=True, nogil=True, inline='always')
+
+
+@_inline
+def _four(high, low, inc_high, inc_low):
+    """The next four states, (high, low) each."""
+    h0, l0 = pcg64.step(high, low, inc_high, inc_low)
+    h1, l1 = pcg64.step(h0, l0, inc_high, inc_low)
+    h2, l2 = pcg64.step(h1, l1, inc_high, inc_low)
+    h3, l3 = pcg64.step(h2, l2, inc_high, inc_low)
+    return h0, l0, h1, l1, h2, l2, h3, l3
+
+
+@_inline
+def _lemire(bits):
+    """Lemire's method on a 32-bit half: (accepted, the action)."""
+    m = bits * np.uint64(N_ACTIONS)
+    return m & _LOW32 >= _THRESHOLD, np.int64(m >> np.uint64(32))
+
+
+@_inline
+def _one_action(high, low, inc_high, inc_low, has_half, half):
+    """An action from the kept half or new words, as numpy's next_uint32 gives them."""
+    while True:
+        if has_half:
+            bits, has_half = half, False
+        else:
+            high, low = pcg64.step(high, low, inc_high, inc_low)
+            word = pcg64.output(high, low)
+            bits, half, has_half = word & _LOW32, word >> np.uint64(32), True
+        accepted, action = _lemire(bits)
+        if accepted:
+            return action, high, low, has_half, half
+
+
 @numba.njit(cache=True, nogil=True)
 def _draw(address, u, actions):
-    """The uniforms come four at a time from four interleaved states (`pcg64.leap`), the
-    rest one at a time."""
+    """Four interleaved states (`pcg64.leap`) give the words four at a time, where all
+    four are sure to be taken: the uniforms' words, and the actions' while eight or more
+    actions are to come (each takes one half or more). The rest come one at a time."""
     lcg, top = pcg64.views(address)
     high, low, inc_high, inc_low = lcg[1], lcg[0], lcg[3], lcg[2]
+    jh, jl = pcg64.leap_increment(inc_high, inc_low)
     k, size = 0, u.shape[0]
     if size >= 8:
-        h0, l0 = pcg64.step(high, low, inc_high, inc_low)
-        h1, l1 = pcg64.step(h0, l0, inc_high, inc_low)
-        h2, l2 = pcg64.step(h1, l1, inc_high, inc_low)
-        h3, l3 = pcg64.step(h2, l2, inc_high, inc_low)
-        jh, jl = pcg64.leap_increment(inc_high, inc_low)
+        h0, l0, h1, l1, h2, l2, h3, l3 = _four(high, low, inc_high, inc_low)
         while True:
             u[k] = pcg64.as_double(pcg64.output(h0, l0))
             u[k + 1] = pcg64.as_double(pcg64.output(h1, l1))
@@ -63,17 +96,31 @@ def _draw(address, u, actions):
         u[k] = pcg64.as_double(pcg64.output(high, low))
         k += 1
     has_half, half = top[2] != 0, np.uint64(top[3])
-    for k in range(actions.shape[0]):
+    k, size = 0, actions.shape[0]
+    while has_half and k < size:  # the half the last call kept
+        actions[k], high, low, has_half, half = _one_action(high, low, inc_high, inc_low,
+                                                            has_half, half)
+        k += 1
+    if size - k >= 8:
+        h0, l0, h1, l1, h2, l2, h3, l3 = _four(high, low, inc_high, inc_low)
         while True:
-            if has_half:
-                bits, has_half = half, False
-            else:
-                high, low = pcg64.step(high, low, inc_high, inc_low)
-                word = pcg64.output(high, low)
-                bits, half, has_half = word & _LOW32, word >> np.uint64(32), True
-            m = bits * np.uint64(N_ACTIONS)
-            if m & _LOW32 >= _THRESHOLD:
+            for word in (pcg64.output(h0, l0), pcg64.output(h1, l1), pcg64.output(h2, l2),
+                         pcg64.output(h3, l3)):
+                for bits in (word & _LOW32, word >> np.uint64(32)):
+                    accepted, action = _lemire(bits)
+                    if accepted:
+                        actions[k] = action
+                        k += 1
+            if size - k < 8:
                 break
-        actions[k] = np.int64(m >> np.uint64(32))
+            h0, l0 = pcg64.leap(h0, l0, jh, jl)
+            h1, l1 = pcg64.leap(h1, l1, jh, jl)
+            h2, l2 = pcg64.leap(h2, l2, jh, jl)
+            h3, l3 = pcg64.leap(h3, l3, jh, jl)
+        high, low = h3, l3
+    while k < size:
+        actions[k], high, low, has_half, half = _one_action(high, low, inc_high, inc_low,
+                                                            has_half, half)
+        k += 1
     lcg[0], lcg[1] = low, high
     top[2], top[3] = np.uint32(1 if has_half else 0), np.uint32(half)

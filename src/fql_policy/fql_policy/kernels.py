@@ -200,7 +200,8 @@ def grid_learn_step(fusion, learning, world, curves, scratch):
     phi_table[phi_index[row]] the phi of a table row, u and rand the draws, (N, 27) for
     fql, (N, 1) for the others. world: (rows (N,), each world's table row, in and out; then
     what the world's step and `restart_one` read). curves: `runs.Curves`' running sums,
-    episode counts and curves. Returns how many episodes ended."""
+    episode counts and curves. Returns the fewest episodes a world has done if an episode
+    ended, else -1."""
     q, epsilon0, alpha0, gamma, t, clocks, phi_table, phi_index, u, rand = learning
     (rows, slot, map_index, cells, headings, steps, blocked, rewards, moves, fuzzy, penalty,
      turn_cost, horizon, addresses, starts, start_first, start_count) = world
@@ -241,14 +242,14 @@ def grid_learn_step(fusion, learning, world, curves, scratch):
     else:
         update_crisp(q, phi, actions, reward, phi_next, collided, gamma, alpha0, t, clocks,
                      delta[:, 0])
-    ended = 0
+    ended = False
     for n in range(n_worlds):
         total[n] += reward[n]
         length[n] += 1
         forward[n] += actions[n] == FORWARD_ID
         if not (collided[n] or truncated[n]):
             continue
-        ended += 1
+        ended = True
         e = done[n]
         if e < curve_reward.shape[1]:
             curve_reward[n, e], curve_steps[n, e] = total[n], length[n]
@@ -259,7 +260,7 @@ def grid_learn_step(fusion, learning, world, curves, scratch):
         restart_one(n, addresses, starts, start_first, start_count, map_index, k, cells,
                     headings, steps)
         rows[n] = slot[map_index[n], cells[n, 0], cells[n, 1]] * k + headings[n]
-    return ended
+    return done.min() if ended else -1
 
 
 @_jit

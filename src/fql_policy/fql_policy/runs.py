@@ -124,13 +124,14 @@ def learn_compiled(world, agent, curves, progress):
                np.empty((n, N_STATES), dtype=np.int64), np.empty(n), np.empty(n, dtype=bool),
                np.empty(n, dtype=bool), np.empty((n, N_STATES)))
     fusion = kernels.FUSION_CODES[cfg.fusion]
-    finished = curves.finished()
-    while not finished:
+    fewest = curves.done.min()
+    while fewest < curves.episodes:
         if cfg.epsilon0 > 0:
             agent.draws(drawn)
-        if kernels.grid_learn_step(fusion, learning, worlds, tracks, scratch):
-            finished = curves.finished()
-            progress(curves.done.min(), curves.episodes)
+        ended = kernels.grid_learn_step(fusion, learning, worlds, tracks, scratch)
+        if ended >= 0:
+            fewest = ended
+            progress(fewest, curves.episodes)
 
 
 def in_parallel(calls, progress=None):

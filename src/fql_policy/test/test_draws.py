@@ -27,7 +27,9 @@ def test_the_draws_are_numpys_and_leave_the_stream_as_numpy_does(size):
         same_next_draws(ours, numpys)
 
 
-@pytest.mark.parametrize('size', [5, 6])  # the zero half: left for the next call, or rejected
+# The zero half: left for the next call or rejected, by the one-at-a-time path (5, 6) or in
+# a block of four words (20, 21)
+@pytest.mark.parametrize('size', [5, 6, 20, 21])
 def test_a_rejected_half_draws_the_next_as_numpy_does(size):
     def at_zero_half():
         bits = np.random.PCG64(0)
