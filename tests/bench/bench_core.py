@@ -69,7 +69,8 @@ def batched(forward_share, cfg=None, n=1024, maps=16, steps=300):
 
 def batched_learning(learner, n=1024, maps=16, episodes=20):
     """runs.learn's work (fql, fuzzify included) on shared maps, with either loop; the
-    compiled loop's set-up (every cell's tables and phi) inside the clock."""
+    compiled loop's set-up (every cell's tables and phi) inside the clock, and the loading
+    of numba's cached kernels (50-100 ms, once a process) outside it."""
     cfg = WorldConfig()
     shared = [make_map(cfg, np.random.default_rng(s)) for s in range(maps)]
     world = BatchedGridWorld(cfg, range(n), maps=[shared[k % maps] for k in range(n)])
@@ -121,6 +122,7 @@ if __name__ == '__main__':
         print(f'batched, 1024 worlds, random actions, {share:.0%} forward: '
               f'{bare[share]:12,.0f} env-steps/s')
     for learner in (learn_stepped, learn_compiled):
+        batched_learning(learner, n=8, maps=1, episodes=1)  # load the compiled kernels first
         print(f'batched, 1024 worlds, learning (fql, fuzzify included), {learner.__name__}: '
               f'{batched_learning(learner):12,.0f} env-steps/s (target 2,000,000)')
     print(f'map tables, every cell: ideal {map_tables(WorldConfig()):.2f} ms, hc_sr04 '
