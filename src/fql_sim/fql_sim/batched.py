@@ -40,7 +40,8 @@ class BatchedGridWorld:
             raise ValueError(f'all maps must have one shape, got {sorted(shapes)}')
         (self.h, self.w), self.k = shapes.pop(), self.config.headings
         stack = list(unique.values())
-        # Every map's start cells, and each world's generator, for the compiled restarts.
+        # Every map's start cells, and where each world's generator keeps its state, for
+        # the compiled restarts: the kernels write there, so self.rngs are never replaced.
         counts = [len(m.start_cells) for m in stack]
         if min(counts) == 0:
             raise ValueError('a map has no free cell to start from')
