@@ -19,16 +19,9 @@ _THRESHOLD = np.uint64((2**32 - N_ACTIONS) % N_ACTIONS)  # (UINT32_MAX - rng) % 
 _LOW32 = np.uint64(0xFFFFFFFF)
 
 
-def uniforms_and_actions(rng, size):
-    """(rng.random(size), rng.integers(3, size=size)), and rng's state left as those
-    two calls leave it."""
-    u, actions = np.empty(size), np.empty(size, dtype=np.int64)
-    draw_into(rng, u, actions)
-    return u, actions
-
-
 def draw_into(rng, u, actions):
-    """uniforms_and_actions into u (float64) and actions (int64), one size each."""
+    """u[:] = rng.random(n), then actions[:] = rng.integers(3, size=n), and rng's state
+    left as those two calls leave it: u float64 and actions int64, of one size n."""
     _draw(pcg64.state_address(rng), u, actions)
 
 

@@ -1,7 +1,14 @@
 import numpy as np
 import pytest
 
-from fql_policy.draws import uniforms_and_actions
+from fql_policy.draws import draw_into
+
+
+def uniforms_and_actions(rng, size):
+    u, actions = np.empty(size), np.empty(size, dtype=np.int64)
+    draw_into(rng, u, actions)
+    return u, actions
+
 
 # PCG64(0)'s word 1112387908 has a high half of 0, the one half `integers(3)` rejects:
 # found by scanning the stream (12 s), so that the test can seek to it.
