@@ -2,6 +2,7 @@
 
 import numpy as np
 
+from fql_sim.batched import grown
 from fql_sonar import fuzzy, kernels
 from fql_sonar.fuzzy import ACTIVE_THRESHOLD
 from fql_sonar.kernels import fuzzy_memberships
@@ -90,9 +91,9 @@ class PosePhi:
     def _table_for(self, rows):
         size = len(self.world.rewards)  # the world's tables grow as robots reach new cells
         if size > len(self.known):
-            grow = size - len(self.known)
-            self.table = np.concatenate([self.table, np.empty((grow, fuzzy.N_STATES))])
-            self.known = np.concatenate([self.known, np.zeros(grow, dtype=bool)])
+            old = len(self.known)
+            self.table, self.known = grown(self.table, size), grown(self.known, size)
+            self.known[old:] = False
         new = rows[~self.known[rows]]
         if len(new):
             new = np.unique(new)
