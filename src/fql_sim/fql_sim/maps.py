@@ -12,6 +12,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from fql_sim import pcg64
 from fql_sim.config import WorldConfig
 from fql_sim.tables import cell_tables, geometry
 from fql_sonar.reward import sonar_reward, step_reward
@@ -32,26 +33,46 @@ def generate_map(rng, size=40, clusters=8, cluster_radius=3.0, density=0.7):
     if not 0.0 <= density <= 1.0:
         raise ValueError(f'density must be in [0, 1], got {density}')
     # Cluster by cluster, rng.uniform(1, size - 1, size=2) for the centre, then
-    # rng.random((size, size)) for the fill: one draw of them all is the same numbers.
+    # rng.random((size, size)) for the fill: rng.random((clusters, 2 + size**2)), of which
+    # only the centres and the draws of cells within a blob count.
     grid = np.zeros((size, size), dtype=np.uint8)
-    _fill_blobs(rng.random((clusters, 2 + size * size)), float(cluster_radius)**2, density,
-                grid)
+    _fill_blobs(pcg64.state_address(rng), clusters, float(cluster_radius), density, grid)
     return with_walls(grid)
 
 
 @numba.njit(cache=True, nogil=True)
-def _fill_blobs(draws, radius_squared, density, grid):
+def _fill_blobs(address, clusters, radius, density, grid):
     """Each cluster's cells within the radius of its centre, filled where their draw is
-    below density: with the draw, 37-42 us a map, where numpy's dozen operations took
-    60-64."""
-    size = grid.shape[0]
-    for c in range(draws.shape[0]):
-        row, col = 1.0 + (size - 2.0) * draws[c, 0], 1.0 + (size - 2.0) * draws[c, 1]
-        for i in range(size):
-            for j in range(size):
-                if ((i - row) * (i - row) + (j - col) * (j - col) <= radius_squared
-                        and draws[c, 2 + i * size + j] < density):
+    below density. The draws are those of rng.random((clusters, 2 + size**2)), and the
+    generator is left as that call leaves it, but only the draws that count are made: the
+    generator jumps to each run of a blob's cells in a row (`pcg64.jump`). That draw was
+    most of a map's time."""
+    lcg, _ = pcg64.views(address)
+    high, low, inc_high, inc_low = lcg[1], lcg[0], lcg[3], lcg[2]
+    size, r2 = grid.shape[0], radius * radius
+    per = 2 + size * size
+    for c in range(clusters):
+        # Draw k of the call is the output of the state k + 1 steps on.
+        h, lo = pcg64.jump(high, low, inc_high, inc_low, c * per + 1)
+        row = 1.0 + (size - 2.0) * pcg64.as_double(pcg64.output(h, lo))
+        h, lo = pcg64.step(h, lo, inc_high, inc_low)
+        col = 1.0 + (size - 2.0) * pcg64.as_double(pcg64.output(h, lo))
+        # Rows and columns a cell or more past the radius hold none of the blob.
+        for i in range(max(0, int(row - radius) - 1), min(size, int(row + radius) + 2)):
+            last = -2
+            for j in range(max(0, int(col - radius) - 1), min(size, int(col + radius) + 2)):
+                if (i - row) * (i - row) + (j - col) * (j - col) > r2:
+                    continue
+                if j == last + 1:  # the next draw: a row's cells in the disc are a run
+                    h, lo = pcg64.step(h, lo, inc_high, inc_low)
+                else:
+                    h, lo = pcg64.jump(high, low, inc_high, inc_low,
+                                       c * per + 3 + i * size + j)
+                last = j
+                if pcg64.as_double(pcg64.output(h, lo)) < density:
                     grid[i, j] = 1
+    if clusters > 0:
+        lcg[1], lcg[0] = pcg64.jump(high, low, inc_high, inc_low, clusters * per)
 
 
 def load_map(path):

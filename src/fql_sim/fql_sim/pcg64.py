@@ -8,6 +8,10 @@ the bit generator itself: what a kernel draws, and the state it leaves, are what
 numpy's calls would have drawn and left. Tests hold this to numpy's own calls; a numpy
 that laid out its state otherwise would fail them.
 
+numba caches a kernel by its own file alone: after changing this one, clear the
+__pycache__ folders of fql_sim and fql_policy, or the cached kernels that inline it
+(batched, maps, draws, kernels) keep the old code.
+
 The state at `state_address(rng)` is pcg64.h's pcg64_state: a pointer to the LCG
 (state, then increment, 128-bit, low words first), then has_uint32 and uinteger, the
 half word `next_uint32` keeps for its next call.
@@ -111,6 +115,25 @@ def leap_increment(inc_high, inc_low):
 def leap(high, low, leap_high, leap_low):
     """The state four steps on: M^4 s + leap_increment."""
     return _mul_add(high, low, _M4_HIGH, _M4_LOW, leap_high, leap_low)
+
+
+@_inline
+def jump(high, low, inc_high, inc_low, steps):
+    """The state `steps` steps on, in log2(steps) rounds (Brown's LCG jump, as numpy's
+    pcg_advance_lcg_128): s -> M^n s + (M^(n-1) + ... + 1) inc."""
+    mult_high, mult_low, plus_high, plus_low = _M_HIGH, _M_LOW, inc_high, inc_low
+    acc_mult_high, acc_mult_low, acc_plus_high, acc_plus_low = _ZERO, np.uint64(1), _ZERO, _ZERO
+    while steps > 0:
+        if steps & 1:
+            acc_mult_high, acc_mult_low = _mul_add(acc_mult_high, acc_mult_low, mult_high,
+                                                   mult_low, _ZERO, _ZERO)
+            acc_plus_high, acc_plus_low = _mul_add(acc_plus_high, acc_plus_low, mult_high,
+                                                   mult_low, plus_high, plus_low)
+        plus_high, plus_low = _mul_add(mult_high, mult_low, plus_high, plus_low, plus_high,
+                                       plus_low)
+        mult_high, mult_low = _mul_add(mult_high, mult_low, mult_high, mult_low, _ZERO, _ZERO)
+        steps >>= 1
+    return _mul_add(acc_mult_high, acc_mult_low, high, low, acc_plus_high, acc_plus_low)
 
 
 @_inline
