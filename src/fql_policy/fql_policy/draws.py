@@ -39,6 +39,16 @@ def _four(high, low, inc_high, inc_low):
 
 
 @_inline
+def _leap_four(h0, l0, h1, l1, h2, l2, h3, l3, leap_high, leap_low):
+    """Four interleaved states, each four steps on."""
+    h0, l0 = pcg64.leap(h0, l0, leap_high, leap_low)
+    h1, l1 = pcg64.leap(h1, l1, leap_high, leap_low)
+    h2, l2 = pcg64.leap(h2, l2, leap_high, leap_low)
+    h3, l3 = pcg64.leap(h3, l3, leap_high, leap_low)
+    return h0, l0, h1, l1, h2, l2, h3, l3
+
+
+@_inline
 def _lemire(bits):
     """Lemire's method on a 32-bit half: (accepted, the action)."""
     m = bits * np.uint64(N_ACTIONS)
@@ -79,10 +89,7 @@ def _draw(address, u, actions):
             k += 4
             if k + 4 > size:
                 break
-            h0, l0 = pcg64.leap(h0, l0, jh, jl)
-            h1, l1 = pcg64.leap(h1, l1, jh, jl)
-            h2, l2 = pcg64.leap(h2, l2, jh, jl)
-            h3, l3 = pcg64.leap(h3, l3, jh, jl)
+            h0, l0, h1, l1, h2, l2, h3, l3 = _leap_four(h0, l0, h1, l1, h2, l2, h3, l3, jh, jl)
         high, low = h3, l3
     while k < size:
         high, low = pcg64.step(high, low, inc_high, inc_low)
@@ -106,10 +113,7 @@ def _draw(address, u, actions):
                         k += 1
             if size - k < 8:
                 break
-            h0, l0 = pcg64.leap(h0, l0, jh, jl)
-            h1, l1 = pcg64.leap(h1, l1, jh, jl)
-            h2, l2 = pcg64.leap(h2, l2, jh, jl)
-            h3, l3 = pcg64.leap(h3, l3, jh, jl)
+            h0, l0, h1, l1, h2, l2, h3, l3 = _leap_four(h0, l0, h1, l1, h2, l2, h3, l3, jh, jl)
         high, low = h3, l3
     while k < size:
         actions[k], high, low, has_half, half = _one_action(high, low, inc_high, inc_low,
