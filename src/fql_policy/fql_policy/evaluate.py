@@ -118,9 +118,9 @@ def _greedy_compiled(world, policy, by_pose, tracks, path):
     rows = world.rows(slice(None))
 
     def tables():  # new cells' tables grow the world's arrays into new ones
-        return by_pose.built(), (rows, world.slot, world.map_index, world.cells,
-                                         world.headings, world.blocked, world.moves,
-                                         world.config.steps_per_episode)
+        state = (rows, world.slot, world.map_index, world.cells, world.headings,
+                 world.blocked, world.moves, world.config.steps_per_episode)
+        return by_pose.built(), state
     table, state = tables()
     scratch = (np.empty((n, N_STATES)), np.empty(n, dtype=np.int64),
                np.empty((n, N_STATES), dtype=np.int64), np.empty(n, dtype=bool))

@@ -37,6 +37,8 @@ def distinct_phi(obs_m, min_range_m, max_range_m, threshold=ACTIVE_THRESHOLD):
     (44 MB for 16 maps, where the distinct scans take 5.5 MB), and its first touch, on
     this machine, a third of a second."""
     readings, which = kernels.distinct(obs_m)
+    if len(readings) >= 2**21:  # a scan's key, three reading numbers, must fit in 63 bits
+        raise ValueError(f'{len(readings)} distinct readings: too many to key by scan')
     mu, valid = kernels.reading_memberships(readings[None], min_range_m, max_range_m)
     if not valid:
         raise ValueError('invalid scan (NaN reading) among the poses')

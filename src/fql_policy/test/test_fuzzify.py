@@ -1,7 +1,7 @@
 import numpy as np
 import pytest
 
-from fql_policy.fuzzify import Fuzzifier, PosePhi, phi
+from fql_policy.fuzzify import Fuzzifier, PosePhi, distinct_phi, phi
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.config import WorldConfig
 from fql_sonar.fuzzy import activations, normalise
@@ -65,3 +65,21 @@ def test_pose_phi_is_phi_of_what_the_world_reads():
         assert np.array_equal(by_pose(world.rows(slice(None))), phi(obs))
         obs = world.step(a)[0]
     assert 0 < by_pose.known.sum() < 8 * 200  # poses came back: each was taken once
+
+
+def test_distinct_phi_has_phis_bits_and_one_row_per_scan():
+    rng = np.random.default_rng(4)
+    readings = np.append(rng.uniform(0.0, 2.6, size=40), [np.inf, -np.inf, 0.0, 2.5])
+    x = rng.choice(readings, size=(5000, 3))  # scans that repeat, as a grid world's do
+    table, index = distinct_phi(x, 0.02, 2.5)
+    assert np.array_equal(table[index], phi(x, 0.02, 2.5))
+    assert len(table) == len({tuple(row) for row in x})
+    x[77, 2] = np.nan
+    with pytest.raises(ValueError, match='NaN'):
+        distinct_phi(x, 0.02, 2.5)
+
+
+def test_distinct_phi_refuses_more_readings_than_its_keys_hold():
+    x = np.random.default_rng(5).uniform(0.1, 2.0, size=(700_000, 3))  # 2.1M distinct
+    with pytest.raises(ValueError, match='too many to key by scan'):
+        distinct_phi(x, 0.02, 2.5)

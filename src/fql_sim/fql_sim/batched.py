@@ -25,7 +25,7 @@ class BatchedGridWorld:
     def __init__(self, config=None, seeds=(0,), maps=None):
         self.config = config or WorldConfig()
         self.rngs = [np.random.default_rng(s) for s in seeds]
-        self.faults = FaultDraws(self.rngs) if self.config.noisy else None  # 20 us a world
+        self.faults = FaultDraws(self.rngs) if self.config.noisy else None  # 14-23 us a world
         self.n = len(self.rngs)
         if maps is None:
             maps = [make_map(self.config, rng) for rng in self.rngs]
