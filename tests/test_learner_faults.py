@@ -205,11 +205,14 @@ def test_a_collision_is_seen_when_the_contact_echo_is_lost(launch, tmp_path, con
 
 
 def test_a_resent_scan_is_answered_again_only_when_the_answer_was_lost(launch, probe, tmp_path):
-    launch('fql_policy', 'learner', *ROBOT, '--params-file', front_rule_table(tmp_path),
-           '-p', 'learning:=false')
+    # The reset service stands for the lockstep sim, the only source that resends.
+    probe.node.create_service(Trigger, 'sim/reset', lambda req, res: res)
+    launch('fql_policy', 'learner', *LEARNER, '--params-file', front_rule_table(tmp_path),
+           '-p', 'learning:=false', '-p', 'autosave_steps:=0')
     cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
     pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
     wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
+    wait_for(lambda: probe.node.count_clients('sim/reset'), what="the learner's reset client")
 
     def forwards():
         return sum(c.linear.x > 0 for c in cmds)
@@ -232,3 +235,31 @@ def test_a_resent_scan_is_answered_again_only_when_the_answer_was_lost(launch, p
     send(probe.node.get_clock().now().to_msg(), 0.3)  # a new scan, with a near front: a turn
     wait_for(lambda: any(c.angular.z > 0 for c in cmds), what='the answer to the new scan')
     assert forwards() == count + 1, cmds  # answered in order: every repeat came before
+
+
+def test_a_clock_that_does_not_advance_stops_the_robot(launch, probe, tmp_path):
+    # use_sim_time with no /clock: every scan has stamp 0. Nothing resends on the robot,
+    # so a repeated stamp is a frozen clock, not a lost answer, whatever the wall does.
+    learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', front_rule_table(tmp_path),
+                     '-p', 'learning:=false')
+    cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
+    pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+    wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
+
+    def send(stamp, front):
+        for pub, msg in zip(pubs, scan_ranges(stamp, [2.0, front, 2.0], 0.02, 2.5), strict=True):
+            pub.publish(msg)
+
+    frozen = probe.node.get_clock().now().to_msg()
+    wait_for(lambda: (send(frozen, 2.0), any(c.linear.x > 0 for c in cmds))[1],
+             what='a forward step on the first scan')
+    first_stop = len(cmds)
+    for _ in range(30):  # a wall 3 cm ahead, the clock frozen
+        count = len(cmds)
+        send(frozen, 0.03)
+        wait_for(lambda count=count: len(cmds) > count, what='an answer to a frozen scan')
+    assert not any(moving(c) for c in cmds[first_stop:]), cmds[first_stop:]
+    learner.wait_output('does not advance')
+    assert learner.output().count('does not advance') == 1, learner.output()
+    send(probe.node.get_clock().now().to_msg(), 2.0)  # the clock advances again
+    wait_for(lambda: cmds[-1].linear.x > 0, what='a forward step once stamps advance')

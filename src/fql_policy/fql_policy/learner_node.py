@@ -146,6 +146,7 @@ class LearnerNode(Node):
         self.pending = [None, None, None]
         self.reset_checked = (-inf, False)  # (when, can_reset)
         self.last_stamp = None
+        self.clock_fault = False
         self.last_scan_time = time.monotonic()
         # Built once: a Twist costs 20 us to make, a tenth of a decision. Never mutated.
         self.twists = {a: action_to_twist(a, v.linear_speed, v.angular_speed)
@@ -205,6 +206,10 @@ class LearnerNode(Node):
             self.reset_checked = (now, self.can_reset())
         return self.reset_checked[1]
 
+    def can_reset_now(self):
+        self.reset_checked = (time.monotonic(), self.can_reset())
+        return self.reset_checked[1]
+
     def on_range(self, k, data):
         try:
             msg = read_range(data)
@@ -229,18 +234,40 @@ class LearnerNode(Node):
         scan, self.pending = self.pending, [None, None, None]
         self.last_scan_time = received = time.monotonic()
         stamp = max(stamps)
-        if stamp == self.last_stamp:
-            # A resent scan: our answer was lost, or is on its way (we were late, and the
-            # resend came while we worked). Answering twice would step the sim twice.
-            if received - self.answered_at > RESEND_GUARD_S:
-                self.cmd_pub.publish(self.last_twist)
+        if self.last_stamp is not None and stamp <= self.last_stamp:
+            self.on_stale_stamp(stamp, received)
             return
+        if self.clock_fault:
+            self.clock_fault = False
+            self.get_logger().info('sonar stamps advance again: back to work')
         if self.waiting_reset:
             self.held_scan = self.held_scan or (stamp, scan)
             return
         published = self.process(stamp, scan)
         if published:
             self.latencies.append(published - received)
+
+    def on_stale_stamp(self, stamp, received):
+        """A scan no newer than the last one: a lockstep resend, or a frozen clock."""
+        # Asked afresh when the cached answer is no: a sim found since must not look
+        # like a clock fault.
+        if stamp == self.last_stamp and (self.can_reset_lately() or self.can_reset_now()):
+            # The lockstep sim resent it: our answer was lost, or is on its way (we were
+            # late, and the resend came while we worked). Answering twice would step the
+            # sim twice.
+            if received - self.answered_at > RESEND_GUARD_S:
+                self.cmd_pub.publish(self.last_twist)
+            return
+        # On the robot nothing resends: a clock that does not advance (use_sim_time with
+        # no /clock) would otherwise repeat the last command, forward into a wall.
+        self.last_stamp = stamp  # a clock that jumped back works again once it advances
+        self.learner.interrupt()
+        self.stop()
+        if not self.clock_fault:
+            self.clock_fault = True
+            self.get_logger().warning(
+                f'sonar stamp {stamp:.3f} s does not advance past the last scan\'s: a clock '
+                'fault (use_sim_time with no /clock?); robot stopped until stamps advance')
 
     def reject(self, topic, error):
         """A message that cannot be read: drop it, stop the robot, say which field."""
