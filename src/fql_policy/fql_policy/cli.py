@@ -4,8 +4,10 @@ import argparse
 
 from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
+from fql_sim.rooms import MAP_FAMILIES
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
 from fql_sonar.sonar_filter import FilterConfig
+from fql_sonar.sonar_memory import MemoryConfig
 
 # Options named after the fields, but the range limits, which say which sensor limit.
 _OPTION_NAMES = {'min_range_m': '--sonar-min-range', 'max_range_m': '--sonar-max-range',
@@ -19,6 +21,9 @@ MOTION_OPTIONS = [(_OPTION_NAMES.get(f, '--' + f.replace('_', '-')), f, kind, te
 def add_world_options(parser):
     g = parser.add_argument_group('map')
     g.add_argument('--map', dest='map_path', help='a fixed map: .npy or text of 0/1 rows')
+    g.add_argument('--map-family', choices=MAP_FAMILIES, default=WorldConfig.map_family,
+                   help='random maps of this kind (fql_sim.rooms; default %(default)s, the '
+                   "paper's blobs; indoor: each map one of the indoor kinds)")
     g.add_argument('--clusters', type=int, default=WorldConfig.clusters,
                    help='obstacle blobs per random map (default %(default)s)')
     g.add_argument('--cluster-radius', type=float, default=WorldConfig.cluster_radius,
@@ -48,6 +53,40 @@ def add_world_options(parser):
                    'contact (default %(default)s: off)')
 
 
+    m = parser.add_argument_group('sonar memory after the filter (fql_sonar.sonar_memory; '
+                                  'continuous motion)')
+    m.add_argument('--memory', action='store_true',
+                   help='remember where echoes came from, moved with odometry')
+    for option, field, kind, help_text in MEMORY_OPTIONS:
+        m.add_argument(option, dest=field, type=kind, default=getattr(MemoryConfig, field),
+                       help=f'{help_text} (default %(default)s)')
+    o = parser.add_argument_group('odometry errors (fql_sim.odometry)')
+    for field, help_text in ODOMETRY_OPTIONS:
+        o.add_argument('--' + field.replace('_', '-'), dest=field, type=float,
+                       default=getattr(WorldConfig, field),
+                       help=f'{help_text} (default %(default)s)')
+
+
+MEMORY_OPTIONS = [
+    ('--memory-keep', 'keep_m', float, 'm walked before an echo is forgotten'),
+    ('--memory-keep-scans', 'keep_scans', int, 'scans before an echo is forgotten'),
+    ('--memory-sector', 'sector_deg', float, "half-width of a sensor's sector, degrees"),
+    ('--memory-below', 'remember_below_m', float, 'm: only echoes nearer than this are kept'),
+]
+ODOMETRY_OPTIONS = [
+    ('odom_stride_sd', 'stride scale error (std dev, drawn once an episode)'),
+    ('odom_turn_sd_deg', 'error of each turn, degrees (std dev)'),
+    ('odom_slip_m', 'slip of each stride, m (std dev, along and across)'),
+]
+
+
+def memory_config(args):
+    """The MemoryConfig of --memory and its options, or None without --memory."""
+    if not args.memory:
+        return None
+    return MemoryConfig(**{field: getattr(args, field) for _, field, _, _ in MEMORY_OPTIONS})
+
+
 def world_config(args, **overrides):
     sonar = preset(args.sonar_preset)
     sonar.update(motion(args.motion))
@@ -55,10 +94,12 @@ def world_config(args, **overrides):
                   if getattr(args, field) is not None})
     return WorldConfig(
         map_path=args.map_path,
+        map_family=args.map_family,
         clusters=args.clusters,
         cluster_radius=args.cluster_radius,
         density=args.density,
         new_map_on_reset=args.new_map_each_episode,
+        **{field: getattr(args, field) for field, _ in ODOMETRY_OPTIONS},
         **sonar,
         **overrides,
     )

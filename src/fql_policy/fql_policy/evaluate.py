@@ -18,7 +18,13 @@ import numpy as np
 
 from fql_policy.agent import FUSIONS, Fusion
 from fql_policy.animate import animate, record
-from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
+from fql_policy.cli import (
+    add_world_options,
+    filter_config,
+    memory_config,
+    positive_int,
+    world_config,
+)
 from fql_policy.fuzzify import PosePhi
 from fql_policy.fuzzify import phi as fuzzify
 from fql_policy.kernels import FUSION_CODES, grid_greedy_step
@@ -28,9 +34,12 @@ from fql_policy.qtable import load_q_table
 from fql_policy.runs import compiled_grid
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.maps import make_map
+from fql_sim.motion import action_motion
+from fql_sim.odometry import Odometry
 from fql_sonar.actions import FORWARD
 from fql_sonar.fuzzy import N_STATES
 from fql_sonar.sonar_filter import SonarFilter
+from fql_sonar.sonar_memory import SonarMemory
 
 EVAL_SEED = 10_000  # training uses small seeds; these maps are unseen
 
@@ -64,14 +73,16 @@ def make_policy(args):
     return Greedy(q, fusion), f'{args.table} ({fusion})'
 
 
-def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None):
+def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memory=None):
     """One episode per seed (its own map and start, or maps[k]). Returns per-episode
     arrays and the first episode's trajectory as a list of (cell, heading).
-    sonar_filter (a FilterConfig) sits between the sonar and the policy."""
+    sonar_filter (a FilterConfig) sits between the sonar and the policy, and after it
+    memory (a MemoryConfig: continuous motion), fed by the world's odometry."""
     world = BatchedGridWorld(config, seeds, maps=maps)
     obs = world.reset()
     n = world.n
     filt = SonarFilter(sonar_filter, (n, 3)) if sonar_filter and sonar_filter.hold_scans else None
+    remembered = Remembered(world, seeds, memory) if memory else None
     alive = np.ones(n, dtype=bool)
     steps = np.zeros(n, dtype=int)
     forward = np.zeros(n, dtype=int)
@@ -83,7 +94,7 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None):
     walked = np.zeros(n, dtype=bool)
     # Where a pose always reads the same, its phi is a lookup, and a table's greedy
     # episodes run compiled.
-    by_pose = PosePhi(world) if filt is None and compiled_grid(config) else None
+    by_pose = PosePhi(world) if filt is remembered is None and compiled_grid(config) else None
     everyone = slice(None)
     if by_pose and isinstance(policy, Greedy):
         tracks = alive, steps, forward, collided, visited
@@ -92,10 +103,14 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None):
         if by_pose:
             phi = by_pose(world.rows(everyone))
         else:
-            phi = fuzzify(filt(obs, walked) if filt else obs, config.min_range_m,
-                          config.max_range_m)
+            inputs = filt(obs, walked) if filt else obs
+            if remembered:
+                inputs = remembered(inputs, obs)
+            phi = fuzzify(inputs, config.min_range_m, config.max_range_m)
         actions = policy(phi, rng)
         obs, _, terminated, truncated, info = world.step(actions)
+        if remembered:
+            remembered.moved(actions)
         walked = actions == FORWARD
         steps += alive
         forward += alive & walked
@@ -109,6 +124,25 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None):
         'steps': steps, 'collided': collided, 'forward': forward,
         'cells': visited.sum(axis=(1, 2)),
     }, path
+
+
+class Remembered:
+    """A SonarMemory on the batched world's robots, fed by their odometry; the worlds'
+    episodes are one each, so neither is reset."""
+
+    def __init__(self, world, seeds, config):
+        if not world.config.continuous:
+            raise ValueError('the sonar memory needs continuous motion (--motion continuous)')
+        self.world = world
+        self.odometry = Odometry(world.config, seeds)
+        self.odometry.reset(np.arange(world.n), world.xy, world.theta)
+        self.memory = SonarMemory(config, world.n)
+
+    def __call__(self, ranges, heard):
+        return self.memory(ranges, self.odometry.poses, heard)
+
+    def moved(self, actions):
+        self.odometry.step(*action_motion(self.world.config, actions))
 
 
 def _greedy_compiled(world, policy, by_pose, tracks, path):
@@ -156,6 +190,9 @@ def main(argv=None):
         if args.plot and config.continuous:
             raise ValueError('--plot draws grid motion only, whose poses are cells')
         sonar_filter = filter_config(args)
+        memory = memory_config(args)
+        if memory and not config.continuous:
+            raise ValueError('--memory needs --motion continuous')
     except ValueError as err:  # QTableError is one
         sys.exit(f'evaluate: {err}')
     seeds = [args.seed + k for k in range(args.episodes)]
@@ -164,9 +201,10 @@ def main(argv=None):
         return committed(policy) if args.commit_turns else policy
 
     result, path = run_episodes(run_policy(), config, seeds, np.random.default_rng(args.seed),
-                                sonar_filter=sonar_filter)
+                                sonar_filter=sonar_filter, memory=memory)
     figures = {'policy': name, 'steps_per_episode': args.steps_per_episode,
-               'sonar': args.sonar_preset, 'motion': args.motion, 'hold_scans': args.hold_scans,
+               'sonar': args.sonar_preset, 'motion': args.motion, 'map_family': args.map_family,
+               'hold_scans': args.hold_scans, 'memory': args.memory,
                'commit_turns': args.commit_turns, **summarise(result)}
     if args.plot:
         world_map = make_map(config, np.random.default_rng(seeds[0]))  # episode 0's map

@@ -42,3 +42,33 @@ def test_compiled_episodes_on_shared_maps_stop_at_the_horizon():
 def test_an_unknown_fusion_is_refused():
     with pytest.raises(ValueError, match='unknown fusion'):
         Greedy(np.zeros((27, 3)), 'fuzzy')
+
+
+def test_on_chair_legs_the_memory_fed_table_survives_longer_than_the_held_one():
+    from pathlib import Path
+
+    from fql_policy.policies import committed
+    from fql_policy.qtable import load_q_table
+    from fql_sim.motion import motion
+    from fql_sim.sonar import preset
+    from fql_sonar.sonar_filter import FilterConfig
+    from fql_sonar.sonar_memory import MemoryConfig
+
+    q, _ = load_q_table(Path(__file__).parents[3] / 'params' / 'q_table.yaml')
+    cfg = WorldConfig(**preset('hc_sr04'), **motion('continuous'), steps_per_episode=1000,
+                      map_family='pillars')
+    seeds = [EVAL_SEED + k for k in range(60)]
+    held = FilterConfig(hold_scans=3, contact_below_m=0.1)
+    runs = {name: run_episodes(committed(Greedy(q, 'fql')), cfg, seeds, np.random.default_rng(0),
+                               sonar_filter=held, memory=memory)[0]
+            for name, memory in (('held', None), ('memory', MemoryConfig()))}
+    assert runs['memory']['steps'].mean() > runs['held']['steps'].mean()
+    assert runs['memory']['collided'].sum() < runs['held']['collided'].sum()
+
+
+def test_the_memory_needs_continuous_motion():
+    from fql_sonar.sonar_memory import MemoryConfig
+
+    with pytest.raises(ValueError, match='continuous motion'):
+        run_episodes(lambda phi, _: np.zeros(len(phi), dtype=int), WorldConfig(), [0],
+                     np.random.default_rng(0), memory=MemoryConfig())

@@ -4,6 +4,7 @@ import functools
 from dataclasses import dataclass, field
 
 from fql_sim import motion
+from fql_sim.rooms import MAP_FAMILIES
 from fql_sonar.ranges import MAX_RANGE_M, MIN_RANGE_M
 from fql_sonar.reward import RewardConfig
 
@@ -18,6 +19,7 @@ class WorldConfig:
     cluster_radius: float = 3.0
     density: float = 0.7
     map_path: str | None = None
+    map_family: str = 'blobs'  # blobs (above) or an indoor family of fql_sim.rooms
     new_map_on_reset: bool = False
     sonar_angles_deg: tuple[float, ...] = (45.0, 0.0, -45.0)  # left, front, right
     # The sonar model; SONAR_PRESETS names sets of these (fql_sim.sonar).
@@ -37,12 +39,18 @@ class WorldConfig:
     forward_cells: int = 1  # grid: cells of one forward step
     stride_m: float = 0.04  # continuous: one forward step (the gait's stride)
     body_radius_m: float = 0.05  # continuous: the robot's disc (grid: half a cell)
+    # Odometry (fql_sim.odometry): the errors of the pose the robot dead-reckons.
+    odom_stride_sd: float = 0.05  # stride scale error, drawn once an episode
+    odom_turn_sd_deg: float = 2.0  # error of each turn
+    odom_slip_m: float = 0.005  # slip of each stride, along and across
     steps_per_episode: int = 100
     reward: RewardConfig = field(default_factory=RewardConfig)
 
     def __post_init__(self):
         checks = [
             (self.cell_m > 0, 'cell_m must be > 0'),
+            (self.map_family in MAP_FAMILIES,
+             f'map_family must be one of {", ".join(MAP_FAMILIES)}, got {self.map_family!r}'),
             (0 <= self.min_range_m < self.max_range_m, 'need 0 <= min_range_m < max_range_m'),
             (self.noise_m >= 0, 'noise_m must be >= 0'),
             (0 <= self.dropout <= 1, 'dropout must be in [0, 1]'),
@@ -53,6 +61,8 @@ class WorldConfig:
             (0 < self.stride_m <= self.cell_m, 'stride_m must be in (0, cell_m]'),
             (0 < self.body_radius_m <= self.cell_m, 'body_radius_m must be in (0, cell_m]'),
             (self.steps_per_episode >= 1, 'steps_per_episode must be >= 1'),
+            (min(self.odom_stride_sd, self.odom_turn_sd_deg, self.odom_slip_m) >= 0,
+             'odometry errors must be >= 0'),
             (self.cone_deg >= 0, 'cone_deg must be >= 0'),
             (self.cone_rays >= 1, 'cone_rays must be >= 1'),
             (0 <= self.specular_deg <= 90, 'specular_deg must be in [0, 90]'),

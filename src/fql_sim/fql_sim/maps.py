@@ -14,6 +14,7 @@ import numpy as np
 
 from fql_sim import pcg64
 from fql_sim.config import WorldConfig
+from fql_sim.rooms import BLOBS, indoor_map
 from fql_sim.tables import cell_tables, geometry
 from fql_sonar.reward import sonar_reward, step_reward
 
@@ -156,11 +157,13 @@ class WorldMap:
 
 
 def make_map(config, rng):
-    if config.map_path:
-        grid = load_map(config.map_path)
-    else:
-        c = config
+    c = config
+    if c.map_path:
+        grid = load_map(c.map_path)
+    elif c.map_family == BLOBS:
         grid = generate_map(rng, c.size, c.clusters, c.cluster_radius, c.density)
+    else:
+        grid = indoor_map(c.map_family, rng, c.size)
     return WorldMap(grid, config)
 
 

@@ -1,0 +1,56 @@
+"""Dead reckoning with the errors a walking robot's has (ROS-free).
+
+The CR-6 counts the strides and turns its gait sent; the ground does not always take
+them as sent. Three errors, each from the robot's own generator:
+
+- stride scale: every stride of an episode is `1 + e` times as long as counted, with e
+  drawn once an episode (a leg calibration that is off, a carpet);
+- turn error: each turn is off by a Gaussian of `odom_turn_sd_deg`;
+- slip: each stride also moves the estimate by a Gaussian of `odom_slip_m`, along and
+  across the heading.
+
+The estimate starts at the episode's true pose (the odom frame's origin is where the
+robot woke up, REP 105) and integrates the motion, so its error grows with distance.
+"""
+
+import numpy as np
+
+
+class Odometry:
+    """N robots' odometry poses (N, 3): x, y (m) and heading (rad) in their odom frame."""
+
+    def __init__(self, config, seeds):
+        self.config = config
+        # Their own streams: the world's draws, and so its episodes, stay as they were.
+        self.rngs = [np.random.default_rng([int(s), 0x0D0]) for s in seeds]
+        self.poses = np.zeros((len(self.rngs), 3))
+        self.scale = np.ones(len(self.rngs))
+
+    def reset(self, rows, xy, theta):
+        """New episodes in rows, from their true poses xy (n, 2) and theta (n,)."""
+        sd = self.config.odom_stride_sd
+        for n in rows:
+            self.scale[n] = 1.0 + (self.rngs[n].normal(0.0, sd) if sd else 0.0)
+        self.poses[rows, :2] = xy
+        self.poses[rows, 2] = theta
+
+    def step(self, forward_m, turn_rad):
+        """Integrate each robot's counted motion (N,): turn, then stride (as the world
+        moves). Returns the poses."""
+        cfg = self.config
+        n = len(self.rngs)
+        turn_sd, slip = np.radians(cfg.odom_turn_sd_deg), cfg.odom_slip_m
+        noise = np.zeros((n, 3))
+        if turn_sd or slip:
+            for k, rng in enumerate(self.rngs):
+                noise[k] = rng.normal(0.0, 1.0, 3) * (turn_sd, slip, slip)
+        turned = turn_rad != 0
+        strode = forward_m != 0
+        theta = self.poses[:, 2] + turn_rad + np.where(turned, noise[:, 0], 0.0)
+        along = forward_m * self.scale + np.where(strode, noise[:, 1], 0.0)
+        across = np.where(strode, noise[:, 2], 0.0)
+        c, s = np.cos(theta), np.sin(theta)
+        self.poses[:, 0] += along * c - across * s
+        self.poses[:, 1] += along * s + across * c
+        self.poses[:, 2] = np.mod(theta, 2 * np.pi)
+        return self.poses

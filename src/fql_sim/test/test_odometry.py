@@ -1,0 +1,43 @@
+import math
+
+import numpy as np
+import pytest
+
+from fql_sim.config import WorldConfig
+from fql_sim.odometry import Odometry
+
+EXACT = WorldConfig(odom_stride_sd=0.0, odom_turn_sd_deg=0.0, odom_slip_m=0.0)
+
+
+def test_without_errors_the_pose_is_the_gaits_geometry():
+    odo = Odometry(EXACT, seeds=[0])
+    odo.reset([0], np.array([[1.0, 2.0]]), np.array([0.0]))
+    turn = math.radians(15)
+    for forward, turned in [(0.04, 0.0)] * 3 + [(0.0, turn)] * 6 + [(0.04, 0.0)] * 2:
+        pose = odo.step(np.array([forward]), np.array([turned]))[0]
+    # 12 cm east, a quarter turn left, 8 cm north.
+    np.testing.assert_allclose(pose, [1.12, 2.08, math.pi / 2], rtol=0, atol=1e-12)
+
+
+def test_errors_are_seeded_and_grow_with_distance():
+    cfg = WorldConfig()
+    runs = []
+    for _ in range(2):
+        odo = Odometry(cfg, seeds=range(200))
+        odo.reset(range(200), np.zeros((200, 2)), np.zeros(200))
+        ends = [odo.step(np.full(200, 0.04), np.zeros(200))[:, :2].copy() for _ in range(50)]
+        runs.append(ends)
+    np.testing.assert_array_equal(runs[0][-1], runs[1][-1])
+    true_x = [0.04 * (k + 1) for k in range(50)]
+    error = [np.hypot(e[:, 0] - x, e[:, 1]).mean() for e, x in zip(runs[0], true_x, strict=True)]
+    assert error[-1] > 5 * error[4] > 0  # 2 m walked, against 20 cm
+    # A 5% scale error over 2 m is some 8 cm on average (|N(0, 0.05)| * 2 m).
+    assert error[-1] == pytest.approx(0.08, rel=0.3)
+
+
+def test_a_turn_is_off_by_its_error_and_a_turn_does_not_slip():
+    odo = Odometry(WorldConfig(odom_stride_sd=0.0, odom_slip_m=0.0), seeds=range(500))
+    odo.reset(range(500), np.zeros((500, 2)), np.zeros(500))
+    poses = odo.step(np.zeros(500), np.full(500, 0.5))
+    assert (poses[:, :2] == 0).all()
+    assert np.degrees(poses[:, 2] - 0.5).std() == pytest.approx(2.0, rel=0.15)

@@ -1,0 +1,102 @@
+import math
+
+import numpy as np
+import pytest
+
+from fql_sonar.sonar_memory import CONTACT_M, MemoryConfig, SonarMemory
+
+INF = math.inf
+SILENT = [INF, INF, INF]
+
+
+def at(x, y, degrees):
+    return [[x, y, math.radians(degrees)]]
+
+
+def scan(memory, ranges, pose, heard=None):
+    out = memory([ranges], pose, None if heard is None else [heard])
+    return out[0].tolist()
+
+
+def test_a_wall_heard_head_on_stays_when_the_heading_turns_it_silent():
+    m = SonarMemory()
+    assert scan(m, [INF, 0.3, INF], at(0, 0, 0)) == [INF, 0.3, INF]
+    # Turned 15 degrees left, the wall's echo goes elsewhere: the sonar hears nothing.
+    left, front, right = scan(m, SILENT, at(0, 0, 15))
+    assert front == pytest.approx(0.3, abs=1e-15) and left == right == INF
+
+
+def test_a_remembered_echo_moves_with_a_stride_and_with_a_turn():
+    m = SonarMemory()
+    scan(m, [INF, 0.3, INF], at(1.0, 2.0, 90))  # a wall 30 cm north of (1, 2)
+    assert scan(m, SILENT, at(1.0, 2.04, 90))[1] == pytest.approx(0.26, abs=1e-12)
+    # Turned 45 degrees left: the echo is now on the right sensor's axis.
+    left, front, right = scan(m, SILENT, at(1.0, 2.04, 135))
+    assert right == pytest.approx(0.26, abs=1e-12) and front == left == INF
+    # Past the right sector's edge (-67.5 degrees from the heading): not in any sector.
+    assert scan(m, SILENT, at(1.0, 2.04, 160)) == SILENT
+
+
+def test_the_live_reading_wins_when_it_is_nearer():
+    m = SonarMemory()
+    scan(m, [0.5, 0.3, INF], at(0, 0, 0))
+    assert scan(m, [0.2, INF, INF], at(0, 0, 0)) == [0.2, 0.3, INF]
+
+
+def test_echoes_age_out_with_distance_walked():
+    m = SonarMemory(MemoryConfig(keep_m=0.1))
+    scan(m, [INF, 0.9, INF], at(0, 0, 0))
+    assert scan(m, SILENT, at(0.08, 0, 0))[1] == pytest.approx(0.82, abs=1e-12)
+    assert scan(m, SILENT, at(0.12, 0, 0))[1] == INF  # 12 cm walked
+
+
+def test_echoes_age_out_with_scans():
+    m = SonarMemory(MemoryConfig(keep_scans=3))
+    scan(m, [INF, 0.3, INF], at(0, 0, 0))
+    fronts = [scan(m, SILENT, at(0, 0, 0))[1] for _ in range(4)]
+    assert fronts == [0.3, 0.3, 0.3, INF]  # used 3 scans on, then written over
+
+
+def test_a_finite_reading_clears_what_its_beam_shows_is_not_there():
+    m = SonarMemory()
+    scan(m, [INF, 0.3, INF], at(0, 0, 0))  # a person who walked away
+    assert scan(m, [INF, 0.8, INF], at(0, 0, 0))[1] == 0.8
+    assert scan(m, SILENT, at(0, 0, 0))[1] == pytest.approx(0.8)  # remembered instead
+
+
+def test_without_odometry_the_live_readings_pass_and_the_memory_forgets():
+    m = SonarMemory()
+    scan(m, [INF, 0.3, INF], at(0, 0, 0))
+    assert scan(m, [0.7, INF, INF], [[np.nan] * 3]) == [0.7, INF, INF]
+    assert scan(m, SILENT, at(0, 0, 0)) == SILENT  # nothing from before the gap
+
+
+def test_rows_are_separate_robots_and_reset_by_row():
+    m = SonarMemory(robots=2)
+    poses = [[0, 0, 0], [5, 5, 0]]
+    m([[INF, 0.3, INF], [INF, 0.6, INF]], poses)
+    m.reset([1])
+    out = m([SILENT, SILENT], poses)
+    assert out.tolist() == [[INF, 0.3, INF], SILENT]
+
+
+def test_far_echoes_and_too_close_readings():
+    m = SonarMemory(MemoryConfig(remember_below_m=0.5))
+    scan(m, [-INF, 0.8, INF], at(0, 0, 0))  # -inf: too close, at the sensor
+    left, front, right = scan(m, SILENT, at(0, 0, 0))
+    assert left == pytest.approx(CONTACT_M) and front == right == INF  # 0.8 m was not kept
+
+
+def test_nan_stays_an_invalid_reading():
+    m = SonarMemory()
+    scan(m, [INF, 0.3, INF], at(0, 0, 0))
+    out = scan(m, [np.nan, INF, INF], at(0, 0, 0))
+    assert math.isnan(out[0]) and out[1] == 0.3
+
+
+@pytest.mark.parametrize(('field', 'value'), [('keep_m', 0.0), ('keep_scans', 0),
+                                              ('sector_deg', 0.0), ('beam_deg', 91.0),
+                                              ('remember_below_m', -1.0)])
+def test_bad_settings_are_refused_by_name(field, value):
+    with pytest.raises(ValueError, match=field):
+        MemoryConfig(**{field: value})
