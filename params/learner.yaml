@@ -28,6 +28,14 @@
     sonar_contact_below_m: 0.1 # m: walking, a front echo lost after a reading nearer than
                               # this is contact: a collision (an HC-SR04 at contact often
                               # hears nothing); 0: off
+    sonar_memory: false       # remember where echoes came from, moved with the odometry on
+                              # odom (fql_sonar.sonar_memory): a wall that the heading has
+                              # made silent stays near; without fresh odometry it is off
+    memory_keep_m: 1.0        # m walked before a remembered echo is forgotten
+    memory_keep_scans: 100    # scans before a remembered echo is forgotten
+    memory_sector_deg: 22.5   # half-width of each sensor's sector, degrees
+    memory_below_m: 1.0       # m: only echoes nearer than this are remembered
+    odom_timeout: 0.5         # s: odometry older than this turns the memory off
     stamp_tolerance: 0.0      # s allowed between the three stamps of one scan (sim: equal)
     linear_speed: 0.1         # m/s published for forward
     angular_speed: 0.8        # rad/s published for a turn (+ is left, REP 103)

@@ -14,6 +14,11 @@
     cluster_radius: 3.0       # blob radius in cells
     density: 0.7              # probability that a cell inside a blob is filled
     map_path: ''              # a fixed map (.npy, or text rows of 0/1); empty: random
+    map_family: blobs         # random maps: blobs (above), rooms, corridors, pillars,
+                              # furniture, slanted, or indoor (each map one of those)
+    odom_stride_sd: 0.05      # odometry on odom: stride scale error, drawn once an episode
+    odom_turn_sd_deg: 2.0     # odometry: error of each turn, degrees (std dev)
+    odom_slip_m: 0.005        # odometry: slip of each stride, m (std dev, along and across)
     new_map_on_reset: false   # ~/reset also draws a new random map
     sonar_angles_deg: [45.0, 0.0, -45.0]  # left, front, right sonar directions (+ is left)
     # The sonar model: a preset (fql_sim.sonar: ideal is the paper's, hc_sr04 the robot's),

@@ -263,3 +263,41 @@ def test_a_clock_that_does_not_advance_stops_the_robot(launch, probe, tmp_path):
     assert learner.output().count('does not advance') == 1, learner.output()
     send(probe.node.get_clock().now().to_msg(), 2.0)  # the clock advances again
     wait_for(lambda: cmds[-1].linear.x > 0, what='a forward step once stamps advance')
+
+
+@pytest.mark.parametrize(('memory', 'odometry', 'walks'), [
+    (False, True, True),  # the hold filter alone: its 3 scans run out, and it walks
+    (True, True, False),  # the memory keeps the wall in the front sector
+    (True, False, True),  # no odometry: the memory is off, as the log says
+])
+def test_a_wall_that_the_heading_made_silent(launch, probe, tmp_path, memory, odometry, walks):
+    from nav_msgs.msg import Odometry
+
+    from fql_sonar.ros.odometry import ODOM_QOS, odometry_message
+
+    learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', front_rule_table(tmp_path),
+                     '-p', 'learning:=false', '-p', 'sonar_hold_scans:=3',
+                     '-p', f'sonar_memory:={str(memory).lower()}')
+    cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
+    pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+    odom = probe.node.create_publisher(Odometry, 'odom', ODOM_QOS)
+    wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
+    if memory:
+        wait_for(lambda: odom.get_subscription_count(), what="the learner's odom subscription")
+
+    def answer(front, yaw_deg):
+        count = len(cmds)
+        stamp = probe.node.get_clock().now().to_msg()
+        if odometry:
+            odom.publish(odometry_message(stamp, 1.0, 1.0, math.radians(yaw_deg)))
+        for pub, msg in zip(pubs, scan_ranges(stamp, [2.0, front, 2.0], 0.02, 2.5), strict=True):
+            pub.publish(msg)
+        wait_for(lambda: len(cmds) > count, what=f'an answer to front {front}')
+        return 'forward' if cmds[-1].linear.x > 0 else 'turn'
+
+    # Head-on, the wall 30 cm ahead echoes; 10 degrees off, it sends the ping away, and
+    # stays silent for as long as the heading lasts.
+    wait_for(lambda: answer(0.3, 0.0) == 'turn', what='a turn at the heard wall')
+    answers = [answer(math.inf, 10.0) for _ in range(6)]
+    assert ('forward' in answers) == walks, (answers, learner.output())
+    assert ('no odometry on odom' in learner.output()) == (memory and not odometry)

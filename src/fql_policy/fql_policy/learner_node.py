@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.task import Future
@@ -36,8 +37,10 @@ from fql_sonar.ranges import reading_error
 from fql_sonar.reward import RewardConfig
 from fql_sonar.ros.lifecycle import run
 from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist, read_range
+from fql_sonar.ros.odometry import ODOM_QOS, ODOM_TOPIC, read_pose
 from fql_sonar.ros.params import Param, declare, settings_type
 from fql_sonar.sonar_filter import FilterConfig, SonarFilter
+from fql_sonar.sonar_memory import MemoryConfig, SonarMemory
 
 STATS_LABELS = ('episodes', 'mean_reward', 'collision_rate', 'mean_steps', 'steps_per_s',
                 'steps', 'decision_p50_ms', 'decision_p99_ms')
@@ -45,10 +48,12 @@ AGENT = AgentConfig()
 ONLINE = OnlineConfig()
 REWARD = RewardConfig()
 FILTER = FilterConfig(hold_scans=0)  # the sim's ideal sonar loses no echo
+MEMORY = MemoryConfig()
 # A resent scan this soon after our answer crossed it: not lost. Half the sim's
 # lockstep_timeout, which is the soonest a resend of a lost answer comes.
 RESEND_GUARD_S = 0.1
 RESET_CHECK_S = 0.5
+NO_POSE = (nan, nan, nan)
 PARAMS = [
     Param('fusion', AGENT.fusion, 'how the rules fuse and learn: paper, fql or crisp'),
     Param('alpha0', AGENT.alpha0, 'eq. 8 initial learning rate', 0.0, 1.0),
@@ -78,6 +83,18 @@ PARAMS = [
     Param('sonar_contact_below_m', FILTER.contact_below_m,
           'm: walking forward, a front echo lost after a reading nearer than this is contact '
           '(a collision); 0: off', 0.0, 100.0),
+    Param('sonar_memory', False,
+          'remember where echoes came from, moved with the odometry on odom '
+          '(fql_sonar.sonar_memory); falls back to the live readings without it'),
+    Param('memory_keep_m', MEMORY.keep_m, 'm walked before a remembered echo is forgotten',
+          0.001, 100.0),
+    Param('memory_keep_scans', MEMORY.keep_scans, 'scans before a remembered echo is forgotten',
+          1, 10**5),
+    Param('memory_sector_deg', MEMORY.sector_deg, "half-width of each sensor's sector, degrees",
+          0.1, 180.0),
+    Param('memory_below_m', MEMORY.remember_below_m, 'm: only echoes nearer than this are kept',
+          0.001, 100.0),
+    Param('odom_timeout', 0.5, 's: odometry older than this turns the memory off', 0.01, 60.0),
     Param('stamp_tolerance', 0.0, 's between the stamps of one scan (0: equal stamps)',
           0.0, 1.0),
     Param('linear_speed', 0.1, 'm/s of forward', 0.0, 10.0),
@@ -121,6 +138,10 @@ class LearnerNode(Node):
         self.filter = SonarFilter(FilterConfig(hold_scans=v.sonar_hold_scans,
                                                hold_below_m=v.sonar_hold_below_m,
                                                contact_below_m=v.sonar_contact_below_m))
+        self.memory = SonarMemory(MemoryConfig(
+            keep_m=v.memory_keep_m, keep_scans=v.memory_keep_scans,
+            sector_deg=v.memory_sector_deg, remember_below_m=v.memory_below_m)) \
+            if v.sonar_memory else None
         self.settings = v
         self.base_episodes = self.q_params['episodes'] or 0
         self.base_steps = self.q_params['steps'] or 0
@@ -137,6 +158,10 @@ class LearnerNode(Node):
             # Raw: read_range takes the four numbers it needs from the bytes.
             self.create_subscription(Range, topic, lambda m, k=k: self.on_range(k, m), SONAR_QOS,
                                      raw=True)
+        if self.memory:
+            self.create_subscription(Odometry, ODOM_TOPIC, self.on_odom, ODOM_QOS)
+        self.odom = (NO_POSE, -inf, -inf)  # (x, y, yaw), when it came, its stamp
+        self.awaiting = None  # (stamp, scan, received): a scan whose pose is on its way
         self.create_service(Trigger, '~/save', self.on_save)
         self.reset_client = (self.create_client(Trigger, v.reset_service)
                              if v.reset_service else None)
@@ -243,9 +268,7 @@ class LearnerNode(Node):
         if self.waiting_reset:
             self.held_scan = self.held_scan or (stamp, scan)
             return
-        published = self.process(stamp, scan)
-        if published:
-            self.latencies.append(published - received)
+        self.act(stamp, scan, received)
 
     def on_stale_stamp(self, stamp, received):
         """A scan no newer than the last one: a lockstep resend, or a frozen clock."""
@@ -269,6 +292,46 @@ class LearnerNode(Node):
                 f'sonar stamp {stamp:.3f} s does not advance past the last scan\'s: a clock '
                 'fault (use_sim_time with no /clock?); robot stopped until stamps advance')
 
+    def on_odom(self, msg):
+        try:
+            stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+            self.odom = (read_pose(msg), time.monotonic(), stamp)
+        except ValueError as err:
+            self.get_logger().warning(f'dropped an Odometry on {ODOM_TOPIC}: {err}',
+                                      throttle_duration_sec=2.0)
+            return
+        if self.awaiting and stamp >= self.awaiting[0]:
+            (scan_stamp, scan, received), self.awaiting = self.awaiting, None
+            self.act(scan_stamp, scan, received)
+
+    def act(self, stamp, scan, received):
+        """process(), but with the memory on, once the scan's pose has come: the sim
+        publishes them together, and which arrives first is chance. A source whose poses
+        never catch up waits one scan at most: the next one is taken with the latest."""
+        if self.memory and self.awaiting is None and self.odom[2] < stamp \
+                and time.monotonic() - self.odom[1] <= self.settings.odom_timeout:
+            self.awaiting = (stamp, scan, received)
+            return
+        if self.awaiting:
+            self.awaiting = None
+            self.get_logger().warning('odometry stamps lag the sonar\'s: the memory takes the '
+                                      'latest pose', throttle_duration_sec=10.0)
+        published = self.process(stamp, scan)
+        if published:
+            self.latencies.append(published - received)
+
+    def pose_now(self):
+        """The latest odometry pose, or NaNs (the memory then forgets and passes the live
+        readings) when it is older than odom_timeout."""
+        pose, when, _ = self.odom
+        age = time.monotonic() - when
+        if age <= self.settings.odom_timeout:
+            return pose
+        self.get_logger().warning(
+            f'no odometry on {ODOM_TOPIC} for {self.settings.odom_timeout} s: the sonar memory '
+            'is off, acting on the live readings', throttle_duration_sec=5.0)
+        return NO_POSE
+
     def reject(self, topic, error):
         """A message that cannot be read: drop it, stop the robot, say which field."""
         self.pending = [None, None, None]
@@ -285,7 +348,11 @@ class LearnerNode(Node):
         """Act on one scan; returns when the Twist went out, or None."""
         self.last_stamp = stamp
         walked = self.last_twist.linear.x > 0  # what the robot did since the last scan
-        ranges = self.filter([m.range for m in scan], walked).tolist()
+        heard = [m.range for m in scan]
+        ranges = self.filter(heard, walked)
+        if self.memory:
+            ranges = self.memory([ranges], [self.pose_now()], [heard])[0]
+        ranges = ranges.tolist()
         decision = self.learner.on_scan(ranges, [m.min_range for m in scan],
                                         [m.max_range for m in scan], self.can_reset_lately())
         if decision.event == Event.INVALID:
@@ -319,11 +386,13 @@ class LearnerNode(Node):
     def on_reset_done(self, future):
         self.waiting_reset = False
         self.filter.reset()  # a new start: what the sonar heard before is elsewhere
+        if self.memory:
+            self.memory.reset()
         if future.exception() is not None:
             self.get_logger().warning(f'reset failed: {future.exception()}')
         held, self.held_scan = self.held_scan, None
         if held and held[0] != self.last_stamp:
-            self.process(*held)
+            self.act(*held, time.monotonic())
 
     def on_watchdog(self):
         quiet = time.monotonic() - self.last_scan_time

@@ -11,6 +11,7 @@ from collections import deque
 import numpy as np
 from geometry_msgs.msg import PoseStamped, Twist
 from nav_msgs.msg import OccupancyGrid
+from nav_msgs.msg import Odometry as OdometryMsg
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile
 from sensor_msgs.msg import Range
@@ -20,10 +21,13 @@ from visualization_msgs.msg import MarkerArray
 from fql_sim.config import WorldConfig
 from fql_sim.markers import sim_markers
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
+from fql_sim.odometry import Odometry
+from fql_sim.rooms import MAP_FAMILIES
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
 from fql_sim.world import GridWorld
 from fql_sonar.ros import messages
 from fql_sonar.ros.lifecycle import run
+from fql_sonar.ros.odometry import ODOM_QOS, ODOM_TOPIC, odometry_message
 from fql_sonar.ros.params import Param, declare
 
 WORLD = WorldConfig()
@@ -43,6 +47,14 @@ PARAMS = [
     Param('cluster_radius', WORLD.cluster_radius, 'blob radius in cells', 0.0, 100.0),
     Param('density', WORLD.density, 'fill probability inside a blob', 0.0, 1.0),
     Param('map_path', '', 'a fixed map (.npy or 0/1 text); empty for a random one'),
+    Param('map_family', WORLD.map_family,
+          f'random maps of this kind: one of {", ".join(MAP_FAMILIES)} (fql_sim.rooms)'),
+    Param('odom_stride_sd', WORLD.odom_stride_sd,
+          'odometry: stride scale error (std dev, drawn once an episode)', 0.0, 1.0),
+    Param('odom_turn_sd_deg', WORLD.odom_turn_sd_deg,
+          'odometry: error of each turn, degrees (std dev)', 0.0, 90.0),
+    Param('odom_slip_m', WORLD.odom_slip_m,
+          'odometry: slip of each stride, m (std dev, along and across)', 0.0, 1.0),
     Param('new_map_on_reset', False, '~/reset also draws a new random map'),
     Param('sonar_angles_deg', list(WORLD.sonar_angles_deg),
           'left, front, right sonar directions (degrees, +left)'),
@@ -92,6 +104,8 @@ class SimNode(Node):
         if self.settings.mode not in ('lockstep', 'realtime'):
             raise ValueError(f"parameter mode must be lockstep or realtime, got {values['mode']!r}")
         self.world = GridWorld(self.config, seed=self.settings.seed)
+        self.odometry = Odometry(self.config, [self.settings.seed])
+        self.odom_pub = self.create_publisher(OdometryMsg, ODOM_TOPIC, ODOM_QOS)
 
         self.sonar_pubs = [self.create_publisher(Range, t, messages.SONAR_QOS)
                            for t in messages.SONAR_TOPICS]
@@ -111,6 +125,7 @@ class SimNode(Node):
         self.command = None  # realtime: the latest action
         self.fresh = True  # a scan went out since the last lockstep tick
         self.obs, _ = self.world.reset()
+        self.restart_odometry()
         self.scan = messages.scan_ranges(self.get_clock().now().to_msg(), self.obs,
                                          self.config.min_range_m, self.config.max_range_m,
                                          self.settings.field_of_view)
@@ -143,9 +158,15 @@ class SimNode(Node):
             self.pose_pub.publish(self.pose_message())  # and its pose, for whoever joined late
         self.fresh = False
 
+    def restart_odometry(self):
+        x, y, heading = self.world.pose()
+        self.odometry.reset([0], np.array([[x, y]]), np.array([heading]))
+
     def step(self, action):
         if action is not None:
+            before = self.world.pose()
             self.obs, _, _, _, info = self.world.step(action)
+            self.dead_reckon(before, self.world.pose())
             if info['collision']:
                 self.get_logger().info(f'collision at cell {info["cell"]}',
                                        throttle_duration_sec=1.0)
@@ -154,6 +175,7 @@ class SimNode(Node):
     def on_reset(self, request, response):
         new_map = self.config.new_map_on_reset
         self.obs, _ = self.world.reset(options={'new_map': new_map})
+        self.restart_odometry()
         self.path.clear()
         if new_map:
             self.publish_map()
@@ -165,8 +187,16 @@ class SimNode(Node):
                             f'heading {np.degrees(heading):.1f} deg')
         return response
 
+    def dead_reckon(self, before, after):
+        """The odometry's step: the motion the robot made, with the error model's."""
+        forward = np.hypot(after[0] - before[0], after[1] - before[1])
+        turn = np.angle(np.exp(1j * (after[2] - before[2])))
+        self.odometry.step(np.array([forward]), np.array([turn]))
+
     def publish_scan(self):
         stamp = self.get_clock().now().to_msg()
+        # Before the scan, so that a learner with the scan has the pose it was taken at.
+        self.odom_pub.publish(odometry_message(stamp, *self.odometry.poses[0]))
         for msg, r in zip(self.scan, self.obs, strict=True):
             messages.set_reading(msg, stamp, r)
         for pub, msg in zip(self.sonar_pubs, self.scan, strict=True):
