@@ -232,3 +232,33 @@ def test_a_new_walk_waits_for_the_gait_cycle_under_way(launch, probe, pty):
     pub.publish(action_to_twist(None, 0.1, 0.8))  # a stop does not wait for the push
     wait_for(lambda: len(log.read(0.05)) > turned + 1, what='the move after the turn began')
     assert log.moves[turned + 1] == pulses_of(None)[0]  # standing, not the turn's phase 1
+
+
+def test_odometry_is_the_gait_it_sent(launch, tmp_path, probe):
+    import math
+
+    from nav_msgs.msg import Odometry
+
+    from fql_sonar.ros.odometry import ODOM_QOS, read_pose
+
+    _, link = emulator(launch, tmp_path)
+    launch('cr6_driver', 'driver', '-p', f'port:={link}', '-p', 'phase_ms:=50')
+    odom = probe.collect(Odometry, 'odom', ODOM_QOS)
+    wait_for(lambda: odom, what='odometry with the sonar scans')
+    assert (odom[0].header.frame_id, odom[0].child_frame_id) == ('odom', 'base_link')
+
+    def settled(action, seconds):
+        pub = drive(probe, action, seconds)
+        pub.publish(Twist())  # stand: the pose stops where the last push left it
+        count = len(odom)
+        wait_for(lambda: len(odom) > count + 5, what='odometry after standing')
+        return read_pose(odom[-1])
+
+    x, y, yaw = settled(Action.FORWARD, 1.0)
+    pushes = x / 0.02  # half strides: the first lift pushes half a stride
+    assert pushes >= 2 and abs(pushes - round(pushes)) < 1e-6 and abs(y) < 1e-9, (x, y)
+    assert yaw == pytest.approx(0.0, abs=1e-9)
+    x2, y2, yaw2 = settled(Action.TURN_LEFT, 1.0)
+    halves = math.degrees(yaw2) / 7.5  # half turns of 15 degrees
+    assert halves >= 2 and abs(halves - round(halves)) < 1e-6
+    assert math.hypot(x2 - x, y2 - y) < 1e-9  # a turn in place

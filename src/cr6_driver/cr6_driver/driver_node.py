@@ -9,12 +9,14 @@ from collections import deque
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import Twist
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Range
 from std_msgs.msg import Bool
 
 from cr6_driver.gait import GaitConfig, phases
 from cr6_driver.kinematics import default_calibration, load_calibration
+from cr6_driver.odometry import GaitOdometry
 from cr6_driver.sonar_line import ReplyCounter, SonarReader
 from cr6_driver.ssc32 import QUERY, encode_group_move
 from cr6_driver.transport import Port, PortState
@@ -29,6 +31,7 @@ from fql_sonar.ros.messages import (
     scan_ranges,
     twist_to_action,
 )
+from fql_sonar.ros.odometry import ODOM_QOS, ODOM_TOPIC, odometry_message
 from fql_sonar.ros.params import Param, declare, settings_type
 
 GAIT = GaitConfig()
@@ -72,6 +75,8 @@ class DriverNode(Node):
         # One protocol per port, owning its counters: only that port's thread writes them.
         self.reader = SonarReader()
         self.sonar_pubs = [self.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+        self.odom_pub = self.create_publisher(Odometry, ODOM_TOPIC, ODOM_QOS)
+        self.odometry = GaitOdometry(self.cal)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self.create_subscription(Twist, 'cmd_vel', self.on_cmd_vel, CMD_VEL_QOS)
         self.create_subscription(Bool, 'e_stop', self.on_e_stop, 10)
@@ -123,6 +128,8 @@ class DriverNode(Node):
 
     def publish_scan(self, scan):
         stamp = self.get_clock().now().to_msg()
+        # Before the scan and at its stamp: the pose the scan was heard from.
+        self.odom_pub.publish(odometry_message(stamp, *self.odometry.pose))
         ranges = (scan.left, scan.front, scan.right)
         for pub, msg in zip(self.sonar_pubs, scan_ranges(
                 stamp, ranges, self.settings.min_range_m, self.settings.max_range_m,
@@ -188,7 +195,10 @@ class DriverNode(Node):
         cycle = self.cycles[self.action]
         pulses, _ = cycle[self.phase % len(cycle)]
         self.phase += 1
-        return self.servo.write(encode_group_move(pulses, self.settings.phase_ms))
+        sent = self.servo.write(encode_group_move(pulses, self.settings.phase_ms))
+        if sent:
+            self.odometry.sent(pulses)
+        return sent
 
     def on_reconnect(self):
         was_up = self.servo.up
