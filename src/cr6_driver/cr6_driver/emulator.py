@@ -26,6 +26,7 @@ from cr6_driver.sonar_line import encode_sonar
 from cr6_driver.ssc32 import DONE, MOVING, decode_group_move
 from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTIONS, motion
+from fql_sim.rooms import MAP_FAMILIES
 from fql_sim.sonar import SONAR_PRESETS, preset
 from fql_sim.world import GridWorld
 from fql_sonar import Action
@@ -41,6 +42,8 @@ def parse_args(argv=None):
     p.add_argument('--seed', type=int, default=1)
     p.add_argument('--sonar-preset', choices=sorted(SONAR_PRESETS), default='hc_sr04',
                    help='the sonar model (default %(default)s)')
+    p.add_argument('--map-family', choices=MAP_FAMILIES, default=WorldConfig.map_family,
+                   help='the room it walks in (fql_sim.rooms; default %(default)s)')
     p.add_argument('--motion', choices=sorted(MOTIONS), default='continuous',
                    help='continuous: moved by the gait as it walks; grid: whole cells and '
                    '45 degree turns (default %(default)s)')
@@ -146,8 +149,8 @@ def main(argv=None):
         cal = load_calibration(args.calibration or default_calibration())
     except ValueError as err:
         sys.exit(f'emulator: {err}')
-    world = GridWorld(WorldConfig(**preset(args.sonar_preset), **motion(args.motion)),
-                      seed=args.seed)
+    world = GridWorld(WorldConfig(**preset(args.sonar_preset), **motion(args.motion),
+                                  map_family=args.map_family), seed=args.seed)
     robot = Robot(cal, world)
     pty = Pty(args.link)
     started, lines, buffer = time.monotonic(), 0, b''
