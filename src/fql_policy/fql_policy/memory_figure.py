@@ -15,6 +15,7 @@ import numpy as np  # noqa: E402
 
 from fql_policy.evaluate import EVAL_SEED, Remembered  # noqa: E402
 from fql_policy.fuzzify import phi as fuzzify  # noqa: E402
+from fql_policy.plots import save_map_figure  # noqa: E402
 from fql_policy.policies import Greedy, committed  # noqa: E402
 from fql_policy.qtable import load_q_table  # noqa: E402
 from fql_sim.batched import BatchedGridWorld  # noqa: E402
@@ -72,12 +73,7 @@ def plot(png, path, echoes, kept, grid, cfg, title):
     ax.plot(kept[:, 0], kept[:, 1], 'o', mfc='none', color='tab:red', ms=5,
             label=f'remembered at the end ({len(kept)}, odom frame)')
     ax.plot(*path[-1, :2], 's', color='tab:blue', ms=8, label='end')
-    ax.set(xlabel='x (m)', ylabel='y (m)', title=title, xlim=(0, w * c), ylim=(0, h * c))
-    ax.legend(loc='upper right', fontsize=7, framealpha=0.9)
-    fig.tight_layout()
-    png.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(png, dpi=110)
-    plt.close(fig)
+    save_map_figure(png, fig, ax, title, (w * c, h * c))
 
 
 def main(argv=None):

@@ -33,7 +33,13 @@ def plot_trajectory(png, world_map, path, collided, title, rays_at=5):
                     [xy[k, 1], xy[k, 1] + length * np.sin(a)],
                     ':' if np.isinf(r) else '-', color='tab:orange', lw=0.7, alpha=0.6)
     ax.plot([], [], '-', color='tab:orange', lw=0.8, label='sonar rays (dotted: nothing in range)')
-    ax.set(xlabel='x (m)', ylabel='y (m)', title=title, xlim=(0, w * c), ylim=(0, h * c))
+    save_map_figure(png, fig, ax, title, (w * c, h * c))
+
+
+def save_map_figure(png, fig, ax, title, size_m):
+    """A figure drawn over a map of size_m (width, height) metres, to png."""
+    ax.set(xlabel='x (m)', ylabel='y (m)', title=title, xlim=(0, size_m[0]),
+           ylim=(0, size_m[1]))
     ax.legend(loc='upper right', fontsize=7, framealpha=0.9)
     fig.tight_layout()
     png.parent.mkdir(parents=True, exist_ok=True)

@@ -1,3 +1,5 @@
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -72,3 +74,13 @@ def test_the_memory_needs_continuous_motion():
     with pytest.raises(ValueError, match='continuous motion'):
         run_episodes(lambda phi, _: np.zeros(len(phi), dtype=int), WorldConfig(), [0],
                      np.random.default_rng(0), memory=MemoryConfig())
+
+
+def test_the_memory_figure_draws_what_the_memory_kept(tmp_path):
+    from fql_policy.memory_figure import main, record
+
+    path, echoes, kept, grid, _ = record(Path(__file__).parents[3] / 'params' / 'q_table.yaml',
+                                         'rooms', EVAL_SEED, 60)
+    assert len(path) == 60 and len(echoes) > 30 and 0 < len(kept) <= len(echoes)
+    main([str(tmp_path / 'm.png'), '--steps', '20'])
+    assert (tmp_path / 'm.png').read_bytes()[:4] == b'\x89PNG'
