@@ -131,5 +131,5 @@ start_robot() {  # start_robot PORT TABLE [learner args...]: driver + learner on
   start learner "$(exe fql_policy learner)" --ros-args \
     --params-file "$root/params/learner.yaml" --params-file "$table" \
     -p learning:=false -p "reset_service:=''" -p stamp_tolerance:=0.01 \
-    -p sonar_hold_scans:=3 -p commit_turns:=true "$@"
+    -p sonar_hold_scans:=3 -p commit_turns:=true -p sonar_memory:=true "$@"
 }
