@@ -211,3 +211,26 @@ def test_a_trained_table_loads_and_runs_without_learning(launch, tmp_path):
     assert f'running (no learning) with fusion fql from the table in {path}' in learner.output()
     assert 'collision rate 0.00' in learner.output()  # spinning in place never collides
     assert load_q_table(path)[1]['episodes'] == 7  # not overwritten
+
+
+def test_a_slow_first_decision_does_not_change_what_the_learner_learns(launch, tmp_path,
+                                                                       monkeypatch):
+    # A first decision that compiles for seconds (cold numba caches, a fresh clone) used
+    # to let the watchdog put a second scan in flight: every scan after it was answered
+    # with the action of the one before, and the table came out different.
+    tables = []
+    for cold in (False, True):
+        sim = launch('fql_sim', 'sim', *SIM)
+        if cold:
+            monkeypatch.setenv('NUMBA_CACHE_DIR', str(tmp_path / 'cold-numba-cache'))
+        out = tmp_path / f'q{int(cold)}.yaml'
+        learner = launch('fql_policy', 'learner', *LEARNER, '-p', 'max_episodes:=10',
+                         '-p', f'save_path:={out}', '-p', 'autosave_steps:=0')
+        assert learner.wait(120) == 0, learner.output()
+        monkeypatch.delenv('NUMBA_CACHE_DIR', raising=False)
+        sim.stop()
+        tables.append(load_q_table(out))
+        assert 'stamps differ' not in learner.output(), learner.output()
+    (q_warm, warm), (q_cold, cold) = tables
+    assert cold['steps'] == warm['steps'] > 100
+    np.testing.assert_array_equal(q_cold, q_warm)

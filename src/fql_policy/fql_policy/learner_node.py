@@ -395,14 +395,26 @@ class LearnerNode(Node):
             self.act(*held, time.monotonic())
 
     def on_watchdog(self):
-        quiet = time.monotonic() - self.last_scan_time
+        # Quiet since the scan came or since we answered it, whichever is later: a first
+        # decision that compiles for seconds is not a silent sonar.
+        quiet = time.monotonic() - max(self.last_scan_time, self.answered_at)
         if self.waiting_reset or quiet < self.settings.sensor_timeout:
             return
-        self.learner.interrupt()
-        self.stop()
-        self.get_logger().warning(
-            f'no sonar scan for {self.settings.sensor_timeout} s: stopping the robot',
-            throttle_duration_sec=5.0)
+        moving = self.last_twist is not self.twists[None]
+        # A lockstep sim answers every command with a scan: a stop it did not ask for
+        # would put a second scan in flight for good, and the learner would answer each
+        # scan with the action of the one before. It moves only when told, so there is
+        # nothing to stop.
+        if moving and not self.can_reset_lately():
+            self.learner.interrupt()  # the next scan does not close the step we stopped
+            self.stop()
+            self.get_logger().warning(
+                f'no sonar scan for {self.settings.sensor_timeout} s: stopping the robot',
+                throttle_duration_sec=5.0)
+        else:
+            self.get_logger().warning(
+                f'no sonar scan for {self.settings.sensor_timeout} s: waiting',
+                throttle_duration_sec=5.0)
 
     def stats(self):
         episodes, reward, collisions, steps = self.learner.stats()
