@@ -282,17 +282,29 @@ def test_a_wall_that_the_heading_made_silent(launch, probe, tmp_path, memory, od
     pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
     odom = probe.node.create_publisher(Odometry, 'odom', ODOM_QOS)
     wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
-    if memory:
-        wait_for(lambda: odom.get_subscription_count(), what="the learner's odom subscription")
+    if memory and odometry:
+        def heard():
+            odom.publish(odometry_message(probe.node.get_clock().now().to_msg(), 1.0, 1.0, 0.0))
+            return 'the sonar memory is on' in learner.output()
+
+        wait_for(heard, what='the learner hearing odometry')
 
     def answer(front, yaw_deg):
         count = len(cmds)
-        stamp = probe.node.get_clock().now().to_msg()
-        if odometry:
-            odom.publish(odometry_message(stamp, 1.0, 1.0, math.radians(yaw_deg)))
-        for pub, msg in zip(pubs, scan_ranges(stamp, [2.0, front, 2.0], 0.02, 2.5), strict=True):
-            pub.publish(msg)
-        wait_for(lambda: len(cmds) > count, what=f'an answer to front {front}')
+
+        def answered():  # a new scan each time: a best-effort one can be lost
+            stamp = probe.node.get_clock().now().to_msg()
+            if odometry:
+                odom.publish(odometry_message(stamp, 1.0, 1.0, math.radians(yaw_deg)))
+            for pub, msg in zip(pubs, scan_ranges(stamp, [2.0, front, 2.0], 0.02, 2.5),
+                                strict=True):
+                pub.publish(msg)
+            deadline = time.monotonic() + 0.5
+            while len(cmds) == count and time.monotonic() < deadline:
+                time.sleep(0.01)
+            return len(cmds) > count
+
+        wait_for(answered, what=f'an answer to front {front}')
         return 'forward' if cmds[-1].linear.x > 0 else 'turn'
 
     # Head-on, the wall 30 cm ahead echoes; 10 degrees off, it sends the ping away, and

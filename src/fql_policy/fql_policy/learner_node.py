@@ -295,7 +295,10 @@ class LearnerNode(Node):
     def on_odom(self, msg):
         try:
             stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-            self.odom = (read_pose(msg), time.monotonic(), stamp)
+            pose, now = read_pose(msg), time.monotonic()
+            if now - self.odom[1] > self.settings.odom_timeout:
+                self.get_logger().info(f'odometry on {ODOM_TOPIC}: the sonar memory is on')
+            self.odom = (pose, now, stamp)
         except ValueError as err:
             self.get_logger().warning(f'dropped an Odometry on {ODOM_TOPIC}: {err}',
                                       throttle_duration_sec=2.0)
