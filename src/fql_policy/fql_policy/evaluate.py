@@ -31,15 +31,13 @@ from fql_policy.kernels import FUSION_CODES, grid_greedy_step
 from fql_policy.plots import plot_trajectory
 from fql_policy.policies import BASELINES, Greedy, committed
 from fql_policy.qtable import load_q_table
+from fql_policy.remembered import Remembered
 from fql_policy.runs import compiled_grid
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.maps import make_map
-from fql_sim.motion import action_motion
-from fql_sim.odometry import Odometry
 from fql_sonar.actions import FORWARD
 from fql_sonar.fuzzy import N_STATES
 from fql_sonar.sonar_filter import SonarFilter
-from fql_sonar.sonar_memory import SonarMemory
 
 EVAL_SEED = 10_000  # training uses small seeds; these maps are unseen
 
@@ -124,25 +122,6 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memor
         'steps': steps, 'collided': collided, 'forward': forward,
         'cells': visited.sum(axis=(1, 2)),
     }, path
-
-
-class Remembered:
-    """A SonarMemory on the batched world's robots, fed by their odometry; the worlds'
-    episodes are one each, so neither is reset."""
-
-    def __init__(self, world, seeds, config):
-        if not world.config.continuous:
-            raise ValueError('the sonar memory needs continuous motion (--motion continuous)')
-        self.world = world
-        self.odometry = Odometry(world.config, seeds)
-        self.odometry.reset(np.arange(world.n), world.xy, world.theta)
-        self.memory = SonarMemory(config, world.n)
-
-    def __call__(self, ranges, heard):
-        return self.memory(ranges, self.odometry.poses, heard)
-
-    def moved(self, actions):
-        self.odometry.step(*action_motion(self.world.config, actions))
 
 
 def _greedy_compiled(world, policy, by_pose, tracks, path):

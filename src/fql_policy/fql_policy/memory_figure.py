@@ -13,11 +13,12 @@ matplotlib.use('Agg')
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from fql_policy.evaluate import EVAL_SEED, Remembered  # noqa: E402
+from fql_policy.evaluate import EVAL_SEED  # noqa: E402
 from fql_policy.fuzzify import phi as fuzzify  # noqa: E402
 from fql_policy.plots import save_map_figure  # noqa: E402
 from fql_policy.policies import Greedy, committed  # noqa: E402
 from fql_policy.qtable import load_q_table  # noqa: E402
+from fql_policy.remembered import Remembered  # noqa: E402
 from fql_sim.batched import BatchedGridWorld  # noqa: E402
 from fql_sim.config import WorldConfig  # noqa: E402
 from fql_sim.motion import motion  # noqa: E402

@@ -10,6 +10,7 @@ from fql_policy import kernels
 from fql_policy.agent import BATCHED_FUSIONS, Agent, BatchedAgent, probe
 from fql_policy.fuzzify import Fuzzifier, distinct_phi
 from fql_policy.fuzzify import phi as fuzzify
+from fql_policy.remembered import Remembered
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.world import GridWorld
 from fql_sonar.actions import FORWARD_ID
@@ -19,19 +20,20 @@ from fql_sonar.sonar_filter import SonarFilter
 CURVE_METRICS = ('reward', 'steps', 'collision', 'forward')
 
 
-def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None):
-    """Train one agent per seed, with a sonar filter (a FilterConfig) in the loop if
-    given. Returns {reward, steps, collision, forward} arrays of shape (seeds,
-    episodes) and the final Q-tables (seeds, 27, 3)."""
+def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None, memory=None):
+    """Train one agent per seed, with a sonar filter (a FilterConfig) and a sonar memory
+    (a MemoryConfig) in the loop if given. Returns {reward, steps, collision, forward}
+    arrays of shape (seeds, episodes) and the final Q-tables (seeds, 27, 3)."""
     if agent_cfg.fusion not in BATCHED_FUSIONS:
         raise ValueError(f'learn runs {BATCHED_FUSIONS}; {agent_cfg.fusion}: learn_probe_one')
     world = BatchedGridWorld(world_cfg, seeds)
     agent = BatchedAgent(agent_cfg, len(seeds), seed=seeds[0] + 7919)
     curves = Curves(len(seeds), episodes)
-    if sonar_filter is None and compiled_grid(world_cfg):
+    if sonar_filter is memory is None and compiled_grid(world_cfg):
         learn_compiled(world, agent, curves, progress)
     else:
-        learn_stepped(world, agent, curves, progress, sonar_filter)
+        remembered = Remembered(world, seeds, memory) if memory else None
+        learn_stepped(world, agent, curves, progress, sonar_filter, remembered)
     return curves.out, agent.q
 
 
@@ -72,19 +74,24 @@ class Curves:
         return self.done.min() >= self.episodes
 
 
-def learn_stepped(world, agent, curves, progress, sonar_filter):
-    """Any world, with a sonar filter or not: a world step and an agent step at a time."""
+def learn_stepped(world, agent, curves, progress, sonar_filter, remembered=None):
+    """Any world, with a sonar filter or not, and a memory (a Remembered) or not: a
+    world step and an agent step at a time."""
     filt = SonarFilter(sonar_filter, (world.n, 3)) if sonar_filter else None
     limits = world.config.min_range_m, world.config.max_range_m
-    seen = world.reset()
-    if filt:
-        seen = filt(seen)
+    obs = world.reset()
+    if remembered:
+        remembered.restart(np.arange(world.n))
+    seen = _input(obs, obs, filt, remembered, False)
     phi = fuzzify(seen, *limits)
     while not curves.finished():
         actions, local = agent.act(phi)
         obs, reward, terminated, truncated, info = world.step(actions)
+        if remembered:
+            remembered.moved(actions)
         # The filter sees each scan once: the last of an episode, or the next one.
-        seen = filt(info['final_obs'], actions == FORWARD_ID) if filt else info['final_obs']
+        heard = info['final_obs']
+        seen = _input(heard, heard, filt, remembered, actions == FORWARD_ID)
         phi_next = fuzzify(seen, *limits)
         agent.update(phi, actions, local, reward, phi_next, terminated)
         curves.step(reward, actions)
@@ -96,9 +103,17 @@ def learn_stepped(world, agent, curves, progress, sonar_filter):
             seen = np.where(ended[:, None], obs, seen)  # a new episode's first scan
             if filt:
                 filt.reset(ended, first=obs[ended])
+            if remembered:  # empty: the first scan passes as it is, and is not kept
+                remembered.restart(ended.nonzero()[0])
             phi = phi_next.copy()
             phi[ended] = fuzzify(seen[ended], *limits)
         progress(curves.done.min(), curves.episodes)
+
+
+def _input(ranges, heard, filt, remembered, walked):
+    """What the agent acts on: the filter's output, then the memory's."""
+    out = filt(ranges, walked) if filt else ranges
+    return remembered(out, heard) if remembered else out
 
 
 def learn_compiled(world, agent, curves, progress):

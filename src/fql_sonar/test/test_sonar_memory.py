@@ -100,3 +100,82 @@ def test_nan_stays_an_invalid_reading():
 def test_bad_settings_are_refused_by_name(field, value):
     with pytest.raises(ValueError, match=field):
         MemoryConfig(**{field: value})
+
+
+class NumpyMemory(SonarMemory):
+    """The memory in numpy arrays: the reference the compiled kernel is held to."""
+
+    def __call__(self, ranges_m, poses, heard=None):
+        ranges = np.array(ranges_m, dtype=float)
+        poses = np.asarray(poses, dtype=float)
+        heard = ranges if heard is None else np.asarray(heard, dtype=float)
+        blind = np.isnan(poses).any(axis=1)
+        if blind.any():
+            self.reset(blind)
+        self._walk(poses, ~blind)
+        see = ~blind
+        dist, bearing = self._relative(poses)
+        self._clear(heard, dist, bearing, see)
+        out = np.minimum(ranges, self._nearest(dist, bearing, see))
+        self._remember(heard, poses, see)
+        return out
+
+    def _walk(self, poses, see):
+        step = np.hypot(*(poses[:, :2] - self.last_xy).T)
+        self.odometer += np.where(see & np.isfinite(step), step, 0.0)
+        self.last_xy[see] = poses[see, :2]
+        old = self.odometer[:, None] - self.walked_at > self.config.keep_m
+        self.kept &= ~old[:, :, None]
+
+    def _relative(self, poses):
+        """Each point's distance (N, S, 3) from the robot, and its bearing from each
+        sensor's axis (N, S, 3, 3: the last axis is the sensor), in (-pi, pi]."""
+        d = self.points - poses[:, None, None, :2]
+        dist = np.hypot(d[..., 0], d[..., 1])
+        heading = poses[:, 2][:, None, None, None] + self.angles
+        bearing = np.arctan2(d[..., 1], d[..., 0])[..., None] - heading
+        return dist, np.angle(np.exp(1j * bearing))
+
+    def _clear(self, heard, dist, bearing, see):
+        """A finite reading shows its beam empty short of it."""
+        beam = np.abs(bearing) <= np.radians(self.config.beam_deg)
+        reading = np.where(np.isfinite(heard) & see[:, None], heard, -np.inf)  # -inf: no echo
+        short = dist[..., None] < reading[:, None, None, :] - self.config.clear_margin_m
+        self.kept &= ~(beam & short).any(axis=3)
+
+    def _nearest(self, dist, bearing, see):
+        inside = (np.abs(bearing) <= np.radians(self.config.sector_deg)) & \
+            self.kept[..., None] & see[:, None, None, None]
+        near = np.where(inside, dist[..., None], np.inf)
+        return near.min(axis=(1, 2))
+
+    def _remember(self, heard, poses, see):
+        slot = self.scan % self.config.keep_scans
+        rows = np.arange(len(heard))
+        r = np.where(heard < CONTACT_M, CONTACT_M, heard)  # -inf: too close
+        keep = see[:, None] & (r < self.config.remember_below_m)
+        direction = poses[:, 2][:, None] + self.angles
+        xy = poses[:, None, :2] + np.where(keep, r, 0.0)[..., None] * np.stack(
+            [np.cos(direction), np.sin(direction)], axis=-1)
+        self.points[rows, slot] = xy
+        self.kept[rows, slot] = keep
+        self.walked_at[rows, slot] = self.odometer
+        self.scan += see
+
+
+def test_the_compiled_memory_gives_the_numpy_references_numbers():
+    rng = np.random.default_rng(5)
+    cfg = MemoryConfig(keep_m=0.3, keep_scans=7)
+    fast, slow = SonarMemory(cfg, robots=4), NumpyMemory(cfg, robots=4)
+    poses = np.zeros((4, 3))
+    for step in range(300):
+        poses[:, :2] += rng.normal(0, 0.02, (4, 2))
+        poses[:, 2] += rng.normal(0, 0.3, 4)
+        given = poses.copy()
+        given[rng.random(4) < 0.05] = np.nan  # odometry lost now and then
+        heard = rng.choice([0.05, 0.2, 0.4, 0.9, 1.5, INF, -INF, np.nan], size=(4, 3))
+        ranges = np.where(rng.random((4, 3)) < 0.3, 0.25, heard)  # a filter held some
+        np.testing.assert_allclose(fast(ranges, given, heard), slow(ranges, given, heard),
+                                   rtol=0, atol=1e-12, err_msg=f'step {step}')
+        np.testing.assert_array_equal(fast.kept, slow.kept)
+    assert slow.kept.any() and fast.odometer.max() > 0.3
