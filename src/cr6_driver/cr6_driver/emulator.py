@@ -20,12 +20,15 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from cr6_driver.gait import body_motion
 from cr6_driver.kinematics import default_calibration, load_calibration
 from cr6_driver.sonar_line import encode_sonar
 from cr6_driver.ssc32 import DONE, MOVING, decode_group_move
 from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTIONS, motion
+from fql_sim.odometry import Slip
 from fql_sim.rooms import MAP_FAMILIES
 from fql_sim.sonar import SONAR_PRESETS, preset
 from fql_sim.world import GridWorld
@@ -44,6 +47,9 @@ def parse_args(argv=None):
                    help='the sonar model (default %(default)s)')
     p.add_argument('--map-family', choices=MAP_FAMILIES, default=WorldConfig.map_family,
                    help='the room it walks in (fql_sim.rooms; default %(default)s)')
+    p.add_argument('--exact-motion', action='store_true',
+                   help='continuous: the body moves exactly as the gait pushes it, with no '
+                   "stride, turn or slip error (fql_sim.odometry's)")
     p.add_argument('--motion', choices=sorted(MOTIONS), default='continuous',
                    help='continuous: moved by the gait as it walks; grid: whole cells and '
                    '45 degree turns (default %(default)s)')
@@ -63,8 +69,9 @@ class Robot:
     """The body behind the gait: moved as the gait moves it (continuous motion), or
     by whole grid steps once the gait has walked a cell or turned 45 degrees."""
 
-    def __init__(self, cal, world):
+    def __init__(self, cal, world, slip=None):
         self.cal, self.world = cal, world
+        self.slip = slip  # fql_sim.odometry.Slip: the ground's share of each push
         world.reset()
         self.touching = False  # at contact the sonars along the heading read 0
         self.pulses = None
@@ -78,6 +85,8 @@ class Robot:
             dx, dyaw = body_motion(self.cal, self.pulses, pulses)
             if self.world.config.continuous:
                 if dx or dyaw:  # lifting a tripod moves nothing
+                    if self.slip:
+                        dx, dyaw = self.slip(dx, dyaw)
                     self._moved(self.world.move(dx, dyaw)[1], 'moved')
             else:
                 self.dx += dx
@@ -149,9 +158,11 @@ def main(argv=None):
         cal = load_calibration(args.calibration or default_calibration())
     except ValueError as err:
         sys.exit(f'emulator: {err}')
-    world = GridWorld(WorldConfig(**preset(args.sonar_preset), **motion(args.motion),
-                                  map_family=args.map_family), seed=args.seed)
-    robot = Robot(cal, world)
+    config = WorldConfig(**preset(args.sonar_preset), **motion(args.motion),
+                         map_family=args.map_family)
+    world = GridWorld(config, seed=args.seed)
+    slip = None if args.exact_motion else Slip(config, np.random.default_rng([args.seed, 1]))
+    robot = Robot(cal, world, slip)
     pty = Pty(args.link)
     started, lines, buffer = time.monotonic(), 0, b''
     next_scan = started

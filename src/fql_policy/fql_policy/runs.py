@@ -10,6 +10,7 @@ from fql_policy import kernels
 from fql_policy.agent import BATCHED_FUSIONS, Agent, BatchedAgent, probe
 from fql_policy.fuzzify import Fuzzifier, distinct_phi
 from fql_policy.fuzzify import phi as fuzzify
+from fql_policy.policies import CommitTurns
 from fql_policy.remembered import Remembered
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.world import GridWorld
@@ -20,20 +21,23 @@ from fql_sonar.sonar_filter import SonarFilter
 CURVE_METRICS = ('reward', 'steps', 'collision', 'forward')
 
 
-def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None, memory=None):
-    """Train one agent per seed, with a sonar filter (a FilterConfig) and a sonar memory
-    (a MemoryConfig) in the loop if given. Returns {reward, steps, collision, forward}
-    arrays of shape (seeds, episodes) and the final Q-tables (seeds, 27, 3)."""
+def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None, memory=None,
+          commit_turns=False):
+    """Train one agent per seed, with a sonar filter (a FilterConfig), a sonar memory
+    (a MemoryConfig) and committed turns in the loop if given. Returns {reward, steps,
+    collision, forward} arrays of shape (seeds, episodes) and the final Q-tables
+    (seeds, 27, 3)."""
     if agent_cfg.fusion not in BATCHED_FUSIONS:
         raise ValueError(f'learn runs {BATCHED_FUSIONS}; {agent_cfg.fusion}: learn_probe_one')
     world = BatchedGridWorld(world_cfg, seeds)
     agent = BatchedAgent(agent_cfg, len(seeds), seed=seeds[0] + 7919)
     curves = Curves(len(seeds), episodes)
-    if sonar_filter is memory is None and compiled_grid(world_cfg):
+    if sonar_filter is memory is None and not commit_turns and compiled_grid(world_cfg):
         learn_compiled(world, agent, curves, progress)
     else:
         remembered = Remembered(world, seeds, memory) if memory else None
-        learn_stepped(world, agent, curves, progress, sonar_filter, remembered)
+        commit = CommitTurns() if commit_turns else None
+        learn_stepped(world, agent, curves, progress, sonar_filter, remembered, commit)
     return curves.out, agent.q
 
 
@@ -74,9 +78,11 @@ class Curves:
         return self.done.min() >= self.episodes
 
 
-def learn_stepped(world, agent, curves, progress, sonar_filter, remembered=None):
-    """Any world, with a sonar filter or not, and a memory (a Remembered) or not: a
-    world step and an agent step at a time."""
+def learn_stepped(world, agent, curves, progress, sonar_filter, remembered=None, commit=None):
+    """Any world, with a sonar filter or not, a memory (a Remembered) or not, and
+    committed turns (a CommitTurns) or not: a world step and an agent step at a time.
+    A turn that commit overrides is learned as what was done: every rule's local action
+    becomes the executed one (fql), as if the rules had voted for it."""
     filt = SonarFilter(sonar_filter, (world.n, 3)) if sonar_filter else None
     limits = world.config.min_range_m, world.config.max_range_m
     obs = world.reset()
@@ -86,6 +92,12 @@ def learn_stepped(world, agent, curves, progress, sonar_filter, remembered=None)
     phi = fuzzify(seen, *limits)
     while not curves.finished():
         actions, local = agent.act(phi)
+        if commit:
+            done = commit(actions)
+            changed = done != actions
+            if local is not None and changed.any():
+                local[changed] = done[changed, None]
+            actions = done
         obs, reward, terminated, truncated, info = world.step(actions)
         if remembered:
             remembered.moved(actions)
@@ -103,6 +115,8 @@ def learn_stepped(world, agent, curves, progress, sonar_filter, remembered=None)
             seen = np.where(ended[:, None], obs, seen)  # a new episode's first scan
             if filt:
                 filt.reset(ended, first=obs[ended])
+            if commit:
+                commit.last = np.where(ended, FORWARD_ID, commit.last)  # no last turn
             if remembered:  # empty: the first scan passes as it is, and is not kept
                 remembered.restart(ended.nonzero()[0])
             phi = phi_next.copy()

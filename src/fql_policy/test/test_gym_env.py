@@ -56,3 +56,13 @@ def test_a_bad_action_or_option_is_refused():
         env.step(3)
     with pytest.raises(KeyError, match='sonar preset must be one of'):
         HexapodEnv(sonar_preset='lidar')
+
+
+def test_an_indoor_family_is_one_keyword():
+    from fql_sim.rooms import indoor_map
+
+    env = gymnasium.make(ENV_ID, sonar_preset='hc_sr04', motion='continuous',
+                         map_family='corridors')
+    env.reset(seed=4)
+    np.testing.assert_array_equal(env.unwrapped.world.grid,
+                                  indoor_map('corridors', np.random.default_rng(4)))

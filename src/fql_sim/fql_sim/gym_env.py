@@ -3,7 +3,7 @@ gymnasium (`bash ros2_ws/setup.sh --extras` installs it).
 
     import gymnasium as gym
     env = gym.make('fql_sim.gym_env:fql_sim/Hexapod-v0', sonar_preset='hc_sr04',
-                   motion='continuous', steps_per_episode=500)
+                   motion='continuous', steps_per_episode=500, map_family='rooms')
 
 Observations are the (left, front, right) sonar ranges in metres, Box(3) with +inf for
 nothing in range (REP 117); actions are Discrete(3): forward, turn left, turn right

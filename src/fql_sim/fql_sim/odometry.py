@@ -54,3 +54,29 @@ class Odometry:
         self.poses[:, 1] += along * s + across * c
         self.poses[:, 2] = np.mod(theta, 2 * np.pi)
         return self.poses
+
+
+class Slip:
+    """The same errors the other way round, for a body that is moved by what it sent
+    (the emulator): each push really goes `1 + e` times as far, slips along the heading,
+    and turns off by the turn error, all in proportion to the push's share of a whole
+    stride or turn. The driver's odometry, which counts what it sent, then drifts from
+    the body as a real robot's does."""
+
+    def __init__(self, config, rng):
+        self.config, self.rng = config, rng
+        sd = config.odom_stride_sd
+        self.scale = 1.0 + (rng.normal(0.0, sd) if sd else 0.0)
+
+    def __call__(self, forward_m, turn_rad):
+        """The body's (forward m, turn rad) for a push of (forward_m, turn_rad)."""
+        cfg = self.config
+        if forward_m and cfg.odom_slip_m:
+            share = abs(forward_m) / cfg.stride_m
+            forward_m = forward_m * self.scale + self.rng.normal(0.0, cfg.odom_slip_m * share)
+        elif forward_m:
+            forward_m *= self.scale
+        if turn_rad and cfg.odom_turn_sd_deg:
+            share = abs(turn_rad) / np.radians(cfg.turn_deg)
+            turn_rad += self.rng.normal(0.0, np.radians(cfg.odom_turn_sd_deg) * share)
+        return forward_m, turn_rad

@@ -41,3 +41,18 @@ def test_a_turn_is_off_by_its_error_and_a_turn_does_not_slip():
     poses = odo.step(np.zeros(500), np.full(500, 0.5))
     assert (poses[:, :2] == 0).all()
     assert np.degrees(poses[:, 2] - 0.5).std() == pytest.approx(2.0, rel=0.15)
+
+
+def test_a_slipping_body_goes_where_its_pushes_and_the_errors_say():
+    from fql_sim.odometry import Slip
+
+    exact = Slip(EXACT, np.random.default_rng(0))
+    assert exact(0.02, 0.0) == (0.02, 0.0) and exact(0.0, 0.1) == (0.0, 0.1)
+    slips = [Slip(WorldConfig(motion='continuous', turn_deg=15.0), np.random.default_rng(k))
+             for k in range(400)]
+    walked = np.array([s(0.04, 0.0)[0] for s in slips])
+    turned = np.array([s(0.0, math.radians(7.5))[1] for s in slips])
+    # A whole stride: 5% scale and 5 mm slip, about 5.4 mm; half a turn: 1 degree.
+    assert walked.mean() == pytest.approx(0.04, abs=0.001)
+    assert walked.std() == pytest.approx(math.hypot(0.04 * 0.05, 0.005), rel=0.15)
+    assert np.degrees(turned - math.radians(7.5)).std() == pytest.approx(1.0, rel=0.15)
