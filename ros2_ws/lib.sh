@@ -15,6 +15,15 @@ die_usage() {
   exit 2
 }
 
+need_count() {  # need_count OPTION: its value is a whole number (0 or more), or exit 2
+  [[ ${opts[$1]} =~ ^[0-9]+$ ]] || die_usage "$1 must be a whole number, got '${opts[$1]}'"
+}
+
+need_seconds() {  # need_seconds OPTION: its value is a number of seconds (0 or more)
+  [[ ${opts[$1]} =~ ^[0-9]+([.][0-9]+)?$ ]] ||
+    die_usage "$1 must be a number of seconds (0 or more), got '${opts[$1]}'"
+}
+
 # parse_options "$@": --NAME VALUE for every key of opts, --NAME for every key of
 # flags (set to 1), -h/--help, and everything after -- into extra.
 parse_options() {

@@ -11,6 +11,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
 opts=([--seconds]=30 [--table]=$root/params/q_table.yaml [--record]= [--map-family]=blobs)
 parse_options "$@"
+need_seconds --seconds
 table=$(realpath -m "${opts[--table]}")
 [[ -f $table ]] || { echo "$script: no table at $table" >&2; exit 2; }
 if [[ -n ${opts[--record]} ]]; then

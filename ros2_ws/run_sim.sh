@@ -8,6 +8,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 opts=([--table]=$root/params/q_table.yaml [--episodes]=10)
 flags=([--realtime]=)
 parse_options "$@"
+need_count --episodes
 table=$(realpath -m "${opts[--table]}")
 [[ -f $table ]] || { echo "$script: no table at $table (train one: ros2_ws/train_sim.sh)" >&2; exit 2; }
 setup_workspace

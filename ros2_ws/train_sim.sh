@@ -17,7 +17,9 @@ case ${opts[--world]} in
   paper) layer=() episodes=300 table=q_table_paper.yaml eval=() ;;
   *) die_usage "--world must be robot or paper, not ${opts[--world]}" ;;
 esac
-episodes=${opts[--episodes]:-$episodes}
+opts[--episodes]=${opts[--episodes]:-$episodes}
+need_count --episodes
+episodes=${opts[--episodes]}
 out=$(realpath -m "${opts[--out]:-$root/params/$table}")
 setup_workspace
 

@@ -25,6 +25,17 @@ def test_an_option_without_its_value_gets_a_usage_line(name):
     assert f'bash ros2_ws/{name} [' in out.stderr and 'unbound variable' not in out.stderr
 
 
+@pytest.mark.parametrize(('name', 'option', 'value'), [
+    ('run_emulated_robot.sh', '--seconds', '-5'), ('run_emulated_robot.sh', '--seconds', 'abc'),
+    ('train_sim.sh', '--episodes', '1.5'), ('run_sim.sh', '--episodes', 'ten'),
+])
+def test_a_number_that_is_not_one_is_refused_before_anything_starts(name, option, value):
+    out = script(name, option, value)
+    assert out.returncode == 2, out.stdout + out.stderr
+    assert out.stderr.startswith(f"{name}: {option} must be a ") and f"got '{value}'" in out.stderr
+    assert 'stopping after' not in out.stdout and 'training' not in out.stdout
+
+
 def test_run_robot_exits_non_zero_naming_the_child_that_failed(tmp_path):
     bad = tmp_path / 'q.yaml'
     bad.write_text('learner:\n  ros__parameters:\n    q_table: [1, 2]\n')
