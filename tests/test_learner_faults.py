@@ -313,3 +313,14 @@ def test_a_wall_that_the_heading_made_silent(launch, probe, tmp_path, memory, od
     answers = [answer(math.inf, 10.0) for _ in range(6)]
     assert ('forward' in answers) == walks, (answers, learner.output())
     assert ('no odometry on odom' in learner.output()) == (memory and not odometry)
+
+
+def test_a_second_learner_on_the_same_save_path_is_refused(launch, tmp_path):
+    out = tmp_path / 'q.yaml'
+    first = launch('fql_policy', 'learner', *ROBOT, '-p', f'save_path:={out}')
+    first.wait_output('learning with fusion')
+    second = launch('fql_policy', 'learner', *ROBOT, '-p', f'save_path:={out}',
+                    '-r', '__ns:=/r2')
+    assert second.wait() == 2, second.output()
+    assert f'save_path of process {first.popen.pid}, which is running' in second.output()
+    assert first.popen.poll() is None

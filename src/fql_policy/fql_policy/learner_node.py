@@ -26,6 +26,7 @@ from fql_policy.qtable import (
     COUNTS,
     MODEL,
     QTableError,
+    hold_save_path,
     keep_backup,
     params_files,
     q_from_params,
@@ -145,6 +146,9 @@ class LearnerNode(Node):
         self.settings = v
         self.base_episodes = self.q_params['episodes'] or 0
         self.base_steps = self.q_params['steps'] or 0
+        # Held for the node's life: two learners saving to one file would overwrite
+        # each other's tables.
+        self.save_lock = hold_save_path(v.save_path) if v.learning else None
         if v.learning and not _same_file(source, v.save_path):
             backup = keep_backup(v.save_path)
             if backup:

@@ -4,6 +4,7 @@ The file carries what is needed to refuse a table that does not fit: its
 shape, the action names and the membership model.
 """
 
+import fcntl
 import glob
 import math
 import os
@@ -53,10 +54,9 @@ def save_q_table(path, q, node=NODE, **meta):
                           sort_keys=False, width=100)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    # Left by a save that was killed between mkstemp and rename; nothing else writes them.
-    for stale in path.parent.glob(f'.{glob.escape(path.name)}.*.tmp'):
-        stale.unlink(missing_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
+    _remove_stale_temps(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.{os.getpid()}.',
+                               suffix='.tmp')
     try:
         os.fchmod(fd, 0o666 & ~_umask())  # mkstemp's 0600 would hide the table from others
         with os.fdopen(fd, 'w') as f:
@@ -72,6 +72,48 @@ def save_q_table(path, q, node=NODE, **meta):
         os.fsync(dir_fd)
     finally:
         os.close(dir_fd)
+
+
+def _remove_stale_temps(path):
+    """Temp files of saves that were killed between mkstemp and rename. Each names its
+    writer's PID: another live writer's is its save under way, and stays."""
+    for stale in path.parent.glob(f'.{glob.escape(path.name)}.*.tmp'):
+        pid = stale.name[len(path.name) + 2:].split('.')[0]
+        if pid.isdigit() and int(pid) != os.getpid() and _alive(int(pid)):
+            continue
+        stale.unlink(missing_ok=True)
+
+
+def _alive(pid):
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's process
+        return True
+    return True
+
+
+def hold_save_path(path):
+    """Make path this process's to save to while the returned file stays open; a second
+    process is refused, with the first one's PID. The lock goes with its process, so a
+    killed learner leaves nothing to clean up."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    lock = open(path.with_name(f'.{path.name}.lock'), 'a+')  # noqa: SIM115 (held open)
+    try:
+        fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        lock.seek(0)
+        owner = lock.read().strip() or 'another process'
+        lock.close()
+        raise QTableError(f'{path} is the save_path of process {owner}, which is running: '
+                          'give each learner its own save_path') from None
+    lock.seek(0)
+    lock.truncate()
+    lock.write(str(os.getpid()))
+    lock.flush()
+    return lock
 
 
 def _umask():

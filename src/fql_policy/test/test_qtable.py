@@ -220,3 +220,46 @@ def test_an_enum_member_is_written_as_its_plain_value(tmp_path):
     save_q_table(tmp_path / 'q.yaml', np.zeros((27, 3)), fusion=Fusion.CRISP)
     assert '    fusion: crisp\n' in (tmp_path / 'q.yaml').read_text()
     assert load_q_table(tmp_path / 'q.yaml')[1]['fusion'] == 'crisp'
+
+
+def test_a_stale_temp_goes_but_a_live_writers_stays(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    from fql_policy.qtable import save_q_table
+
+    path = tmp_path / 'q.yaml'
+    other = subprocess.Popen([sys.executable, '-c', 'import time; time.sleep(30)'])
+    try:
+        live = tmp_path / f'.q.yaml.{other.pid}.abc.tmp'  # another learner, mid-save
+        dead = tmp_path / '.q.yaml.999999999.abc.tmp'  # a save killed long ago
+        old = tmp_path / '.q.yaml.abc.tmp'  # a save from before temps named their writer
+        for f in (live, dead, old):
+            f.write_text('partial')
+        save_q_table(path, np.zeros((27, 3)))
+        assert live.exists() and not dead.exists() and not old.exists()
+        assert not list(tmp_path.glob(f'.q.yaml.{os.getpid()}.*.tmp'))  # ours was renamed
+    finally:
+        other.kill()
+        other.wait()
+
+
+def test_a_save_path_is_held_by_one_process(tmp_path):
+    import subprocess
+    import sys
+
+    from fql_policy.qtable import QTableError, hold_save_path
+
+    path = tmp_path / 'q.yaml'
+    script = (f'from fql_policy.qtable import hold_save_path; import time; '
+              f'h = hold_save_path({str(path)!r}); print("held", flush=True); time.sleep(30)')
+    holder = subprocess.Popen([sys.executable, '-c', script], stdout=subprocess.PIPE, text=True)
+    try:
+        assert holder.stdout.readline() == 'held\n'
+        with pytest.raises(QTableError, match=f'save_path of process {holder.pid}, which is'):
+            hold_save_path(path)
+    finally:
+        holder.kill()
+        holder.wait()
+    hold_save_path(path).close()  # the lock went with its process
