@@ -58,8 +58,9 @@ def test_rep103_left_is_positive():
 
 
 @pytest.mark.parametrize(('field', 'value', 'message'), [
-    ('linear.x', math.nan, 'NaN or inf'),
-    ('angular.z', math.inf, 'NaN or inf'),
+    ('linear.x', math.nan, 'NaN or inf: linear.x=nan$'),
+    ('angular.z', math.inf, 'NaN or inf: angular.z=inf$'),
+    ('angular.x', math.nan, 'NaN or inf: angular.x=nan$'),  # named, whichever it is
     ('linear.x', -0.1, 'cannot make'),
     ('linear.y', 0.1, 'cannot make'),
 ])

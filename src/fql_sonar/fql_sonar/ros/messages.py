@@ -67,6 +67,9 @@ def action_to_twist(action, linear_speed, angular_speed):
     return msg
 
 
+TWIST_FIELDS = ('linear.x', 'linear.y', 'linear.z', 'angular.x', 'angular.y', 'angular.z')
+
+
 def twist_to_action(msg):
     """Action of a Twist, or None for stop (all zero).
 
@@ -75,9 +78,10 @@ def twist_to_action(msg):
     """
     values = (msg.linear.x, msg.linear.y, msg.linear.z,
               msg.angular.x, msg.angular.y, msg.angular.z)
-    if not all(math.isfinite(v) for v in values):
-        raise ValueError(f'Twist holds NaN or inf: linear.x={msg.linear.x} '
-                         f'angular.z={msg.angular.z}')
+    bad = [f'{name}={v}' for name, v in zip(TWIST_FIELDS, values, strict=True)
+           if not math.isfinite(v)]
+    if bad:
+        raise ValueError(f'Twist holds NaN or inf: {", ".join(bad)}')
     if msg.angular.z > 0:
         return Action.TURN_LEFT
     if msg.angular.z < 0:
