@@ -33,7 +33,8 @@
                               # made silent stays near; without fresh odometry it is off
     memory_keep_m: 1.0        # m walked before a remembered echo is forgotten
     memory_keep_scans: 100    # scans before a remembered echo is forgotten
-    memory_sector_deg: 22.5   # half-width of each sensor's sector, degrees
+    memory_sector_deg: 45.0   # half-width of each sensor's sector, degrees (45: the
+                              # half-plane ahead, what is beside the robot included)
     memory_below_m: 1.0       # m: only echoes nearer than this are remembered
     odom_timeout: 0.5         # s: odometry older than this turns the memory off
     stamp_tolerance: 0.0      # s allowed between the three stamps of one scan (sim: equal)

@@ -34,7 +34,9 @@ CONTACT_M = 1e-3
 class MemoryConfig:
     keep_m: float = 1.0  # forget an echo once the robot has walked this far since it
     keep_scans: int = 100  # ... or after this many scans (10 s at the sonar's 10 Hz)
-    sector_deg: float = 22.5  # half-width of a sensor's sector: 22.5 tiles -67.5..67.5
+    # Half-width of a sensor's sector. 45: the side ones cover 0-90 degrees each side and
+    # the front one -45..45, so what is beside the robot stays in view (docs/results.md).
+    sector_deg: float = 45.0
     beam_deg: float = 15.0  # half-width of the beam a finite reading clears
     remember_below_m: float = 1.0  # only echoes nearer than this are kept
     clear_margin_m: float = 0.05
@@ -147,7 +149,7 @@ def _look(point, x, y, yaw, angles, heard, sector, beam, margin, near):
         b = np.angle(np.exp(1j * (direction - (yaw + angles[j]))))
         if np.isfinite(heard[j]) and abs(b) <= beam and dist < heard[j] - margin:
             return False
-        inside[j] = abs(b) <= sector
+        inside[j] = abs(b) < sector
     for j in range(3):
         if inside[j] and dist < near[j]:
             near[j] = dist

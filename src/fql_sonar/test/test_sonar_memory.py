@@ -23,11 +23,12 @@ def test_a_wall_heard_head_on_stays_when_the_heading_turns_it_silent():
     assert scan(m, [INF, 0.3, INF], at(0, 0, 0)) == [INF, 0.3, INF]
     # Turned 15 degrees left, the wall's echo goes elsewhere: the sonar hears nothing.
     left, front, right = scan(m, SILENT, at(0, 0, 15))
-    assert front == pytest.approx(0.3, abs=1e-15) and left == right == INF
+    assert front == pytest.approx(0.3, abs=1e-15) and left == INF
+    assert right == front  # 15 degrees right of the front axis is in the right's sector too
 
 
 def test_a_remembered_echo_moves_with_a_stride_and_with_a_turn():
-    m = SonarMemory()
+    m = SonarMemory(MemoryConfig(sector_deg=22.5))  # sectors that do not overlap
     scan(m, [INF, 0.3, INF], at(1.0, 2.0, 90))  # a wall 30 cm north of (1, 2)
     assert scan(m, SILENT, at(1.0, 2.04, 90))[1] == pytest.approx(0.26, abs=1e-12)
     # Turned 45 degrees left: the echo is now on the right sensor's axis.
@@ -144,7 +145,7 @@ class NumpyMemory(SonarMemory):
         self.kept &= ~(beam & short).any(axis=3)
 
     def _nearest(self, dist, bearing, see):
-        inside = (np.abs(bearing) <= np.radians(self.config.sector_deg)) & \
+        inside = (np.abs(bearing) < np.radians(self.config.sector_deg)) & \
             self.kept[..., None] & see[:, None, None, None]
         near = np.where(inside, dist[..., None], np.inf)
         return near.min(axis=(1, 2))

@@ -1,0 +1,153 @@
+"""Per map family, random and indoor: survival, steps before collision and the forward
+fraction of the shipped table, of the main job's recipe over training seeds, and of both
+baselines, with 95% intervals (docs/results.md, "Rooms").
+
+    python -m fql_policy.indoor_report --seeds 10 --out docs/results
+
+The recipe is params/train_robot.yaml's learner settings, trained headless by the same
+agent code (`runs.learn`, seeds 100...). Modes: `plain`, the sonar straight into the
+table; `alone`, the robot's input (hold filter, contact rule, sonar memory on odometry
+with the error model) without committed turns; `robot`, that input with committed turns,
+as the robot scripts run a table. Baselines get the robot's input. Intervals are over
+training seeds, or over 5 groups of episodes for a single table or a baseline.
+"""
+
+import argparse
+import csv
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from fql_policy.agent import AgentConfig
+from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
+from fql_policy.policies import BASELINES, Greedy, committed
+from fql_policy.qtable import load_q_table
+from fql_policy.runs import band, in_parallel, learn, quiet
+from fql_sim.config import WorldConfig
+from fql_sim.motion import motion
+from fql_sim.sonar import preset
+from fql_sonar.reward import RewardConfig
+from fql_sonar.sonar_filter import FilterConfig
+from fql_sonar.sonar_memory import MemoryConfig
+
+PARAMS = Path(__file__).resolve().parents[3] / 'params'
+FAMILIES = [
+    ('random, 8 blobs', {}, 300),
+    ('random, 14 blobs', {'clusters': 14}, 300),
+    ('random, 20 small blobs', {'clusters': 20, 'cluster_radius': 1.5}, 300),
+    *((f, {'map_family': f}, 100) for f in ('rooms', 'corridors', 'pillars', 'furniture',
+                                              'slanted')),
+]
+ROBOT_FILTER = FilterConfig(hold_scans=3, hold_below_m=1.0, contact_below_m=0.1)
+MODES = {'plain': (None, None, False), 'alone': (ROBOT_FILTER, MemoryConfig(), False),
+         'robot': (ROBOT_FILTER, MemoryConfig(), True)}
+METRICS = ('survival_rate', 'mean_steps_before_collision', 'forward_fraction')
+
+
+def recipe(path):
+    """The world and agent the main job trains in, from train_robot.yaml's learner keys."""
+    doc = yaml.safe_load(Path(path).read_text())
+    learner = doc['/**/learner']['ros__parameters']
+    world = WorldConfig(**preset('hc_sr04'), **motion('continuous'),
+                        steps_per_episode=learner['steps_per_episode'],
+                        reward=RewardConfig(collision_penalty=learner['collision_penalty'],
+                                            turn_cost=learner['turn_cost']))
+    hold = FilterConfig(hold_scans=learner['sonar_hold_scans'])
+    return world, AgentConfig('fql', gamma=learner['gamma']), hold
+
+
+def train_tables(seeds, episodes, recipe_path):
+    world, agent, hold = recipe(recipe_path)
+    return learn(world, agent, list(seeds), episodes, quiet, hold)[1]
+
+
+def evaluate(policy_of, tables, extra, episodes, mode, groups=5):
+    """Summaries: one per table, or one per group of episodes for a single policy."""
+    filt, memory, commit = MODES[mode]
+    cfg = WorldConfig(**preset('hc_sr04'), **motion('continuous'), steps_per_episode=1000,
+                      **extra)
+    seeds = [EVAL_SEED + 7000 + k for k in range(episodes)]
+    out = []
+    for table in tables:
+        policy = policy_of(table)
+        policy = committed(policy) if commit else policy
+        result = run_episodes(policy, cfg, seeds, np.random.default_rng(0), sonar_filter=filt,
+                              memory=memory)[0]
+        if len(tables) > 1:
+            out.append(summarise(result))
+        else:
+            parts = np.array_split(np.arange(episodes), groups)
+            out += [summarise({k: v[p] for k, v in result.items()}) for p in parts]
+    return out
+
+
+def greedy(q):
+    return Greedy(q, 'fql')
+
+
+def baseline(name):
+    return BASELINES[name]
+
+
+def report(args):
+    tables = train_tables(range(100, 100 + args.seeds), args.episodes, args.recipe)
+    shipped, meta = load_q_table(args.table)
+    jobs, labels = [], []
+    for family, extra, episodes in FAMILIES:
+        runs = [('shipped table', mode, greedy, [shipped]) for mode in MODES] + \
+            [(f'recipe, {args.seeds} seeds', mode, greedy, list(tables))
+             for mode in ('alone', 'robot')] + \
+            [(f'{name} baseline', 'alone', baseline, [name]) for name in BASELINES]
+        for label, mode, policy_of, items in runs:
+            jobs.append((evaluate, policy_of, items, extra, episodes, mode))
+            labels.append((family, label, mode))
+    rows = []
+    for (family, label, mode), summaries in zip(labels, in_parallel(jobs, _progress(len(jobs))),
+                                                strict=True):
+        row = {'family': family, 'policy': label, 'mode': mode}
+        for metric in METRICS:
+            mean, half = band(np.array([[s[metric]] for s in summaries]))
+            row[metric], row[f'{metric}_ci95'] = float(mean[0]), float(half[0])
+        rows.append(row)
+    args.out.mkdir(parents=True, exist_ok=True)
+    with (args.out / 'indoor.csv').open('w', newline='') as f:
+        writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+        writer.writeheader()
+        writer.writerows(rows)
+    return rows
+
+
+def _progress(total):
+    def done(count):
+        print(f'indoor_report: {count}/{total} evaluations', flush=True)
+    return done
+
+
+def markdown(rows):
+    """Survival / forward (95% intervals) by family (rows) and policy and mode (columns)."""
+    columns = list(dict.fromkeys((r['policy'], r['mode']) for r in rows))
+    lines = ['| map | ' + ' | '.join(f'{p} ({m})' for p, m in columns) + ' |',
+             '|---|' + '---|' * len(columns)]
+    for family in dict.fromkeys(r['family'] for r in rows):
+        cells = {(r['policy'], r['mode']): r for r in rows if r['family'] == family}
+        lines.append(f'| {family} | ' + ' | '.join(
+            '{survival_rate:.2f}±{survival_rate_ci95:.2f} / {forward_fraction:.2f}'.format(
+                **cells[c]) for c in columns) + ' |')
+    return '\n'.join(lines)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog='indoor_report', description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument('--seeds', type=int, default=10, help='training seeds of the recipe')
+    p.add_argument('--episodes', type=int, default=200, help='training episodes per seed')
+    p.add_argument('--table', type=Path, default=PARAMS / 'q_table.yaml')
+    p.add_argument('--recipe', type=Path, default=PARAMS / 'train_robot.yaml')
+    p.add_argument('--out', type=Path, default=Path('docs/results'))
+    args = p.parse_args(argv)
+    print(markdown(report(args)))
+
+
+if __name__ == '__main__':
+    main()
