@@ -11,7 +11,9 @@
 /**/learner:
   ros__parameters:
     sonar_hold_scans: 3       # the filter in the loop, as on the robot (run_robot.sh)
-    collision_penalty: -500.0 # a lost echo makes walls surprise it: collisions must weigh more
+    collision_penalty: -1000.0 # a lost echo makes walls surprise it: collisions must weigh
+                              # more (docs/results.md, "Rooms": -500 to -2000 measured)
     gamma: 0.95               # 15 degree turns: avoiding takes several steps to pay off
-    turn_cost: 3.0            # more than the grid's 2: 15 degree turns are cheap to repeat
+    turn_cost: 10.0           # walking must pay: at 3 the table turned in place more than
+                              # it walked; 6-20 measured, 10 walks most for its survival
     steps_per_episode: 200    # 8 m of walking per episode at 4 cm a stride

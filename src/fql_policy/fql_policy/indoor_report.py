@@ -5,11 +5,12 @@ baselines, with 95% intervals (docs/results.md, "Rooms").
     python -m fql_policy.indoor_report --seeds 10 --out docs/results
 
 The recipe is params/train_robot.yaml's learner settings, trained headless by the same
-agent code (`runs.learn`, seeds 100...). Modes: `plain`, the sonar straight into the
-table; `alone`, the robot's input (hold filter, contact rule, sonar memory on odometry
-with the error model) without committed turns; `robot`, that input with committed turns,
-as the robot scripts run a table. Baselines get the robot's input. Intervals are over
-training seeds, or over 5 groups of episodes for a single table or a baseline.
+agent code (`runs.learn`, seeds 100...), or the main job's tables given with --tables.
+Modes: `plain`, the sonar straight into the table; `alone`, the robot's input (hold
+filter, contact rule, sonar memory on odometry with the error model) without committed
+turns; `robot`, that input with committed turns, as the robot scripts run a table.
+Baselines get the robot's input. Intervals are over training seeds, or over 5 groups of
+episodes for a single table or a baseline.
 """
 
 import argparse
@@ -91,12 +92,17 @@ def baseline(name):
 
 
 def report(args):
-    tables = train_tables(range(100, 100 + args.seeds), args.episodes, args.recipe)
-    shipped, meta = load_q_table(args.table)
+    if args.tables:  # the main job's own, one per seed (train_sim.sh -- -p seed:=K)
+        tables = [load_q_table(t)[0] for t in args.tables]
+    else:
+        tables = train_tables(range(100, 100 + args.seeds), args.episodes, args.recipe)
+    shipped, _ = load_q_table(args.table)
+    recipe_label = (f'main job, {len(tables)} seeds' if args.tables else
+                    f'recipe, {len(tables)} seeds')
     jobs, labels = [], []
     for family, extra, episodes in FAMILIES:
         runs = [('shipped table', mode, greedy, [shipped]) for mode in MODES] + \
-            [(f'recipe, {args.seeds} seeds', mode, greedy, list(tables))
+            [(recipe_label, mode, greedy, list(tables))
              for mode in ('alone', 'robot')] + \
             [(f'{name} baseline', 'alone', baseline, [name]) for name in BASELINES]
         for label, mode, policy_of, items in runs:
@@ -143,6 +149,9 @@ def main(argv=None):
     p.add_argument('--seeds', type=int, default=10, help='training seeds of the recipe')
     p.add_argument('--episodes', type=int, default=200, help='training episodes per seed')
     p.add_argument('--table', type=Path, default=PARAMS / 'q_table.yaml')
+    p.add_argument('--tables', type=Path, nargs='+',
+                   help="tables of the main job, one per seed, instead of the recipe's "
+                   'headless training')
     p.add_argument('--recipe', type=Path, default=PARAMS / 'train_robot.yaml')
     p.add_argument('--out', type=Path, default=Path('docs/results'))
     args = p.parse_args(argv)
