@@ -324,3 +324,31 @@ def test_a_second_learner_on_the_same_save_path_is_refused(launch, tmp_path):
     assert second.wait() == 2, second.output()
     assert f'save_path of process {first.popen.pid}, which is running' in second.output()
     assert first.popen.poll() is None
+
+
+def test_a_huge_table_file_is_refused_before_it_is_parsed(launch, tmp_path):
+    path = tmp_path / 'q.yaml'
+    values = ', '.join(['1.0'] * 400_000)  # rcl's parser took over 100 s on this, deaf to ^C
+    path.write_text(f'learner:\n  ros__parameters:\n    q_table: [{values}]\n')
+    learner = launch('fql_policy', 'learner', *LEARNER, '--params-file', path,
+                     '-p', 'learning:=false')
+    assert learner.wait(20) == 2
+    (line,) = learner.output().strip().splitlines()
+    assert line.startswith(f'learner: {path} is ') and 'bytes, more than' in line
+
+
+@pytest.mark.parametrize('content', ['learner:\n  ros__parameters:\n    q_table: [1.0, 2.',
+                                     '\x00\x01\x02binary'])
+def test_a_file_rcl_cannot_parse_exits_2_with_one_line(launch, tmp_path, content):
+    path = tmp_path / 'q.yaml'
+    path.write_text(content)
+    learner = launch('fql_policy', 'learner', *LEARNER, '--params-file', path)
+    assert learner.wait(20) == 2
+    (line,) = learner.output().strip().splitlines()
+    assert line.startswith(f'learner: cannot read params file {path}: ')
+
+
+def test_a_device_given_as_a_params_file_is_refused_without_reading_it(launch):
+    learner = launch('fql_policy', 'learner', *LEARNER, '--params-file', '/dev/zero')
+    assert learner.wait(20) == 2
+    assert learner.output().strip() == 'learner: params file /dev/zero is not a file'

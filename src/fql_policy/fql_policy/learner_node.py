@@ -28,7 +28,6 @@ from fql_policy.qtable import (
     QTableError,
     hold_save_path,
     keep_backup,
-    params_files,
     q_from_params,
     save_q_table,
     table_sources,
@@ -40,6 +39,7 @@ from fql_sonar.ros.lifecycle import run
 from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist, read_range
 from fql_sonar.ros.odometry import ODOM_QOS, ODOM_TOPIC, read_pose
 from fql_sonar.ros.params import Param, declare, settings_type
+from fql_sonar.ros_args import params_files
 from fql_sonar.sonar_filter import FilterConfig, SonarFilter
 from fql_sonar.sonar_memory import MemoryConfig, SonarMemory
 

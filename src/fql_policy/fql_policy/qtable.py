@@ -201,19 +201,6 @@ def node_matches(key, fqn):
     return re.fullmatch(pattern or '/', fqn) is not None
 
 
-def params_files(argv):
-    """The --params-file paths in a command line's --ros-args sections, in order."""
-    files, in_ros = [], False
-    for k, arg in enumerate(argv):
-        if arg == '--ros-args':
-            in_ros = True
-        elif arg == '--':
-            in_ros = False
-        elif in_ros and arg == '--params-file' and k + 1 < len(argv):
-            files.append(Path(argv[k + 1]))
-    return files
-
-
 def table_sources(files, fqn):
     """(the file the node's q_table comes from or None, [(file, key)] of tables in
     those files that are for other nodes). Unreadable files are rcl's to report."""

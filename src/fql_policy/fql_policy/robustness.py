@@ -1,7 +1,8 @@
 """Robustness: tables and baselines on sonar as the robot hears it (experiments robustness).
 
-Every batched fusion is trained with the robot's recipe (params/train_robot.yaml: the
-hc_sr04 sonar, the filter in the loop, collision penalty -500, gamma 0.95, turn cost 3)
+Every batched fusion is trained with the robot's recipe as it stood before the rooms
+work (the hc_sr04 sonar, the filter in the loop, collision penalty -500, gamma 0.95, turn
+cost 3; params/train_robot.yaml now walks more: docs/results.md, "Rooms")
 in each motion mode, over --seeds seeds. Each table, both baselines and the two shipped
 tables then run on --eval-episodes unseen maps, --eval-steps steps an episode (1000),
 with the sonar filter on, under

@@ -197,7 +197,7 @@ def test_node_matches_like_rcl(key, fqn, matches):
 def test_params_files_reads_only_ros_args_sections():
     from pathlib import Path
 
-    from fql_policy.qtable import params_files
+    from fql_sonar.ros_args import params_files
 
     argv = ['learner', '--params-file', 'not-ros.yaml', '--ros-args', '--params-file', 'a.yaml',
             '-p', 'x:=1', '--', '--params-file', 'b.yaml', '--ros-args', '--params-file', 'c.yaml']

@@ -6,9 +6,11 @@ import sys
 import threading
 
 import rclpy
+import yaml
 from rclpy.signals import SignalHandlerOptions
 
 from fql_sonar.ros.wait_loop import WaitLoop
+from fql_sonar.ros_args import params_files
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -49,6 +51,33 @@ class StopRequest:
                     self._loop.wake()
 
 
+MAX_PARAMS_BYTES = 1 << 20  # a Q-table file is 3 kB; the largest params file here, 4 kB
+
+
+def params_file_problem(path):
+    """Why rcl must not be given this params file, or None. Read here first: rcl's
+    parser takes minutes on a huge file and cannot be stopped meanwhile, and what it
+    rejects it reports in two lines, one of them its own log."""
+    if not path.is_file():
+        return f'params file {path} is not a file' if path.exists() else \
+            f'params file {path} does not exist'
+    size = path.stat().st_size
+    if size > MAX_PARAMS_BYTES:
+        return (f'{path} is {size} bytes, more than a parameter file of this project can '
+                f'be ({MAX_PARAMS_BYTES}): not read')
+    try:
+        yaml.safe_load(path.read_bytes())
+    except (OSError, yaml.YAMLError) as err:
+        return f'cannot read params file {path}: {err}'
+    return None
+
+
+def _refuse(name, message):
+    """One line on stderr, exit status 2: what the README promises for bad input."""
+    print(f'{name}: ' + ' '.join(str(message).split()), file=sys.stderr, flush=True)
+    sys.exit(2)
+
+
 def run(name, make_node, args=None, errors=(ValueError,), on_exit=None):
     """Spin make_node() until SIGINT, SIGTERM or node.finished (a Future) is done.
 
@@ -56,17 +85,20 @@ def run(name, make_node, args=None, errors=(ValueError,), on_exit=None):
     on_exit(node) runs on every exit after the node was made (saving, standing up),
     with the node's context still valid.
     """
+    for path in params_files(sys.argv if args is None else args):
+        problem = params_file_problem(path)
+        if problem:
+            _refuse(name, problem)
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as err:  # rcl's own parser raises RCLError with the reason
-        sys.exit(f'{name}: bad arguments: {err}')
+        _refuse(name, f'bad arguments: {err}')
     stop = StopRequest()
     try:
         node = make_node()
     except errors as err:
         rclpy.try_shutdown()
-        print(f'{name}: {err}', file=sys.stderr, flush=True)
-        sys.exit(2)
+        _refuse(name, err)
     try:
         spin(node, getattr(node, 'finished', None), stop)
     finally:
