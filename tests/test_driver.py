@@ -262,3 +262,14 @@ def test_odometry_is_the_gait_it_sent(launch, tmp_path, probe):
     halves = math.degrees(yaw2) / 7.5  # half turns of 15 degrees
     assert halves >= 2 and abs(halves - round(halves)) < 1e-6
     assert math.hypot(x2 - x, y2 - y) < 1e-9  # a turn in place
+
+
+@pytest.mark.parametrize('sig', ['SIGINT', 'SIGTERM'])
+def test_the_emulator_takes_its_pty_link_with_it(launch, tmp_path, sig):
+    import signal
+
+    emu, link = emulator(launch, tmp_path)
+    assert link.is_symlink()
+    emu.signal(getattr(signal, sig))
+    assert emu.wait() == 0
+    assert not link.is_symlink(), 'a stale link would lead a driver to the next pty'

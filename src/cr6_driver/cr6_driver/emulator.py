@@ -148,6 +148,13 @@ class Pty:
         os.close(self.master)
         os.close(self.slave)
 
+    def unlink(self, link):
+        """Remove the link if it still names our pty: the pty's number goes to the next
+        process that opens one, and a link left behind would lead a driver to it."""
+        with contextlib.suppress(OSError):
+            if link and os.readlink(link) == self.path:
+                link.unlink()
+
 
 def main(argv=None):
     args = parse_args(argv)
@@ -198,6 +205,7 @@ def main(argv=None):
     except KeyboardInterrupt:
         pass
     finally:
+        pty.unlink(args.link)
         print(f'collisions {robot.collisions}', flush=True)
 
 
