@@ -110,11 +110,13 @@ stop_children() {
 
 stop_pids() {
   local pid
-  for pid in "$@"; do kill -INT "$pid" 2>/dev/null || true; done
+  # SIGTERM, which the nodes take as Ctrl-C: a child started with & ignores SIGINT until
+  # its node sets a handler, and one that comes sooner was lost (10 s, then a kill).
+  for pid in "$@"; do kill -TERM "$pid" 2>/dev/null || true; done
   for pid in "$@"; do
     for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
     if kill -0 "$pid" 2>/dev/null; then
-      echo "$script: ${names[$pid]} ignored SIGINT for 10 s: killing it" >&2
+      echo "$script: ${names[$pid]} ignored SIGTERM for 10 s: killing it" >&2
       kill -KILL "$pid" 2>/dev/null || true
     fi
   done

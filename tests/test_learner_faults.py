@@ -95,7 +95,8 @@ REFUSED = {
                 "parameters: q_table: Trying to set parameter 'q_table'"),
     'integers': (yaml.safe_dump(table_doc(q_table=[1] * 81)), 'INTEGER_ARRAY'),
     'a python object': ("learner:\n  ros__parameters:\n    q_table: "
-                        "!!python/object:os.system ['echo hi']\n", 'STRING_ARRAY'),
+                        "!!python/object:os.system ['echo hi']\n",
+                        'could not determine a constructor for the tag'),
 }
 
 

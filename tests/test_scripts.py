@@ -50,5 +50,13 @@ def test_the_emulated_robot_stops_cleanly():
     assert out.returncode == 0, text
     assert 'stopping after 6 s' in text and '[emulator] collisions' in text
     for bad in ('Killed', 'Failed to publish', 'Traceback', 'closed by the other end',
-                'ignored SIGINT', '[ERROR]'):
+                'ignored SIG', '[ERROR]'):
         assert bad not in text
+
+
+def test_an_emulated_robot_stopped_at_once_stops_at_once():
+    # Stopped while its children are still starting: none may be left to a kill.
+    out = script('run_emulated_robot.sh', '--seconds', 0)
+    text = out.stdout + out.stderr
+    assert out.returncode == 0, text
+    assert 'stopping after 0 s' in text and 'killing it' not in text, text

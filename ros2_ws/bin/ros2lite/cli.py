@@ -2,6 +2,7 @@
 
 import argparse
 import os
+import signal
 import sys
 
 from ros2lite import bag, param, run, topic
@@ -28,6 +29,9 @@ def build_parser():
 
 
 def main(argv=None):
+    # SIGTERM as Ctrl-C: the scripts stop their children with it (a child started with &
+    # ignores SIGINT), and `bag record` must close its bag either way.
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
