@@ -32,7 +32,7 @@ from fql_sonar.reward import RewardConfig
 from fql_sonar.sonar_filter import FilterConfig
 from fql_sonar.sonar_memory import MemoryConfig
 
-PARAMS = Path(__file__).resolve().parents[3] / 'params'
+PARAMS = Path('params')  # the README's commands run from the repository's root
 FAMILIES = [
     ('random, 8 blobs', {}, 300),
     ('random, 14 blobs', {'clusters': 14}, 300),

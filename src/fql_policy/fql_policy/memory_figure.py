@@ -28,7 +28,7 @@ from fql_sonar.actions import FORWARD  # noqa: E402
 from fql_sonar.sonar_filter import FilterConfig, SonarFilter  # noqa: E402
 from fql_sonar.sonar_memory import MemoryConfig  # noqa: E402
 
-PARAMS = Path(__file__).resolve().parents[3] / 'params'
+PARAMS = Path('params')  # the README's commands run from the repository's root
 
 
 def record(table, family, seed, steps):

@@ -79,8 +79,8 @@ def test_the_memory_needs_continuous_motion():
 def test_the_memory_figure_draws_what_the_memory_kept(tmp_path):
     from fql_policy.memory_figure import main, record
 
-    path, echoes, kept, grid, _ = record(Path(__file__).parents[3] / 'params' / 'q_table.yaml',
-                                         'rooms', EVAL_SEED, 60)
+    table = Path(__file__).parents[3] / 'params' / 'q_table.yaml'
+    path, echoes, kept, grid, _ = record(table, 'rooms', EVAL_SEED, 60)
     assert len(path) == 60 and len(echoes) > 30 and 0 < len(kept) <= len(echoes)
-    main([str(tmp_path / 'm.png'), '--steps', '20'])
+    main([str(tmp_path / 'm.png'), '--steps', '20', '--table', str(table)])
     assert (tmp_path / 'm.png').read_bytes()[:4] == b'\x89PNG'
