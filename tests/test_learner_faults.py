@@ -157,6 +157,23 @@ def test_two_namespaced_pairs_each_reset_their_own_sim(launch, probe):
     assert len(stamps) <= len(calls) + 1  # + the start's: nobody else reset the root sim
 
 
+def answered(cmds, send, every=0.5):
+    """send() until cmds grows, again every `every` s: a best-effort scan can be lost
+    (most often right after the learner matched). Returns the answer's kind."""
+    count = len(cmds)
+
+    def sent_and_answered():
+        send()
+        deadline = time.monotonic() + every
+        while len(cmds) == count and time.monotonic() < deadline:
+            time.sleep(0.01)
+        return len(cmds) > count
+
+    wait_for(sent_and_answered, what='an answer')
+    last = cmds[-1]
+    return 'forward' if last.linear.x > 0 else 'turn' if last.angular.z != 0 else 'stop'
+
+
 def front_rule_table(tmp_path):
     """A table that walks when the front is far and turns left otherwise: its Twist says
     which state the learner saw."""
@@ -177,13 +194,12 @@ def test_the_sonar_filter_holds_a_lost_echo_after_a_near_reading(launch, probe, 
     wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
 
     def answer(front):
-        count = len(cmds)
-        msgs = scan_ranges(probe.node.get_clock().now().to_msg(), [2.0, front, 2.0], 0.02, 2.5)
-        for pub, msg in zip(pubs, msgs, strict=True):
-            pub.publish(msg)
-        wait_for(lambda: len(cmds) > count, what=f'an answer to front {front}')
-        last = cmds[-1]
-        return 'forward' if last.linear.x > 0 else 'turn' if last.angular.z > 0 else 'stop'
+        def send():
+            msgs = scan_ranges(probe.node.get_clock().now().to_msg(), [2.0, front, 2.0], 0.02,
+                               2.5)
+            for pub, msg in zip(pubs, msgs, strict=True):
+                pub.publish(msg)
+        return answered(cmds, send)
 
     wait_for(lambda: answer(0.3) == 'turn', what='the learner turning at a near wall')
     answers = [answer(math.inf) for _ in range(4)]
@@ -256,9 +272,7 @@ def test_a_clock_that_does_not_advance_stops_the_robot(launch, probe, tmp_path):
              what='a forward step on the first scan')
     first_stop = len(cmds)
     for _ in range(30):  # a wall 3 cm ahead, the clock frozen
-        count = len(cmds)
-        send(frozen, 0.03)
-        wait_for(lambda count=count: len(cmds) > count, what='an answer to a frozen scan')
+        answered(cmds, lambda: send(frozen, 0.03))
     assert not any(moving(c) for c in cmds[first_stop:]), cmds[first_stop:]
     learner.wait_output('does not advance')
     assert learner.output().count('does not advance') == 1, learner.output()
@@ -291,22 +305,14 @@ def test_a_wall_that_the_heading_made_silent(launch, probe, tmp_path, memory, od
         wait_for(heard, what='the learner hearing odometry')
 
     def answer(front, yaw_deg):
-        count = len(cmds)
-
-        def answered():  # a new scan each time: a best-effort one can be lost
+        def send():  # a new scan each time
             stamp = probe.node.get_clock().now().to_msg()
             if odometry:
                 odom.publish(odometry_message(stamp, 1.0, 1.0, math.radians(yaw_deg)))
             for pub, msg in zip(pubs, scan_ranges(stamp, [2.0, front, 2.0], 0.02, 2.5),
                                 strict=True):
                 pub.publish(msg)
-            deadline = time.monotonic() + 0.5
-            while len(cmds) == count and time.monotonic() < deadline:
-                time.sleep(0.01)
-            return len(cmds) > count
-
-        wait_for(answered, what=f'an answer to front {front}')
-        return 'forward' if cmds[-1].linear.x > 0 else 'turn'
+        return answered(cmds, send)
 
     # Head-on, the wall 30 cm ahead echoes; 10 degrees off, it sends the ping away, and
     # stays silent for as long as the heading lasts.
