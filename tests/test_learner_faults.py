@@ -2,6 +2,7 @@
 run the robot, tables it must not overwrite, and namespaced graphs."""
 
 import math
+import os
 import time
 
 import numpy as np
@@ -359,3 +360,35 @@ def test_a_device_given_as_a_params_file_is_refused_without_reading_it(launch):
     learner = launch('fql_policy', 'learner', *LEARNER, '--params-file', '/dev/zero')
     assert learner.wait(20) == 2
     assert learner.output().strip() == 'learner: params file /dev/zero is not a file'
+
+
+@pytest.mark.parametrize(('where', 'message'), [
+    ('folder', 'is a folder: name a file in it'),
+    ('/proc/fql/q.yaml', 'cannot be written'),
+])
+def test_a_save_path_that_cannot_be_saved_to_is_refused_at_start(launch, tmp_path, where,
+                                                                  message):
+    path = tmp_path if where == 'folder' else where
+    learner = launch('fql_policy', 'learner', *ROBOT, '-p', f'save_path:={path}')
+    assert learner.wait() == 2
+    (line,) = learner.output().strip().splitlines()
+    assert line.startswith(f'learner: save_path {path}') and message in line
+
+
+def test_a_save_that_fails_at_exit_keeps_the_table_and_says_where(launch, tmp_path):
+    import shutil
+    import signal
+
+    folder = tmp_path / 'd'
+    learner = launch('fql_policy', 'learner', *ROBOT, '-p', f'save_path:={folder}/q.yaml')
+    learner.wait_output('learning with fusion')
+    shutil.rmtree(folder)
+    folder.write_text('a file where the folder was')  # no save can go there now
+    learner.signal(signal.SIGINT)
+    assert learner.wait() == 0, learner.output()
+    safe = learner.output().split('the learned table is in ')[1].split()[0]
+    try:
+        q, meta = load_q_table(safe)
+        assert q.shape == (27, 3) and meta['fusion'] == 'fql'
+    finally:
+        os.unlink(safe)

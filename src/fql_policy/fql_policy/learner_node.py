@@ -4,7 +4,9 @@
     ros2 run fql_policy learner --ros-args --params-file params/q_table.yaml -p learning:=false
 """
 
+import os
 import sys
+import tempfile
 import time
 from collections import deque
 from math import inf, nan
@@ -445,7 +447,12 @@ class LearnerNode(Node):
         every = self.settings.autosave_steps
         due = self.learner.agent.steps - self.saved_steps >= every
         if every and self.settings.learning and due:
-            self.save()
+            try:
+                self.save()
+            except OSError as err:  # a full disk: keep learning, the exit save tries again
+                self.saved_steps = self.learner.agent.steps
+                self.get_logger().error(f'autosave to {self.settings.save_path} failed: {err}',
+                                        throttle_duration_sec=60.0)
 
     def counts(self):
         return (self.base_episodes + self.learner.episodes,
@@ -489,5 +496,14 @@ def _same_file(a, b):
 
 
 def _save_on_exit(node):
-    if node.settings.learning:
+    if not node.settings.learning:
+        return
+    try:
         node.save()  # Ctrl-C and SIGTERM lose nothing
+    except OSError as err:
+        safe = Path(tempfile.gettempdir()) / f'q_table.{os.getpid()}.yaml'
+        episodes, steps = node.counts()
+        save_q_table(safe, node.learner.agent.q, fusion=node.settings.fusion,
+                     episodes=episodes, steps=steps)
+        node.get_logger().error(f'cannot save to {node.settings.save_path} ({err}): the '
+                                f'learned table is in {safe}')

@@ -94,13 +94,27 @@ def _alive(pid):
     return True
 
 
+MIN_FREE_BYTES = 1 << 16  # a table file is 3 kB; a save writes a second copy first
+
+
 def hold_save_path(path):
     """Make path this process's to save to while the returned file stays open; a second
     process is refused, with the first one's PID. The lock goes with its process, so a
     killed learner leaves nothing to clean up."""
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    lock = open(path.with_name(f'.{path.name}.lock'), 'a+')  # noqa: SIM115 (held open)
+    if path.is_dir():
+        raise QTableError(f'save_path {path} is a folder: name a file in it, for example '
+                          f'{path / "q_table.yaml"}')
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        lock = open(path.with_name(f'.{path.name}.lock'), 'a+')  # noqa: SIM115 (held open)
+        free = shutil.disk_usage(path.parent).free
+    except OSError as err:  # checked now: learning for an hour to lose it all at exit
+        raise QTableError(f'save_path {path} cannot be written: {err}') from None
+    if free < MIN_FREE_BYTES:
+        lock.close()
+        raise QTableError(f'save_path {path}: its disk has {free} bytes free, too few to '
+                          'save a table')
     try:
         fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
     except BlockingIOError:
