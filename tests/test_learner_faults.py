@@ -392,3 +392,26 @@ def test_a_save_that_fails_at_exit_keeps_the_table_and_says_where(launch, tmp_pa
         assert q.shape == (27, 3) and meta['fusion'] == 'fql'
     finally:
         os.unlink(safe)
+
+
+def test_a_flood_of_bad_ranges_stops_the_robot_without_a_stop_for_each(launch, probe, tmp_path):
+    launch('fql_policy', 'learner', *ROBOT, '-p', f'save_path:={tmp_path}/q.yaml')
+    cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
+    pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+    wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
+    started = time.monotonic()
+    bad = scan_ranges(probe.node.get_clock().now().to_msg(), [2.0] * 3, 0.02, 2.5)[1]
+    bad.min_range = math.nan
+    for _ in range(2000):
+        pubs[1].publish(bad)
+
+    def good():  # answered after every bad message before it
+        for pub, msg in zip(pubs, scan_ranges(probe.node.get_clock().now().to_msg(),
+                                              [2.0] * 3, 0.02, 2.5), strict=True):
+            pub.publish(msg)
+
+    wait_for(lambda: cmds, what='a stop')
+    assert answered(cmds, good) != 'stop'  # a valid scan: an action
+    elapsed = time.monotonic() - started
+    stops = [c for c in cmds if not moving(c)]
+    assert 1 <= len(stops) <= 2 + elapsed / 0.5, (len(stops), elapsed)

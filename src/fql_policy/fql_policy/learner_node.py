@@ -56,6 +56,7 @@ MEMORY = MemoryConfig()
 # lockstep_timeout, which is the soonest a resend of a lost answer comes.
 RESEND_GUARD_S = 0.1
 RESET_CHECK_S = 0.5
+STOP_REPEAT_S = 0.5
 NO_POSE = (nan, nan, nan)
 PARAMS = [
     Param('fusion', AGENT.fusion, 'how the rules fuse and learn: paper, fql or crisp'),
@@ -178,6 +179,7 @@ class LearnerNode(Node):
         self.reset_checked = (-inf, False)  # (when, can_reset)
         self.last_stamp = None
         self.clock_fault = False
+        self.stopped_at = -inf  # when a bad message last stopped the robot
         self.last_scan_time = time.monotonic()
         # Built once: a Twist costs 20 us to make, a tenth of a decision. Never mutated.
         self.twists = {a: action_to_twist(a, v.linear_speed, v.angular_speed)
@@ -345,7 +347,12 @@ class LearnerNode(Node):
         """A message that cannot be read: drop it, stop the robot, say which field."""
         self.pending = [None, None, None]
         self.learner.interrupt()
-        self.stop()
+        now = time.monotonic()
+        # A stream of bad messages stops a moving robot at once, then repeats the stop
+        # now and then, not once a message.
+        if self.last_twist is not self.twists[None] or now - self.stopped_at > STOP_REPEAT_S:
+            self.stop()
+            self.stopped_at = now
         self.get_logger().warning(f'dropped a Range on {topic}: {error}; robot stopped',
                                   throttle_duration_sec=2.0)
 
