@@ -402,15 +402,18 @@ def test_a_flood_of_bad_ranges_stops_the_robot_without_a_stop_for_each(launch, p
     started = time.monotonic()
     bad = scan_ranges(probe.node.get_clock().now().to_msg(), [2.0] * 3, 0.02, 2.5)[1]
     bad.min_range = math.nan
-    for _ in range(2000):
-        pubs[1].publish(bad)
+
+    def flood():  # again until heard: right after matching, best effort may drop it all
+        for _ in range(500):
+            pubs[1].publish(bad)
+        return cmds
 
     def good():  # answered after every bad message before it
         for pub, msg in zip(pubs, scan_ranges(probe.node.get_clock().now().to_msg(),
                                               [2.0] * 3, 0.02, 2.5), strict=True):
             pub.publish(msg)
 
-    wait_for(lambda: cmds, what='a stop')
+    wait_for(flood, what='a stop')
     assert answered(cmds, good) != 'stop'  # a valid scan: an action
     elapsed = time.monotonic() - started
     stops = [c for c in cmds if not moving(c)]
