@@ -92,7 +92,8 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memor
     walked = np.zeros(n, dtype=bool)
     # Where a pose always reads the same, its phi is a lookup, and a table's greedy
     # episodes run compiled.
-    by_pose = PosePhi(world) if filt is remembered is None and compiled_grid(config) else None
+    plain = filt is None and remembered is None
+    by_pose = PosePhi(world) if plain and compiled_grid(config) else None
     everyone = slice(None)
     if by_pose and isinstance(policy, Greedy):
         tracks = alive, steps, forward, collided, visited

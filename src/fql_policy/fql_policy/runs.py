@@ -32,7 +32,8 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None, me
     world = BatchedGridWorld(world_cfg, seeds)
     agent = BatchedAgent(agent_cfg, len(seeds), seed=seeds[0] + 7919)
     curves = Curves(len(seeds), episodes)
-    if sonar_filter is memory is None and not commit_turns and compiled_grid(world_cfg):
+    plain = sonar_filter is None and memory is None and not commit_turns
+    if plain and compiled_grid(world_cfg):
         learn_compiled(world, agent, curves, progress)
     else:
         remembered = Remembered(world, seeds, memory) if memory else None

@@ -96,3 +96,19 @@ def test_set_reading_refills_a_message_at_its_limits():
     assert set_reading(msg, Time(sec=2), 3.0).range == math.inf
     assert set_reading(msg, Time(sec=3), 0.01).range == -math.inf
     assert set_reading(msg, Time(sec=4), 0.5).range == 0.5 and msg.header.stamp.sec == 4
+
+
+def test_an_odometry_pose_round_trips_and_a_bad_one_is_refused_by_name():
+    from fql_sonar.ros.odometry import odometry_message, read_pose
+
+    msg = odometry_message(Time(sec=3), 1.5, -2.0, 2.5)
+    x, y, yaw = read_pose(msg)
+    assert (x, y) == (1.5, -2.0) and yaw == pytest.approx(2.5, abs=1e-12)
+    assert (msg.header.frame_id, msg.child_frame_id) == ('odom', 'base_link')
+    msg.pose.pose.position.x = math.nan
+    with pytest.raises(ValueError, match='not finite'):
+        read_pose(msg)
+    msg = odometry_message(Time(sec=3), 0.0, 0.0, 0.0)
+    msg.pose.pose.orientation.x = 0.5  # a tilt: not a turn about z
+    with pytest.raises(ValueError, match='not a unit turn about z'):
+        read_pose(msg)
