@@ -61,3 +61,15 @@ def test_the_core_imports_no_rclpy():
     count, found = out.split(' ', 1)
     assert int(count) >= 5  # actions, fuzzy, ranges, reward, sonar_filter: discovery worked
     assert found.strip() == '[]'
+
+
+def test_every_committed_symlink_stays_inside_the_repository():
+    listed = subprocess.run(['git', 'ls-files', '-s'], cwd=ROOT, check=True,
+                            capture_output=True, text=True).stdout.splitlines()
+    links = [ROOT / row.split('\t', 1)[1] for row in listed if row.startswith('120000 ')]
+    assert links, 'the calibration is shared with cr6_driver by a link; none were found'
+    for link in links:
+        target = os.readlink(link)
+        assert not os.path.isabs(target), f'{link} points to the absolute path {target}'
+        resolved = link.resolve()
+        assert resolved.is_relative_to(ROOT) and resolved.exists(), f'{link} -> {target}'

@@ -1,1 +1,0 @@
-/work/main/src/cr6_driver/../../params/cr6_calibration.yaml
