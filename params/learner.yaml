@@ -25,9 +25,11 @@
                               # echoes (+inf); 0: off (the sim's ideal sonar loses none);
                               # run_robot.sh uses 3 (docs/results.md: robustness)
     sonar_hold_below_m: 1.0   # m: only a lost echo after a reading nearer than this is held
-    sonar_contact_below_m: 0.1 # m: walking, a front echo lost after a reading nearer than
-                              # this is contact: a collision (an HC-SR04 at contact often
-                              # hears nothing); 0: off
+    sonar_contact_below_m: 0.0 # m: walking, a front echo lost after a reading nearer than
+                              # this is contact: a collision; 0: off. train_robot.yaml sets
+                              # 0.1 for the sim, whose HC-SR04 loses half its echoes at
+                              # contact. Off on the robot: a sonar cannot tell a touch
+                              # from a lost echo 4 cm short of one (docs/results.md, "Contacts")
     sonar_memory: false       # remember where echoes came from, moved with the odometry on
                               # odom (fql_sonar.sonar_memory): a wall that the heading has
                               # made silent stays near; without fresh odometry it is off

@@ -11,6 +11,8 @@
 /**/learner:
   ros__parameters:
     sonar_hold_scans: 3       # the filter in the loop, as on the robot (run_robot.sh)
+    sonar_contact_below_m: 0.1 # the sim loses half the echoes at contact: a front echo lost
+                              # after a reading nearer than this, walking, is a collision
     collision_penalty: -1000.0 # a lost echo makes walls surprise it: collisions must weigh
                               # more (docs/results.md, "Rooms": -500 to -2000 measured)
     gamma: 0.95               # 15 degree turns: avoiding takes several steps to pay off

@@ -12,10 +12,15 @@ from rclpy.qos import ReliabilityPolicy
 from sensor_msgs.msg import Range
 from std_msgs.msg import Bool
 
+import re
+
+import numpy as np
+
 from cr6_driver.gait import phases
 from cr6_driver.kinematics import load_calibration
 from cr6_driver.ssc32 import decode_group_move
 from fql_sonar import Action
+from fql_policy.qtable import save_q_table
 from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
 
 pytestmark = pytest.mark.ros
@@ -161,8 +166,39 @@ def test_a_trained_table_drives_the_emulated_robot_without_collisions(launch, tm
                      '-p', 'steps_per_episode:=100', '-p', 'log_every:=1')
     learner.wait_output('episodes 3', timeout=60)  # 300 decisions on the robot
     moves = emu.output().count('moved ')
-    assert 'collision' not in emu.output()
+    assert 'contact ' not in emu.output()  # 'contact N at cell': a touch
     assert moves >= 10
+
+
+def last_count(pattern, text):
+    counts = re.findall(pattern, text, flags=re.M)
+    return int(counts[-1]) if counts else 0
+
+
+@pytest.mark.parametrize('memory', ['true', 'false'])
+def test_contacts_the_learner_detects_are_the_contacts_the_body_made(launch, tmp_path, memory):
+    """A table that only walks forward, on the robot's parameters: it walks into walls,
+    losing echoes beside them (3 in 10), and backs off each time."""
+    forward = tmp_path / 'forward.yaml'
+    save_q_table(forward, np.tile([1.0, 0.0, 0.0], (27, 1)), fusion='fql', episodes=0, steps=0)
+    emu, link = emulator(launch, tmp_path, '--rate', 20, '--map-family', 'rooms',
+                         '--dropout', 0.3)  # many echoes lost near walls
+    launch('cr6_driver', 'driver', '-p', f'port:={link}', '-p', 'phase_ms:=40')
+    learner = launch('fql_policy', 'learner', '--params-file', PARAMS / 'learner.yaml',
+                     '--params-file', forward, '-p', 'learning:=false',
+                     '-p', "reset_service:=''", '-p', 'stamp_tolerance:=0.01',
+                     '-p', 'sonar_hold_scans:=3', '-p', f'sonar_memory:={memory}',
+                     '-p', 'steps_per_episode:=20', '-p', 'log_every:=1')
+
+    def real():
+        return last_count(r'^contact (\d+) at cell', emu.output())
+
+    def detected():
+        return last_count(r'contacts detected (\d+)', learner.output())
+
+    wait_for(lambda: real() >= 3, timeout=120, what='three touches in the emulator')
+    wait_for(lambda: detected() == real(), timeout=10,
+             what=f'detected contacts (now {detected()}) equal to real ones ({real()})')
 
 
 def test_shutdown_stands_the_robot_and_closes_the_port(launch, probe, pty):

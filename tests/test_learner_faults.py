@@ -222,6 +222,34 @@ def test_a_collision_is_seen_when_the_contact_echo_is_lost(launch, tmp_path, con
     assert (rates[-1] > 0) == detected, learner.output()
 
 
+def test_on_the_robot_a_lost_echo_by_a_wall_is_not_contact_and_a_touch_is(launch, probe,
+                                                                         tmp_path):
+    # The robot's learner.yaml and hold filter, a table that only walks: a recovery turn
+    # is what a detected contact looks like.
+    table = tmp_path / 'forward.yaml'
+    save_q_table(table, np.tile([1.0, 0.0, 0.0], (27, 1)), fusion='fql', episodes=1, steps=1)
+    learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', table,
+                     '-p', 'learning:=false', '-p', 'sonar_hold_scans:=3', '-p', 'log_every:=1',
+                     '-p', 'steps_per_episode:=3')
+    cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
+    pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+    wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
+
+    def answer(front):
+        def send():
+            msgs = scan_ranges(probe.node.get_clock().now().to_msg(), [2.0, front, 2.0], 0.02,
+                               2.5)
+            for pub, msg in zip(pubs, msgs, strict=True):
+                pub.publish(msg)
+        return answered(cmds, send)
+
+    # Walking 8 cm from a wall, the echo lost: a stride short of it, or off its side.
+    assert [answer(f) for f in (0.08, 0.08, math.inf, math.inf, 0.08)] == ['forward'] * 5
+    assert answer(0.0) == 'turn'  # a touch reads 0: contact, and the turn away
+    learner.wait_output('contacts detected 1')
+    assert 'contacts detected 2' not in learner.output()
+
+
 def test_a_resent_scan_is_answered_again_only_when_the_answer_was_lost(launch, probe, tmp_path):
     # The reset service stands for the lockstep sim, the only source that resends.
     probe.node.create_service(Trigger, 'sim/reset', lambda req, res: res)

@@ -48,7 +48,7 @@ def test_the_emulated_robot_stops_cleanly():
     out = script('run_emulated_robot.sh', '--seconds', 6)
     text = out.stdout + out.stderr
     assert out.returncode == 0, text
-    assert 'stopping after 6 s' in text and '[emulator] collisions' in text
+    assert 'stopping after 6 s' in text and '[emulator] contacts ' in text
     for bad in ('Killed', 'Failed to publish', 'Traceback', 'closed by the other end',
                 'ignored SIG', '[ERROR]'):
         assert bad not in text

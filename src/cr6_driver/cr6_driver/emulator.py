@@ -30,7 +30,7 @@ from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTIONS, motion
 from fql_sim.odometry import Slip
 from fql_sim.rooms import MAP_FAMILIES
-from fql_sim.sonar import SONAR_PRESETS, preset
+from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
 from fql_sim.world import GridWorld
 from fql_sonar import Action
 
@@ -45,6 +45,9 @@ def parse_args(argv=None):
     p.add_argument('--seed', type=int, default=1)
     p.add_argument('--sonar-preset', choices=sorted(SONAR_PRESETS), default='hc_sr04',
                    help='the sonar model (default %(default)s)')
+    for field, kind, _, _, text in SONAR_EFFECTS:  # WorldConfig checks the bounds
+        p.add_argument('--' + field.replace('_', '-'), dest=field, type=kind,
+                       help=f"{text} (default: the preset's)")
     p.add_argument('--map-family', choices=MAP_FAMILIES, default=WorldConfig.map_family,
                    help='the room it walks in (fql_sim.rooms; default %(default)s)')
     p.add_argument('--exact-motion', action='store_true',
@@ -76,7 +79,8 @@ class Robot:
         self.touching = False  # at contact the sonars along the heading read 0
         self.pulses = None
         self.dx = self.dyaw = 0.0
-        self.collisions = 0
+        self.contacts = 0  # touches: a run of blocked moves is one contact
+        self.blocked = 0  # moves the body could not make
         self.move_end = 0.0
 
     def on_move(self, move):
@@ -111,10 +115,13 @@ class Robot:
         self._moved(collided, f'moved {action.name.lower()}')
 
     def _moved(self, collided, what):
+        touched = collided and not self.touching
         self.touching = collided
         if collided:
-            self.collisions += 1
-            print(f'collision {self.collisions} at cell {self.world.cell}', flush=True)
+            self.blocked += 1
+            self.contacts += touched
+            print(f'contact {self.contacts} at cell {self.world.cell} '
+                  f'({self.blocked} moves blocked)', flush=True)
         else:
             x, y, heading = self.world.pose()
             print(f'{what} to cell {self.world.cell} ({x:.3f}, {y:.3f}) m, '
@@ -165,8 +172,12 @@ def main(argv=None):
         cal = load_calibration(args.calibration or default_calibration())
     except ValueError as err:
         sys.exit(f'emulator: {err}')
-    config = WorldConfig(**preset(args.sonar_preset), **motion(args.motion),
-                         map_family=args.map_family)
+    sonar = preset(args.sonar_preset)
+    sonar.update({f: getattr(args, f) for f, *_ in SONAR_EFFECTS if getattr(args, f) is not None})
+    try:
+        config = WorldConfig(**sonar, **motion(args.motion), map_family=args.map_family)
+    except ValueError as err:
+        sys.exit(f'emulator: {err}')
     world = GridWorld(config, seed=args.seed)
     slip = None if args.exact_motion else Slip(config, np.random.default_rng([args.seed, 1]))
     robot = Robot(cal, world, slip)
@@ -206,7 +217,7 @@ def main(argv=None):
         pass
     finally:
         pty.unlink(args.link)
-        print(f'collisions {robot.collisions}', flush=True)
+        print(f'contacts {robot.contacts}, moves blocked {robot.blocked}', flush=True)
 
 
 def handle(robot, cmd):

@@ -46,7 +46,7 @@ from fql_sonar.sonar_filter import FilterConfig, SonarFilter
 from fql_sonar.sonar_memory import MemoryConfig, SonarMemory
 
 STATS_LABELS = ('episodes', 'mean_reward', 'collision_rate', 'mean_steps', 'steps_per_s',
-                'steps', 'decision_p50_ms', 'decision_p99_ms')
+                'steps', 'decision_p50_ms', 'decision_p99_ms', 'contacts')
 AGENT = AgentConfig()
 ONLINE = OnlineConfig()
 REWARD = RewardConfig()
@@ -437,13 +437,13 @@ class LearnerNode(Node):
         rate = self.learner.steps / max(time.monotonic() - self.started, 1e-9)
         p50, p99 = np.percentile(self.latencies, [50, 99]) * 1e3 if self.latencies else (nan, nan)
         return [float(episodes), reward, collisions, steps, rate, float(self.learner.steps),
-                float(p50), float(p99)]
+                float(p50), float(p99), float(self.learner.contacts)]
 
     def log_stats(self):
         values = self.stats()
         self.get_logger().info(
             'episodes {:.0f}  mean reward {:.1f}  collision rate {:.2f}  mean steps {:.1f}  '
-            '{:.0f} steps/s  decision p50 {:.2f} ms p99 {:.2f} ms'.format(
+            '{:.0f} steps/s  decision p50 {:.2f} ms p99 {:.2f} ms  contacts detected {:.0f}'.format(
                 *values[:5], *values[6:]))
         msg = Float64MultiArray(data=values)
         msg.layout.dim = [MultiArrayDimension(label=','.join(STATS_LABELS),

@@ -74,6 +74,7 @@ class OnlineLearner:
         self.previous = None  # (phi, choice) awaiting its reward
         self.recovering = False
         self.steps = 0  # closed steps, learning or not
+        self.contacts = 0  # collisions seen in the readings, recoveries not counted again
         committing = self.config.commit_turns and not self.config.learning
         self.commit = CommitTurns() if committing else None
 
@@ -107,6 +108,7 @@ class OnlineLearner:
             self.steps += 1
             self.previous = None
         if collided:
+            self.contacts += 1
             if self.episode.steps:
                 self._end(collision=True)
             if can_reset:
