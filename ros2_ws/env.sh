@@ -14,7 +14,15 @@ source "$_fql_ws/install/setup.bash"
 # `ros2` subset (run, topic, param dump) only where no real ros2cli is installed.
 command -v ros2 >/dev/null || export PATH=$_fql_ws/bin:$PATH
 export COLCON_DEFAULTS_FILE=$_fql_ws/colcon_defaults.yaml
-export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+# DDS on this host only: discovery, and every socket that listens on 127.0.0.1.
+# FQL_DDS_NETWORK=1 lets the graph span machines (the robot's computer and a laptop).
+if [[ ${FQL_DDS_NETWORK:-0} == 1 ]]; then
+  export ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET
+  unset FASTRTPS_DEFAULT_PROFILES_FILE
+else
+  export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+  export FASTRTPS_DEFAULT_PROFILES_FILE=$_fql_ws/fastdds_loopback.xml
+fi
 # The start scripts use the same default, so a second terminal sees their topics.
 export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-37}
 unset _fql_ws _fql_u

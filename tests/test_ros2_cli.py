@@ -205,3 +205,20 @@ def test_ros2_run_takes_its_node_down_with_it(tmp_path, sig):
     wrapper.wait(10)
     wait_for(lambda: not alive(pid), what='the node to exit')
     load_q_table(out)  # it got SIGTERM, so it saved on the way out
+
+
+@pytest.fixture
+def two_busy_processes():
+    busy = [subprocess.Popen(['python3', '-c', 'while True: pass']) for _ in range(2)]
+    yield
+    for p in busy:
+        p.kill()
+        p.wait()
+
+
+def test_list_and_echo_see_the_sim_on_a_loaded_machine(sim_20hz, two_busy_processes):
+    # Each call on its own, no retry: a fresh command must see the graph at once.
+    lists = [ros2('topic', 'list') for _ in range(10)]
+    assert sum('/sonar/front' in r.stdout for r in lists) == 10, [r.stdout for r in lists]
+    echoes = [ros2('topic', 'echo', '/sonar/front', '--once') for _ in range(10)]
+    assert sum('radiation_type' in r.stdout for r in echoes) == 10, [r.stderr for r in echoes]

@@ -76,15 +76,20 @@ def list_main(args):
     return 0
 
 
-def discovered_topics(node, settle=0.7, limit=3.0):
-    """Topics once discovery has gone quiet for `settle` s (there is no daemon)."""
+def discovered_topics(node, settle=0.7, limit=5.0):
+    """Topics once another node is known and discovery has gone quiet for `settle` s
+    (there is no daemon). Quiet before any other node is seen proves nothing: on a
+    loaded machine the first one can take seconds to show."""
     start = changed = time.monotonic()
     seen = []
-    while time.monotonic() - changed < settle and time.monotonic() - start < limit:
+    while time.monotonic() - start < limit:
         rclpy.spin_once(node, timeout_sec=0.05)
         now = node.get_topic_names_and_types()
         if now != seen:
             seen, changed = now, time.monotonic()
+        others = [n for n, _ in node.get_node_names_and_namespaces() if n != node.get_name()]
+        if others and time.monotonic() - changed >= settle:
+            break
     return seen
 
 
@@ -128,7 +133,7 @@ def echo_main(args):
         received.append(True)
 
     with command_node('_ros2cli_topic_echo') as node:
-        subscribe(node, topic, args.message_type, show, args)
+        subscribe(node, topic, args.message_type, show, args, wait=True)
         spin(node, until=lambda: args.once and received)
     return 0
 
