@@ -1,9 +1,11 @@
 """The CR-6 driver through real pyserial on a pty, against the emulator or the test."""
 
 import os
+import re
 import select
 import time
 
+import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Twist
@@ -12,15 +14,11 @@ from rclpy.qos import ReliabilityPolicy
 from sensor_msgs.msg import Range
 from std_msgs.msg import Bool
 
-import re
-
-import numpy as np
-
 from cr6_driver.gait import phases
 from cr6_driver.kinematics import load_calibration
 from cr6_driver.ssc32 import decode_group_move
-from fql_sonar import Action
 from fql_policy.qtable import save_q_table
+from fql_sonar import Action
 from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist
 
 pytestmark = pytest.mark.ros

@@ -187,9 +187,9 @@ def front_rule_table(tmp_path):
     return table
 
 
-def test_the_sonar_filter_holds_a_lost_echo_after_a_near_reading(launch, probe, tmp_path):
-    learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', front_rule_table(tmp_path),
-                     '-p', 'learning:=false', '-p', 'sonar_hold_scans:=2')
+def front_answers(probe):
+    """answer(front): send a scan with this front reading (2 m to the sides) until the
+    learner answers; returns the answer's kind."""
     cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
     pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
     wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
@@ -201,7 +201,13 @@ def test_the_sonar_filter_holds_a_lost_echo_after_a_near_reading(launch, probe, 
             for pub, msg in zip(pubs, msgs, strict=True):
                 pub.publish(msg)
         return answered(cmds, send)
+    return answer
 
+
+def test_the_sonar_filter_holds_a_lost_echo_after_a_near_reading(launch, probe, tmp_path):
+    learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', front_rule_table(tmp_path),
+                     '-p', 'learning:=false', '-p', 'sonar_hold_scans:=2')
+    answer = front_answers(probe)
     wait_for(lambda: answer(0.3) == 'turn', what='the learner turning at a near wall')
     answers = [answer(math.inf) for _ in range(4)]
     assert answers == ['turn', 'turn', 'forward', 'forward'], learner.output()
@@ -231,18 +237,7 @@ def test_on_the_robot_a_lost_echo_by_a_wall_is_not_contact_and_a_touch_is(launch
     learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', table,
                      '-p', 'learning:=false', '-p', 'sonar_hold_scans:=3', '-p', 'log_every:=1',
                      '-p', 'steps_per_episode:=3')
-    cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
-    pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
-    wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
-
-    def answer(front):
-        def send():
-            msgs = scan_ranges(probe.node.get_clock().now().to_msg(), [2.0, front, 2.0], 0.02,
-                               2.5)
-            for pub, msg in zip(pubs, msgs, strict=True):
-                pub.publish(msg)
-        return answered(cmds, send)
-
+    answer = front_answers(probe)
     # Walking 8 cm from a wall, the echo lost: a stride short of it, or off its side.
     assert [answer(f) for f in (0.08, 0.08, math.inf, math.inf, 0.08)] == ['forward'] * 5
     assert answer(0.0) == 'turn'  # a touch reads 0: contact, and the turn away
