@@ -441,3 +441,18 @@ def test_a_flood_of_bad_ranges_stops_the_robot_without_a_stop_for_each(launch, p
     elapsed = time.monotonic() - started
     stops = [c for c in cmds if not moving(c)]
     assert 1 <= len(stops) <= 2 + elapsed / 0.5, (len(stops), elapsed)
+
+
+def test_a_learner_that_hears_two_robots_says_so(launch, tmp_path):
+    for name in ('robot_a', 'robot_b'):
+        launch('fql_sim', 'sim', *SIM, '-p', 'mode:=realtime', '-r', f'__node:={name}', log=name)
+    learner = launch('fql_policy', 'learner', *ROBOT, '-p', f'save_path:={tmp_path}/q.yaml')
+    learner.wait_output('2 publishers on /sonar/front (/robot_a, /robot_b): two robots', 60)
+
+
+def test_one_sim_is_not_two(launch, tmp_path):
+    launch('fql_sim', 'sim', *SIM)
+    learner = launch('fql_policy', 'learner', *LEARNER, '-p', f'save_path:={tmp_path}/q.yaml')
+    learner.wait_output('episodes 10', 60)
+    time.sleep(4.5)  # two checks of the publishers (every 2 s) have run: nothing to wait for
+    assert 'publishers on' not in learner.output()

@@ -10,11 +10,27 @@ import contextlib
 import threading
 import time
 from enum import StrEnum
+from pathlib import Path
 
 import serial
 
 READ_ERRORS = (serial.SerialException, OSError, TypeError, ValueError)
 
+
+def stale_link(url):
+    """Why a symlink to a pty must not be opened, or ''. A link older than the pty it
+    names was left by an emulator that is gone: its pty number now belongs to whoever
+    opened one next (another emulator's robot, a terminal)."""
+    link = Path(url)
+    try:
+        if not link.is_symlink():
+            return ''
+        target = link.resolve(strict=True)
+        if target.parent == Path('/dev/pts') and target.stat().st_ctime > link.lstat().st_mtime:
+            return f'{url} is older than {target}, the pty it names: a link left behind'
+    except OSError:
+        pass  # a dangling link: opening it says so
+    return ''
 
 
 class PortState(StrEnum):
@@ -55,6 +71,11 @@ class Port:
     def reconnect(self):
         with self.lock:
             if self.up or time.monotonic() < self.next_try:
+                return
+            stale = stale_link(self.url)
+            if stale:
+                self._backoff()
+                self._set(PortState.DOWN, stale)
                 return
             try:
                 ser = serial.serial_for_url(self.url, baudrate=self.baud, timeout=0.1)

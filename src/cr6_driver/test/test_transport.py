@@ -102,3 +102,25 @@ def test_two_ports_survive_200_hang_ups_under_load(tmp_path):
     assert open_fds() <= fds + 2  # each dead Serial was closed before the reopen
     for port in ports:
         port.close()
+
+
+def test_a_link_older_than_its_pty_is_not_opened(tmp_path):
+    master, slave = os.openpty()
+    link = tmp_path / 'cr6'
+    link.symlink_to(os.ttyname(slave))
+    states = []
+    fresh = Port(str(link), 115200, lambda d: None,
+                 lambda url, state, detail: states.append((state, detail)))
+    fresh.reconnect()
+    assert fresh.up  # made after its pty: the emulator's own link
+    fresh.close()
+    then = os.stat(os.ttyname(slave)).st_ctime - 60
+    os.utime(link, (then, then), follow_symlinks=False)  # left from a minute before
+    stale = Port(str(link), 115200, lambda d: None,
+                 lambda url, state, detail: states.append((state, detail)))
+    stale.reconnect()
+    assert not stale.up
+    assert states[-1] == ('down', f'{link} is older than {os.ttyname(slave)}, the pty it '
+                                  'names: a link left behind')
+    os.close(master)
+    os.close(slave)

@@ -57,6 +57,7 @@ MEMORY = MemoryConfig()
 RESEND_GUARD_S = 0.1
 RESET_CHECK_S = 0.5
 STOP_REPEAT_S = 0.5
+SOURCES_CHECK_S = 2.0
 NO_POSE = (nan, nan, nan)
 PARAMS = [
     Param('fusion', AGENT.fusion, 'how the rules fuse and learn: paper, fql or crisp'),
@@ -173,6 +174,7 @@ class LearnerNode(Node):
         self.reset_client = (self.create_client(Trigger, v.reset_service)
                              if v.reset_service else None)
         self.create_timer(v.sensor_timeout / 2, self.on_watchdog)
+        self.create_timer(SOURCES_CHECK_S, self.check_sources)
         self.finished = Future()
 
         self.pending = [None, None, None]
@@ -409,6 +411,18 @@ class LearnerNode(Node):
         held, self.held_scan = self.held_scan, None
         if held and held[0] != self.last_stamp:
             self.act(*held, time.monotonic())
+
+    def check_sources(self):
+        """Two robots in one domain, or a sim beside a robot: this learner hears both,
+        and its commands drive both."""
+        topic = self.resolve_topic_name(SONAR_TOPICS[1])
+        nodes = sorted(f'{i.node_namespace.rstrip("/")}/{i.node_name}'
+                       for i in self.get_publishers_info_by_topic(topic))
+        if len(nodes) > 1:
+            self.get_logger().warning(
+                f'{len(nodes)} publishers on {topic} ({", ".join(nodes)}): two robots, or a '
+                'sim and a robot, in one domain; this learner hears both and drives both. '
+                'Give each its own ROS_DOMAIN_ID or namespace', throttle_duration_sec=30.0)
 
     def on_watchdog(self):
         # Quiet since the scan came or since we answered it, whichever is later: a first
