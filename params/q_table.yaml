@@ -1,5 +1,6 @@
 learner:
   ros__parameters:
+    table_format: 2
     q_table: [-70.01724265358384, -41.47035929219531, -48.74100680985735, -44.93451408079666, -40.85513038566806,
       -43.63619392865676, -60.98714282716257, -36.872544762144194, -38.01568280081189, -53.21302884523732,
       -11.343844414940742, -42.371852019170895, -29.075248225533937, -28.784535658245158, -13.11882392920907,
@@ -24,3 +25,13 @@ learner:
     fusion: fql
     episodes: 200
     steps: 35819
+    recipe: {sonar_preset: hc_sr04, cone_deg: 30.0, cone_rays: 9, specular_deg: 30.0, min_range_m: 0.02,
+      max_range_m: 4.0, noise_m: 0.01, dropout: 0.02, crosstalk: 0.01, quantum_m: 0.01, contact_loss: 0.5,
+      motion: continuous, turn_deg: 15.0, forward_cells: 1, stride_m: 0.04, body_radius_m: 0.05, map_family: blobs,
+      clusters: 8, cluster_radius: 3.0, density: 0.7, new_map_on_reset: true, odom_stride_sd: 0.05, odom_turn_sd_deg: 2.0,
+      odom_slip_m: 0.005, sonar_hold_scans: 3, sonar_hold_below_m: 1.0, sonar_contact_below_m: 0.1, sonar_memory: false,
+      memory_keep_m: 1.0, memory_keep_scans: 100, memory_sector_deg: 45.0, memory_below_m: 1.0, commit_turns: false,
+      fusion: fql, alpha0: 0.05, epsilon0: 0.02, gamma: 0.95, clock: episode, active_threshold: 0.001,
+      fuzzy_reward: true, collision_penalty: -1000.0, turn_cost: 10.0, collision_distance: 0.02, steps_per_episode: 200,
+      seed: 0, version: 0.1.0}
+    digest: 9c679e6bb5d1ab809ab791c6debb73aaeafc8d86fd25130364c4a0f73baeb901

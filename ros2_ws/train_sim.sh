@@ -12,8 +12,8 @@ opts=([--world]=robot [--episodes]= [--out]=)
 parse_options "$@"
 case ${opts[--world]} in
   robot) layer=(--params-file "$root/params/train_robot.yaml") episodes=200
-    table=q_table.yaml eval=(--sonar-preset hc_sr04 --motion continuous --hold-scans 3
-      --contact-below 0.1 --memory --commit-turns) ;;  # as the robot scripts run it
+    # The table's recipe gives the world and the filter; the robot adds these two.
+    table=q_table.yaml eval=(--memory --commit-turns) ;;
   paper) layer=() episodes=300 table=q_table_paper.yaml eval=() ;;
   *) die_usage "--world must be robot or paper, not ${opts[--world]}" ;;
 esac

@@ -456,3 +456,21 @@ def test_one_sim_is_not_two(launch, tmp_path):
     learner.wait_output('episodes 10', 60)
     time.sleep(4.5)  # two checks of the publishers (every 2 s) have run: nothing to wait for
     assert 'publishers on' not in learner.output()
+
+
+def test_a_table_run_unlike_its_recipe_is_named_setting_by_setting(launch):
+    # The shipped table learned in hc_sr04 sonar, continuous motion, hold filter 3; this
+    # sim is the paper's (ideal, grid) and the learner has no filter.
+    launch('fql_sim', 'sim', *SIM)
+    learner = launch('fql_policy', 'learner', *LEARNER, '--params-file', PARAMS / 'q_table.yaml',
+                     '-p', 'learning:=false', '-p', 'sonar_hold_scans:=0')
+    learner.wait_output("this table was trained unlike where it runs: sonar_preset 'hc_sr04' "
+                        "(here 'ideal'), motion 'continuous' (here 'grid'), sonar_hold_scans 3 "
+                        "(here 0)", 60)
+
+
+def test_a_table_run_on_the_robot_it_was_trained_for_says_nothing(launch, tmp_path):
+    learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', PARAMS / 'q_table.yaml',
+                     '-p', 'learning:=false', '-p', 'sonar_hold_scans:=3')
+    learner.wait_output('running (no learning)')
+    assert 'trained unlike' not in learner.output()

@@ -55,7 +55,7 @@ def add_world_options(parser):
 
     m = parser.add_argument_group('sonar memory after the filter (fql_sonar.sonar_memory; '
                                   'continuous motion)')
-    m.add_argument('--memory', action='store_true',
+    m.add_argument('--memory', action=argparse.BooleanOptionalAction, default=False,
                    help='remember where echoes came from, moved with odometry')
     for option, field, kind, help_text in MEMORY_OPTIONS:
         m.add_argument(option, dest=field, type=kind, default=getattr(MemoryConfig, field),
@@ -114,3 +114,43 @@ def positive_int(text):
     if value < 1:
         raise argparse.ArgumentTypeError(f'must be >= 1, got {value}')
     return value
+
+
+# A table's recipe (fql_policy.recipe: the sim's and the learner's parameter names) as
+# these options' destinations.
+RECIPE_DESTS = {
+    'sonar_preset': 'sonar_preset', 'motion': 'motion', 'map_family': 'map_family',
+    'clusters': 'clusters', 'cluster_radius': 'cluster_radius', 'density': 'density',
+    **{field: field for _, field, _, _ in SONAR_OPTIONS + MOTION_OPTIONS},
+    **{field: field for field, _ in ODOMETRY_OPTIONS},
+    'sonar_hold_scans': 'hold_scans', 'sonar_hold_below_m': 'hold_below',
+    'sonar_contact_below_m': 'contact_below', 'sonar_memory': 'memory',
+    'memory_keep_m': 'keep_m', 'memory_keep_scans': 'keep_scans',
+    'memory_sector_deg': 'sector_deg', 'memory_below_m': 'remember_below_m',
+    'commit_turns': 'commit_turns',
+}
+
+
+def given_options(parser, argv):
+    """The destinations that argv sets, whatever their defaults."""
+    saved = [(a, a.default) for a in parser._actions]
+    for action, _ in saved:
+        action.default = argparse.SUPPRESS
+    try:
+        return set(vars(parser.parse_args(argv)))
+    finally:
+        for action, default in saved:
+            action.default = default
+
+
+def apply_recipe(args, recipe, given):
+    """Set every option that argv left out from the recipe; returns what was taken."""
+    taken = {}
+    # A preset given anew brings its own effects, not the recipe's.
+    skip = {f for _, f, _, _ in SONAR_OPTIONS if 'sonar_preset' in given} | \
+        {f for _, f, _, _ in MOTION_OPTIONS if 'motion' in given}
+    for key, dest in RECIPE_DESTS.items():
+        if key in recipe and dest not in given | skip and hasattr(args, dest):
+            setattr(args, dest, recipe[key])
+            taken[dest] = recipe[key]
+    return taken

@@ -20,7 +20,9 @@ from fql_policy.agent import FUSIONS, Fusion
 from fql_policy.animate import animate, record
 from fql_policy.cli import (
     add_world_options,
+    apply_recipe,
     filter_config,
+    given_options,
     memory_config,
     positive_int,
     world_config,
@@ -52,14 +54,16 @@ def parse_args(argv=None):
     p.add_argument('--episodes', type=positive_int, default=200)
     p.add_argument('--steps-per-episode', type=positive_int, default=500)
     p.add_argument('--seed', type=int, default=EVAL_SEED)
-    p.add_argument('--commit-turns', action='store_true',
+    p.add_argument('--commit-turns', action=argparse.BooleanOptionalAction, default=False,
                    help='no turn reverses the last one before a forward step, as the learner '
                    'runs a table with commit_turns:=true (the robot does)')
     p.add_argument('--json', action='store_true', help='print the figures as one JSON object')
     p.add_argument('--plot', type=Path, help='draw the first episode as a PNG (as Fig. 6)')
     p.add_argument('--animate', type=Path, help='the first episode as an animated GIF')
     add_world_options(p)
-    return p.parse_args(argv)
+    args = p.parse_args(argv)
+    args.given = given_options(p, argv)
+    return args
 
 
 def make_policy(args):
@@ -68,7 +72,20 @@ def make_policy(args):
         return BASELINES[args.baseline], args.baseline
     q, meta = load_q_table(args.table)
     fusion = args.fusion or meta.get('fusion', Fusion.FQL)
+    use_recipe(args, meta.get('recipe'))
     return Greedy(q, fusion), f'{args.table} ({fusion})'
+
+
+def use_recipe(args, recipe):
+    """The table's world and input where no option says otherwise, said on stderr (the
+    figures on stdout stay one JSON object with --json)."""
+    if not recipe:
+        print(f'evaluate: {args.table} has no recipe (written before table_format 2): '
+              'the options and their defaults only', file=sys.stderr)
+        return
+    taken = apply_recipe(args, recipe, args.given)
+    shown = ', '.join(f'{k} {v}' for k, v in taken.items())
+    print(f'evaluate: from the recipe of {args.table}: {shown}', file=sys.stderr)
 
 
 def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memory=None):

@@ -28,12 +28,15 @@ from fql_policy.qtable import (
     COUNTS,
     MODEL,
     QTableError,
+    check_digest,
     hold_save_path,
     keep_backup,
     q_from_params,
     save_q_table,
     table_sources,
 )
+from fql_policy.recipe import learner_recipe
+from fql_policy.table_world import TableWorld
 from fql_sonar.actions import Action
 from fql_sonar.ranges import reading_error
 from fql_sonar.reward import RewardConfig
@@ -124,7 +127,7 @@ class LearnerNode(Node):
         v = LearnerSettings(**declare(self, PARAMS))
         self.q_params = self._declare_table()
         loaded = bool(self.q_params['q_table'])
-        source = self._table_source(argv if argv is not None else sys.argv, loaded)
+        source, section = self._table_source(argv if argv is not None else sys.argv, loaded)
         if not v.learning and not loaded:
             raise QTableError(NO_TABLE)
         if v.fusion == Fusion.PAPER_PROBE:
@@ -148,6 +151,7 @@ class LearnerNode(Node):
             sector_deg=v.memory_sector_deg, remember_below_m=v.memory_below_m)) \
             if v.sonar_memory else None
         self.settings = v
+        self.table_world = TableWorld(self, v, section.get('recipe') or {})
         self.base_episodes = self.q_params['episodes'] or 0
         self.base_steps = self.q_params['steps'] or 0
         # Held for the node's life: two learners saving to one file would overwrite
@@ -223,12 +227,14 @@ class LearnerNode(Node):
     def _table_source(self, argv, loaded):
         """The params file the table came from; refuses a table meant for another node."""
         fqn = self.get_fully_qualified_name()
-        source, others = table_sources(params_files(argv), fqn)
+        source, others, section = table_sources(params_files(argv), fqn)
         if not loaded and others:
             path, key = others[0]
             raise QTableError(f'{path} holds a table for node "{key}", but this node is '
                               f'"{fqn}": rename the key, or start the node with -r __node:=...')
-        return source
+        if source:
+            check_digest(section, f'{source}: ')
+        return source, section
 
     def can_reset(self):
         return self.reset_client is not None and self.reset_client.service_is_ready()
@@ -367,14 +373,13 @@ class LearnerNode(Node):
         self.last_stamp = stamp
         walked = self.last_twist.linear.x > 0  # what the robot did since the last scan
         heard = [m.range for m in scan]
-        ranges = self.filter(heard, walked)
-        if self.memory:
-            ranges = self.memory([ranges], [self.pose_now()], [heard])[0]
-        ranges = ranges.tolist()
-        decision = self.learner.on_scan(ranges, [m.min_range for m in scan],
-                                        [m.max_range for m in scan], self.can_reset_lately())
+        live = self.filter(heard, walked)
+        ranges = self.memory([live], [self.pose_now()], [heard])[0] if self.memory else live
+        decision = self.learner.on_scan(ranges.tolist(), [m.min_range for m in scan],
+                                        [m.max_range for m in scan], self.can_reset_lately(),
+                                        live.tolist())
         if decision.event == Event.INVALID:
-            self.get_logger().warning(f'invalid scan {ranges}: stopping, not learning',
+            self.get_logger().warning(f'invalid scan {ranges.tolist()}: stopping, not learning',
                                       throttle_duration_sec=2.0)
         if decision.event in (Event.COLLISION, Event.TRUNCATED):
             self.on_episode_end()
@@ -397,6 +402,7 @@ class LearnerNode(Node):
             self.finished.set_result(True)  # main() saves on the way out
             return
         if self.can_reset():
+            self.table_world.ask()
             self.waiting_reset = True
             self.held_scan = None
             self.reset_client.call_async(Trigger.Request()).add_done_callback(self.on_reset_done)
@@ -490,12 +496,14 @@ class LearnerNode(Node):
             Parameter('steps', Parameter.Type.INTEGER, steps),
         ])
 
-    def save(self):
+    def save(self, path=None):
+        path = path or self.settings.save_path
         episodes, steps = self.counts()
-        save_q_table(self.settings.save_path, self.learner.agent.q, fusion=self.settings.fusion,
-                     episodes=episodes, steps=steps)
+        save_q_table(path, self.learner.agent.q,
+                     recipe=learner_recipe(self.settings, self.table_world.world),
+                     fusion=self.settings.fusion, episodes=episodes, steps=steps)
         self.saved_steps = self.learner.agent.steps
-        self.get_logger().info(f'saved the Q-table to {self.settings.save_path}',
+        self.get_logger().info(f'saved the Q-table to {path}',
                                throttle_duration_sec=10.0)
 
     def on_save(self, request, response):
@@ -523,8 +531,6 @@ def _save_on_exit(node):
         node.save()  # Ctrl-C and SIGTERM lose nothing
     except OSError as err:
         safe = Path(tempfile.gettempdir()) / f'q_table.{os.getpid()}.yaml'
-        episodes, steps = node.counts()
-        save_q_table(safe, node.learner.agent.q, fusion=node.settings.fusion,
-                     episodes=episodes, steps=steps)
+        node.save(safe)
         node.get_logger().error(f'cannot save to {node.settings.save_path} ({err}): the '
                                 f'learned table is in {safe}')

@@ -84,16 +84,20 @@ class OnlineLearner:
         if self.commit:
             self.commit.reset()
 
-    def on_scan(self, ranges_m, min_range_m, max_range_m, can_reset):
-        """ranges_m: (left, front, right) in metres, REP 117. Returns a Decision."""
+    def on_scan(self, ranges_m, min_range_m, max_range_m, can_reset, live_m=None):
+        """ranges_m: (left, front, right) in metres, REP 117, what the state is made of;
+        live_m: the readings of this scan, if the state is made of more (the sonar
+        memory). A contact is what the sonars read now: a remembered echo is a belief,
+        and odometry drift brings one nearer than the body. Returns a Decision."""
         ranges = [float(r) for r in ranges_m]
-        if any(math.isnan(r) for r in ranges):
+        live = ranges if live_m is None else [float(r) for r in live_m]
+        if any(math.isnan(r) for r in ranges + live):
             self.interrupt()
             return Decision(None, Event.INVALID)
         cfg = self.config
         mu, _ = fuzzy_memberships(ranges, min_range_m, max_range_m)  # for phi and the reward
         phi = phi_of(mu, cfg.agent.active_threshold)[0]
-        nearest = min(max(r, 0.0) for r in ranges)  # -inf: too close, so 0
+        nearest = min(max(r, 0.0) for r in live)  # -inf: too close, so 0
         collided = nearest < cfg.collision_distance
         if self.recovering:
             if nearest <= cfg.clear_distance:

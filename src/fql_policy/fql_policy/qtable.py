@@ -1,11 +1,16 @@
 """Q-tables as ROS 2 parameter files that `--ros-args --params-file` loads as they are.
 
 The file carries what is needed to refuse a table that does not fit: its
-shape, the action names and the membership model.
+shape, the action names and the membership model. Since table_format 2 it also carries
+its recipe (the world and the input it was trained with, a nested `recipe:` map, which
+rcl reads as `recipe.NAME` parameters) and, last, a digest of everything before it: a
+file cut short anywhere, or edited, is refused. Files without table_format still load.
 """
 
 import fcntl
 import glob
+import hashlib
+import json
 import math
 import os
 import re
@@ -29,6 +34,29 @@ MODEL = {
 }
 
 
+TABLE_FORMAT = 2
+CHECKED = ('table_format', 'digest')  # what the file says of itself, not of the table
+
+
+def digest(params):
+    """sha256 of the parameters but the digest, as YAML gives them back."""
+    body = {k: v for k, v in params.items() if k != 'digest'}
+    return hashlib.sha256(json.dumps(body, sort_keys=True).encode()).hexdigest()
+
+
+def check_digest(params, where=''):
+    """Refuse a table_format 2 file whose digest is missing or wrong."""
+    if 'table_format' not in params:
+        return
+    if params['table_format'] != TABLE_FORMAT:
+        raise QTableError(f'{where}table_format is {params["table_format"]!r}; this version '
+                          f'reads {TABLE_FORMAT} and files without one')
+    if params.get('digest') != digest(params):
+        raise QTableError(f'{where}the digest does not match its content: the file was cut '
+                          'short or edited (remove table_format and digest to load it '
+                          'unchecked)')
+
+
 # A complete table also says how much training is behind it: a file cut short after
 # q_table would otherwise restart the counts at 0.
 COUNTS = ('episodes', 'steps')
@@ -38,18 +66,23 @@ class QTableError(ValueError):
     """A Q-table file that is unreadable or does not fit this model."""
 
 
-def save_q_table(path, q, node=NODE, **meta):
-    """Write q (27, 3) and meta atomically: a crash leaves the previous file."""
+def save_q_table(path, q, node=NODE, recipe=None, **meta):
+    """Write q (27, 3), meta and the recipe (a flat dict of settings) atomically: a
+    crash leaves the previous file."""
     q = np.asarray(q, dtype=float)
     if q.shape != (N_STATES, N_ACTIONS):
         raise QTableError(f'q_table must be {N_STATES}x{N_ACTIONS}, got {q.shape}')
     if not np.isfinite(q).all():
         raise QTableError('q_table holds NaN or inf')
-    params = {'q_table': [float(v) for v in q.ravel()], **MODEL}
+    params = {'table_format': TABLE_FORMAT, 'q_table': [float(v) for v in q.ravel()], **MODEL}
     for key, value in meta.items():
-        if key in params:
+        if key in params or key in ('recipe', *CHECKED):
             raise QTableError(f'{key} is written by save_q_table itself')
         params[key] = _param_value(key, value)
+    if recipe:
+        params['recipe'] = {key: _param_value(key, value) for key, value in recipe.items()
+                            if value is not None}  # ROS parameters have no null
+    params['digest'] = digest(params)
     text = yaml.safe_dump({node: {'ros__parameters': params}}, default_flow_style=None,
                           sort_keys=False, width=100)
     path = Path(path)
@@ -149,6 +182,11 @@ def keep_backup(path):
 
 def _param_value(key, value):
     """ROS parameters are scalars or lists of one type."""
+    if isinstance(value, list | tuple):
+        items = [_param_value(key, v) for v in value]
+        if len({type(v) for v in items}) > 1:
+            raise QTableError(f'{key} mixes types: {value!r}')
+        return items
     if isinstance(value, np.generic):
         value = value.item()
     for kind in (bool, int, str):
@@ -178,7 +216,9 @@ def load_q_table(path):
     if not isinstance(params, dict):
         raise QTableError(f'{path}: {node} has no ros__parameters mapping')
     q = q_from_params(params, f'{path}: ')
-    meta = {k: v for k, v in params.items() if k != 'q_table' and k not in MODEL}
+    check_digest(params, f'{path}: ')
+    meta = {k: v for k, v in params.items()
+            if k != 'q_table' and k not in MODEL and k not in CHECKED}
     return q, meta
 
 
@@ -215,10 +255,9 @@ def node_matches(key, fqn):
     return re.fullmatch(pattern or '/', fqn) is not None
 
 
-def table_sources(files, fqn):
-    """(the file the node's q_table comes from or None, [(file, key)] of tables in
-    those files that are for other nodes). Unreadable files are rcl's to report."""
-    source, others = None, []
+def _sections(files):
+    """(file, key, params) of every table in the files; unreadable files are rcl's to
+    report."""
     for path in files:
         try:
             doc = yaml.safe_load(Path(path).read_text())
@@ -226,10 +265,17 @@ def table_sources(files, fqn):
             continue
         for key, body in (doc.items() if isinstance(doc, dict) else ()):
             params = body.get('ros__parameters') if isinstance(body, dict) else None
-            if not isinstance(params, dict) or 'q_table' not in params:
-                continue
-            if node_matches(key, fqn):
-                source = Path(path)
-            else:
-                others.append((Path(path), key))
-    return source, others
+            if isinstance(params, dict) and 'q_table' in params:
+                yield Path(path), key, params
+
+
+def table_sources(files, fqn):
+    """(the file the node's q_table comes from or None, [(file, key)] of tables in
+    those files that are for other nodes, the params of the node's table or {})."""
+    source, others, section = None, [], {}
+    for path, key, params in _sections(files):
+        if node_matches(key, fqn):
+            source, section = path, params
+        else:
+            others.append((path, key))
+    return source, others, section

@@ -17,6 +17,7 @@ from fql_policy.agent import FUSIONS, Agent, AgentConfig, Fusion, probe
 from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.qtable import save_q_table
+from fql_policy.recipe import VERSION, world_recipe
 from fql_sim.world import GridWorld
 from fql_sonar import Action
 from fql_sonar.reward import RewardConfig
@@ -81,9 +82,21 @@ def train(agent_cfg, world_cfg, args, sonar_filter=None):
     rows = []
     started = last_print = time.monotonic()
 
+    recipe = {**world_recipe(world_cfg, args.sonar_preset, args.motion),
+              'sonar_hold_scans': args.hold_scans, 'sonar_hold_below_m': args.hold_below,
+              'sonar_contact_below_m': args.contact_below, 'fusion': agent_cfg.fusion,
+              'alpha0': agent_cfg.alpha0, 'epsilon0': agent_cfg.epsilon0,
+              'gamma': agent_cfg.gamma, 'clock': agent_cfg.clock,
+              'active_threshold': agent_cfg.active_threshold,
+              'fuzzy_reward': world_cfg.reward.fuzzy,
+              'collision_penalty': world_cfg.reward.collision_penalty,
+              'turn_cost': world_cfg.reward.turn_cost,
+              'steps_per_episode': world_cfg.steps_per_episode, 'seed': args.seed,
+              'version': VERSION}
+
     def save():
-        save_q_table(args.out, agent.q, fusion=agent_cfg.fusion, episodes=len(rows),
-                     steps=agent.steps, seed=args.seed)
+        save_q_table(args.out, agent.q, recipe=recipe, fusion=agent_cfg.fusion,
+                     episodes=len(rows), steps=agent.steps, seed=args.seed)
 
     try:
         for episode in range(1, args.episodes + 1):

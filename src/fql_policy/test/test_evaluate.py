@@ -84,3 +84,45 @@ def test_the_memory_figure_draws_what_the_memory_kept(tmp_path):
     assert len(path) == 60 and len(echoes) > 30 and 0 < len(kept) <= len(echoes)
     main([str(tmp_path / 'm.png'), '--steps', '20', '--table', str(table)])
     assert (tmp_path / 'm.png').read_bytes()[:4] == b'\x89PNG'
+
+
+def test_a_table_is_evaluated_by_its_recipe_unless_an_option_says_otherwise(tmp_path, capsys):
+    import json
+
+    from fql_policy.evaluate import main
+    from fql_policy.qtable import save_q_table
+
+    table = tmp_path / 'q.yaml'
+    q = np.zeros((27, 3))
+    q[:, 0] = 1.0  # always forward: figures that depend on the world
+    save_q_table(table, q, recipe={'sonar_preset': 'hc_sr04', 'motion': 'continuous',
+                                   'sonar_hold_scans': 3, 'commit_turns': True},
+                 fusion='fql', episodes=1, steps=1)
+
+    def figures(*options):
+        main(['--table', str(table), '--json', '--episodes', '20', *options])
+        out, err = capsys.readouterr()
+        return json.loads(out), err
+
+    by_recipe, said = figures()
+    by_hand, _ = figures('--sonar-preset', 'hc_sr04', '--motion', 'continuous',
+                         '--hold-scans', '3', '--commit-turns')
+    assert by_recipe == by_hand
+    assert said.startswith(f'evaluate: from the recipe of {table}: sonar_preset hc_sr04, '
+                           'motion continuous')
+    overridden, _ = figures('--no-commit-turns', '--sonar-preset', 'ideal')
+    assert (overridden['commit_turns'], overridden['sonar']) == (False, 'ideal')
+    assert overridden['motion'] == 'continuous' and overridden['hold_scans'] == 3
+
+
+def test_a_table_without_a_recipe_is_evaluated_by_the_options_and_says_so(tmp_path, capsys):
+    from fql_policy.evaluate import main
+    from fql_policy.qtable import save_q_table
+
+    table = tmp_path / 'old.yaml'
+    save_q_table(table, np.ones((27, 3)), fusion='fql', episodes=1, steps=1)
+    text = [line for line in table.read_text().splitlines()
+            if not line.strip().startswith(('table_format', 'digest'))]
+    table.write_text('\n'.join(text) + '\n')
+    main(['--table', str(table), '--json', '--episodes', '5'])
+    assert 'has no recipe (written before table_format 2)' in capsys.readouterr().err

@@ -170,3 +170,13 @@ def test_running_a_table_with_committed_turns_does_not_dither():
     learning = learner(q=q, commit_turns=True)  # learning acts as it learns: no commitment
     assert [scan(learning, s).action for s in scans[:2]] == [Action.TURN_RIGHT,
                                                              Action.TURN_LEFT]
+
+
+def test_a_contact_is_what_the_sonars_read_now_not_what_is_remembered():
+    lrn = learner(q=np.tile([1.0, 0.0, 0.0], (27, 1)), learning=False)
+    assert lrn.on_scan(FAR, *LIMITS, False).event == Event.STEP
+    remembered = [0.01, 2.5, 2.5]  # a remembered echo that odometry drift put inside the body
+    assert lrn.on_scan(remembered, *LIMITS, False, live_m=FAR).event == Event.STEP
+    assert lrn.contacts == 0
+    assert lrn.on_scan(remembered, *LIMITS, False, live_m=remembered).event == Event.COLLISION
+    assert lrn.contacts == 1

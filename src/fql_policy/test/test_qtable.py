@@ -110,7 +110,9 @@ def test_save_refuses_bad_tables(tmp_path):
     with pytest.raises(QTableError, match='NaN or inf'):
         save_q_table(tmp_path / 'q.yaml', np.full((27, 3), np.inf))
     with pytest.raises(QTableError, match='must be a bool'):
-        save_q_table(tmp_path / 'q.yaml', np.zeros((27, 3)), seeds=[1, 2])
+        save_q_table(tmp_path / 'q.yaml', np.zeros((27, 3)), seeds={'a': 1})
+    with pytest.raises(QTableError, match='seeds mixes types'):
+        save_q_table(tmp_path / 'q.yaml', np.zeros((27, 3)), seeds=[1, 'two'])
     assert not (tmp_path / 'q.yaml').exists()
 
 
@@ -211,9 +213,10 @@ def test_table_sources_tell_ours_from_another_nodes(tmp_path):
     save_q_table(ours, table())
     save_q_table(theirs, table(), node='driver')
     plain.write_text('learner:\n  ros__parameters:\n    seed: 1\n')
-    assert table_sources([plain, ours], '/learner') == (ours, [])
-    assert table_sources([theirs], '/learner') == (None, [(theirs, 'driver')])
-    assert table_sources([ours], '/r1/learner') == (None, [(ours, 'learner')])
+    source, others, section = table_sources([plain, ours], '/learner')
+    assert (source, others, len(section['q_table'])) == (ours, [], 81)
+    assert table_sources([theirs], '/learner') == (None, [(theirs, 'driver')], {})
+    assert table_sources([ours], '/r1/learner') == (None, [(ours, 'learner')], {})
 
 
 def test_an_enum_member_is_written_as_its_plain_value(tmp_path):
@@ -263,3 +266,46 @@ def test_a_save_path_is_held_by_one_process(tmp_path):
         holder.kill()
         holder.wait()
     hold_save_path(path).close()  # the lock went with its process
+
+
+def test_a_recipe_round_trips_and_the_file_checks_itself(tmp_path):
+    path = tmp_path / 'q.yaml'
+    q = np.arange(81.0).reshape(27, 3) / 7
+    recipe = {'sonar_preset': 'hc_sr04', 'sonar_hold_scans': 3, 'commit_turns': False,
+              'sonar_angles_deg': (45.0, 0.0, -45.0), 'map_path': None, 'gamma': 0.95}
+    save_q_table(path, q, recipe=recipe, fusion='fql', episodes=200, steps=35819)
+    loaded, meta = load_q_table(path)
+    assert np.array_equal(loaded, q)
+    assert meta == {'fusion': 'fql', 'episodes': 200, 'steps': 35819,
+                    'recipe': {'sonar_preset': 'hc_sr04', 'sonar_hold_scans': 3,
+                               'commit_turns': False, 'sonar_angles_deg': [45.0, 0.0, -45.0],
+                               'gamma': 0.95}}
+    text = path.read_text()
+    assert text.startswith('learner:\n  ros__parameters:\n    table_format: 2\n')
+    assert text.splitlines()[-1].startswith('    digest: ')
+
+
+def test_a_table_file_cut_anywhere_or_edited_is_refused(tmp_path):
+    path = tmp_path / 'q.yaml'
+    save_q_table(path, np.ones((27, 3)), recipe={'seed': 7}, fusion='fql', episodes=200,
+                 steps=35819)
+    text = path.read_text()
+    cuts = [text.index('steps: 35819') + len('steps: 358'), text.index('recipe:'),
+            text.index('seed: 7') + len('seed: '), len(text) - 5]
+    for cut in cuts:
+        path.write_text(text[:cut])
+        with pytest.raises(QTableError):
+            load_q_table(path)
+    path.write_text(text.replace('seed: 7', 'seed: 8'))
+    with pytest.raises(QTableError, match='the digest does not match'):
+        load_q_table(path)
+
+
+def test_a_table_without_a_format_still_loads(tmp_path):
+    path = tmp_path / 'old.yaml'
+    save_q_table(path, np.ones((27, 3)), fusion='fql', episodes=3, steps=30)
+    lines = [line for line in path.read_text().splitlines()
+             if not line.strip().startswith(('table_format', 'digest'))]
+    path.write_text('\n'.join(lines) + '\n')
+    q, meta = load_q_table(path)
+    assert q.shape == (27, 3) and 'recipe' not in meta and meta['steps'] == 30

@@ -1,0 +1,53 @@
+"""A table's recipe: the world and the input it was trained with, kept in the table file
+(fql_policy.qtable) under the names of the sim's and the learner's parameters.
+
+`evaluate --table` takes its world and input from it, and the learner warns when it runs
+a table in a world or with an input unlike the recipe's.
+"""
+
+import importlib.metadata
+
+from fql_sim.config import WorldConfig
+from fql_sim.motion import MOTION_SIZES
+from fql_sim.sonar import SONAR_EFFECTS
+
+# The sim's parameters that make the world a table learns in.
+WORLD_KEYS = ('sonar_preset', *(f for f, *_ in SONAR_EFFECTS), 'motion',
+              *(f for f, *_ in MOTION_SIZES), 'map_family', 'clusters', 'cluster_radius',
+              'density', 'new_map_on_reset', 'odom_stride_sd', 'odom_turn_sd_deg', 'odom_slip_m')
+# The learner's parameters that shape its input, and those of its learning.
+INPUT_KEYS = ('sonar_hold_scans', 'sonar_hold_below_m', 'sonar_contact_below_m',
+              'sonar_memory', 'memory_keep_m', 'memory_keep_scans', 'memory_sector_deg',
+              'memory_below_m', 'commit_turns')
+LEARNING_KEYS = ('fusion', 'alpha0', 'epsilon0', 'gamma', 'clock', 'active_threshold',
+                 'fuzzy_reward', 'collision_penalty', 'turn_cost', 'collision_distance',
+                 'steps_per_episode', 'seed')
+# What a table must find again where it runs. The memory, committed turns and the contact
+# rule are added on the robot to a table trained without them (docs/results.md, "Rooms").
+COMPARED = ('sonar_preset', 'motion', 'sonar_hold_scans', 'sonar_hold_below_m')
+# The CR-6 as the driver runs it: the world a table on the robot meets.
+ROBOT_WORLD = {'sonar_preset': 'hc_sr04', 'motion': 'continuous'}
+VERSION = importlib.metadata.version('fql_policy')
+
+
+def learner_recipe(settings, world=None):
+    """The recipe of a learner's table: its settings (an object with the learner's
+    parameters as attributes) and the world it learned in (the sim's parameters)."""
+    own = {k: getattr(settings, k) for k in INPUT_KEYS + LEARNING_KEYS}
+    return {**(world or {}), **own, 'version': VERSION}
+
+
+def world_recipe(config, sonar_preset, motion):
+    """The WORLD_KEYS of a WorldConfig, for tables that `train` writes."""
+    fields = {k: getattr(config, k) for k in WORLD_KEYS if hasattr(WorldConfig, k)}
+    return {**fields, 'sonar_preset': sonar_preset, 'motion': motion}
+
+
+def mismatches(recipe, actual, keys=COMPARED):
+    """[(key, the recipe's, actual)] where both have the key and they differ."""
+    return [(k, recipe[k], actual[k]) for k in keys
+            if k in recipe and k in actual and recipe[k] != actual[k]]
+
+
+def describe(pairs):
+    return ', '.join(f'{k} {table!r} (here {now!r})' for k, table, now in pairs)
