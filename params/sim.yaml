@@ -6,7 +6,8 @@
     rate_hz: 10.0             # realtime: steps per second on the latest command
     lockstep_timeout: 0.2     # s before an unanswered scan is published again
     seed: 0                   # seed of the random map and of the starts
-    field_of_view: 0.26       # rad, Range.field_of_view (a 15 degree cone)
+    # field_of_view: rad, Range.field_of_view; default: the preset's cone_deg, or 0.26 (an
+    # HC-SR04's 15 degrees) where the model casts one ray
     frame_id: map             # frame of the map and of ~/pose
     size: 40                  # cells per side of a random map
     cell_m: 0.1               # m per cell: 40 cells make a 4 m arena
@@ -24,8 +25,8 @@
     # The sonar model: a preset (fql_sim.sonar: ideal is the paper's, hc_sr04 the robot's),
     # whose effects each parameter below, when set, overrides. Default: the preset's value.
     sonar_preset: ideal
-    #   cone_deg      beam width, degrees; 0 casts one ray        ideal 0     hc_sr04 15
-    #   cone_rays     rays that sample the beam                   ideal 3     hc_sr04 5
+    #   cone_deg      beam width, degrees; 0 casts one ray        ideal 0     hc_sr04 30
+    #   cone_rays     rays that sample the beam                   ideal 3     hc_sr04 9
     #   specular_deg  no echo off a flat face met past this       ideal 90    hc_sr04 30
     #   min_range_m   nearer: -inf (too close)                    ideal 0.02  hc_sr04 0.02
     #   max_range_m   farther: +inf (no echo)                     ideal 2.5   hc_sr04 4.0
@@ -33,6 +34,7 @@
     #   dropout       probability that an echo is lost            ideal 0     hc_sr04 0.02
     #   crosstalk     probability of a spurious short reading     ideal 0     hc_sr04 0.01
     #   quantum_m     readings rounded to this, m                 ideal 0     hc_sr04 0.01
+    #   contact_loss  at contact the front hears nothing (+inf)   ideal 0     hc_sr04 0.5
     # Motion (fql_sim.motion): grid is the paper's, continuous the gait's. Its sizes,
     # when set, override the mode's:
     motion: grid

@@ -32,7 +32,7 @@ def test_sonar_topics_types_units_frames_qos_and_shared_stamps(launch, probe):
         m = got[topic][0]
         assert m.header.frame_id == f'sonar_{frame}_link'
         assert m.radiation_type == Range.ULTRASOUND
-        assert m.field_of_view == pytest.approx(0.26)
+        assert m.field_of_view == pytest.approx(0.26)  # one ray: the HC-SR04's 15 degrees
         assert (m.min_range, m.max_range) == pytest.approx((0.02, 2.5))
         assert all(m.min_range <= r.range <= m.max_range or math.isinf(r.range)
                    for r in got[topic])
@@ -234,3 +234,10 @@ def test_a_slow_first_decision_does_not_change_what_the_learner_learns(launch, t
     (q_warm, warm), (q_cold, cold) = tables
     assert cold['steps'] == warm['steps'] > 100
     np.testing.assert_array_equal(q_cold, q_warm)
+
+
+def test_the_range_field_of_view_is_the_modelled_cone(launch, probe):
+    launch('fql_sim', 'sim', *SIM, '-p', 'mode:=realtime', '-p', 'sonar_preset:=hc_sr04')
+    got = probe.collect(Range, SONAR_TOPICS[1], SONAR_QOS)
+    wait_for(lambda: got, what='a Range message')
+    assert got[0].field_of_view == pytest.approx(math.radians(30.0))

@@ -42,8 +42,8 @@ def test_console_scripts_land_where_ros2_run_looks(package):
 
 # fql_sonar is ROS-free but for its glue subpackage fql_sonar.ros; every other module is
 # found, not listed, so a new one is guarded too.
-CORE = ['fql_sim.world', 'fql_sim.batched', 'fql_policy.agent', 'fql_policy.kernels',
-        'fql_policy.fuzzify', 'fql_policy.online', 'fql_policy.qtable',
+CORE = ['fql_sim.world', 'fql_sim.batched', 'fql_policy.agent', 'fql_policy.agent_kernels',
+        'fql_policy.fuzzify', 'fql_policy.online', 'fql_policy.qtable', 'fql_policy.recipe',
         'fql_policy.experiments', 'cr6_driver.ssc32', 'cr6_driver.sonar_line', 'cr6_driver.gait',
         'cr6_driver.emulator']
 
@@ -73,3 +73,17 @@ def test_every_committed_symlink_stays_inside_the_repository():
         assert not os.path.isabs(target), f'{link} points to the absolute path {target}'
         resolved = link.resolve()
         assert resolved.is_relative_to(ROOT) and resolved.exists(), f'{link} -> {target}'
+
+
+def test_the_sim_params_file_documents_each_sonar_preset_as_the_code_has_it():
+    from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS
+
+    rows = {}
+    for line in (ROOT / 'params' / 'sim.yaml').read_text().splitlines():
+        words = line.split()
+        if len(words) > 4 and words[0] == '#' and words[-4:-3] == ['ideal']:
+            rows[words[1]] = {'ideal': float(words[-3]), 'hc_sr04': float(words[-1])}
+    assert set(rows) == {f for f, *_ in SONAR_EFFECTS}
+    for effect, values in rows.items():
+        for name, value in values.items():
+            assert value == SONAR_PRESETS[name][effect], (effect, name)

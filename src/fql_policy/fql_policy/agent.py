@@ -18,7 +18,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fql_policy import kernels
+from fql_policy import agent_kernels
 from fql_policy.draws import draw_into
 from fql_sonar.fuzzy import ACTIVE_THRESHOLD, N_STATES
 
@@ -97,7 +97,7 @@ class BatchedAgent:
 
     def _schedule(self, base):
         out = np.empty(self.n)
-        kernels.rates(base, self.t, out)
+        agent_kernels.rates(base, self.t, out)
         return out
 
     @property
@@ -118,10 +118,10 @@ class BatchedAgent:
         if fusion == FQL:
             actions = np.empty(self.n, dtype=np.int64)
             local = np.empty((self.n, N_STATES), dtype=np.int64)
-            kernels.explore_fql(self.q, phi, eps0, self.t, *self.draws(), actions, local)
+            agent_kernels.explore_fql(self.q, phi, eps0, self.t, *self.draws(), actions, local)
             return actions, local
         actions, _ = greedy_actions(fusion, self.q, phi)
-        kernels.explore_flip(eps0, self.t, *self.draws(), actions)
+        agent_kernels.explore_flip(eps0, self.t, *self.draws(), actions)
         return actions, None
 
     def draw_arrays(self):
@@ -161,15 +161,15 @@ def greedy_actions(fusion, q, phi):
     actions = np.empty(len(phi), dtype=np.int64)
     if fusion == FQL:
         local = np.empty((len(phi), N_STATES), dtype=np.int64)
-        kernels.greedy_fql(q, phi, actions, local)
+        agent_kernels.greedy_fql(q, phi, actions, local)
         return actions, local
-    greedy = kernels.greedy_crisp if fusion == CRISP else kernels.greedy_paper
+    greedy = agent_kernels.greedy_crisp if fusion == CRISP else agent_kernels.greedy_paper
     greedy(q, phi, actions)
     return actions, None
 
 
-_UPDATE = {Fusion.PAPER: kernels.update_paper, Fusion.FQL: kernels.update_fql,
-           Fusion.CRISP: kernels.update_crisp}
+_UPDATE = {Fusion.PAPER: agent_kernels.update_paper, Fusion.FQL: agent_kernels.update_fql,
+           Fusion.CRISP: agent_kernels.update_crisp}
 
 
 def _first(name, kind):

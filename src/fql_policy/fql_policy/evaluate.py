@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from fql_policy.agent import FUSIONS, Fusion
+from fql_policy.agent_kernels import FUSION_CODES, grid_greedy_step
 from fql_policy.animate import animate, record
 from fql_policy.cli import (
     add_world_options,
@@ -29,7 +30,6 @@ from fql_policy.cli import (
 )
 from fql_policy.fuzzify import PosePhi
 from fql_policy.fuzzify import phi as fuzzify
-from fql_policy.kernels import FUSION_CODES, grid_greedy_step
 from fql_policy.plots import plot_trajectory
 from fql_policy.policies import BASELINES, Greedy, committed
 from fql_policy.qtable import load_q_table

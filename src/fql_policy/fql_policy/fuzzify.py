@@ -3,9 +3,9 @@
 import numpy as np
 
 from fql_sim.batched import grown
-from fql_sonar import fuzzy, kernels
+from fql_sonar import fuzzy, fuzzy_kernels
 from fql_sonar.fuzzy import ACTIVE_THRESHOLD
-from fql_sonar.kernels import fuzzy_memberships
+from fql_sonar.fuzzy_kernels import fuzzy_memberships
 from fql_sonar.ranges import MAX_RANGE_M, MIN_RANGE_M
 
 
@@ -23,9 +23,9 @@ def phi(obs_m, min_range_m=MIN_RANGE_M, max_range_m=MAX_RANGE_M, threshold=ACTIV
 
 
 def phi_of(mu, threshold=ACTIVE_THRESHOLD):
-    """`phi` of memberships mu (N, 3, 3) from `kernels.fuzzy_memberships`: (N, 27)."""
+    """`phi` of memberships mu (N, 3, 3) from `fuzzy_kernels.fuzzy_memberships`: (N, 27)."""
     out = np.empty((len(mu), fuzzy.N_STATES))
-    if not kernels.activations(mu, threshold, out):
+    if not fuzzy_kernels.activations(mu, threshold, out):
         raise ValueError('activations have a zero or NaN total: invalid scan')
     return out
 
@@ -36,14 +36,14 @@ def distinct_phi(obs_m, min_range_m, max_range_m, threshold=ACTIVE_THRESHOLD):
     of phi(obs_m). A table of every pose's phi would be most of a learning run's memory
     (44 MB for 16 maps, where the distinct scans take 5.5 MB), and its first touch, on
     this machine, a third of a second."""
-    readings, which = kernels.distinct(obs_m)
+    readings, which = fuzzy_kernels.distinct(obs_m)
     if len(readings) >= 2**21:  # a scan's key, three reading numbers, must fit in 63 bits
         raise ValueError(f'{len(readings)} distinct readings: too many to key by scan')
-    mu, valid = kernels.reading_memberships(readings[None], min_range_m, max_range_m)
+    mu, valid = fuzzy_kernels.reading_memberships(readings[None], min_range_m, max_range_m)
     if not valid:
         raise ValueError('invalid scan (NaN reading) among the poses')
     which = which.reshape(-1, 3)
-    firsts, index = kernels.distinct_keys((which[:, 0] * len(readings) + which[:, 1])
+    firsts, index = fuzzy_kernels.distinct_keys((which[:, 0] * len(readings) + which[:, 1])
                                           * len(readings) + which[:, 2])
     return phi_of(mu[0][which[firsts]], threshold), index
 

@@ -19,7 +19,7 @@ from fql_policy.agent import Agent, AgentConfig
 from fql_policy.fuzzify import phi_of
 from fql_policy.policies import CommitTurns
 from fql_sonar import Action
-from fql_sonar.kernels import fuzzy_memberships
+from fql_sonar.fuzzy_kernels import fuzzy_memberships
 from fql_sonar.reward import RewardConfig, reward_of, step_reward
 
 STATS_WINDOW = 20  # episodes behind the logged means

@@ -6,7 +6,7 @@ from concurrent.futures import ProcessPoolExecutor, as_completed
 
 import numpy as np
 
-from fql_policy import kernels
+from fql_policy import agent_kernels
 from fql_policy.agent import BATCHED_FUSIONS, Agent, BatchedAgent, probe
 from fql_policy.fuzzify import Fuzzifier, distinct_phi
 from fql_policy.fuzzify import phi as fuzzify
@@ -153,12 +153,12 @@ def learn_compiled(world, agent, curves, progress):
     scratch = (np.empty((n, N_STATES)), np.empty((n, N_STATES)), np.empty(n, dtype=np.int64),
                np.empty((n, N_STATES), dtype=np.int64), np.empty(n), np.empty(n, dtype=bool),
                np.empty(n, dtype=bool), np.empty((n, N_STATES)))
-    fusion = kernels.FUSION_CODES[cfg.fusion]
+    fusion = agent_kernels.FUSION_CODES[cfg.fusion]
     fewest = curves.done.min()
     while fewest < curves.episodes:
         if cfg.epsilon0 > 0:
             agent.draws(drawn)
-        ended = kernels.grid_learn_step(fusion, learning, worlds, tracks, scratch)
+        ended = agent_kernels.grid_learn_step(fusion, learning, worlds, tracks, scratch)
         if ended >= 0:
             fewest = ended
             progress(fewest, curves.episodes)

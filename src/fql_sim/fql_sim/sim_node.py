@@ -6,6 +6,7 @@ late learner never deadlocks it. realtime: step at `rate_hz` on the latest comma
 """
 
 import dataclasses
+import math
 from collections import deque
 
 import numpy as np
@@ -39,7 +40,6 @@ PARAMS = [
     Param('lockstep_timeout', 0.2, 'lockstep: seconds before an unanswered scan is resent',
           0.001, 60.0),
     Param('seed', 0, 'seed of the map and of the starts', 0, 2**31 - 1),
-    Param('field_of_view', messages.FIELD_OF_VIEW, 'Range.field_of_view in radians', 0.0, 3.14),
     Param('frame_id', 'map', 'frame of the map and the pose'),
     Param('size', WORLD.size, 'cells per side of a random map', 3, 1000),
     Param('cell_m', WORLD.cell_m, 'cell size in metres', 0.001, 10.0),
@@ -95,6 +95,10 @@ class SimNode(Node):
             raise ValueError(f'parameter {err.args[0]}') from None
         values.update(declare(self, preset_params(sonar, SONAR_EFFECTS)))
         values.update(declare(self, preset_params(moves, MOTION_SIZES)))
+        # What the Range says of its beam: the modelled cone, or the sensor's for one ray.
+        cone = math.radians(values['cone_deg']) or messages.FIELD_OF_VIEW
+        values.update(declare(self, [Param('field_of_view', cone, 'Range.field_of_view in '
+                                           'radians (default: the cone_deg)', 0.0, 3.14)]))
         world_values = {k: v for k, v in values.items() if k in WORLD_FIELDS}
         world_values['map_path'] = world_values['map_path'] or None
         world_values['sonar_angles_deg'] = tuple(world_values['sonar_angles_deg'])

@@ -5,9 +5,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fql_sonar import kernels
+from fql_sonar import fuzzy_kernels
 from fql_sonar.fuzzy import STATE_REWARDS
-from fql_sonar.kernels import fuzzy_memberships
+from fql_sonar.fuzzy_kernels import fuzzy_memberships
 
 
 @dataclass(frozen=True)
@@ -40,10 +40,10 @@ def cone_rewards(readings_m, cone_of, min_range_m, max_range_m):
     of (cone_of[k, 0], cone_of[k, 1], cone_of[k, 2]) of each row. The memberships are
     taken once for each distinct reading, however many scans share it: the 12800 cone
     readings of a map with the ideal sonar are some 60 values."""
-    values, index = kernels.distinct(readings_m)
-    mu, valid = kernels.reading_memberships(values[:, None], min_range_m, max_range_m)
+    values, index = fuzzy_kernels.distinct(readings_m)
+    mu, valid = fuzzy_kernels.reading_memberships(values[:, None], min_range_m, max_range_m)
     out = np.empty((len(readings_m), len(cone_of)))
-    if not (valid and kernels.cone_rewards(mu[:, 0], index.reshape(np.shape(readings_m)),
+    if not (valid and fuzzy_kernels.cone_rewards(mu[:, 0], index.reshape(np.shape(readings_m)),
                                            np.ascontiguousarray(cone_of), STATE_REWARDS,
                                            out)):
         raise ValueError('a scan of NaN readings, or one that activates no state')
@@ -51,9 +51,9 @@ def cone_rewards(readings_m, cone_of, min_range_m, max_range_m):
 
 
 def reward_of(mu):
-    """`sonar_reward` of memberships mu (N, 3, 3) from `kernels.fuzzy_memberships`: (N,)."""
+    """`sonar_reward` of memberships mu (N, 3, 3) from `fuzzy_kernels.fuzzy_memberships`: (N,)."""
     out = np.empty(len(mu))
-    if not kernels.rewards(mu, STATE_REWARDS, out):
+    if not fuzzy_kernels.rewards(mu, STATE_REWARDS, out):
         raise ValueError('activations have a zero total: invalid scan')
     return out
 

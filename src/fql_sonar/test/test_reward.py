@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from fql_sonar.fuzzy import fuzzy_reward
-from fql_sonar.kernels import distinct, sum_row
+from fql_sonar.fuzzy_kernels import distinct, sum_row
 from fql_sonar.ranges import to_centimetres
 from fql_sonar.reward import RewardConfig, cone_rewards, sonar_reward, step_reward
 

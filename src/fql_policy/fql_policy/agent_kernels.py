@@ -12,7 +12,7 @@ import numpy as np
 
 from fql_sim.batched import grid_move, restart_one
 from fql_sonar.actions import FORWARD_ID, LEFT_ID
-from fql_sonar.kernels import sum_row
+from fql_sonar.fuzzy_kernels import sum_row
 
 _jit = numba.njit(cache=True, nogil=True)
 _inline = numba.njit(cache=True, nogil=True, inline='always')
@@ -181,7 +181,7 @@ def update_crisp(q, phi, actions, reward, phi_next, terminated, gamma, alpha0, t
 # Python in between. The agents' fusion is a code (FUSION_CODES); the exploration draws
 # are the ones BatchedAgent.act would take.
 # numba's cache keys this file's kernels on this file alone: after changing
-# fql_sim.batched (grid_move, restart_one), fql_sim.pcg64 or fql_sonar.kernels, change
+# fql_sim.batched (grid_move, restart_one), fql_sim.pcg64 or fql_sonar.fuzzy_kernels, change
 # this file too (or clear __pycache__), or the cached step keeps the old code.
 
 FUSION_CODES = {'paper': 0, 'fql': 1, 'crisp': 2, 'paper_probe': 0}  # probes act as paper
