@@ -6,6 +6,7 @@ script=$(basename "$0")
 declare -A opts=() flags=() names=()
 children=()
 recorder=
+timer=
 extra=()
 
 usage() { sed -n '2,/^set -/{/^#/s/^# \{0,1\}//p}' "$0"; }
@@ -89,7 +90,7 @@ wait_any() {  # for nodes that should run until Ctrl-C: any exit is a failure
 }
 
 run_for() {  # run_for SECONDS: the children run that long; one that ends sooner failed
-  local pid rc=0 timer
+  local pid rc=0
   sleep "$1" &
   timer=$!
   wait -n -p pid "${children[@]}" "$timer" || rc=$?
@@ -104,6 +105,8 @@ stop_children() {
   for pid in "${children[@]}"; do [[ $pid == "$recorder" ]] || others+=("$pid"); done
   stop_pids "${others[@]}"
   [[ -n $recorder ]] && stop_pids "$recorder"
+  # run_for's timer too: a signal to this script alone must not wait out its sleep.
+  [[ -n $timer ]] && kill "$timer" 2>/dev/null || true
   wait 2>/dev/null || true
   children=()
 }

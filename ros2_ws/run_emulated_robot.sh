@@ -25,7 +25,7 @@ else
 fi
 
 link=$(mktemp -u /tmp/cr6-emulator.XXXXXX)
-start emulator "$(exe cr6_driver emulator)" --link "$link" \
+start emulator "$(exe fql_sim emulator)" --link "$link" \
   --map-family "${opts[--map-family]}" "${extra[@]}"
 for _ in $(seq 50); do [[ -e $link ]] && break; sleep 0.1; done
 [[ -e $link ]] || { echo "$script: the emulator made no pty" >&2; exit 1; }

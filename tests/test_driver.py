@@ -27,7 +27,7 @@ CAL = load_calibration(PARAMS / 'cr6_calibration.yaml')
 
 def emulator(launch, tmp_path, *flags):
     link = tmp_path / 'cr6'
-    proc = launch.plain('cr6_driver', 'emulator', '--link', link, *flags)
+    proc = launch.plain('fql_sim', 'emulator', '--link', link, *flags)
     wait_for(link.exists, what='the emulator pty')
     return proc, link
 

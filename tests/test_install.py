@@ -32,10 +32,10 @@ def test_driver_and_emulator_run_from_another_folder_with_their_defaults(
         plain_install, tmp_path, probe):
     link = tmp_path / 'cr6'
     procs = []
-    for name, exe, args in (('emulator', 'emulator', ['--link', link]),
-                            ('driver', 'driver', ['--ros-args', '-p', f'port:={link}'])):
+    for name, package, args in (('emulator', 'fql_sim', ['--link', link]),
+                                ('driver', 'cr6_driver', ['--ros-args', '-p', f'port:={link}'])):
         cmd = (f'cd / && source {plain_install}/setup.bash && '
-               f'exec {plain_install}/cr6_driver/lib/cr6_driver/{exe} '
+               f'exec {plain_install}/{package}/lib/{package}/{name} '
                + ' '.join(map(str, args)))
         procs.append(Proc(['bash', '-c', cmd], tmp_path / f'{name}.log'))
         if name == 'emulator':
@@ -52,7 +52,7 @@ def test_driver_and_emulator_run_from_another_folder_with_their_defaults(
 
 
 @pytest.mark.parametrize('package, name', [('fql_sim', 'live_view'),
-                                           ('cr6_driver', 'sonar_stats'),
+                                           ('fql_sim', 'sonar_stats'),
                                            ('fql_policy', 'table_search')])
 def test_the_tools_run_from_another_folder(plain_install, package, name):
     cmd = (f'cd / && source {plain_install}/setup.bash && '

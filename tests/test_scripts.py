@@ -1,9 +1,11 @@
 """The start scripts as a user runs them: failures named, usage on bad options, clean stops."""
 
+import signal
 import subprocess
+import time
 
 import pytest
-from helpers import ROOT
+from helpers import ROOT, wait_for
 
 pytestmark = pytest.mark.ros
 WS = ROOT / 'ros2_ws'
@@ -52,6 +54,21 @@ def test_the_emulated_robot_stops_cleanly():
     for bad in ('Killed', 'Failed to publish', 'Traceback', 'closed by the other end',
                 'ignored SIG', '[ERROR]'):
         assert bad not in text
+
+
+def test_a_signal_to_the_script_alone_stops_it_without_waiting_out_its_time(tmp_path):
+    # A supervisor signals the script's PID, not its process group (as a terminal's
+    # Ctrl-C does): its run_for timer, an hour's sleep, must not hold it.
+    log = tmp_path / 'run.log'
+    with log.open('w') as f:
+        run = subprocess.Popen(['bash', str(WS / 'run_emulated_robot.sh'), '--seconds', '3600'],
+                               stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        wait_for(lambda: '[learner]' in log.read_text(), 60, 'the learner started')
+        started = time.monotonic()
+        run.send_signal(signal.SIGTERM)
+        assert run.wait(60) != 0
+    assert time.monotonic() - started < 30, log.read_text()
+    assert '[emulator] contacts ' in log.read_text()
 
 
 def test_an_emulated_robot_stopped_at_once_stops_at_once():

@@ -23,6 +23,13 @@ def test_colcon_sees_four_ament_python_packages():
     assert [(r[0], r[2]) for r in rows] == [(p, '(ros.ament_python)') for p in PACKAGES]
 
 
+def test_the_driver_builds_without_the_simulator():
+    out = subprocess.run(['colcon', 'list', '--names-only', '--base-paths', '../src',
+                          '--packages-up-to', 'cr6_driver'],
+                         cwd=WS, check=True, capture_output=True, text=True).stdout
+    assert sorted(out.split()) == ['cr6_driver', 'fql_sonar']
+
+
 @pytest.mark.parametrize('package', PACKAGES)
 def test_package_is_in_the_ament_index(package):
     assert Path(get_package_prefix(package)) == WS / 'install' / package
@@ -45,7 +52,7 @@ def test_console_scripts_land_where_ros2_run_looks(package):
 CORE = ['fql_sim.world', 'fql_sim.batched', 'fql_policy.agent', 'fql_policy.agent_kernels',
         'fql_policy.fuzzify', 'fql_policy.online', 'fql_policy.qtable', 'fql_policy.recipe',
         'fql_policy.experiments', 'cr6_driver.ssc32', 'cr6_driver.sonar_line', 'cr6_driver.gait',
-        'cr6_driver.emulator']
+        'fql_sim.emulator']
 
 
 def test_the_core_imports_no_rclpy():

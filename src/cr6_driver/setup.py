@@ -18,13 +18,11 @@ setup(
     zip_safe=True,
     maintainer='FQL hexapod maintainers',
     maintainer_email='maintainers@fql-hexapod.org',
-    description='CR-6 hexapod driver: SSC-32, tripod gait, sonar protocol, emulator.',
+    description='CR-6 hexapod driver: SSC-32, tripod gait, sonar protocol, odometry.',
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
             'driver = cr6_driver.driver_node:main',
-            'emulator = cr6_driver.emulator:main',
-            'sonar_stats = cr6_driver.sonar_stats:main',
         ],
     },
 )

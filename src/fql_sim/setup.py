@@ -21,6 +21,8 @@ setup(
         'console_scripts': [
             'sim = fql_sim.sim_node:main',
             'live_view = fql_sim.live_view:main',
+            'emulator = fql_sim.emulator:main',
+            'sonar_stats = fql_sim.sonar_stats:main',
         ],
     },
 )

@@ -29,7 +29,7 @@ HANGUP_AFTER, HANGUP_FOR = 6.0, 2.0
 
 def main():
     link = Path(tempfile.mkdtemp()) / 'cr6'
-    emu = subprocess.Popen([exe('cr6_driver', 'emulator'), '--link', str(link),
+    emu = subprocess.Popen([exe('fql_sim', 'emulator'), '--link', str(link),
                             '--hangup-after', str(HANGUP_AFTER), '--hangup-for',
                             str(HANGUP_FOR)], stdout=subprocess.DEVNULL)
     while not link.exists():

@@ -14,6 +14,7 @@ import collections
 import os
 import random
 import re
+import signal
 import subprocess
 import sys
 import tempfile
@@ -21,9 +22,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+from rclpy.executors import ExternalShutdownException
 
 ROOT = Path(__file__).resolve().parents[2]
-EXES = {'emulator': b'/cr6_driver/emulator', 'driver': b'/cr6_driver/driver',
+EXES = {'emulator': b'/fql_sim/emulator', 'driver': b'/cr6_driver/driver',
         'learner': b'/fql_policy/learner'}
 NODES = tuple(EXES)
 LEVELS = {0: 'OK', 1: 'WARN', 2: 'ERROR', 3: 'STALE'}
@@ -167,16 +169,14 @@ def main(argv=None):
                 ['bash', str(ROOT / 'ros2_ws' / 'run_emulated_robot.sh'), '--seconds',
                  str(seconds), '--map-family', args.map_family, '--log-every', '1'],
                 stdout=log, stderr=subprocess.STDOUT)
-            start = time.monotonic()
-            while script.poll() is None:
-                diag.spin_for(args.every)
-                elapsed = time.monotonic() - start
-                if elapsed >= args.warmup:
-                    for name, pid in node_pids(script.pid).items():
-                        samples[name].append((elapsed, rss_mb(pid)))
-                if int(elapsed) % 300 < args.every:
-                    print(f'[walk] {elapsed:5.0f} s of {seconds}', flush=True)
-        if script.returncode:
+            start, stopped = time.monotonic(), False
+            try:
+                walk(script, diag, samples, args, start, seconds)
+            except (KeyboardInterrupt, ExternalShutdownException):  # Ctrl-C: report
+                script.send_signal(signal.SIGTERM)
+                script.wait(60)
+                stopped = True
+        if script.returncode and not stopped:
             sys.exit(f'bench_walk: run_emulated_robot.sh failed ({script.returncode}); '
                      f'see {log_path}')
     finally:
@@ -185,6 +185,17 @@ def main(argv=None):
         diag.close()
     print(f'log: {log_path}')
     report(log_path.read_text(), samples, diag, args)
+
+
+def walk(script, diag, samples, args, start, seconds):
+    while script.poll() is None:
+        diag.spin_for(args.every)
+        elapsed = time.monotonic() - start
+        if elapsed >= args.warmup:
+            for name, pid in node_pids(script.pid).items():
+                samples[name].append((elapsed, rss_mb(pid)))
+        if int(elapsed) % 300 < args.every:
+            print(f'[walk] {elapsed:5.0f} s of {seconds}', flush=True)
 
 
 if __name__ == '__main__':

@@ -2,7 +2,7 @@
 
 import argparse
 
-from fql_sim.config import WorldConfig
+from fql_sim.config import PAPER_WORLD, WorldConfig
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.rooms import MAP_FAMILIES
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
@@ -34,9 +34,9 @@ def add_world_options(parser):
                    help='draw a new random map at every reset')
     for title, name, presets, default, text, options in (
             ('sonar (fql_sim.sonar: presets and the literature behind them)', '--sonar-preset',
-             SONAR_PRESETS, 'ideal', "the sonar model (default %(default)s: the paper's); "
+             SONAR_PRESETS, PAPER_WORLD[0], "the sonar model (default %(default)s: the paper's); "
              'the options below change one effect of it', SONAR_OPTIONS),
-            ('motion (fql_sim.motion)', '--motion', MOTIONS, 'grid',
+            ('motion (fql_sim.motion)', '--motion', MOTIONS, PAPER_WORLD[1],
              "grid: the paper's 45 degree grid; continuous: the gait's 4 cm strides and 15 "
              'degree turns (default %(default)s)', MOTION_OPTIONS)):
         group = parser.add_argument_group(title)
@@ -44,8 +44,9 @@ def add_world_options(parser):
         for option, field, kind, help_text in options:  # None: the preset's value
             group.add_argument(option, dest=field, type=kind, default=None, help=help_text)
     f = parser.add_argument_group('sonar filter on the agent\'s input (fql_sonar.sonar_filter)')
-    f.add_argument('--hold-scans', type=int, default=0,
-                   help='hold the last near reading over this many lost echoes (0: no filter)')
+    f.add_argument('--hold-scans', type=int, default=FilterConfig.hold_scans,
+                   help='hold the last near reading over this many lost echoes (0: no filter; '
+                   'default %(default)s)')
     f.add_argument('--hold-below', type=float, default=FilterConfig.hold_below_m,
                    help='m: only readings nearer than this are held (default %(default)s)')
     f.add_argument('--contact-below', type=float, default=FilterConfig.contact_below_m,

@@ -42,6 +42,8 @@ from fql_sonar.fuzzy import N_STATES
 from fql_sonar.sonar_filter import SonarFilter
 
 EVAL_SEED = 10_000  # training uses small seeds; these maps are unseen
+EVAL_STEPS = 500  # an evaluation episode: five of the paper's training episodes
+LONG_EVAL_STEPS = 1000  # the robot's targets: 40 m of walking, time to find a wall
 
 
 def parse_args(argv=None):
@@ -52,7 +54,7 @@ def parse_args(argv=None):
     who.add_argument('--baseline', choices=sorted(BASELINES))
     p.add_argument('--fusion', choices=FUSIONS, help="fusion to act with (default: the file's)")
     p.add_argument('--episodes', type=positive_int, default=200)
-    p.add_argument('--steps-per-episode', type=positive_int, default=500)
+    p.add_argument('--steps-per-episode', type=positive_int, default=EVAL_STEPS)
     p.add_argument('--seed', type=int, default=EVAL_SEED)
     p.add_argument('--commit-turns', action=argparse.BooleanOptionalAction, default=False,
                    help='no turn reverses the last one before a forward step, as the learner '

@@ -21,7 +21,7 @@ import numpy as np
 from fql_policy import plots
 from fql_policy.agent import AgentConfig, Fusion
 from fql_policy.cli import positive_int
-from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
+from fql_policy.evaluate import EVAL_SEED, EVAL_STEPS, LONG_EVAL_STEPS, run_episodes, summarise
 from fql_policy.policies import BASELINES, Greedy
 from fql_policy.qtable import QTableError
 from fql_policy.robustness import robustness
@@ -81,7 +81,7 @@ def fig8(args, run):
 
 def fig6(args, run):
     q = run.default_table()
-    cfg = WorldConfig(steps_per_episode=500)
+    cfg = WorldConfig(steps_per_episode=EVAL_STEPS)
     seed = EVAL_SEED + 500  # a map no table was trained on
     world_map = make_map(cfg, np.random.default_rng(seed))
     result, path = run_episodes(Greedy(q, Fusion.FQL), cfg, [seed],
@@ -119,7 +119,7 @@ METRICS = ('survival_rate', 'mean_steps_before_collision', 'forward_fraction',
            'mean_cells_visited')
 
 
-def baselines(args, run, maps_per_density=20, steps_per_episode=500):
+def baselines(args, run, maps_per_density=20, steps_per_episode=EVAL_STEPS):
     seeds = list(range(args.seeds))
     eval_cfgs = {d: WorldConfig(clusters=c, steps_per_episode=steps_per_episode)
                  for d, c in DENSITIES.items()}
@@ -200,7 +200,7 @@ def parse_args(argv=None):
     p.add_argument('--out', type=Path, default=Path('results'))
     p.add_argument('--eval-episodes', type=positive_int, default=100,
                    help='robustness: unseen maps per condition (default %(default)s)')
-    p.add_argument('--eval-steps', type=positive_int, default=1000,
+    p.add_argument('--eval-steps', type=positive_int, default=LONG_EVAL_STEPS,
                    help='robustness: steps of each of those episodes (default %(default)s)')
     p.add_argument('--params', type=Path,
                    help='robustness: a folder with the shipped q_table.yaml and '

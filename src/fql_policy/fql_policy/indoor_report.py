@@ -21,15 +21,13 @@ import numpy as np
 import yaml
 
 from fql_policy.agent import AgentConfig
-from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
+from fql_policy.evaluate import EVAL_SEED, LONG_EVAL_STEPS, run_episodes, summarise
 from fql_policy.policies import BASELINES, Greedy, committed
 from fql_policy.qtable import load_q_table
 from fql_policy.runs import band, in_parallel, learn, quiet
-from fql_sim.config import WorldConfig
-from fql_sim.motion import motion
-from fql_sim.sonar import preset
+from fql_sim.config import ROBOT_WORLD, make_world
 from fql_sonar.reward import RewardConfig
-from fql_sonar.sonar_filter import FilterConfig
+from fql_sonar.sonar_filter import ROBOT_FILTER, FilterConfig
 from fql_sonar.sonar_memory import MemoryConfig
 
 PARAMS = Path('params')  # the README's commands run from the repository's root
@@ -40,7 +38,6 @@ FAMILIES = [
     *((f, {'map_family': f}, 100) for f in ('rooms', 'corridors', 'pillars', 'furniture',
                                               'slanted')),
 ]
-ROBOT_FILTER = FilterConfig(hold_scans=3, hold_below_m=1.0, contact_below_m=0.1)
 MODES = {'plain': (None, None, False), 'alone': (ROBOT_FILTER, MemoryConfig(), False),
          'robot': (ROBOT_FILTER, MemoryConfig(), True)}
 METRICS = ('survival_rate', 'mean_steps_before_collision', 'forward_fraction')
@@ -50,7 +47,7 @@ def recipe(path):
     """The world and agent the main job trains in, from train_robot.yaml's learner keys."""
     doc = yaml.safe_load(Path(path).read_text())
     learner = doc['/**/learner']['ros__parameters']
-    world = WorldConfig(**preset('hc_sr04'), **motion('continuous'),
+    world = make_world(*ROBOT_WORLD,
                         steps_per_episode=learner['steps_per_episode'],
                         reward=RewardConfig(collision_penalty=learner['collision_penalty'],
                                             turn_cost=learner['turn_cost']))
@@ -66,7 +63,7 @@ def train_tables(seeds, episodes, recipe_path):
 def evaluate(policy_of, tables, extra, episodes, mode, groups=5):
     """Summaries: one per table, or one per group of episodes for a single policy."""
     filt, memory, commit = MODES[mode]
-    cfg = WorldConfig(**preset('hc_sr04'), **motion('continuous'), steps_per_episode=1000,
+    cfg = make_world(*ROBOT_WORLD, steps_per_episode=LONG_EVAL_STEPS,
                       **extra)
     seeds = [EVAL_SEED + 7000 + k for k in range(episodes)]
     out = []

@@ -53,7 +53,7 @@ STATS_LABELS = ('episodes', 'mean_reward', 'collision_rate', 'mean_steps', 'step
 AGENT = AgentConfig()
 ONLINE = OnlineConfig()
 REWARD = RewardConfig()
-FILTER = FilterConfig(hold_scans=0)  # the sim's ideal sonar loses no echo
+FILTER = FilterConfig()
 MEMORY = MemoryConfig()
 # A resent scan this soon after our answer crossed it: not lost. Half the sim's
 # lockstep_timeout, which is the soonest a resend of a lost answer comes.
@@ -375,9 +375,13 @@ class LearnerNode(Node):
         heard = [m.range for m in scan]
         live = self.filter(heard, walked)
         ranges = self.memory([live], [self.pose_now()], [heard])[0] if self.memory else live
+        contacts = self.learner.contacts
         decision = self.learner.on_scan(ranges.tolist(), [m.min_range for m in scan],
                                         [m.max_range for m in scan], self.can_reset_lately(),
                                         live.tolist())
+        if self.learner.contacts > contacts:
+            self.get_logger().info(f'contact {self.learner.contacts}: the sonars heard '
+                                   f'{heard}, the filter gave {live.tolist()}')
         if decision.event == Event.INVALID:
             self.get_logger().warning(f'invalid scan {ranges.tolist()}: stopping, not learning',
                                       throttle_duration_sec=2.0)

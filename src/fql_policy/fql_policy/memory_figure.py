@@ -20,12 +20,10 @@ from fql_policy.policies import Greedy, committed  # noqa: E402
 from fql_policy.qtable import load_q_table  # noqa: E402
 from fql_policy.remembered import Remembered  # noqa: E402
 from fql_sim.batched import BatchedGridWorld  # noqa: E402
-from fql_sim.config import WorldConfig  # noqa: E402
-from fql_sim.motion import motion  # noqa: E402
+from fql_sim.config import ROBOT_WORLD, make_world  # noqa: E402
 from fql_sim.rooms import MAP_FAMILIES  # noqa: E402
-from fql_sim.sonar import preset  # noqa: E402
 from fql_sonar.actions import FORWARD  # noqa: E402
-from fql_sonar.sonar_filter import FilterConfig, SonarFilter  # noqa: E402
+from fql_sonar.sonar_filter import ROBOT_FILTER, SonarFilter  # noqa: E402
 from fql_sonar.sonar_memory import MemoryConfig  # noqa: E402
 
 PARAMS = Path('params')  # the README's commands run from the repository's root
@@ -36,11 +34,11 @@ def record(table, family, seed, steps):
     (R, 2) in the odom frame at the end, and the map's grid."""
     q, meta = load_q_table(table)
     policy = committed(Greedy(q, meta.get('fusion', 'fql')))
-    cfg = WorldConfig(**preset('hc_sr04'), **motion('continuous'), map_family=family,
+    cfg = make_world(*ROBOT_WORLD, map_family=family,
                       steps_per_episode=steps)
     world = BatchedGridWorld(cfg, [seed])
     obs = world.reset()
-    held = SonarFilter(FilterConfig(hold_scans=3, contact_below_m=0.1), (1, 3))
+    held = SonarFilter(ROBOT_FILTER, (1, 3))
     remembered = Remembered(world, [seed], MemoryConfig())
     angles = np.radians(cfg.sonar_angles_deg)
     path, echoes, walked = [], [], np.zeros(1, dtype=bool)

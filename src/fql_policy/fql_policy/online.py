@@ -18,6 +18,7 @@ import numpy as np
 from fql_policy.agent import Agent, AgentConfig
 from fql_policy.fuzzify import phi_of
 from fql_policy.policies import CommitTurns
+from fql_sim.config import WorldConfig
 from fql_sonar import Action
 from fql_sonar.fuzzy_kernels import fuzzy_memberships
 from fql_sonar.reward import RewardConfig, reward_of, step_reward
@@ -32,7 +33,7 @@ class OnlineConfig:
     reward: RewardConfig = field(default_factory=RewardConfig)
     collision_distance: float = 0.02  # m: a reading below this is contact
     clear_distance: float = 0.15  # m: recovery ends when every reading is above this
-    steps_per_episode: int = 100
+    steps_per_episode: int = WorldConfig.steps_per_episode
     commit_turns: bool = False  # running a table: policies.CommitTurns (learning: ignored)
 
     def __post_init__(self):
@@ -98,7 +99,8 @@ class OnlineLearner:
         mu, _ = fuzzy_memberships(ranges, min_range_m, max_range_m)  # for phi and the reward
         phi = phi_of(mu, cfg.agent.active_threshold)[0]
         nearest = min(max(r, 0.0) for r in live)  # -inf: too close, so 0
-        collided = nearest < cfg.collision_distance
+        # At Range's float32: 2 cm, a sonar's least reading, arrives as 0.0199999995 m.
+        collided = np.float32(nearest) < np.float32(cfg.collision_distance)
         if self.recovering:
             if nearest <= cfg.clear_distance:
                 return Decision(_away(ranges), Event.RECOVERING)

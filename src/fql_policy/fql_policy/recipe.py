@@ -7,6 +7,7 @@ a table in a world or with an input unlike the recipe's.
 
 import importlib.metadata
 
+from fql_sim import config
 from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTION_SIZES
 from fql_sim.sonar import SONAR_EFFECTS
@@ -26,7 +27,7 @@ LEARNING_KEYS = ('fusion', 'alpha0', 'epsilon0', 'gamma', 'clock', 'active_thres
 # rule are added on the robot to a table trained without them (docs/results.md, "Rooms").
 COMPARED = ('sonar_preset', 'motion', 'sonar_hold_scans', 'sonar_hold_below_m')
 # The CR-6 as the driver runs it: the world a table on the robot meets.
-ROBOT_WORLD = {'sonar_preset': 'hc_sr04', 'motion': 'continuous'}
+ROBOT_WORLD = dict(zip(('sonar_preset', 'motion'), config.ROBOT_WORLD, strict=True))
 VERSION = importlib.metadata.version('fql_policy')
 
 

@@ -24,9 +24,8 @@ from fql_sim.config import WorldConfig
 from fql_sim.motion import motion
 from fql_sim.sonar import preset
 from fql_sonar.reward import RewardConfig
-from fql_sonar.sonar_filter import FilterConfig
+from fql_sonar.sonar_filter import ROBOT_FILTER
 
-ROBOT_FILTER = FilterConfig(hold_scans=3, hold_below_m=1.0, contact_below_m=0.1)
 ROBOT_RECIPE = dict(reward=RewardConfig(collision_penalty=-500.0, turn_cost=3.0),
                     steps_per_episode=200)
 ROBOT_AGENT = dict(gamma=0.95)

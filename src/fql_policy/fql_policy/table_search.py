@@ -20,7 +20,7 @@ import numpy as np
 
 from fql_policy.agent import Fusion
 from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
-from fql_policy.evaluate import run_episodes, summarise
+from fql_policy.evaluate import LONG_EVAL_STEPS, run_episodes, summarise
 from fql_policy.policies import HAND_RULES, Greedy
 from fql_policy.qtable import save_q_table
 from fql_sonar import Action
@@ -71,7 +71,7 @@ def main(argv=None):
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--out', required=True, help='the Q-table file to write')
     p.add_argument('--episodes', type=positive_int, default=192, help='search maps')
-    p.add_argument('--steps-per-episode', type=positive_int, default=1000)
+    p.add_argument('--steps-per-episode', type=positive_int, default=LONG_EVAL_STEPS)
     p.add_argument('--min-forward', type=float, default=0.5)
     p.add_argument('--forward-weight', type=float, default=2.0)
     p.add_argument('--sweeps', type=positive_int, default=3)

@@ -18,6 +18,7 @@ from fql_policy.cli import add_world_options, filter_config, positive_int, world
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.qtable import save_q_table
 from fql_policy.recipe import VERSION, world_recipe
+from fql_sim.config import WorldConfig
 from fql_sim.world import GridWorld
 from fql_sonar import Action
 from fql_sonar.reward import RewardConfig
@@ -31,7 +32,8 @@ def parse_args(argv=None):
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--fusion', choices=FUSIONS, default=AgentConfig.fusion)
     p.add_argument('--episodes', type=positive_int, default=400)
-    p.add_argument('--steps-per-episode', type=positive_int, default=100)
+    p.add_argument('--steps-per-episode', type=positive_int,
+                   default=WorldConfig.steps_per_episode)
     p.add_argument('--alpha0', type=float, default=AgentConfig.alpha0)
     p.add_argument('--epsilon0', type=float, default=AgentConfig.epsilon0)
     p.add_argument('--gamma', type=float, default=AgentConfig.gamma)

@@ -180,3 +180,11 @@ def test_a_contact_is_what_the_sonars_read_now_not_what_is_remembered():
     assert lrn.contacts == 0
     assert lrn.on_scan(remembered, *LIMITS, False, live_m=remembered).event == Event.COLLISION
     assert lrn.contacts == 1
+
+
+def test_the_least_reading_a_range_message_carries_is_not_a_contact():
+    lrn = learner(q=np.tile([1.0, 0.0, 0.0], (27, 1)), learning=False)
+    least = float(np.float32(0.02))  # 2 cm through sensor_msgs/Range: 0.0199999995
+    assert least < 0.02
+    assert lrn.on_scan([2.5, least, 2.5], *LIMITS, False).event == Event.STEP
+    assert lrn.on_scan([2.5, 0.019, 2.5], *LIMITS, False).event == Event.COLLISION

@@ -5,6 +5,7 @@ from dataclasses import dataclass, field
 
 from fql_sim import motion
 from fql_sim.rooms import MAP_FAMILIES
+from fql_sim.sonar import preset
 from fql_sonar.ranges import MAX_RANGE_M, MIN_RANGE_M
 from fql_sonar.reward import RewardConfig
 
@@ -88,6 +89,17 @@ class WorldConfig:
     @functools.cached_property
     def headings(self):
         return round(360.0 / self.turn_deg)
+
+
+# (sonar preset, motion): the paper's world, every tool's default, and the CR-6's, which
+# the emulator plays and a table for the robot is trained in.
+PAPER_WORLD = ('ideal', 'grid')
+ROBOT_WORLD = ('hc_sr04', 'continuous')
+
+
+def make_world(sonar_preset, motion_name, **fields):
+    """A WorldConfig of a sonar preset and a motion mode; fields override theirs."""
+    return WorldConfig(**{**preset(sonar_preset), **motion.motion(motion_name), **fields})
 
 
 def _whole(x):

@@ -16,9 +16,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from fql_sim.config import WorldConfig
-from fql_sim.motion import motion as motion_fields
-from fql_sim.sonar import preset
+from fql_sim.config import PAPER_WORLD, make_world
 from fql_sim.world import GridWorld
 
 ENV_ID = 'fql_sim/Hexapod-v0'
@@ -27,8 +25,8 @@ ENV_ID = 'fql_sim/Hexapod-v0'
 class HexapodEnv(gymnasium.Env):
     metadata = {'render_modes': []}
 
-    def __init__(self, sonar_preset='ideal', motion='grid', **world):
-        self.config = WorldConfig(**{**preset(sonar_preset), **motion_fields(motion), **world})
+    def __init__(self, sonar_preset=PAPER_WORLD[0], motion=PAPER_WORLD[1], **world):
+        self.config = make_world(sonar_preset, motion, **world)
         self.observation_space = spaces.Box(0.0, np.inf, shape=(3,), dtype=np.float64)
         self.action_space = spaces.Discrete(3)
         self.world = None

@@ -19,7 +19,7 @@ from sensor_msgs.msg import Range
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from fql_sim.config import WorldConfig
+from fql_sim.config import PAPER_WORLD, WorldConfig
 from fql_sim.markers import sim_markers
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.odometry import Odometry
@@ -58,9 +58,9 @@ PARAMS = [
     Param('new_map_on_reset', False, '~/reset also draws a new random map'),
     Param('sonar_angles_deg', list(WORLD.sonar_angles_deg),
           'left, front, right sonar directions (degrees, +left)'),
-    Param('sonar_preset', 'ideal', f'sonar model: one of {sorted(SONAR_PRESETS)}; the effect '
-          'parameters (cone_deg, dropout, ...) default to its values'),
-    Param('motion', 'grid', f'motion: one of {sorted(MOTIONS)}; turn_deg and stride_m '
+    Param('sonar_preset', PAPER_WORLD[0], f'sonar model: one of {sorted(SONAR_PRESETS)}; the '
+          'effect parameters (cone_deg, dropout, ...) default to its values'),
+    Param('motion', PAPER_WORLD[1], f'motion: one of {sorted(MOTIONS)}; turn_deg and stride_m '
           'default to its sizes'),
 ]
 

@@ -22,7 +22,7 @@ import numpy as np
 
 @dataclass(frozen=True)
 class FilterConfig:
-    hold_scans: int = 3  # 0: no filter
+    hold_scans: int = 0  # 0: no filter (the paper's sonar loses no echo)
     hold_below_m: float = 1.0  # only a lost echo after a reading nearer than this is held
     contact_below_m: float = 0.0  # walking, a front echo lost after this is contact; 0: off
 
@@ -34,6 +34,11 @@ class FilterConfig:
         if not 0 <= self.contact_below_m <= self.hold_below_m:
             raise ValueError(f'contact_below_m must be in [0, hold_below_m], '
                              f'got {self.contact_below_m}')
+
+
+# How the robot filters an HC-SR04 (docs/results.md, "Robustness"): the main job trains
+# with it (params/train_robot.yaml) and the reports judge tables with it.
+ROBOT_FILTER = FilterConfig(hold_scans=3, hold_below_m=1.0, contact_below_m=0.1)
 
 
 class SonarFilter:

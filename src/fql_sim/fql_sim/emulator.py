@@ -26,11 +26,11 @@ from cr6_driver.gait import body_motion
 from cr6_driver.kinematics import default_calibration, load_calibration
 from cr6_driver.sonar_line import encode_sonar
 from cr6_driver.ssc32 import DONE, MOVING, decode_group_move
-from fql_sim.config import WorldConfig
-from fql_sim.motion import MOTIONS, motion
+from fql_sim.config import ROBOT_WORLD, WorldConfig, make_world
+from fql_sim.motion import MOTIONS
 from fql_sim.odometry import Slip
 from fql_sim.rooms import MAP_FAMILIES
-from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
+from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS
 from fql_sim.world import GridWorld
 from fql_sonar import Action
 
@@ -43,7 +43,7 @@ def parse_args(argv=None):
                    help='leg geometry and servo channels; default: the installed one')
     p.add_argument('--rate', type=float, default=10.0, help='sonar lines per second')
     p.add_argument('--seed', type=int, default=1)
-    p.add_argument('--sonar-preset', choices=sorted(SONAR_PRESETS), default='hc_sr04',
+    p.add_argument('--sonar-preset', choices=sorted(SONAR_PRESETS), default=ROBOT_WORLD[0],
                    help='the sonar model (default %(default)s)')
     for field, kind, _, _, text in SONAR_EFFECTS:  # WorldConfig checks the bounds
         p.add_argument('--' + field.replace('_', '-'), dest=field, type=kind,
@@ -53,7 +53,7 @@ def parse_args(argv=None):
     p.add_argument('--exact-motion', action='store_true',
                    help='continuous: the body moves exactly as the gait pushes it, with no '
                    "stride, turn or slip error (fql_sim.odometry's)")
-    p.add_argument('--motion', choices=sorted(MOTIONS), default='continuous',
+    p.add_argument('--motion', choices=sorted(MOTIONS), default=ROBOT_WORLD[1],
                    help='continuous: moved by the gait as it walks; grid: whole cells and '
                    '45 degree turns (default %(default)s)')
     p.add_argument('--garbage-every', type=int, default=0, help='garbage after every N lines')
@@ -172,10 +172,10 @@ def main(argv=None):
         cal = load_calibration(args.calibration or default_calibration())
     except ValueError as err:
         sys.exit(f'emulator: {err}')
-    sonar = preset(args.sonar_preset)
-    sonar.update({f: getattr(args, f) for f, *_ in SONAR_EFFECTS if getattr(args, f) is not None})
+    effects = {f: getattr(args, f) for f, *_ in SONAR_EFFECTS if getattr(args, f) is not None}
     try:
-        config = WorldConfig(**sonar, **motion(args.motion), map_family=args.map_family)
+        config = make_world(args.sonar_preset, args.motion, map_family=args.map_family,
+                            **effects)
     except ValueError as err:
         sys.exit(f'emulator: {err}')
     world = GridWorld(config, seed=args.seed)

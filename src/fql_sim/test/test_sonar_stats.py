@@ -3,8 +3,8 @@ import json
 import numpy as np
 import pytest
 
-from cr6_driver import sonar_stats
-from cr6_driver.sonar_stats import outliers, sensor_stats, still_at
+from fql_sim import sonar_stats
+from fql_sim.sonar_stats import outliers, sensor_stats, still_at
 
 INF = np.inf
 
