@@ -132,17 +132,8 @@ class LearnerNode(Node):
             raise QTableError(NO_TABLE)
         if v.fusion == Fusion.PAPER_PROBE:
             raise ValueError('fusion paper_probe needs a world to probe: use `train`')
-        agent = AgentConfig(fusion=v.fusion, alpha0=v.alpha0, epsilon0=v.epsilon0,
-                            gamma=v.gamma, clock=v.clock, active_threshold=v.active_threshold)
-        reward = RewardConfig(fuzzy=v.fuzzy_reward, collision_penalty=v.collision_penalty,
-                              turn_cost=v.turn_cost)
-        config = OnlineConfig(agent=agent, learning=v.learning, reward=reward,
-                              collision_distance=v.collision_distance,
-                              clear_distance=v.clear_distance,
-                              steps_per_episode=v.steps_per_episode,
-                              commit_turns=v.commit_turns)
         q = q_from_params(self.q_params, 'parameters: ') if loaded else None
-        self.learner = OnlineLearner(config, q=q, seed=v.seed)
+        self.learner = OnlineLearner(_online_config(v), q=q, seed=v.seed)
         self.filter = SonarFilter(FilterConfig(hold_scans=v.sonar_hold_scans,
                                                hold_below_m=v.sonar_hold_below_m,
                                                contact_below_m=v.sonar_contact_below_m))
@@ -164,23 +155,7 @@ class LearnerNode(Node):
                     f'save_path {v.save_path} holds a table this run did not load from it: '
                     f'kept a copy as {backup}')
 
-        self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', CMD_VEL_QOS)
-        self.stats_pub = self.create_publisher(Float64MultiArray, '~/stats', 10)
-        for k, topic in enumerate(SONAR_TOPICS):
-            # Raw: read_range takes the four numbers it needs from the bytes.
-            self.create_subscription(Range, topic, lambda m, k=k: self.on_range(k, m), SONAR_QOS,
-                                     raw=True)
-        if self.memory:
-            self.create_subscription(Odometry, ODOM_TOPIC, self.on_odom, ODOM_QOS)
-        self.odom = (NO_POSE, -inf, -inf)  # (x, y, yaw), when it came, its stamp
-        self.awaiting = None  # (stamp, scan, received): a scan whose pose is on its way
-        self.create_service(Trigger, '~/save', self.on_save)
-        self.reset_client = (self.create_client(Trigger, v.reset_service)
-                             if v.reset_service else None)
-        self.create_timer(v.sensor_timeout / 2, self.on_watchdog)
-        self.create_timer(SOURCES_CHECK_S, self.check_sources)
-        self.finished = Future()
-
+        self._connect(v)
         self.pending = [None, None, None]
         self.reset_checked = (-inf, False)  # (when, can_reset)
         self.last_stamp = None
@@ -201,6 +176,25 @@ class LearnerNode(Node):
         origin = (f'the table in {source}' if source else 'a loaded table') if loaded else \
             'a zero table'
         self.get_logger().info(f'{what} with fusion {v.fusion} from {origin}')
+
+    def _connect(self, v):
+        """Topics, the save service, the reset client and the timers."""
+        self.cmd_pub = self.create_publisher(Twist, 'cmd_vel', CMD_VEL_QOS)
+        self.stats_pub = self.create_publisher(Float64MultiArray, '~/stats', 10)
+        for k, topic in enumerate(SONAR_TOPICS):
+            # Raw: read_range takes the four numbers it needs from the bytes.
+            self.create_subscription(Range, topic, lambda m, k=k: self.on_range(k, m), SONAR_QOS,
+                                     raw=True)
+        if self.memory:
+            self.create_subscription(Odometry, ODOM_TOPIC, self.on_odom, ODOM_QOS)
+        self.odom = (NO_POSE, -inf, -inf)  # (x, y, yaw), when it came, its stamp
+        self.awaiting = None  # (stamp, scan, received): a scan whose pose is on its way
+        self.create_service(Trigger, '~/save', self.on_save)
+        self.reset_client = (self.create_client(Trigger, v.reset_service)
+                             if v.reset_service else None)
+        self.create_timer(v.sensor_timeout / 2, self.on_watchdog)
+        self.create_timer(SOURCES_CHECK_S, self.check_sources)
+        self.finished = Future()
 
     def _declare_table(self):
         """The Q-table, its model and counts, from a params file when one is given.
@@ -517,6 +511,19 @@ class LearnerNode(Node):
         except OSError as err:
             response.success, response.message = False, f'cannot save: {err}'
         return response
+
+
+
+def _online_config(v):
+    """The OnlineLearner's settings from the node's parameters."""
+    agent = AgentConfig(fusion=v.fusion, alpha0=v.alpha0, epsilon0=v.epsilon0, gamma=v.gamma,
+                        clock=v.clock, active_threshold=v.active_threshold)
+    reward = RewardConfig(fuzzy=v.fuzzy_reward, collision_penalty=v.collision_penalty,
+                          turn_cost=v.turn_cost)
+    return OnlineConfig(agent=agent, learning=v.learning, reward=reward,
+                        collision_distance=v.collision_distance,
+                        clear_distance=v.clear_distance, steps_per_episode=v.steps_per_episode,
+                        commit_turns=v.commit_turns)
 
 
 def main(args=None):

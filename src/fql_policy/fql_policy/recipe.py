@@ -5,12 +5,16 @@
 a table in a world or with an input unlike the recipe's.
 """
 
+import argparse
 import importlib.metadata
+from pathlib import Path
 
+from fql_policy.qtable import QTableError, load_q_table
 from fql_sim import config
 from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTION_SIZES
 from fql_sim.sonar import SONAR_EFFECTS
+from fql_sonar.sonar_filter import ROBOT_FILTER
 
 # The sim's parameters that make the world a table learns in.
 WORLD_KEYS = ('sonar_preset', *(f for f, *_ in SONAR_EFFECTS), 'motion',
@@ -52,3 +56,29 @@ def mismatches(recipe, actual, keys=COMPARED):
 
 def describe(pairs):
     return ', '.join(f'{k} {table!r} (here {now!r})' for k, table, now in pairs)
+
+
+def robot_filter_args(path):
+    """The learner's `-p` arguments for the filter a table runs with on the robot: its
+    recipe's, or the robot's (ROBOT_FILTER) for a table that has none."""
+    try:
+        recipe = load_q_table(path)[1].get('recipe') or {}
+    except QTableError:
+        recipe = {}  # the learner refuses the table, and says why, in one line
+    values = {'sonar_hold_scans': ROBOT_FILTER.hold_scans,
+              'sonar_hold_below_m': ROBOT_FILTER.hold_below_m}
+    values.update({k: recipe[k] for k in values if k in recipe})
+    return [f'{k}:={v}' for k, v in values.items()]
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog='python -m fql_policy.recipe', description=
+                                'The learner -p arguments of the filter a table runs with on '
+                                'the robot, one a line (the robot scripts read them).')
+    p.add_argument('table', type=Path)
+    for arg in robot_filter_args(p.parse_args(argv).table):
+        print(arg)
+
+
+if __name__ == '__main__':
+    main()

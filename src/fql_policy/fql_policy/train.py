@@ -74,6 +74,19 @@ def main(argv=None):
     print(f'train: wrote {args.out} after {len(rows)} episodes, {agent.steps} steps')
 
 
+def train_recipe(agent_cfg, world_cfg, args):
+    """The table's recipe, under the learner's and the sim's parameter names."""
+    reward = world_cfg.reward
+    return {**world_recipe(world_cfg, args.sonar_preset, args.motion),
+            'sonar_hold_scans': args.hold_scans, 'sonar_hold_below_m': args.hold_below,
+            'sonar_contact_below_m': args.contact_below, 'fusion': agent_cfg.fusion,
+            'alpha0': agent_cfg.alpha0, 'epsilon0': agent_cfg.epsilon0, 'gamma': agent_cfg.gamma,
+            'clock': agent_cfg.clock, 'active_threshold': agent_cfg.active_threshold,
+            'fuzzy_reward': reward.fuzzy, 'collision_penalty': reward.collision_penalty,
+            'turn_cost': reward.turn_cost, 'steps_per_episode': world_cfg.steps_per_episode,
+            'seed': args.seed, 'version': VERSION}
+
+
 def train(agent_cfg, world_cfg, args, sonar_filter=None):
     world = GridWorld(world_cfg, seed=args.seed)
     filt = SonarFilter(sonar_filter) if sonar_filter and sonar_filter.hold_scans else None
@@ -84,17 +97,7 @@ def train(agent_cfg, world_cfg, args, sonar_filter=None):
     rows = []
     started = last_print = time.monotonic()
 
-    recipe = {**world_recipe(world_cfg, args.sonar_preset, args.motion),
-              'sonar_hold_scans': args.hold_scans, 'sonar_hold_below_m': args.hold_below,
-              'sonar_contact_below_m': args.contact_below, 'fusion': agent_cfg.fusion,
-              'alpha0': agent_cfg.alpha0, 'epsilon0': agent_cfg.epsilon0,
-              'gamma': agent_cfg.gamma, 'clock': agent_cfg.clock,
-              'active_threshold': agent_cfg.active_threshold,
-              'fuzzy_reward': world_cfg.reward.fuzzy,
-              'collision_penalty': world_cfg.reward.collision_penalty,
-              'turn_cost': world_cfg.reward.turn_cost,
-              'steps_per_episode': world_cfg.steps_per_episode, 'seed': args.seed,
-              'version': VERSION}
+    recipe = train_recipe(agent_cfg, world_cfg, args)
 
     def save():
         save_q_table(args.out, agent.q, recipe=recipe, fusion=agent_cfg.fusion,
