@@ -94,3 +94,15 @@ def test_the_sim_params_file_documents_each_sonar_preset_as_the_code_has_it():
     for effect, values in rows.items():
         for name, value in values.items():
             assert value == SONAR_PRESETS[name][effect], (effect, name)
+
+
+@pytest.mark.parametrize(('node', 'module'), [('learner', 'fql_policy.learner_node'),
+                                              ('sim', 'fql_sim.sim_node')])
+def test_each_params_file_holds_its_nodes_declared_parameters_at_their_defaults(node, module):
+    import importlib
+
+    import yaml
+
+    declared = {p.name: p.default for p in importlib.import_module(module).PARAMS}
+    doc = yaml.safe_load((ROOT / 'params' / f'{node}.yaml').read_text())
+    assert doc[f'/**/{node}']['ros__parameters'] == declared

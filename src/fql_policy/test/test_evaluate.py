@@ -126,3 +126,14 @@ def test_a_table_without_a_recipe_is_evaluated_by_the_options_and_says_so(tmp_pa
     table.write_text('\n'.join(text) + '\n')
     main(['--table', str(table), '--json', '--episodes', '5'])
     assert 'has no recipe (written before table_format 2)' in capsys.readouterr().err
+
+
+def test_every_setting_of_the_world_and_the_input_a_recipe_holds_has_an_evaluate_option():
+    from fql_policy.cli import RECIPE_DESTS
+    from fql_policy.evaluate import parse_args
+    from fql_policy.recipe import INPUT_KEYS, WORLD_KEYS
+
+    args = vars(parse_args(['--baseline', 'fuzzy']))
+    evaluated = set(WORLD_KEYS + INPUT_KEYS) - {'new_map_on_reset'}  # evaluation: one map each
+    assert evaluated <= set(RECIPE_DESTS)
+    assert all(RECIPE_DESTS[k] in args for k in evaluated)
