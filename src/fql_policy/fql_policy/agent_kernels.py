@@ -4,7 +4,7 @@ agents of one fusion at once (N = 1 is the single agent).
 q is (N, 27, 3), phi and phi_next (N, 27). Exploration draws come from the caller's
 numpy Generator as arrays: handing the Generator itself to a kernel costs more than a
 whole step. Sums over the 27 states add in numpy's pairwise order, so the kernels give
-the bits that the numpy code they replaced gave.
+numpy's bits: the tests hold them to numpy versions of the same sums.
 """
 
 import numba

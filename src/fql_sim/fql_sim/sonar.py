@@ -8,8 +8,8 @@ the next is here: Gaussian range noise, random loss, crosstalk.
 Numbers of the `hc_sr04` preset, and where they come from:
 - 2-400 cm range, 3 mm resolution: the HC-SR04 datasheet (Cytron / ElecFreaks,
   "Ultrasonic Ranging Module HC-SR04").
-- A 30 degree beam, sampled by 9 rays (3.75 degrees apart, as 5 rays sampled the 15
-  degree beam this preset first had). The datasheet gives both numbers: a 15 degree
+- A 30 degree beam, sampled by 9 rays (3.75 degrees apart). The datasheet gives both
+  numbers: a 15 degree
   "effectual angle", and a practical test that is "best in 30 degree angle". The
   physics sides with 30: Kuc and Siegel model the transducer as a circular piston, whose
   beam falls by 3 dB where ka sin(theta) = 1.62; at 40 kHz (lambda 8.6 mm) and the
