@@ -9,8 +9,8 @@ Numbers of the `hc_sr04` preset, and where they come from:
 - 2-400 cm range, 3 mm resolution: the HC-SR04 datasheet (Cytron / ElecFreaks,
   "Ultrasonic Ranging Module HC-SR04").
 - A 30 degree beam, sampled by 9 rays (3.75 degrees apart). The datasheet gives both
-  numbers: a 15 degree
-  "effectual angle", and a practical test that is "best in 30 degree angle". The
+  numbers: a 15 degree "effectual angle", and a practical test that is "best in 30
+  degree angle". The
   physics sides with 30: Kuc and Siegel model the transducer as a circular piston, whose
   beam falls by 3 dB where ka sin(theta) = 1.62; at 40 kHz (lambda 8.6 mm) and the
   module's 16 mm transducers (a = 8 mm, ka = 5.9) that is theta = 16 degrees off axis, a
