@@ -10,9 +10,8 @@ Numbers of the `hc_sr04` preset, and where they come from:
   "Ultrasonic Ranging Module HC-SR04").
 - A 30 degree beam, sampled by 9 rays (3.75 degrees apart). The datasheet gives both
   numbers: a 15 degree "effectual angle", and a practical test that is "best in 30
-  degree angle". The
-  physics sides with 30: Kuc and Siegel model the transducer as a circular piston, whose
-  beam falls by 3 dB where ka sin(theta) = 1.62; at 40 kHz (lambda 8.6 mm) and the
+  degree angle". The physics sides with 30: Kuc and Siegel model the transducer as a
+  circular piston, whose beam falls by 3 dB where ka sin(theta) = 1.62; at 40 kHz (lambda 8.6 mm) and the
   module's 16 mm transducers (a = 8 mm, ka = 5.9) that is theta = 16 degrees off axis, a
   32 degree beam. A 15 degree beam also leaves a blind wedge between the front sonar and
   each side one (7.5 to 37.5 degrees) that the robot walks into: docs/results.md.
