@@ -11,10 +11,11 @@ Numbers of the `hc_sr04` preset, and where they come from:
 - A 30 degree beam, sampled by 9 rays (3.75 degrees apart). The datasheet gives both
   numbers: a 15 degree "effectual angle", and a practical test that is "best in 30
   degree angle". The physics sides with 30: Kuc and Siegel model the transducer as a
-  circular piston, whose beam falls by 3 dB where ka sin(theta) = 1.62; at 40 kHz (lambda 8.6 mm) and the
-  module's 16 mm transducers (a = 8 mm, ka = 5.9) that is theta = 16 degrees off axis, a
-  32 degree beam. A 15 degree beam also leaves a blind wedge between the front sonar and
-  each side one (7.5 to 37.5 degrees) that the robot walks into: docs/results.md.
+  circular piston, whose beam falls by 3 dB where ka sin(theta) = 1.62; at 40 kHz
+  (lambda 8.6 mm) and the module's 16 mm transducers (a = 8 mm, ka = 5.9) that is theta
+  = 16 degrees off axis, a 32 degree beam. A 15 degree beam also leaves a blind wedge
+  between the front sonar and each side one (7.5 to 37.5 degrees) that the robot walks
+  into: docs/results.md.
 - Specular reflection: a smooth wall returns the ping only if its normal is near the
   beam (R. Kuc and M. W. Siegel, "Physically based simulation model for acoustic sensor
   robot navigation", IEEE PAMI 9(6), 1987; J. J. Leonard and H. F. Durrant-Whyte,
