@@ -5,24 +5,23 @@ an input unlike its recipe's."""
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 
-from fql_policy.recipe import ROBOT_WORLD, WORLD_KEYS, describe, mismatches
+from fql_policy.recipe import COMPARED, ROBOT_WORLD, WORLD_KEYS, describe, mismatches
 
 
 class TableWorld:
     def __init__(self, node, settings, recipe):
         self.node, self.settings, self.recipe = node, settings, recipe
         self.world = {} if settings.reset_service else dict(ROBOT_WORLD)
-        self.asked = False
-        sim = settings.reset_service.rpartition('/')[0]
-        self.client = AsyncParameterClient(node, sim) if sim else None
+        self.sim = settings.reset_service.rpartition('/')[0]
+        self.client = None  # made when asked: six clients fewer in every wait until then
         if not settings.reset_service:
             self.compare()
 
     def ask(self):
         """Ask the sim for its world, once (call when its reset service is up)."""
-        if self.asked or self.client is None:
+        if self.client is not None or not self.sim:
             return
-        self.asked = True
+        self.client = AsyncParameterClient(self.node, self.sim)
         self.client.get_parameters(list(WORLD_KEYS)).add_done_callback(self.on_world)
 
     def on_world(self, future):
@@ -37,9 +36,8 @@ class TableWorld:
     def compare(self):
         if not self.recipe:
             return
-        here = {**self.world, **{k: getattr(self.settings, k) for k in
-                                 ('sonar_hold_scans', 'sonar_hold_below_m')}}
-        wrong = mismatches(self.recipe, here)
+        own = {k: getattr(self.settings, k) for k in COMPARED if hasattr(self.settings, k)}
+        wrong = mismatches(self.recipe, {**self.world, **own})
         if wrong:
             self.node.get_logger().warning(
                 f'this table was trained unlike where it runs: {describe(wrong)}. It may '
