@@ -34,9 +34,10 @@ def add_world_options(parser):
                    help='draw a new random map at every reset')
     for title, name, presets, default, text, options in (
             ('sonar (fql_sim.sonar: presets and the literature behind them)', '--sonar-preset',
-             SONAR_PRESETS, PAPER_WORLD[0], "the sonar model (default %(default)s: the paper's); "
-             'the options below change one effect of it', SONAR_OPTIONS),
-            ('motion (fql_sim.motion)', '--motion', MOTIONS, PAPER_WORLD[1],
+             SONAR_PRESETS, PAPER_WORLD['sonar_preset'],
+             "the sonar model (default %(default)s: the paper's); the options below change one "
+             'effect of it', SONAR_OPTIONS),
+            ('motion (fql_sim.motion)', '--motion', MOTIONS, PAPER_WORLD['motion'],
              "grid: the paper's 45 degree grid; continuous: the gait's 4 cm strides and 15 "
              'degree turns (default %(default)s)', MOTION_OPTIONS)):
         group = parser.add_argument_group(title)

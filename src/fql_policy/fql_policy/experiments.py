@@ -32,7 +32,7 @@ from fql_sonar.fuzzy import STATE_CODES
 from fql_sonar.reward import PAPER_REWARD, RewardConfig
 
 PAPER = AgentConfig(Fusion.PAPER, alpha0=0.05, epsilon0=0.02)
-PAPER_WORLD = WorldConfig(reward=PAPER_REWARD)
+PAPER_CONFIG = WorldConfig(reward=PAPER_REWARD)
 DENSITIES = {'sparse': 4, 'medium': 8, 'dense': 14}  # obstacle blobs per map
 
 
@@ -62,7 +62,7 @@ def curves_figure(name, args, run, configs, title):
 
 def fig5(args, run):
     no_fuzzy = WorldConfig(reward=RewardConfig(fuzzy=False, turn_cost=0.0))
-    configs = {'with fuzzy reward': (PAPER_WORLD, PAPER), 'without fuzzy reward': (no_fuzzy, PAPER)}
+    configs = {'with fuzzy reward': (PAPER_CONFIG, PAPER), 'without fuzzy reward': (no_fuzzy, PAPER)}
     return curves_figure('fig5', args, run, configs, 'Fig. 5: with and without the fuzzy reward')
 
 
@@ -74,7 +74,7 @@ def fig7(args, run):
 
 
 def fig8(args, run):
-    configs = {f'alpha0 = {a}': (PAPER_WORLD, AgentConfig(Fusion.PAPER, alpha0=a, epsilon0=0.02))
+    configs = {f'alpha0 = {a}': (PAPER_CONFIG, AgentConfig(Fusion.PAPER, alpha0=a, epsilon0=0.02))
                for a in (0.01, 0.08, 0.20)}
     return curves_figure('fig8', args, run, configs, 'Fig. 8: learning rates')
 
@@ -109,7 +109,7 @@ def heatmap(args, run):
 
 
 BASELINE_ROWS = [
-    ('paper (paper settings)', PAPER_WORLD, PAPER),
+    ('paper (paper settings)', PAPER_CONFIG, PAPER),
     ('paper', WorldConfig(), AgentConfig(Fusion.PAPER)),
     ('fql (default)', WorldConfig(), AgentConfig(Fusion.FQL)),
     ('crisp', WorldConfig(), AgentConfig(Fusion.CRISP)),

@@ -47,7 +47,7 @@ def recipe(path):
     """The world and agent the main job trains in, from train_robot.yaml's learner keys."""
     doc = yaml.safe_load(Path(path).read_text())
     learner = doc['/**/learner']['ros__parameters']
-    world = make_world(*ROBOT_WORLD,
+    world = make_world(**ROBOT_WORLD,
                         steps_per_episode=learner['steps_per_episode'],
                         reward=RewardConfig(collision_penalty=learner['collision_penalty'],
                                             turn_cost=learner['turn_cost']))
@@ -63,7 +63,7 @@ def train_tables(seeds, episodes, recipe_path):
 def evaluate(policy_of, tables, extra, episodes, mode, groups=5):
     """Summaries: one per table, or one per group of episodes for a single policy."""
     filt, memory, commit = MODES[mode]
-    cfg = make_world(*ROBOT_WORLD, steps_per_episode=LONG_EVAL_STEPS,
+    cfg = make_world(**ROBOT_WORLD, steps_per_episode=LONG_EVAL_STEPS,
                       **extra)
     seeds = [EVAL_SEED + 7000 + k for k in range(episodes)]
     out = []

@@ -34,7 +34,7 @@ def record(table, family, seed, steps):
     (R, 2) in the odom frame at the end, and the map's grid."""
     q, meta = load_q_table(table)
     policy = committed(Greedy(q, meta.get('fusion', 'fql')))
-    cfg = make_world(*ROBOT_WORLD, map_family=family,
+    cfg = make_world(**ROBOT_WORLD, map_family=family,
                       steps_per_episode=steps)
     world = BatchedGridWorld(cfg, [seed])
     obs = world.reset()

@@ -100,9 +100,10 @@ class OnlineLearner:
         phi = phi_of(mu, cfg.agent.active_threshold)[0]
         nearest = min(max(r, 0.0) for r in live)  # -inf: too close, so 0
         # At Range's float32: 2 cm, a sonar's least reading, arrives as 0.0199999995 m.
-        collided = np.float32(nearest) < np.float32(cfg.collision_distance)
+        nearest = np.float32(nearest)
+        collided = nearest < np.float32(cfg.collision_distance)
         if self.recovering:
-            if nearest <= cfg.clear_distance:
+            if nearest <= np.float32(cfg.clear_distance):
                 return Decision(_away(ranges), Event.RECOVERING)
             self.recovering = False
         if self.previous is not None:

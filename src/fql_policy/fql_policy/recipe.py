@@ -10,7 +10,6 @@ import importlib.metadata
 from pathlib import Path
 
 from fql_policy.qtable import QTableError, load_q_table
-from fql_sim import config
 from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTION_SIZES
 from fql_sim.sonar import SONAR_EFFECTS
@@ -30,8 +29,6 @@ LEARNING_KEYS = ('fusion', 'alpha0', 'epsilon0', 'gamma', 'clock', 'active_thres
 # What a table must find again where it runs. The memory, committed turns and the contact
 # rule are added on the robot to a table trained without them (docs/results.md, "Rooms").
 COMPARED = ('sonar_preset', 'motion', 'sonar_hold_scans', 'sonar_hold_below_m')
-# The CR-6 as the driver runs it: the world a table on the robot meets.
-ROBOT_WORLD = dict(zip(('sonar_preset', 'motion'), config.ROBOT_WORLD, strict=True))
 VERSION = importlib.metadata.version('fql_policy')
 
 

@@ -5,7 +5,8 @@ an input unlike its recipe's."""
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 
-from fql_policy.recipe import COMPARED, ROBOT_WORLD, WORLD_KEYS, describe, mismatches
+from fql_policy.recipe import COMPARED, WORLD_KEYS, describe, mismatches
+from fql_sim.config import ROBOT_WORLD
 
 
 class TableWorld:

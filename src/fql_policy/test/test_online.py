@@ -188,3 +188,12 @@ def test_the_least_reading_a_range_message_carries_is_not_a_contact():
     assert least < 0.02
     assert lrn.on_scan([2.5, least, 2.5], *LIMITS, False).event == Event.STEP
     assert lrn.on_scan([2.5, 0.019, 2.5], *LIMITS, False).event == Event.COLLISION
+
+
+def test_recovery_goes_on_at_the_clear_distance_as_a_range_message_carries_it():
+    lrn = learner(q=np.tile([1.0, 0.0, 0.0], (27, 1)), learning=False)
+    assert lrn.on_scan([2.5, 0.0, 2.5], *LIMITS, False).event == Event.COLLISION
+    clear = float(np.float32(0.15))  # 0.150000006: not above 15 cm
+    assert clear > 0.15
+    assert lrn.on_scan([2.5, clear, 2.5], *LIMITS, False).event == Event.RECOVERING
+    assert lrn.on_scan([2.5, 0.16, 2.5], *LIMITS, False).event == Event.STEP

@@ -3,7 +3,7 @@
 import functools
 from dataclasses import dataclass, field
 
-from fql_sim import motion
+from fql_sim import motion as _motion
 from fql_sim.rooms import MAP_FAMILIES
 from fql_sim.sonar import preset
 from fql_sonar.ranges import MAX_RANGE_M, MIN_RANGE_M
@@ -58,7 +58,7 @@ class WorldConfig:
             (0 < self.turn_deg <= 180, 'turn_deg must be in (0, 180]'),
             (_whole(360.0 / self.turn_deg), 'turn_deg must divide 360'),
             (self.forward_cells >= 1, 'forward_cells must be >= 1'),
-            (self.motion in motion.MOTIONS, f'motion must be one of {sorted(motion.MOTIONS)}'),
+            (self.motion in _motion.MOTIONS, f'motion must be one of {sorted(_motion.MOTIONS)}'),
             (0 < self.stride_m <= self.cell_m, 'stride_m must be in (0, cell_m]'),
             (0 < self.body_radius_m <= self.cell_m, 'body_radius_m must be in (0, cell_m]'),
             (self.steps_per_episode >= 1, 'steps_per_episode must be >= 1'),
@@ -91,15 +91,15 @@ class WorldConfig:
         return round(360.0 / self.turn_deg)
 
 
-# (sonar preset, motion): the paper's world, every tool's default, and the CR-6's, which
-# the emulator plays and a table for the robot is trained in.
-PAPER_WORLD = ('ideal', 'grid')
-ROBOT_WORLD = ('hc_sr04', 'continuous')
+# The paper's world, every tool's default, and the CR-6's, which the emulator plays and a
+# table for the robot is trained in; keyed as the sim's parameters are.
+PAPER_WORLD = {'sonar_preset': 'ideal', 'motion': 'grid'}
+ROBOT_WORLD = {'sonar_preset': 'hc_sr04', 'motion': 'continuous'}
 
 
-def make_world(sonar_preset, motion_name, **fields):
+def make_world(sonar_preset, motion, **fields):
     """A WorldConfig of a sonar preset and a motion mode; fields override theirs."""
-    return WorldConfig(**{**preset(sonar_preset), **motion.motion(motion_name), **fields})
+    return WorldConfig(**{**preset(sonar_preset), **_motion.motion(motion), **fields})
 
 
 def _whole(x):

@@ -43,7 +43,8 @@ def parse_args(argv=None):
                    help='leg geometry and servo channels; default: the installed one')
     p.add_argument('--rate', type=float, default=10.0, help='sonar lines per second')
     p.add_argument('--seed', type=int, default=1)
-    p.add_argument('--sonar-preset', choices=sorted(SONAR_PRESETS), default=ROBOT_WORLD[0],
+    p.add_argument('--sonar-preset', choices=sorted(SONAR_PRESETS),
+                   default=ROBOT_WORLD['sonar_preset'],
                    help='the sonar model (default %(default)s)')
     for field, kind, _, _, text in SONAR_EFFECTS:  # WorldConfig checks the bounds
         p.add_argument('--' + field.replace('_', '-'), dest=field, type=kind,
@@ -53,7 +54,7 @@ def parse_args(argv=None):
     p.add_argument('--exact-motion', action='store_true',
                    help='continuous: the body moves exactly as the gait pushes it, with no '
                    "stride, turn or slip error (fql_sim.odometry's)")
-    p.add_argument('--motion', choices=sorted(MOTIONS), default=ROBOT_WORLD[1],
+    p.add_argument('--motion', choices=sorted(MOTIONS), default=ROBOT_WORLD['motion'],
                    help='continuous: moved by the gait as it walks; grid: whole cells and '
                    '45 degree turns (default %(default)s)')
     p.add_argument('--garbage-every', type=int, default=0, help='garbage after every N lines')

@@ -25,8 +25,8 @@ ENV_ID = 'fql_sim/Hexapod-v0'
 class HexapodEnv(gymnasium.Env):
     metadata = {'render_modes': []}
 
-    def __init__(self, sonar_preset=PAPER_WORLD[0], motion=PAPER_WORLD[1], **world):
-        self.config = make_world(sonar_preset, motion, **world)
+    def __init__(self, **world):
+        self.config = make_world(**{**PAPER_WORLD, **world})
         self.observation_space = spaces.Box(0.0, np.inf, shape=(3,), dtype=np.float64)
         self.action_space = spaces.Discrete(3)
         self.world = None

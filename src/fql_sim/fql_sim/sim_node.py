@@ -58,10 +58,11 @@ PARAMS = [
     Param('new_map_on_reset', False, '~/reset also draws a new random map'),
     Param('sonar_angles_deg', list(WORLD.sonar_angles_deg),
           'left, front, right sonar directions (degrees, +left)'),
-    Param('sonar_preset', PAPER_WORLD[0], f'sonar model: one of {sorted(SONAR_PRESETS)}; the '
-          'effect parameters (cone_deg, dropout, ...) default to its values'),
-    Param('motion', PAPER_WORLD[1], f'motion: one of {sorted(MOTIONS)}; turn_deg and stride_m '
-          'default to its sizes'),
+    Param('sonar_preset', PAPER_WORLD['sonar_preset'],
+          f'sonar model: one of {sorted(SONAR_PRESETS)}; the effect parameters (cone_deg, '
+          'dropout, ...) default to its values'),
+    Param('motion', PAPER_WORLD['motion'],
+          f'motion: one of {sorted(MOTIONS)}; turn_deg and stride_m default to its sizes'),
 ]
 
 
