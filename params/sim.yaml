@@ -28,6 +28,7 @@
     #   cone_deg      beam width, degrees; 0 casts one ray        ideal 0     hc_sr04 30
     #   cone_rays     rays that sample the beam                   ideal 3     hc_sr04 9
     #   specular_deg  no echo off a flat face met past this       ideal 90    hc_sr04 30
+    #   edge_m        unless hit this near its edge, m            ideal 0     hc_sr04 0.03
     #   min_range_m   nearer: -inf (too close)                    ideal 0.02  hc_sr04 0.02
     #   max_range_m   farther: +inf (no echo)                     ideal 2.5   hc_sr04 4.0
     #   noise_m       std dev of Gaussian range noise, m          ideal 0     hc_sr04 0.01

@@ -62,7 +62,8 @@ def curves_figure(name, args, run, configs, title):
 
 def fig5(args, run):
     no_fuzzy = WorldConfig(reward=RewardConfig(fuzzy=False, turn_cost=0.0))
-    configs = {'with fuzzy reward': (PAPER_CONFIG, PAPER), 'without fuzzy reward': (no_fuzzy, PAPER)}
+    configs = {'with fuzzy reward': (PAPER_CONFIG, PAPER),
+               'without fuzzy reward': (no_fuzzy, PAPER)}
     return curves_figure('fig5', args, run, configs, 'Fig. 5: with and without the fuzzy reward')
 
 

@@ -27,6 +27,7 @@ class WorldConfig:
     cone_deg: float = 0.0  # beam width: 0 casts one ray, else cone_rays across the cone
     cone_rays: int = 3  # rays that sample a cone; the nearest echo wins
     specular_deg: float = 90.0  # a flat face met past this incidence sends no echo back
+    edge_m: float = 0.0  # ...unless hit this near its edge: edges echo from any angle
     min_range_m: float = MIN_RANGE_M
     max_range_m: float = MAX_RANGE_M
     noise_m: float = 0.0  # std dev of Gaussian range noise
@@ -67,6 +68,7 @@ class WorldConfig:
             (self.cone_deg >= 0, 'cone_deg must be >= 0'),
             (self.cone_rays >= 1, 'cone_rays must be >= 1'),
             (0 <= self.specular_deg <= 90, 'specular_deg must be in [0, 90]'),
+            (0 <= self.edge_m <= self.cell_m / 2, 'edge_m must be in [0, cell_m / 2]'),
             (0 <= self.crosstalk <= 1, 'crosstalk must be in [0, 1]'),
             (self.quantum_m >= 0, 'quantum_m must be >= 0'),
             (0 <= self.contact_loss <= 1, 'contact_loss must be in [0, 1]'),

@@ -51,7 +51,8 @@ def sense(grid, config, x, y, theta, row0=0):
     angles = sonar_rays(config, theta)  # (N, 3, cone rays)
     c = config.cell_m
     dist, kind = cast(grid, (x / c)[:, None, None], (y / c)[:, None, None], angles,
-                      config.max_range_m / c, np.asarray(row0)[..., None, None])
+                      config.max_range_m / c, np.asarray(row0)[..., None, None],
+                      edge=config.edge_m / c)
     return heard(dist.reshape(angles.shape), kind.reshape(angles.shape), angles, config, axis=2)
 
 

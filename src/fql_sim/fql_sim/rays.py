@@ -10,7 +10,7 @@ import numba
 import numpy as np
 
 # What a ray hit: the face it crossed decides the angle of incidence; a corner (or an
-# occupied origin) reflects back whatever the angle.
+# occupied origin, or a face hit near its end: `edge`) reflects back whatever the angle.
 X_FACE, Y_FACE, CORNER = 0, 1, 2
 _EPS = 1e-9  # crossings closer than this are one: the ray passes through a grid point
 
@@ -21,7 +21,7 @@ def ray_table(grid, angles, max_cells):
     return ray_hits(grid, angles, max_cells)[0]
 
 
-def ray_hits(grid, angles, max_cells):
+def ray_hits(grid, angles, max_cells, edge=0.0):
     """`cast` from every cell centre along each angle: (distances, kinds), each of
     shape (len(angles),) + grid.shape."""
     h, w = grid.shape
@@ -29,14 +29,16 @@ def ray_hits(grid, angles, max_cells):
     a = np.repeat(np.asarray(angles, dtype=float), h * w)
     u = np.tile(jj.ravel() + 0.5, len(angles))
     v = np.tile(ii.ravel() + 0.5, len(angles))
-    dist, kind = cast(grid, u, v, a, max_cells)
+    dist, kind = cast(grid, u, v, a, max_cells, edge=edge)
     return dist.reshape(-1, h, w), kind.reshape(-1, h, w)
 
 
-def cast(grid, u, v, angles, max_cells, row0=0):
+def cast(grid, u, v, angles, max_cells, row0=0, edge=0.0):
     """Rays from points (u, v) in cells along angles (radians, + towards +v), all of
     shape (R,): (distance in cells, hit kind X_FACE / Y_FACE / CORNER), each (R,).
     inf past max_cells (the kind is then CORNER and meaningless); 0 from an occupied cell.
+    A face hit within `edge` cells of where it ends (an edge, or a corner into another
+    wall) is a CORNER: edges diffract, and corners reflect, from any angle.
 
     row0 (ints, broadcast with the rest) shifts each ray's rows: maps stacked in one
     grid, each walled, are cast at once with the same numbers as one by one."""
@@ -47,7 +49,7 @@ def cast(grid, u, v, angles, max_cells, row0=0):
     dist = np.empty(dx.shape)
     kind = np.empty(dx.shape, dtype=np.int8)
     _cast(np.ascontiguousarray(grid, dtype=np.uint8), u.ravel(), v.ravel(), dx, dy,
-          float(max_cells), row0.ravel(), dist, kind)
+          float(max_cells), row0.ravel(), float(edge), dist, kind)
     return dist, kind
 
 
@@ -67,13 +69,26 @@ def _occupied(grid, i, j):
 
 
 @numba.njit(cache=True, nogil=True)
-def _cast(grid, u, v, dx, dy, max_cells, row0, dist, kind):
+def _cast(grid, u, v, dx, dy, max_cells, row0, edge, dist, kind):
     for r in range(len(u)):
-        dist[r], kind[r] = cast_one(grid, u[r], v[r], dx[r], dy[r], max_cells, row0[r])
+        dist[r], kind[r] = cast_one(grid, u[r], v[r], dx[r], dy[r], max_cells, row0[r], edge)
 
 
 @numba.njit(cache=True, nogil=True)
-def cast_one(grid, u, v, dx, dy, max_cells, row0):
+def _ends(grid, i, j, across_i, across_j, along_i, along_j, f, edge):
+    """Whether a face of occupied cell (i, j), seen from the free cell across it
+    (i + across_i, j + across_j), ends within edge of the hit, at fraction f along it:
+    the wall does not go on flat past that end."""
+    for side, near in ((-1, f <= edge), (1, f >= 1.0 - edge)):
+        ni, nj = i + side * along_i, j + side * along_j
+        if near and not (_occupied(grid, ni, nj)
+                         and not _occupied(grid, ni + across_i, nj + across_j)):
+            return True
+    return False
+
+
+@numba.njit(cache=True, nogil=True)
+def cast_one(grid, u, v, dx, dy, max_cells, row0, edge=0.0):
     """One ray of `cast`: (distance in cells, hit kind)."""
     h, w = grid.shape
     j, i = int(np.floor(u)), int(np.floor(v))
@@ -95,7 +110,13 @@ def cast_one(grid, u, v, dx, dy, max_cells, row0):
         occ_d = step_x and step_y and _occupied(grid, i + sy, j + sx)
         if occ_x or occ_y or occ_d:
             if not (step_x and step_y):
-                return t, (X_FACE if occ_x else Y_FACE)
+                if occ_x:  # the face of cell (i, j + sx), along v
+                    f = v + t * dy - (i - row0)
+                    end = edge > 0 and _ends(grid, i, j + sx, 0, -sx, 1, 0, f, edge)
+                    return t, (CORNER if end else X_FACE)
+                f = u + t * dx - j
+                end = edge > 0 and _ends(grid, i + sy, j, -sy, 0, 0, 1, f, edge)
+                return t, (CORNER if end else Y_FACE)
             if occ_x and occ_d and not occ_y:
                 # Through a grid point, a wall that goes on past it is a flat face;
                 # two walls meeting, or a lone edge, reflect from any angle.

@@ -21,7 +21,11 @@ Numbers of the `hc_sr04` preset, and where they come from:
   robot navigation", IEEE PAMI 9(6), 1987; J. J. Leonard and H. F. Durrant-Whyte,
   "Directed Sonar Sensing for Mobile Robot Navigation", Kluwer, 1992: "regions of
   constant depth"; corners and edges return echoes from any angle). Walls are audible
-  up to about 30 degrees of incidence on each ray, the value used here.
+  up to about 30 degrees of incidence on each ray, the value used here. A ray that meets
+  a face within 3 cm of its edge (a box's corner, a pillar's side, a doorframe) hears it
+  at any angle: with rays 3.75 degrees apart, an edge in the beam then echoes out to
+  about 1 m, where a real edge's weaker echo fades too. The 3 cm is a guess, to be
+  checked against a recording like the contact rule below.
 - 1 cm noise and quantisation: the datasheet's +/- 3 mm is for a flat target head-on;
   the sonar line carries whole centimetres.
 - 2% random loss and 1% crosstalk: three sensors fired in turn still hear each other's
@@ -38,10 +42,12 @@ from fql_sonar.ranges import MAX_RANGE_M, MIN_RANGE_M
 
 SONAR_PRESETS = {
     # The paper's world: one ray, every echo returns, exact distances.
-    'ideal': dict(cone_deg=0.0, cone_rays=3, specular_deg=90.0, min_range_m=MIN_RANGE_M,
+    'ideal': dict(cone_deg=0.0, cone_rays=3, specular_deg=90.0, edge_m=0.0,
+                  min_range_m=MIN_RANGE_M,
                   max_range_m=MAX_RANGE_M, noise_m=0.0, dropout=0.0, crosstalk=0.0, quantum_m=0.0,
                   contact_loss=0.0),
-    'hc_sr04': dict(cone_deg=30.0, cone_rays=9, specular_deg=30.0, min_range_m=MIN_RANGE_M,
+    'hc_sr04': dict(cone_deg=30.0, cone_rays=9, specular_deg=30.0, edge_m=0.03,
+                    min_range_m=MIN_RANGE_M,
                     max_range_m=4.0, noise_m=0.01, dropout=0.02, crosstalk=0.01,
                     quantum_m=0.01, contact_loss=0.5),
 }
@@ -53,6 +59,7 @@ SONAR_EFFECTS = [
     ('cone_rays', int, 1, 64, 'rays that sample the beam; the nearest echo wins'),
     ('specular_deg', float, 0.0, 90.0,
      'no echo off a flat face met past this incidence, degrees (90: always an echo)'),
+    ('edge_m', float, 0.0, 0.05, 'but a face hit this near its edge echoes from any angle, m'),
     ('min_range_m', float, 0.0, 10.0, 'nearer than this a reading is -inf (too close), m'),
     ('max_range_m', float, 0.01, 100.0, 'past this a reading is +inf (no echo), m'),
     ('noise_m', float, 0.0, 10.0, 'std dev of Gaussian range noise, m'),

@@ -69,22 +69,23 @@ def cell_tables(grid, config, rows, cols, row0=0):
     nearest = np.empty((len(rows), len(g.cone_ray)))
     ahead = np.empty((len(rows), len(g.forward_ray)))
     _nearest(np.ascontiguousarray(grid, dtype=np.uint8), rows, cols, row0, g.dx, g.dy,
-             g.max_cells, g.cone_ray, g.cone_echo, g.forward_ray, nearest, ahead)
+             g.max_cells, config.edge_m / config.cell_m, g.cone_ray, g.cone_echo,
+             g.forward_ray, nearest, ahead)
     cones = metres(nearest, config)
     rewards = cone_rewards(cones, g.cone_of, config.min_range_m, config.max_range_m)
     return cones[:, g.cone_of], ahead < g.step_cells, rewards
 
 
 @numba.njit(cache=True, nogil=True)
-def _nearest(grid, rows, cols, row0, dx, dy, max_cells, cone_ray, cone_echo, forward_ray,
-             nearest, ahead):
+def _nearest(grid, rows, cols, row0, dx, dy, max_cells, edge, cone_ray, cone_echo,
+             forward_ray, nearest, ahead):
     """Each cone's nearest echo in cells, and the distance ahead at every heading."""
     dist = np.empty(dx.shape[0])
     kind = np.empty(dx.shape[0], dtype=np.int64)
     for n in range(rows.shape[0]):
         u, v = cols[n] + 0.5, rows[n] + 0.5
         for r in range(dx.shape[0]):
-            dist[r], kind[r] = cast_one(grid, u, v, dx[r], dy[r], max_cells, row0[n])
+            dist[r], kind[r] = cast_one(grid, u, v, dx[r], dy[r], max_cells, row0[n], edge)
         for d in range(cone_ray.shape[0]):
             best = np.inf
             for c in range(cone_ray.shape[1]):

@@ -69,3 +69,39 @@ def test_stacked_maps_cast_as_one_by_one():
     for n in range(30):
         d, k = cast(maps[which[n]], u[n:n + 1], v[n:n + 1], a[n:n + 1], 30)
         assert (dist[n], kind[n]) == (d[0], k[0])
+
+
+def _box():
+    grid = np.zeros((10, 10), dtype=np.uint8)
+    grid[5, 5] = 1
+    return grid
+
+
+def test_a_face_hit_near_its_edge_is_a_corner_and_elsewhere_a_face():
+    # Along +u at v = 5.2, 5.5 and 5.8: 0.2 cells from the box's top edge, mid-face,
+    # 0.2 from its bottom edge.
+    dist, kind = cast(_box(), [2.5] * 3, [5.2, 5.5, 5.8], [0.0] * 3, 20, edge=0.3)
+    assert list(dist) == [2.5, 2.5, 2.5]
+    assert list(kind) == [CORNER, X_FACE, CORNER]
+    assert list(cast(_box(), [2.5] * 3, [5.2, 5.5, 5.8], [0.0] * 3, 20)[1]) == [X_FACE] * 3
+    dist, kind = cast(_box(), [5.1, 5.5], [2.5, 2.5], [np.pi / 2] * 2, 20, edge=0.3)
+    assert list(dist) == [2.5, 2.5]
+    assert list(kind) == [CORNER, Y_FACE]
+
+
+def test_a_wall_that_goes_on_flat_has_no_edge_and_a_corner_into_another_wall_has():
+    wall = _box()
+    wall[4, 5] = wall[6, 5] = 1
+    assert list(cast(wall, [2.5] * 2, [5.2, 5.8], [0.0] * 2, 20, edge=0.3)[1]) == [X_FACE] * 2
+    wall[4, 4] = 1  # a wall across the ray's side, meeting this one above the hit
+    assert list(cast(wall, [2.5] * 2, [5.2, 5.8], [0.0] * 2, 20, edge=0.3)[1]) == [CORNER, X_FACE]
+
+
+def test_edges_change_no_distance_on_random_maps():
+    grid = generate_map(np.random.default_rng(3), 40)
+    angles = np.random.default_rng(4).uniform(-np.pi, np.pi, 40)
+    plain, plain_kind = ray_hits(grid, angles, 30)
+    dist, kind = ray_hits(grid, angles, 30, edge=0.3)
+    np.testing.assert_array_equal(dist, plain)
+    changed = kind != plain_kind
+    assert changed.any() and (kind[changed] == CORNER).all()

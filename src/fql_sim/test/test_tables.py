@@ -26,7 +26,7 @@ def reference(grid, cfg):
     keys = np.round(np.mod(angles, 2 * np.pi), 9) % np.round(2 * np.pi, 9)
     _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
     max_cells = cfg.max_range_m / cfg.cell_m + 2 * cfg.forward_cells
-    dist, kind = ray_hits(grid, angles[first], max_cells)
+    dist, kind = ray_hits(grid, angles[first], max_cells, edge=cfg.edge_m / cfg.cell_m)
     dist, kind = dist[inverse], kind[inverse]
     shape = rays.shape + grid.shape
     sonar = heard(dist[:rays.size].reshape(shape), kind[:rays.size].reshape(shape), rays, cfg,
