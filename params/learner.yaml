@@ -13,6 +13,8 @@
     fuzzy_reward: true        # eq. 6-7 reward per step; false: 0 per step (the Fig. 5 baseline)
     collision_penalty: -100.0 # reward of a collision (terminal)
     turn_cost: 2.0            # subtracted from a turn's reward; 0 is the paper's reward
+    new_cell_reward: 0.0      # added for a stride onto a 10 cm cell of odom not yet visited
+                              # in the episode (needs odometry); 0 is the paper's reward
     collision_distance: 0.02  # m: a reading below this (or -inf) is a collision
     clear_distance: 0.15      # m: on the robot, turn away after a collision until all are above
     steps_per_episode: 100    # episode length; reaching it is truncation, not failure

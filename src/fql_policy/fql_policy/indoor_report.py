@@ -50,7 +50,8 @@ def recipe(path):
     world = make_world(**ROBOT_WORLD,
                         steps_per_episode=learner['steps_per_episode'],
                         reward=RewardConfig(collision_penalty=learner['collision_penalty'],
-                                            turn_cost=learner['turn_cost']))
+                                            turn_cost=learner['turn_cost'],
+                                            new_cell_reward=learner['new_cell_reward']))
     hold = FilterConfig(hold_scans=learner['sonar_hold_scans'])
     return world, AgentConfig('fql', gamma=learner['gamma']), hold
 

@@ -39,7 +39,7 @@ from fql_policy.recipe import learner_recipe
 from fql_policy.table_world import TableWorld
 from fql_sonar.actions import Action
 from fql_sonar.ranges import reading_error
-from fql_sonar.reward import RewardConfig
+from fql_sonar.reward import RewardConfig, cell_of
 from fql_sonar.ros.lifecycle import run
 from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist, read_range
 from fql_sonar.ros.odometry import ODOM_QOS, ODOM_TOPIC, read_pose
@@ -74,6 +74,8 @@ PARAMS = [
     Param('fuzzy_reward', REWARD.fuzzy, 'eq. 6-7 reward; false: 0 per step'),
     Param('collision_penalty', REWARD.collision_penalty, 'reward of a collision', -1e6, 0.0),
     Param('turn_cost', REWARD.turn_cost, 'subtracted from the reward of a turn', 0.0, 100.0),
+    Param('new_cell_reward', REWARD.new_cell_reward,
+          'added for a stride onto a 10 cm cell of odom not visited in the episode', 0.0, 1000.0),
     Param('collision_distance', ONLINE.collision_distance,
           'm: a reading below this is a collision', 0.0, 10.0),
     Param('clear_distance', ONLINE.clear_distance,
@@ -141,6 +143,8 @@ class LearnerNode(Node):
             keep_m=v.memory_keep_m, keep_scans=v.memory_keep_scans,
             sector_deg=v.memory_sector_deg, remember_below_m=v.memory_below_m)) \
             if v.sonar_memory else None
+        # The memory moves echoes with the odometry; the new-cell reward counts its cells.
+        self.odometry = bool(self.memory) or v.new_cell_reward > 0
         self.settings = v
         self.table_world = TableWorld(self, v, section.get('recipe') or {})
         self.base_episodes = self.q_params['episodes'] or 0
@@ -185,7 +189,7 @@ class LearnerNode(Node):
             # Raw: read_range takes the four numbers it needs from the bytes.
             self.create_subscription(Range, topic, lambda m, k=k: self.on_range(k, m), SONAR_QOS,
                                      raw=True)
-        if self.memory:
+        if self.odometry:
             self.create_subscription(Odometry, ODOM_TOPIC, self.on_odom, ODOM_QOS)
         self.odom = (NO_POSE, -inf, -inf)  # (x, y, yaw), when it came, its stamp
         self.awaiting = None  # (stamp, scan, received): a scan whose pose is on its way
@@ -307,7 +311,8 @@ class LearnerNode(Node):
             stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
             pose, now = read_pose(msg), time.monotonic()
             if now - self.odom[1] > self.settings.odom_timeout:
-                self.get_logger().info(f'odometry on {ODOM_TOPIC}: the sonar memory is on')
+                self.get_logger().info(f'odometry on {ODOM_TOPIC}: the ' + (
+                    'sonar memory is on' if self.memory else 'new-cell reward is paid'))
             self.odom = (pose, now, stamp)
         except ValueError as err:
             self.get_logger().warning(f'dropped an Odometry on {ODOM_TOPIC}: {err}',
@@ -321,7 +326,7 @@ class LearnerNode(Node):
         """process(), but with the memory on, once the scan's pose has come: the sim
         publishes them together, and which arrives first is chance. A source whose poses
         never catch up waits one scan at most: the next one is taken with the latest."""
-        if self.memory and self.awaiting is None and self.odom[2] < stamp \
+        if self.odometry and self.awaiting is None and self.odom[2] < stamp \
                 and time.monotonic() - self.odom[1] <= self.settings.odom_timeout:
             self.awaiting = (stamp, scan, received)
             return
@@ -340,9 +345,11 @@ class LearnerNode(Node):
         age = time.monotonic() - when
         if age <= self.settings.odom_timeout:
             return pose
+        lost = ('the sonar memory is off, acting on the live readings' if self.memory else
+                'no new cell is paid')
         self.get_logger().warning(
-            f'no odometry on {ODOM_TOPIC} for {self.settings.odom_timeout} s: the sonar memory '
-            'is off, acting on the live readings', throttle_duration_sec=5.0)
+            f'no odometry on {ODOM_TOPIC} for {self.settings.odom_timeout} s: {lost}',
+            throttle_duration_sec=5.0)
         return NO_POSE
 
     def reject(self, topic, error):
@@ -368,11 +375,12 @@ class LearnerNode(Node):
         walked = self.last_twist.linear.x > 0  # what the robot did since the last scan
         heard = [m.range for m in scan]
         live = self.filter(heard, walked)
-        ranges = self.memory([live], [self.pose_now()], [heard])[0] if self.memory else live
+        pose = self.pose_now() if self.odometry else NO_POSE
+        ranges = self.memory([live], [pose], [heard])[0] if self.memory else live
         contacts = self.learner.contacts
         decision = self.learner.on_scan(ranges.tolist(), [m.min_range for m in scan],
                                         [m.max_range for m in scan], self.can_reset_lately(),
-                                        live.tolist())
+                                        live.tolist(), cell_of(*pose[:2]))
         if self.learner.contacts > contacts:
             self.get_logger().info(f'contact {self.learner.contacts}: the sonars heard '
                                    f'{heard}, the filter gave {live.tolist()}')
@@ -519,7 +527,7 @@ def _online_config(v):
     agent = AgentConfig(fusion=v.fusion, alpha0=v.alpha0, epsilon0=v.epsilon0, gamma=v.gamma,
                         clock=v.clock, active_threshold=v.active_threshold)
     reward = RewardConfig(fuzzy=v.fuzzy_reward, collision_penalty=v.collision_penalty,
-                          turn_cost=v.turn_cost)
+                          turn_cost=v.turn_cost, new_cell_reward=v.new_cell_reward)
     return OnlineConfig(agent=agent, learning=v.learning, reward=reward,
                         collision_distance=v.collision_distance,
                         clear_distance=v.clear_distance, steps_per_episode=v.steps_per_episode,

@@ -21,7 +21,7 @@ from fql_policy.policies import CommitTurns
 from fql_sim.config import WorldConfig
 from fql_sonar import Action
 from fql_sonar.fuzzy_kernels import fuzzy_memberships
-from fql_sonar.reward import RewardConfig, reward_of, step_reward
+from fql_sonar.reward import NewGround, RewardConfig, reward_of, step_reward
 
 STATS_WINDOW = 20  # episodes behind the logged means
 
@@ -76,6 +76,8 @@ class OnlineLearner:
         self.recovering = False
         self.steps = 0  # closed steps, learning or not
         self.contacts = 0  # collisions seen in the readings, recoveries not counted again
+        self.ground = NewGround(1)
+        self.cell = None  # where the last scan was taken (`NewGround` cells), if known
         committing = self.config.commit_turns and not self.config.learning
         self.commit = CommitTurns() if committing else None
 
@@ -85,11 +87,14 @@ class OnlineLearner:
         if self.commit:
             self.commit.reset()
 
-    def on_scan(self, ranges_m, min_range_m, max_range_m, can_reset, live_m=None):
+    def on_scan(self, ranges_m, min_range_m, max_range_m, can_reset, live_m=None, cell=None):
         """ranges_m: (left, front, right) in metres, REP 117, what the state is made of;
         live_m: the readings of this scan, if the state is made of more (the sonar
         memory). A contact is what the sonars read now: a remembered echo is a belief,
-        and odometry drift brings one nearer than the body. Returns a Decision."""
+        and odometry drift brings one nearer than the body. cell: where the robot is
+        (`fql_sonar.reward.cell_of` its odometry), for the new-cell reward. Returns a
+        Decision."""
+        self.cell = cell
         ranges = [float(r) for r in ranges_m]
         live = ranges if live_m is None else [float(r) for r in live_m]
         if any(math.isnan(r) for r in ranges + live):
@@ -127,6 +132,8 @@ class OnlineLearner:
             self._end(collision=False)
             if can_reset:
                 return Decision(None, Event.TRUNCATED)
+        if not self.episode.steps:  # the ground an episode starts on is not new to it
+            self.ground.reset([0], [cell])
         choice = self.agent.act(phi, explore=cfg.learning)
         self.previous = (phi, choice)
         action = int(self.commit([choice.action])[0]) if self.commit else choice.action
@@ -136,7 +143,9 @@ class OnlineLearner:
         cfg = self.config
         sonar = reward_of(mu)[0]
         turned = self.previous[1].action != Action.FORWARD
-        return float(step_reward(sonar, collided, turned, cfg.reward))
+        reward = float(step_reward(sonar, collided, turned, cfg.reward))
+        stride = not (turned or collided)
+        return reward + cfg.reward.new_cell_reward * self.ground.entered([self.cell], [stride])[0]
 
     def _end(self, collision):
         self.episode.collision = collision

@@ -24,8 +24,8 @@ INPUT_KEYS = ('sonar_hold_scans', 'sonar_hold_below_m', 'sonar_contact_below_m',
               'sonar_memory', 'memory_keep_m', 'memory_keep_scans', 'memory_sector_deg',
               'memory_below_m', 'commit_turns')
 LEARNING_KEYS = ('fusion', 'alpha0', 'epsilon0', 'gamma', 'clock', 'active_threshold',
-                 'fuzzy_reward', 'collision_penalty', 'turn_cost', 'collision_distance',
-                 'steps_per_episode', 'seed')
+                 'fuzzy_reward', 'collision_penalty', 'turn_cost', 'new_cell_reward',
+                 'collision_distance', 'steps_per_episode', 'seed')
 # What a table must find again where it runs. The memory, committed turns and the contact
 # rule are added on the robot to a table trained without them (docs/results.md, "Rooms").
 COMPARED = ('sonar_preset', 'motion', 'sonar_hold_scans', 'sonar_hold_below_m')

@@ -16,6 +16,7 @@ from fql_sim.batched import BatchedGridWorld
 from fql_sim.world import GridWorld
 from fql_sonar.actions import FORWARD_ID
 from fql_sonar.fuzzy import N_STATES
+from fql_sonar.reward import NewGround
 from fql_sonar.sonar_filter import SonarFilter
 
 CURVE_METRICS = ('reward', 'steps', 'collision', 'forward')
@@ -45,7 +46,8 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None, me
 def compiled_grid(config):
     """Whether `learn_compiled` gives this world's numbers: grid motion, every pose
     reading the same on every visit, and no random draw at contact."""
-    return not (config.continuous or config.noisy or config.contact_loss > 0)
+    return not (config.continuous or config.noisy or config.contact_loss > 0
+                or config.reward.new_cell_reward)
 
 
 class Curves:
@@ -86,7 +88,11 @@ def learn_stepped(world, agent, curves, progress, sonar_filter, remembered=None,
     becomes the executed one (fql), as if the rules had voted for it."""
     filt = SonarFilter(sonar_filter, (world.n, 3)) if sonar_filter else None
     limits = world.config.min_range_m, world.config.max_range_m
+    pay = world.config.reward.new_cell_reward
+    ground = NewGround(world.n) if pay else None
     obs = world.reset()
+    if ground:
+        ground.reset(range(world.n), world.cells)
     if remembered:
         remembered.restart(np.arange(world.n))
     seen = _input(obs, obs, filt, remembered, False)
@@ -100,6 +106,9 @@ def learn_stepped(world, agent, curves, progress, sonar_filter, remembered=None,
                 local[changed] = done[changed, None]
             actions = done
         obs, reward, terminated, truncated, info = world.step(actions)
+        if ground:
+            reward = reward + pay * ground.entered(info['cells'],
+                                                   (actions == FORWARD_ID) & ~terminated)
         if remembered:
             remembered.moved(actions)
         # The filter sees each scan once: the last of an episode, or the next one.
@@ -120,6 +129,8 @@ def learn_stepped(world, agent, curves, progress, sonar_filter, remembered=None,
                 commit.last = np.where(ended, FORWARD_ID, commit.last)  # no last turn
             if remembered:  # empty: the first scan passes as it is, and is not kept
                 remembered.restart(ended.nonzero()[0])
+            if ground:
+                ground.reset(ended.nonzero()[0], world.cells[ended])
             phi = phi_next.copy()
             phi[ended] = fuzzify(seen[ended], *limits)
         progress(curves.done.min(), curves.episodes)

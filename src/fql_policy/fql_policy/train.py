@@ -21,7 +21,7 @@ from fql_policy.recipe import VERSION, world_recipe
 from fql_sim.config import WorldConfig
 from fql_sim.world import GridWorld
 from fql_sonar import Action
-from fql_sonar.reward import RewardConfig
+from fql_sonar.reward import NewGround, RewardConfig
 from fql_sonar.sonar_filter import SonarFilter
 
 LOG_FIELDS = ['episode', 'reward', 'steps', 'collision', 'alpha', 'epsilon']
@@ -45,6 +45,9 @@ def parse_args(argv=None):
                    default=RewardConfig.collision_penalty)
     p.add_argument('--turn-cost', type=float, default=RewardConfig.turn_cost,
                    help='subtracted from the reward of a turn (default %(default)s; 0: the paper)')
+    p.add_argument('--new-cell-reward', type=float, default=RewardConfig.new_cell_reward,
+                   help='added for a stride onto a cell not visited in the episode '
+                   '(default %(default)s)')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--out', type=Path, default=Path('q_table.yaml'), help='Q-table file')
     p.add_argument('--log', type=Path, help='CSV, one row per episode')
@@ -66,7 +69,8 @@ def main(argv=None):
                                 epsilon0=args.epsilon0, gamma=args.gamma, clock=args.clock)
         world_cfg = world_config(args, steps_per_episode=args.steps_per_episode,
                                  reward=RewardConfig(not args.no_fuzzy_reward,
-                                                     args.collision_penalty, args.turn_cost))
+                                                     args.collision_penalty, args.turn_cost,
+                                                     args.new_cell_reward))
         sonar_filter = filter_config(args)
     except ValueError as err:
         sys.exit(f'train: {err}')
@@ -83,7 +87,8 @@ def train_recipe(agent_cfg, world_cfg, args):
             'alpha0': agent_cfg.alpha0, 'epsilon0': agent_cfg.epsilon0, 'gamma': agent_cfg.gamma,
             'clock': agent_cfg.clock, 'active_threshold': agent_cfg.active_threshold,
             'fuzzy_reward': reward.fuzzy, 'collision_penalty': reward.collision_penalty,
-            'turn_cost': reward.turn_cost, 'steps_per_episode': world_cfg.steps_per_episode,
+            'turn_cost': reward.turn_cost, 'new_cell_reward': reward.new_cell_reward,
+            'steps_per_episode': world_cfg.steps_per_episode,
             'seed': args.seed, 'version': VERSION}
 
 
@@ -95,6 +100,8 @@ def train(agent_cfg, world_cfg, args, sonar_filter=None):
     log = _open_log(args.log)
     recent = deque(maxlen=20)
     rows = []
+    pay = world_cfg.reward.new_cell_reward
+    ground = NewGround(1)
     started = last_print = time.monotonic()
 
     recipe = train_recipe(agent_cfg, world_cfg, args)
@@ -105,7 +112,8 @@ def train(agent_cfg, world_cfg, args, sonar_filter=None):
 
     try:
         for episode in range(1, args.episodes + 1):
-            obs, _ = world.reset()
+            obs, info = world.reset()
+            ground.reset([0], [info['cell']])
             agent.begin_episode()
             if filt:
                 filt.reset()
@@ -117,6 +125,8 @@ def train(agent_cfg, world_cfg, args, sonar_filter=None):
                 choice = agent.act(phi)
                 obs, reward, terminated, truncated, info = world.step(choice.action)
                 walked = choice.action == Action.FORWARD
+                if pay:
+                    reward += pay * ground.entered([info['cell']], [walked and not terminated])[0]
                 phi_next = fuzzify(filt(obs, walked) if filt else obs)
                 agent.update(phi, choice, reward, phi_next, terminated)
                 phi, total, done = phi_next, total + reward, terminated or truncated

@@ -69,3 +69,21 @@ def test_compiled_learning_only_where_a_pose_reads_the_same():
     assert not compiled_grid(WorldConfig(noise_m=0.01))
     assert not compiled_grid(WorldConfig(motion='continuous'))
     assert not compiled_grid(WorldConfig(contact_loss=0.5))
+
+
+def test_learn_pays_the_new_cell_reward_for_each_new_cell_walked_onto():
+    # No learning and no exploration: the same walks with and without the pay.
+    agent = AgentConfig('fql', alpha0=0.0, epsilon0=0.0)
+
+    def curves(pay):
+        world = WorldConfig(steps_per_episode=50, reward=RewardConfig(new_cell_reward=pay))
+        assert compiled_grid(world) == (pay == 0)
+        return learn(world, agent, [0, 1], 3, lambda *_: None)[0]
+
+    plain, paid = curves(0.0), curves(7.0)
+    np.testing.assert_array_equal(plain['forward'], paid['forward'])
+    cells = (paid['reward'] - plain['reward']) / 7.0
+    np.testing.assert_allclose(cells, np.rint(cells), atol=1e-9)
+    strides = plain['forward'] * plain['steps']
+    assert cells.sum() > 0
+    assert (cells <= strides + 1e-9).all() and (cells[strides == 0] == 0).all()

@@ -197,3 +197,16 @@ def test_recovery_goes_on_at_the_clear_distance_as_a_range_message_carries_it():
     assert clear > 0.15
     assert lrn.on_scan([2.5, clear, 2.5], *LIMITS, False).event == Event.RECOVERING
     assert lrn.on_scan([2.5, 0.16, 2.5], *LIMITS, False).event == Event.STEP
+
+
+def test_the_new_cell_reward_pays_each_stride_onto_ground_the_episode_has_not_been_on():
+    forward = np.tile([1.0, 0.0, 0.0], (27, 1))
+    walk = [(0, 0), (0, 1), (0, 1), (0, 2), (0, 1)]  # start, new, stood, new, back
+
+    def episode_reward(pay):
+        lrn = learner(q=forward, reward=RewardConfig(new_cell_reward=pay))
+        for cell in walk:
+            assert lrn.on_scan(FAR, *LIMITS, True, cell=cell).action == Action.FORWARD
+        return lrn.episode.reward
+
+    assert episode_reward(5.0) - episode_reward(0.0) == pytest.approx(2 * 5.0, abs=1e-9)

@@ -17,12 +17,17 @@ class RewardConfig:
     # Subtracted from a turn's reward. 0 is the paper's reward, under which spinning in
     # place is optimal (see docs/results.md); 2 makes the learned policies move.
     turn_cost: float = 2.0
+    # Added for a stride onto a cell not yet visited in the episode (`NewGround`): the
+    # fuzzy reward pays for open space around the robot, this for going somewhere.
+    new_cell_reward: float = 0.0
 
     def __post_init__(self):
         if not math.isfinite(self.collision_penalty):
             raise ValueError(f'collision_penalty must be finite, got {self.collision_penalty}')
-        if not (math.isfinite(self.turn_cost) and self.turn_cost >= 0):
-            raise ValueError(f'turn_cost must be >= 0, got {self.turn_cost}')
+        for name in ('turn_cost', 'new_cell_reward'):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise ValueError(f'{name} must be >= 0, got {value}')
 
 
 PAPER_REWARD = RewardConfig(turn_cost=0.0)
@@ -70,3 +75,39 @@ def step_reward(sonar_value, collided, turned, config=RewardConfig()):
         return config.collision_penalty if collided else base - config.turn_cost * turned
     return np.where(collided, config.collision_penalty,
                     base - config.turn_cost * np.asarray(turned))
+
+
+GROUND_CELL_M = 0.1  # new ground is counted in the squares the sim's maps are made of
+
+
+class NewGround:
+    """The cells each of n robots has stood on in its episode: `entered` tells a stride
+    that reached a new one. Cells are (row, column) pairs, or poses' (x, y) in metres
+    through `cell_of`."""
+
+    def __init__(self, n):
+        self.seen = [set() for _ in range(n)]
+
+    def entered(self, cells, walked):
+        """cells (n, 2), walked (n,) -> (n,) bools: a stride onto an unvisited cell. A
+        robot without a cell (None) enters none."""
+        out = np.zeros(len(self.seen), dtype=bool)
+        for k, (cell, stride) in enumerate(zip(cells, walked, strict=True)):
+            if cell is None:
+                continue
+            cell = tuple(int(c) for c in cell)
+            out[k] = bool(stride) and cell not in self.seen[k]
+            self.seen[k].add(cell)
+        return out
+
+    def reset(self, rows, cells):
+        """New episodes of robots `rows`, standing on `cells` (None: not known yet)."""
+        for k, cell in zip(rows, cells, strict=True):
+            self.seen[k] = set() if cell is None else {tuple(int(c) for c in cell)}
+
+
+def cell_of(x, y):
+    """The (row, column) of ground under a pose in metres; None for a NaN pose."""
+    if math.isnan(x) or math.isnan(y):
+        return None
+    return math.floor(y / GROUND_CELL_M), math.floor(x / GROUND_CELL_M)

@@ -6,7 +6,14 @@ import pytest
 from fql_sonar.fuzzy import fuzzy_reward
 from fql_sonar.fuzzy_kernels import distinct, sum_row
 from fql_sonar.ranges import to_centimetres
-from fql_sonar.reward import RewardConfig, cone_rewards, sonar_reward, step_reward
+from fql_sonar.reward import (
+    NewGround,
+    RewardConfig,
+    cell_of,
+    cone_rewards,
+    sonar_reward,
+    step_reward,
+)
 
 
 def scans(n, seed=0):
@@ -91,3 +98,27 @@ def test_step_reward_is_elementwise():
 def test_bad_reward_config_is_refused(bad):
     with pytest.raises(ValueError, match=next(iter(bad))):
         RewardConfig(**bad)
+
+
+def test_new_ground_is_a_stride_onto_a_cell_the_episode_has_not_stood_on():
+    ground = NewGround(2)
+    ground.reset([0, 1], [(5, 5), None])
+    # robot 0: a stride to a new cell, a turn there, a stride back to the start;
+    # robot 1 (start unknown): a stride, then no cell at all
+    assert list(ground.entered([(5, 6), (1, 1)], [True, True])) == [True, True]
+    assert list(ground.entered([(5, 6), None], [False, True])) == [False, False]
+    assert list(ground.entered([(5, 5), (1, 1)], [True, True])) == [False, False]
+    ground.reset([0], [(5, 6)])
+    assert list(ground.entered([(5, 5), (1, 2)], [True, False])) == [True, False]
+    assert list(ground.entered([(5, 5), (1, 2)], [True, True])) == [False, False]
+
+
+def test_cell_of_a_pose_floors_its_metres_and_has_none_without_one():
+    assert cell_of(0.25, 1.01) == (10, 2)
+    assert cell_of(-0.01, 0.0) == (0, -1)
+    assert cell_of(math.nan, 0.0) is None
+
+
+def test_a_negative_new_cell_reward_is_refused():
+    with pytest.raises(ValueError, match='new_cell_reward must be >= 0'):
+        RewardConfig(new_cell_reward=-1.0)
