@@ -18,4 +18,7 @@
     gamma: 0.95               # 15 degree turns: avoiding takes several steps to pay off
     turn_cost: 10.0           # walking must pay: at 3 the table turned in place more than
                               # it walked; 6-20 measured, 10 walks most for its survival
+    new_cell_reward: 10.0     # and going somewhere too: a stride onto ground not yet visited;
+                              # 10 walked more than 0 on every map family, as safely (15, 20:
+                              # more walking, less survival; docs/results.md, "What was tried")
     steps_per_episode: 200    # 8 m of walking per episode at 4 cm a stride

@@ -193,6 +193,7 @@ class LearnerNode(Node):
             self.create_subscription(Odometry, ODOM_TOPIC, self.on_odom, ODOM_QOS)
         self.odom = (NO_POSE, -inf, -inf)  # (x, y, yaw), when it came, its stamp
         self.awaiting = None  # (stamp, scan, received): a scan whose pose is on its way
+        self.odom_missing = False  # no pose came for the first scan within odom_timeout
         self.create_service(Trigger, '~/save', self.on_save)
         self.reset_client = (self.create_client(Trigger, v.reset_service)
                              if v.reset_service else None)
@@ -323,11 +324,16 @@ class LearnerNode(Node):
             self.act(scan_stamp, scan, received)
 
     def act(self, stamp, scan, received):
-        """process(), but with the memory on, once the scan's pose has come: the sim
+        """process(), but with odometry in use, once the scan's pose has come: the sim
         publishes them together, and which arrives first is chance. A source whose poses
         never catch up waits one scan at most: the next one is taken with the latest."""
+        recent = time.monotonic() - self.odom[1] <= self.settings.odom_timeout
+        # The first scan waits for its pose too (the watchdog gives up after odom_timeout):
+        # taking it without one, by the chance of which came first, would make a training
+        # run differ from the next.
+        first = self.odom[1] == -inf and not self.odom_missing
         if self.odometry and self.awaiting is None and self.odom[2] < stamp \
-                and time.monotonic() - self.odom[1] <= self.settings.odom_timeout:
+                and (recent or first):
             self.awaiting = (stamp, scan, received)
             return
         if self.awaiting:
@@ -437,6 +443,10 @@ class LearnerNode(Node):
                 'Give each its own ROS_DOMAIN_ID or namespace', throttle_duration_sec=30.0)
 
     def on_watchdog(self):
+        if self.awaiting and time.monotonic() - self.awaiting[2] > self.settings.odom_timeout:
+            (stamp, scan, _), self.awaiting = self.awaiting, None
+            self.odom_missing = self.odom[1] == -inf
+            self.process(stamp, scan)
         # Quiet since the scan came or since we answered it, whichever is later: a first
         # decision that compiles for seconds is not a silent sonar.
         quiet = time.monotonic() - max(self.last_scan_time, self.answered_at)
