@@ -195,6 +195,40 @@ def _copy_row(source, row, target, n):
 
 
 @_jit
+def _choose(fusion, q, phi, epsilon0, t, u, rand, actions, local):
+    """Each world's action for its phi, exploring if epsilon0 > 0 (fql: and the local
+    actions of its rules)."""
+    explore = epsilon0 > 0.0
+    if fusion == 1:
+        if explore:
+            explore_fql(q, phi, epsilon0, t, u, rand, actions, local)
+        else:
+            greedy_fql(q, phi, actions, local)
+        return
+    if fusion == 0:
+        greedy_paper(q, phi, actions)
+    else:
+        greedy_crisp(q, phi, actions)
+    if explore:
+        explore_flip(epsilon0, t, u[:, 0], rand[:, 0], actions)
+
+
+@_jit
+def _learn(fusion, q, phi, actions, local, reward, phi_next, collided, gamma, alpha0, t,
+           clocks, delta):
+    """The fusion's update of q from one step of every world."""
+    if fusion == 1:
+        update_fql(q, phi, local, reward, phi_next, collided, gamma, alpha0, t, clocks,
+                   delta[:, 0])
+    elif fusion == 0:
+        update_paper(q, phi, actions, reward, phi_next, collided, gamma, alpha0, t, clocks,
+                     delta)
+    else:
+        update_crisp(q, phi, actions, reward, phi_next, collided, gamma, alpha0, t, clocks,
+                     delta[:, 0])
+
+
+@_jit
 def grid_learn_step(fusion, learning, world, curves, scratch):
     """learning: (q, epsilon0, alpha0, gamma, t, clocks, phi_table, phi_index, u, rand),
     phi_table[phi_index[row]] the phi of a table row, u and rand the draws, (N, 27) for
@@ -211,19 +245,7 @@ def grid_learn_step(fusion, learning, world, curves, scratch):
     n_worlds, k = rows.shape[0], moves.shape[0]
     for n in range(n_worlds):
         _copy_row(phi_table, phi_index[rows[n]], phi, n)
-    explore = epsilon0 > 0.0
-    if fusion == 1:
-        if explore:
-            explore_fql(q, phi, epsilon0, t, u, rand, actions, local)
-        else:
-            greedy_fql(q, phi, actions, local)
-    else:
-        if fusion == 0:
-            greedy_paper(q, phi, actions)
-        else:
-            greedy_crisp(q, phi, actions)
-        if explore:
-            explore_flip(epsilon0, t, u[:, 0], rand[:, 0], actions)
+    _choose(fusion, q, phi, epsilon0, t, u, rand, actions, local)
     grid_move(actions, rows, blocked, moves, k, cells, headings, collided)
     for n in range(n_worlds):
         steps[n] += 1
@@ -233,15 +255,8 @@ def grid_learn_step(fusion, learning, world, curves, scratch):
         reward[n] = penalty if collided[n] else (
             (rewards[rows[n]] if fuzzy else 0.0) - turn_cost * turned)
         truncated[n] = not collided[n] and steps[n] >= horizon
-    if fusion == 1:
-        update_fql(q, phi, local, reward, phi_next, collided, gamma, alpha0, t, clocks,
-                   delta[:, 0])
-    elif fusion == 0:
-        update_paper(q, phi, actions, reward, phi_next, collided, gamma, alpha0, t, clocks,
-                     delta)
-    else:
-        update_crisp(q, phi, actions, reward, phi_next, collided, gamma, alpha0, t, clocks,
-                     delta[:, 0])
+    _learn(fusion, q, phi, actions, local, reward, phi_next, collided, gamma, alpha0, t,
+           clocks, delta)
     ended = False
     for n in range(n_worlds):
         total[n] += reward[n]
