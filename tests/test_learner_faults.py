@@ -474,3 +474,43 @@ def test_a_table_run_on_the_robot_it_was_trained_for_says_nothing(launch, tmp_pa
                      '-p', 'learning:=false', '-p', 'sonar_hold_scans:=3')
     learner.wait_output('running (no learning)')
     assert 'trained unlike' not in learner.output()
+
+
+def test_with_the_new_cell_reward_the_learner_waits_for_each_scans_pose(launch, probe):
+    # The new-cell reward reads odometry as the memory does. (That the very first scan
+    # waits too is not told apart here: the first best-effort scan is often lost.)
+    from nav_msgs.msg import Odometry
+
+    from fql_sonar.ros.odometry import ODOM_QOS, odometry_message
+
+    # A long odom_timeout: the first decision may compile for a second, and must not be
+    # taken for an answer that did not wait.
+    learner = launch('fql_policy', 'learner', *ROBOT, '-p', 'new_cell_reward:=5.0',
+                     '-p', 'odom_timeout:=5.0')
+    cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
+    pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+    odom = probe.node.create_publisher(Odometry, 'odom', ODOM_QOS)
+    wait_for(lambda: all(p.get_subscription_count() for p in pubs)
+             and odom.get_subscription_count(), what="the learner's sonar and odom readers")
+
+    def scan_then_pose():
+        """(answered before its pose came, answered at all)"""
+        count = len(cmds)
+        stamp = probe.node.get_clock().now().to_msg()
+        for pub, msg in zip(pubs, scan_ranges(stamp, [2.0, 2.0, 2.0], 0.02, 2.5), strict=True):
+            pub.publish(msg)
+        time.sleep(1.5)  # nothing must happen: within odom_timeout it waits
+        early = len(cmds) > count
+        odom.publish(odometry_message(stamp, 1.0, 1.0, 0.0))
+        deadline = time.monotonic() + 2.0
+        while len(cmds) == count and time.monotonic() < deadline:
+            time.sleep(0.01)
+        return early, len(cmds) > count
+
+    for _ in range(5):  # a best-effort scan can be lost: try again with a new one
+        early, answered_it = scan_then_pose()
+        assert not early, learner.output()
+        if answered_it:
+            break
+    assert answered_it, learner.output()
+    learner.wait_output('the new-cell reward is paid')
