@@ -219,6 +219,8 @@ def test_bad_config_is_refused():
         WorldConfig(turn_deg=50)
     with pytest.raises(ValueError, match='min_range_m'):
         WorldConfig(min_range_m=3.0)
+    with pytest.raises(ValueError, match=r'edge_m must be in \[0, cell_m / 2\]'):
+        WorldConfig(edge_m=0.06)
 
 
 def test_a_map_with_nowhere_to_start_is_refused():
