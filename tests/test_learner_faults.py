@@ -344,6 +344,7 @@ def test_a_wall_that_the_heading_made_silent(launch, probe, tmp_path, memory, od
     answers = [answer(math.inf, 10.0) for _ in range(6)]
     assert ('forward' in answers) == walks, (answers, learner.output())
     assert ('no odometry on odom' in learner.output()) == (memory and not odometry)
+    assert 'odometry stamps lag' not in learner.output()  # none came: nothing lags
 
 
 def test_a_second_learner_on_the_same_save_path_is_refused(launch, tmp_path):

@@ -338,8 +338,11 @@ class LearnerNode(Node):
             return
         if self.awaiting:
             self.awaiting = None
-            self.get_logger().warning('odometry stamps lag the sonar\'s: the memory takes the '
-                                      'latest pose', throttle_duration_sec=10.0)
+            if self.odom[1] == -inf:  # a second scan before any pose: none is coming
+                self.odom_missing = True
+            else:
+                self.get_logger().warning('odometry stamps lag the sonar\'s: the memory takes '
+                                          'the latest pose', throttle_duration_sec=10.0)
         published = self.process(stamp, scan)
         if published:
             self.latencies.append(published - received)
