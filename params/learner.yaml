@@ -37,9 +37,14 @@
                               # made silent stays near; without fresh odometry it is off
     memory_keep_m: 1.0        # m walked before a remembered echo is forgotten
     memory_keep_scans: 100    # scans before a remembered echo is forgotten
-    memory_sector_deg: 45.0   # half-width of each sensor's sector, degrees (45: the
-                              # half-plane ahead, what is beside the robot included)
+    memory_sector_deg: 45.0   # half-width of a side sensor's sector, degrees (45: round to
+                              # beside the robot)
+    memory_front_sector_deg: 15.0 # half-width of the front's: its sonar's own beam
+    memory_block_m: 0.1       # m: an echo this near, anywhere ahead of the side-to-side
+                              # axis, is in the front sector too: a stride would hit it
+    memory_beam_deg: 15.0     # half-width of the beam a finite reading clears, degrees
     memory_below_m: 1.0       # m: only echoes nearer than this are remembered
+    memory_clear_margin_m: 0.05 # m: a reading clears echoes nearer than it by more than this
     odom_timeout: 0.5         # s: odometry older than this turns the memory off
     stamp_tolerance: 0.0      # s allowed between the three stamps of one scan (sim: equal)
     linear_speed: 0.1         # m/s published for forward

@@ -6,8 +6,9 @@ from fql_sim.config import PAPER_WORLD, WorldConfig
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.rooms import MAP_FAMILIES
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
-from fql_sonar.sonar_filter import FilterConfig
-from fql_sonar.sonar_memory import MemoryConfig
+from fql_sonar.settings import option
+from fql_sonar.sonar_filter import FILTER_SETTINGS, FilterConfig
+from fql_sonar.sonar_memory import MEMORY_SETTINGS, MemoryConfig
 
 # Options named after the fields, but the range limits, which say which sensor limit.
 _OPTION_NAMES = {'min_range_m': '--sonar-min-range', 'max_range_m': '--sonar-max-range',
@@ -42,25 +43,18 @@ def add_world_options(parser):
              'degree turns (default %(default)s)', MOTION_OPTIONS)):
         group = parser.add_argument_group(title)
         group.add_argument(name, choices=sorted(presets), default=default, help=text)
-        for option, field, kind, help_text in options:  # None: the preset's value
-            group.add_argument(option, dest=field, type=kind, default=None, help=help_text)
-    f = parser.add_argument_group('sonar filter on the agent\'s input (fql_sonar.sonar_filter)')
-    f.add_argument('--hold-scans', type=int, default=FilterConfig.hold_scans,
-                   help='hold the last near reading over this many lost echoes (0: no filter; '
-                   'default %(default)s)')
-    f.add_argument('--hold-below', type=float, default=FilterConfig.hold_below_m,
-                   help='m: only readings nearer than this are held (default %(default)s)')
-    f.add_argument('--contact-below', type=float, default=FilterConfig.contact_below_m,
-                   help='m: walking, a front echo lost after a reading nearer than this is '
-                   'contact (default %(default)s: off)')
-
-
+        for flag, field, kind, help_text in options:  # None: the preset's value
+            group.add_argument(flag, dest=field, type=kind, default=None, help=help_text)
+    f = parser.add_argument_group("sonar filter on the agent's input (fql_sonar.sonar_filter)")
+    for flag, field, kind, help_text in FILTER_OPTIONS:
+        f.add_argument(flag, dest=field, type=kind, default=getattr(FilterConfig, field),
+                       help=f'{help_text} (default %(default)s)')
     m = parser.add_argument_group('sonar memory after the filter (fql_sonar.sonar_memory; '
                                   'continuous motion)')
     m.add_argument('--memory', action=argparse.BooleanOptionalAction, default=False,
                    help='remember where echoes came from, moved with odometry')
-    for option, field, kind, help_text in MEMORY_OPTIONS:
-        m.add_argument(option, dest=field, type=kind, default=getattr(MemoryConfig, field),
+    for flag, field, kind, help_text in MEMORY_OPTIONS:
+        m.add_argument(flag, dest=field, type=kind, default=getattr(MemoryConfig, field),
                        help=f'{help_text} (default %(default)s)')
     o = parser.add_argument_group('odometry errors (fql_sim.odometry)')
     for field, help_text in ODOMETRY_OPTIONS:
@@ -69,17 +63,20 @@ def add_world_options(parser):
                        help=f'{help_text} (default %(default)s)')
 
 
-MEMORY_OPTIONS = [
-    ('--memory-keep', 'keep_m', float, 'm walked before an echo is forgotten'),
-    ('--memory-keep-scans', 'keep_scans', int, 'scans before an echo is forgotten'),
-    ('--memory-sector', 'sector_deg', float, "half-width of a sensor's sector, degrees"),
-    ('--memory-below', 'remember_below_m', float, 'm: only echoes nearer than this are kept'),
-]
+FILTER_OPTIONS = [(option(f), f, kind, text) for f, kind, _, _, text in FILTER_SETTINGS]
+MEMORY_OPTIONS = [(option(f, 'memory_'), f, kind, text) for f, kind, _, _, text in MEMORY_SETTINGS]
 ODOMETRY_OPTIONS = [
     ('odom_stride_sd', 'stride scale error (std dev, drawn once an episode)'),
     ('odom_turn_sd_deg', 'error of each turn, degrees (std dev)'),
     ('odom_slip_m', 'slip of each stride, m (std dev, along and across)'),
 ]
+
+
+def input_recipe(args):
+    """The filter's and the memory's options under the learner's parameter names."""
+    return {**{f'sonar_{field}': getattr(args, field) for _, field, _, _ in FILTER_OPTIONS},
+            'sonar_memory': args.memory,
+            **{f'memory_{field}': getattr(args, field) for _, field, _, _ in MEMORY_OPTIONS}}
 
 
 def memory_config(args):
@@ -108,7 +105,7 @@ def world_config(args, **overrides):
 
 
 def filter_config(args):
-    return FilterConfig(args.hold_scans, args.hold_below, args.contact_below)
+    return FilterConfig(**{field: getattr(args, field) for _, field, _, _ in FILTER_OPTIONS})
 
 
 def positive_int(text):
@@ -125,10 +122,9 @@ RECIPE_DESTS = {
     'clusters': 'clusters', 'cluster_radius': 'cluster_radius', 'density': 'density',
     **{field: field for _, field, _, _ in SONAR_OPTIONS + MOTION_OPTIONS},
     **{field: field for field, _ in ODOMETRY_OPTIONS},
-    'sonar_hold_scans': 'hold_scans', 'sonar_hold_below_m': 'hold_below',
-    'sonar_contact_below_m': 'contact_below', 'sonar_memory': 'memory',
-    'memory_keep_m': 'keep_m', 'memory_keep_scans': 'keep_scans',
-    'memory_sector_deg': 'sector_deg', 'memory_below_m': 'remember_below_m',
+    **{f'sonar_{field}': field for _, field, _, _ in FILTER_OPTIONS},
+    'sonar_memory': 'memory',
+    **{f'memory_{field}': field for _, field, _, _ in MEMORY_OPTIONS},
     'commit_turns': 'commit_turns',
 }
 

@@ -45,8 +45,8 @@ from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_
 from fql_sonar.ros.odometry import ODOM_QOS, ODOM_TOPIC, read_pose
 from fql_sonar.ros.params import Param, declare, settings_type
 from fql_sonar.ros_args import params_files
-from fql_sonar.sonar_filter import FilterConfig, SonarFilter
-from fql_sonar.sonar_memory import MemoryConfig, SonarMemory
+from fql_sonar.sonar_filter import FILTER_SETTINGS, FilterConfig, SonarFilter
+from fql_sonar.sonar_memory import MEMORY_SETTINGS, MemoryConfig, SonarMemory
 
 STATS_LABELS = ('episodes', 'mean_reward', 'collision_rate', 'mean_steps', 'steps_per_s',
                 'steps', 'decision_p50_ms', 'decision_p99_ms', 'contacts')
@@ -86,24 +86,13 @@ PARAMS = [
           'forward step (stops left-right dithering in continuous motion)'),
     Param('max_episodes', 0, 'save and exit after this many episodes; 0 runs forever', 0, 10**9),
     Param('sensor_timeout', 0.5, 's without a scan before the robot is stopped', 0.01, 60.0),
-    Param('sonar_hold_scans', FILTER.hold_scans,
-          'hold the last near reading over this many lost echoes (+inf); 0: no filter', 0, 100),
-    Param('sonar_hold_below_m', FILTER.hold_below_m,
-          'm: only a lost echo after a reading nearer than this is held', 0.001, 100.0),
-    Param('sonar_contact_below_m', FILTER.contact_below_m,
-          'm: walking forward, a front echo lost after a reading nearer than this is contact '
-          '(a collision); 0: off', 0.0, 100.0),
+    *(Param(f'sonar_{f}', getattr(FILTER, f), text, low, high)
+      for f, _, low, high, text in FILTER_SETTINGS),
     Param('sonar_memory', False,
           'remember where echoes came from, moved with the odometry on odom '
           '(fql_sonar.sonar_memory); falls back to the live readings without it'),
-    Param('memory_keep_m', MEMORY.keep_m, 'm walked before a remembered echo is forgotten',
-          0.001, 100.0),
-    Param('memory_keep_scans', MEMORY.keep_scans, 'scans before a remembered echo is forgotten',
-          1, 10**5),
-    Param('memory_sector_deg', MEMORY.sector_deg, "half-width of each sensor's sector, degrees",
-          0.1, 180.0),
-    Param('memory_below_m', MEMORY.remember_below_m, 'm: only echoes nearer than this are kept',
-          0.001, 100.0),
+    *(Param(f'memory_{f}', getattr(MEMORY, f), text, low, high)
+      for f, _, low, high, text in MEMORY_SETTINGS),
     Param('odom_timeout', 0.5, 's: odometry older than this turns the memory off', 0.01, 60.0),
     Param('stamp_tolerance', 0.0, 's between the stamps of one scan (0: equal stamps)',
           0.0, 1.0),
@@ -136,12 +125,8 @@ class LearnerNode(Node):
             raise ValueError('fusion paper_probe needs a world to probe: use `train`')
         q = q_from_params(self.q_params, 'parameters: ') if loaded else None
         self.learner = OnlineLearner(_online_config(v), q=q, seed=v.seed)
-        self.filter = SonarFilter(FilterConfig(hold_scans=v.sonar_hold_scans,
-                                               hold_below_m=v.sonar_hold_below_m,
-                                               contact_below_m=v.sonar_contact_below_m))
-        self.memory = SonarMemory(MemoryConfig(
-            keep_m=v.memory_keep_m, keep_scans=v.memory_keep_scans,
-            sector_deg=v.memory_sector_deg, remember_below_m=v.memory_below_m)) \
+        self.filter = SonarFilter(_config(FilterConfig, FILTER_SETTINGS, 'sonar_', v))
+        self.memory = SonarMemory(_config(MemoryConfig, MEMORY_SETTINGS, 'memory_', v)) \
             if v.sonar_memory else None
         # The memory moves echoes with the odometry; the new-cell reward counts its cells.
         self.odometry = bool(self.memory) or v.new_cell_reward > 0
@@ -533,6 +518,11 @@ class LearnerNode(Node):
             response.success, response.message = False, f'cannot save: {err}'
         return response
 
+
+
+def _config(kind, table, prefix, v):
+    """A config from the node's parameters <prefix><field>, one per row of its table."""
+    return kind(**{field: getattr(v, prefix + field) for field, *_ in table})
 
 
 def _online_config(v):

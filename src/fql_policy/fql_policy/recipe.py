@@ -13,16 +13,16 @@ from fql_policy.qtable import QTableError, load_q_table
 from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTION_SIZES
 from fql_sim.sonar import SONAR_EFFECTS
-from fql_sonar.sonar_filter import ROBOT_FILTER
+from fql_sonar.sonar_filter import FILTER_SETTINGS, ROBOT_FILTER
+from fql_sonar.sonar_memory import MEMORY_SETTINGS
 
 # The sim's parameters that make the world a table learns in.
 WORLD_KEYS = ('sonar_preset', *(f for f, *_ in SONAR_EFFECTS), 'motion',
               *(f for f, *_ in MOTION_SIZES), 'map_family', 'clusters', 'cluster_radius',
               'density', 'new_map_on_reset', 'odom_stride_sd', 'odom_turn_sd_deg', 'odom_slip_m')
 # The learner's parameters that shape its input, and those of its learning.
-INPUT_KEYS = ('sonar_hold_scans', 'sonar_hold_below_m', 'sonar_contact_below_m',
-              'sonar_memory', 'memory_keep_m', 'memory_keep_scans', 'memory_sector_deg',
-              'memory_below_m', 'commit_turns')
+INPUT_KEYS = (*(f'sonar_{f}' for f, *_ in FILTER_SETTINGS), 'sonar_memory',
+              *(f'memory_{f}' for f, *_ in MEMORY_SETTINGS), 'commit_turns')
 LEARNING_KEYS = ('fusion', 'alpha0', 'epsilon0', 'gamma', 'clock', 'active_threshold',
                  'fuzzy_reward', 'collision_penalty', 'turn_cost', 'new_cell_reward',
                  'collision_distance', 'steps_per_episode', 'seed')

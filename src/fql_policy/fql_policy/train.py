@@ -14,7 +14,13 @@ from pathlib import Path
 import numpy as np
 
 from fql_policy.agent import FUSIONS, Agent, AgentConfig, Fusion, probe
-from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
+from fql_policy.cli import (
+    add_world_options,
+    filter_config,
+    input_recipe,
+    positive_int,
+    world_config,
+)
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.qtable import save_q_table
 from fql_policy.recipe import VERSION, world_recipe
@@ -72,6 +78,10 @@ def main(argv=None):
                                                      args.collision_penalty, args.turn_cost,
                                                      args.new_cell_reward))
         sonar_filter = filter_config(args)
+        if args.memory:
+            raise ValueError('--memory: train learns in one world, without odometry; the '
+                             'learner node learns with the memory (bash ros2_ws/train_sim.sh '
+                             '-- -p sonar_memory:=true)')
     except ValueError as err:
         sys.exit(f'train: {err}')
     agent, rows = train(agent_cfg, world_cfg, args, sonar_filter)
@@ -82,8 +92,7 @@ def train_recipe(agent_cfg, world_cfg, args):
     """The table's recipe, under the learner's and the sim's parameter names."""
     reward = world_cfg.reward
     return {**world_recipe(world_cfg, args.sonar_preset, args.motion),
-            'sonar_hold_scans': args.hold_scans, 'sonar_hold_below_m': args.hold_below,
-            'sonar_contact_below_m': args.contact_below, 'fusion': agent_cfg.fusion,
+            **input_recipe(args), 'fusion': agent_cfg.fusion,
             'alpha0': agent_cfg.alpha0, 'epsilon0': agent_cfg.epsilon0, 'gamma': agent_cfg.gamma,
             'clock': agent_cfg.clock, 'active_threshold': agent_cfg.active_threshold,
             'fuzzy_reward': reward.fuzzy, 'collision_penalty': reward.collision_penalty,

@@ -113,7 +113,7 @@ def test_committed_turns_change_what_a_controller_does():
     (('--sonar-preset', 'hc_sr04', '--dropout', 1.5), 'dropout must be in [0, 1]'),
     (('--motion', 'continuous', '--stride-m', 0.5), 'stride_m must be in (0, cell_m]'),
     (('--motion', 'continuous', '--plot', 'x.png'), '--plot draws grid motion only'),
-    (('--hold-below', 0.5, '--contact-below', 0.6), 'contact_below_m must be in'),
+    (('--hold-below', 0.5, '--contact-below', 0.6), 'contact_below_m must be <= hold_below_m'),
 ])
 def test_evaluate_refuses_a_bad_model_option(tmp_path, args, message):
     out = run('evaluate', '--baseline', 'fuzzy', *args, check=False)

@@ -19,20 +19,31 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from fql_sonar.settings import check
+
+
+# (field, type, lowest, highest, help): the learner's parameter is sonar_<field>.
+FILTER_SETTINGS = [
+    ('hold_scans', int, 0, 100,
+     'hold the last near reading over this many lost echoes (+inf); 0: no filter'),
+    ('hold_below_m', float, 0.001, 100.0,
+     'm: only a lost echo after a reading nearer than this is held'),
+    ('contact_below_m', float, 0.0, 100.0,
+     'm: walking forward, a front echo lost after a reading nearer than this is contact '
+     '(a collision); 0: off'),
+]
+
 
 @dataclass(frozen=True)
 class FilterConfig:
-    hold_scans: int = 0  # 0: no filter (the paper's sonar loses no echo)
-    hold_below_m: float = 1.0  # only a lost echo after a reading nearer than this is held
-    contact_below_m: float = 0.0  # walking, a front echo lost after this is contact; 0: off
+    hold_scans: int = 0  # the paper's sonar loses no echo
+    hold_below_m: float = 1.0
+    contact_below_m: float = 0.0
 
     def __post_init__(self):
-        if self.hold_scans < 0:
-            raise ValueError(f'hold_scans must be >= 0, got {self.hold_scans}')
-        if not self.hold_below_m > 0:
-            raise ValueError(f'hold_below_m must be > 0, got {self.hold_below_m}')
-        if not 0 <= self.contact_below_m <= self.hold_below_m:
-            raise ValueError(f'contact_below_m must be in [0, hold_below_m], '
+        check(self, FILTER_SETTINGS)
+        if self.contact_below_m > self.hold_below_m:
+            raise ValueError(f'FilterConfig: contact_below_m must be <= hold_below_m, '
                              f'got {self.contact_below_m}')
 
 

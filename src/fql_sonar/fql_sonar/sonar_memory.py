@@ -11,6 +11,10 @@ silent.
 - Silence clears nothing: a lost echo is what the memory is for. A finite reading
   clears the remembered points that its beam shows are not there (nearer than the
   reading by more than `clear_margin_m`), as Nav2's range layer clears a cone.
+- The front's sector is its sonar's beam; the sides' reach round to beside the robot.
+  An echo nearer than `block_m` anywhere ahead of the robot's side-to-side axis is in
+  the front's sector too, as the next stride would hit it: `near` spans 0-1 m, and a
+  chair leg 5 cm off the robot's flank reads as a wall 50 cm away would.
 - Points age out after the robot has walked `keep_m` (odometry drifts with distance)
   or after `keep_scans` scans, whichever comes first.
 - Without odometry (a pose of NaN) the memory forgets everything and passes the live
@@ -25,37 +29,52 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from fql_sonar.settings import check
+
 # Where a too-close reading (-inf, or 0) is kept: on its sensor's axis, so that the
 # sector it belongs to is known.
 CONTACT_M = 1e-3
 
 
+# (field, type, lowest, highest, help): the learner's parameter is memory_<field>.
+MEMORY_SETTINGS = [
+    ('keep_m', float, 0.001, 100.0, 'm walked before a remembered echo is forgotten'),
+    ('keep_scans', int, 1, 10**5, 'scans before a remembered echo is forgotten'),
+    ('sector_deg', float, 0.1, 180.0, "half-width of a side sensor's sector, degrees"),
+    ('front_sector_deg', float, 0.1, 180.0, "half-width of the front sensor's sector, degrees"),
+    ('block_m', float, 0.0, 1.0, 'm: an echo this near, anywhere ahead of the side-to-side '
+     'axis, is in the front sector too'),
+    ('beam_deg', float, 0.0, 90.0, 'half-width of the beam a finite reading clears, degrees'),
+    ('below_m', float, 0.001, 100.0, 'm: only echoes nearer than this are remembered'),
+    ('clear_margin_m', float, 0.0, 1.0,
+     'm: a finite reading clears the echoes nearer than it by more than this'),
+]
+
+
 @dataclass(frozen=True)
 class MemoryConfig:
-    keep_m: float = 1.0  # forget an echo once the robot has walked this far since it
-    keep_scans: int = 100  # ... or after this many scans (10 s at the sonar's 10 Hz)
-    # Half-width of a sensor's sector. 45: the side ones cover 0-90 degrees each side and
-    # the front one -45..45, so what is beside the robot stays in view (docs/results.md).
+    keep_m: float = 1.0  # odometry drifts with distance
+    keep_scans: int = 100  # 10 s at the sonar's 10 Hz
+    # 45: the side sectors cover 0-90 degrees each side, so what is beside the robot
+    # stays in view.
     sector_deg: float = 45.0
-    beam_deg: float = 15.0  # half-width of the beam a finite reading clears
-    remember_below_m: float = 1.0  # only echoes nearer than this are kept
+    # The front sonar's own beam (hc_sr04: 30 degrees wide). Wider, the walls of a
+    # corridor, or the one the robot walks along, read as something ahead, and the robot
+    # turns where it could walk (docs/results.md, "Rooms").
+    front_sector_deg: float = 15.0
+    # What a stride would hit: the body's radius (5 cm) and a stride (4 cm), and 1 cm to
+    # spare. With the narrow front, an echo beside the robot's nose is in no sector that
+    # says "ahead" but this one.
+    block_m: float = 0.1
+    beam_deg: float = 15.0
+    below_m: float = 1.0
     clear_margin_m: float = 0.05
     sonar_angles_deg: tuple[float, ...] = (45.0, 0.0, -45.0)  # left, front, right
 
     def __post_init__(self):
-        checks = [
-            (self.keep_m > 0, f'keep_m must be > 0, got {self.keep_m}'),
-            (self.keep_scans >= 1, f'keep_scans must be >= 1, got {self.keep_scans}'),
-            (0 < self.sector_deg <= 180, f'sector_deg must be in (0, 180], got {self.sector_deg}'),
-            (0 <= self.beam_deg <= 90, f'beam_deg must be in [0, 90], got {self.beam_deg}'),
-            (self.remember_below_m > 0,
-             f'remember_below_m must be > 0, got {self.remember_below_m}'),
-            (self.clear_margin_m >= 0, f'clear_margin_m must be >= 0, got {self.clear_margin_m}'),
-            (len(self.sonar_angles_deg) == 3, 'need three sonar angles (left, front, right)'),
-        ]
-        for ok, message in checks:
-            if not ok:
-                raise ValueError(f'MemoryConfig: {message}')
+        check(self, MEMORY_SETTINGS)
+        if len(self.sonar_angles_deg) != 3:
+            raise ValueError('MemoryConfig: need three sonar angles (left, front, right)')
 
 
 class SonarMemory:
@@ -91,14 +110,14 @@ class SonarMemory:
         out = np.empty_like(ranges)
         _scan(ranges, poses, heard.reshape(-1, 3), self.points, self.kept, self.walked_at,
               self.odometer, self.last_xy, self.scan, self.angles, cfg.keep_m,
-              np.radians(cfg.sector_deg), np.radians(cfg.beam_deg), cfg.remember_below_m,
-              cfg.clear_margin_m, out)
+              np.radians([cfg.sector_deg, cfg.front_sector_deg, cfg.sector_deg]),
+              np.radians(cfg.beam_deg), cfg.below_m, cfg.clear_margin_m, cfg.block_m, out)
         return out
 
 
 @numba.njit(cache=True, nogil=True)
 def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan, angles,
-          keep_m, sector, beam, below, margin, out):
+          keep_m, sector, beam, below, margin, block, out):
     """One scan of each robot (row). Compiled: numpy's arrays of every point against
     every sensor cost 6 ms a step for 60 robots, a hundred times this loop."""
     slots = points.shape[1]
@@ -121,7 +140,7 @@ def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan
             for k in range(3):
                 if kept[i, s, k]:
                     kept[i, s, k] = _look(points[i, s, k], x, y, yaw, angles, heard[i],
-                                          sector, beam, margin, near)
+                                          sector, beam, margin, block, near)
         for k in range(3):
             r = ranges[i, k]
             out[i, k] = near[k] if near[k] < r else r  # NaN, an invalid reading, stays
@@ -138,9 +157,10 @@ def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan
 
 
 @numba.njit(cache=True, nogil=True, inline='always')
-def _look(point, x, y, yaw, angles, heard, sector, beam, margin, near):
+def _look(point, x, y, yaw, angles, heard, sector, beam, margin, block, near):
     """A remembered point against the three sensors: False if a finite reading's beam
-    shows it is not there; else it counts in the sectors it lies in (near, updated)."""
+    shows it is not there; else it counts in the sectors it lies in (near, updated):
+    sector (3,) holds their half-widths, and block the front's reach beside the robot."""
     dx, dy = point[0] - x, point[1] - y
     dist = np.hypot(dx, dy)
     direction = np.arctan2(dy, dx)
@@ -149,7 +169,9 @@ def _look(point, x, y, yaw, angles, heard, sector, beam, margin, near):
         b = np.angle(np.exp(1j * (direction - (yaw + angles[j]))))
         if np.isfinite(heard[j]) and abs(b) <= beam and dist < heard[j] - margin:
             return False
-        inside[j] = abs(b) < sector
+        inside[j] = abs(b) < sector[j]
+    if dist < block and abs(np.angle(np.exp(1j * (direction - yaw)))) < np.pi / 2:
+        inside[1] = True  # ahead of the side-to-side axis, and near: in a stride's way
     for j in range(3):
         if inside[j] and dist < near[j]:
             near[j] = dist

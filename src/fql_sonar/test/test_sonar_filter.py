@@ -50,8 +50,9 @@ def test_zero_hold_scans_is_no_filter():
 
 
 @pytest.mark.parametrize(('kwargs', 'message'), [
-    ({'hold_scans': -1}, 'hold_scans must be >= 0'),
-    ({'hold_below_m': 0.0}, 'hold_below_m must be > 0'),
+    ({'hold_scans': -1}, r'hold_scans must be in \[0, 100\], got -1'),
+    ({'hold_below_m': 0.0}, r'hold_below_m must be in \[0.001, 100.0\], got 0.0'),
+    ({'contact_below_m': -0.1}, r'contact_below_m must be in \[0.0, 100.0\]'),
 ])
 def test_bad_settings_are_refused(kwargs, message):
     with pytest.raises(ValueError, match=message):

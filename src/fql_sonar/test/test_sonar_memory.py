@@ -21,10 +21,34 @@ def scan(memory, ranges, pose, heard=None):
 def test_a_wall_heard_head_on_stays_when_the_heading_turns_it_silent():
     m = SonarMemory()
     assert scan(m, [INF, 0.3, INF], at(0, 0, 0)) == [INF, 0.3, INF]
-    # Turned 15 degrees left, the wall's echo goes elsewhere: the sonar hears nothing.
-    left, front, right = scan(m, SILENT, at(0, 0, 15))
+    # Turned 10 degrees left, the wall's echo goes elsewhere: the sonar hears nothing.
+    left, front, right = scan(m, SILENT, at(0, 0, 10))
     assert front == pytest.approx(0.3, abs=1e-15) and left == INF
-    assert right == front  # 15 degrees right of the front axis is in the right's sector too
+    assert right == front  # 10 degrees right of the front axis is in the right's sector too
+
+
+def test_the_front_sector_is_the_front_sonars_beam():
+    m = SonarMemory()
+    scan(m, [INF, 0.3, INF], at(0, 0, 0))
+    # Turned 20 degrees left: past the front's 15 degrees, in the right's 0-90.
+    assert scan(m, SILENT, at(0, 0, 20)) == [INF, INF, pytest.approx(0.3, abs=1e-15)]
+
+
+@pytest.mark.parametrize(('heading', 'front', 'right'),
+                         [(60, 0.08, 0.08), (85, 0.08, 0.08), (95, INF, INF)])
+def test_an_echo_beside_the_robots_nose_blocks_a_stride(heading, front, right):
+    m = SonarMemory()
+    scan(m, [INF, 0.08, INF], at(0, 0, 0))  # a chair leg 8 cm ahead
+    # Turned left: the leg is on the right flank, ahead of the side-to-side axis up to
+    # 90 degrees and behind it past (and past the right sector's 90 degrees too).
+    assert scan(m, SILENT, at(0, 0, heading)) == [INF, pytest.approx(front, abs=1e-15),
+                                                  pytest.approx(right, abs=1e-15)]
+
+
+def test_an_echo_past_block_m_stays_in_its_side_sector():
+    m = SonarMemory()
+    scan(m, [INF, 0.2, INF], at(0, 0, 0))
+    assert scan(m, SILENT, at(0, 0, 60)) == [INF, INF, pytest.approx(0.2, abs=1e-15)]
 
 
 def test_a_remembered_echo_moves_with_a_stride_and_with_a_turn():
@@ -82,10 +106,11 @@ def test_rows_are_separate_robots_and_reset_by_row():
 
 
 def test_far_echoes_and_too_close_readings():
-    m = SonarMemory(MemoryConfig(remember_below_m=0.5))
+    m = SonarMemory(MemoryConfig(below_m=0.5))
     scan(m, [-INF, 0.8, INF], at(0, 0, 0))  # -inf: too close, at the sensor
     left, front, right = scan(m, SILENT, at(0, 0, 0))
-    assert left == pytest.approx(CONTACT_M) and front == right == INF  # 0.8 m was not kept
+    # 0.8 m was not kept; the too-close echo, 1 mm off the nose, blocks a stride too.
+    assert left == front == pytest.approx(CONTACT_M) and right == INF
 
 
 def test_nan_stays_an_invalid_reading():
@@ -97,7 +122,8 @@ def test_nan_stays_an_invalid_reading():
 
 @pytest.mark.parametrize(('field', 'value'), [('keep_m', 0.0), ('keep_scans', 0),
                                               ('sector_deg', 0.0), ('beam_deg', 91.0),
-                                              ('remember_below_m', -1.0)])
+                                              ('below_m', -1.0), ('front_sector_deg', 0.0),
+                                              ('block_m', -0.1)])
 def test_bad_settings_are_refused_by_name(field, value):
     with pytest.raises(ValueError, match=field):
         MemoryConfig(**{field: value})
@@ -145,8 +171,12 @@ class NumpyMemory(SonarMemory):
         self.kept &= ~(beam & short).any(axis=3)
 
     def _nearest(self, dist, bearing, see):
-        inside = (np.abs(bearing) < np.radians(self.config.sector_deg)) & \
-            self.kept[..., None] & see[:, None, None, None]
+        cfg = self.config
+        sectors = np.radians([cfg.sector_deg, cfg.front_sector_deg, cfg.sector_deg])
+        inside = np.abs(bearing) < sectors
+        ahead = np.abs(np.angle(np.exp(1j * (bearing[..., 1] + self.angles[1])))) < np.pi / 2
+        inside[..., 1] |= ahead & (dist < cfg.block_m)
+        inside &= self.kept[..., None] & see[:, None, None, None]
         near = np.where(inside, dist[..., None], np.inf)
         return near.min(axis=(1, 2))
 
@@ -154,7 +184,7 @@ class NumpyMemory(SonarMemory):
         slot = self.scan % self.config.keep_scans
         rows = np.arange(len(heard))
         r = np.where(heard < CONTACT_M, CONTACT_M, heard)  # -inf: too close
-        keep = see[:, None] & (r < self.config.remember_below_m)
+        keep = see[:, None] & (r < self.config.below_m)
         direction = poses[:, 2][:, None] + self.angles
         xy = poses[:, None, :2] + np.where(keep, r, 0.0)[..., None] * np.stack(
             [np.cos(direction), np.sin(direction)], axis=-1)
