@@ -21,7 +21,6 @@ import numpy as np
 
 from fql_sonar.settings import check
 
-
 # (field, type, lowest, highest, help): the learner's parameter is sonar_<field>.
 FILTER_SETTINGS = [
     ('hold_scans', int, 0, 100,
