@@ -26,7 +26,7 @@ from fql_policy.policies import BASELINES, Greedy, committed
 from fql_policy.qtable import load_q_table
 from fql_policy.runs import band, in_parallel, learn, quiet
 from fql_sim.config import ROBOT_WORLD, make_world
-from fql_sonar.reward import RewardConfig
+from fql_sonar.reward import REWARD_SETTINGS, RewardConfig
 from fql_sonar.sonar_filter import ROBOT_FILTER, FilterConfig
 from fql_sonar.sonar_memory import MemoryConfig
 
@@ -40,6 +40,7 @@ FAMILIES = [
 ]
 MODES = {'plain': (None, None, False), 'alone': (ROBOT_FILTER, MemoryConfig(), False),
          'robot': (ROBOT_FILTER, MemoryConfig(), True)}
+TARGETS = {'robot': (0.95, 0.5), 'alone': (0.9, 0.4)}  # survival, forward (random maps)
 METRICS = ('survival_rate', 'mean_steps_before_collision', 'forward_fraction')
 
 
@@ -49,9 +50,7 @@ def recipe(path):
     learner = doc['/**/learner']['ros__parameters']
     world = make_world(**ROBOT_WORLD,
                         steps_per_episode=learner['steps_per_episode'],
-                        reward=RewardConfig(collision_penalty=learner['collision_penalty'],
-                                            turn_cost=learner['turn_cost'],
-                                            new_cell_reward=learner['new_cell_reward']))
+                        reward=RewardConfig(**{f: learner[f] for f, *_ in REWARD_SETTINGS}))
     hold = FilterConfig(hold_scans=learner['sonar_hold_scans'])
     return world, AgentConfig('fql', gamma=learner['gamma']), hold
 
@@ -106,20 +105,42 @@ def report(args):
         for label, mode, policy_of, items in runs:
             jobs.append((evaluate, policy_of, items, extra, episodes, mode))
             labels.append((family, label, mode))
-    rows = []
+    rows, seeds = [], []
     for (family, label, mode), summaries in zip(labels, in_parallel(jobs, _progress(len(jobs))),
                                                 strict=True):
+        if label == recipe_label:
+            seeds += [{'family': family, 'mode': mode, 'seed': k,
+                       **{m: float(s[m]) for m in METRICS}} for k, s in enumerate(summaries)]
         row = {'family': family, 'policy': label, 'mode': mode}
         for metric in METRICS:
             mean, half = band(np.array([[s[metric]] for s in summaries]))
             row[metric], row[f'{metric}_ci95'] = float(mean[0]), float(half[0])
         rows.append(row)
     args.out.mkdir(parents=True, exist_ok=True)
-    with (args.out / 'indoor.csv').open('w', newline='') as f:
+    _write(args.out / 'indoor.csv', rows)
+    _write(args.out / 'indoor_seeds.csv', seeds)
+    return rows, seeds
+
+
+def _write(path, rows):
+    with path.open('w', newline='') as f:
         writer = csv.DictWriter(f, fieldnames=list(rows[0]))
         writer.writeheader()
         writer.writerows(rows)
-    return rows
+
+
+def seeds_meeting_targets(seeds):
+    """{mode: (seeds that meet issue 23's random-family targets in that mode, seeds)}:
+    as the robot runs it, survival >= 0.95 and forward >= 0.5; alone, 0.9 and 0.4."""
+    out = {}
+    for mode, (survive, walk) in TARGETS.items():
+        rows = [r for r in seeds if r['mode'] == mode and r['family'].startswith('random')]
+        ids = sorted({r['seed'] for r in rows})
+        good = [k for k in ids if all(r['survival_rate'] >= survive and
+                                      r['forward_fraction'] >= walk
+                                      for r in rows if r['seed'] == k)]
+        out[mode] = (len(good), len(ids))
+    return out
 
 
 def _progress(total):
@@ -153,7 +174,12 @@ def main(argv=None):
     p.add_argument('--recipe', type=Path, default=PARAMS / 'train_robot.yaml')
     p.add_argument('--out', type=Path, default=Path('docs/results'))
     args = p.parse_args(argv)
-    print(markdown(report(args)))
+    rows, seeds = report(args)
+    print(markdown(rows))
+    for mode, (good, total) in seeds_meeting_targets(seeds).items():
+        survive, walk = TARGETS[mode]
+        print(f'{mode}: {good} of {total} seeds survive >= {survive} and walk >= {walk} on '
+              'every random family')
 
 
 if __name__ == '__main__':

@@ -39,7 +39,7 @@ from fql_policy.recipe import learner_recipe
 from fql_policy.table_world import TableWorld
 from fql_sonar.actions import Action
 from fql_sonar.ranges import reading_error
-from fql_sonar.reward import RewardConfig, cell_of
+from fql_sonar.reward import REWARD_SETTINGS, RewardConfig, cell_of
 from fql_sonar.ros.lifecycle import run
 from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist, read_range
 from fql_sonar.ros.odometry import ODOM_QOS, ODOM_TOPIC, read_pose
@@ -72,10 +72,7 @@ PARAMS = [
           'normalised activation below which a state is inactive', 0.0, 0.5),
     Param('learning', True, 'learn online; false runs the table greedily'),
     Param('fuzzy_reward', REWARD.fuzzy, 'eq. 6-7 reward; false: 0 per step'),
-    Param('collision_penalty', REWARD.collision_penalty, 'reward of a collision', -1e6, 0.0),
-    Param('turn_cost', REWARD.turn_cost, 'subtracted from the reward of a turn', 0.0, 100.0),
-    Param('new_cell_reward', REWARD.new_cell_reward,
-          'added for a stride onto a 10 cm cell of odom not visited in the episode', 0.0, 1000.0),
+    *(Param(f, getattr(REWARD, f), text, low, high) for f, _, low, high, text in REWARD_SETTINGS),
     Param('collision_distance', ONLINE.collision_distance,
           'm: a reading below this is a collision', 0.0, 10.0),
     Param('clear_distance', ONLINE.clear_distance,
@@ -529,8 +526,7 @@ def _online_config(v):
     """The OnlineLearner's settings from the node's parameters."""
     agent = AgentConfig(fusion=v.fusion, alpha0=v.alpha0, epsilon0=v.epsilon0, gamma=v.gamma,
                         clock=v.clock, active_threshold=v.active_threshold)
-    reward = RewardConfig(fuzzy=v.fuzzy_reward, collision_penalty=v.collision_penalty,
-                          turn_cost=v.turn_cost, new_cell_reward=v.new_cell_reward)
+    reward = RewardConfig(fuzzy=v.fuzzy_reward, **{f: getattr(v, f) for f, *_ in REWARD_SETTINGS})
     return OnlineConfig(agent=agent, learning=v.learning, reward=reward,
                         collision_distance=v.collision_distance,
                         clear_distance=v.clear_distance, steps_per_episode=v.steps_per_episode,

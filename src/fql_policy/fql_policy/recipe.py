@@ -13,6 +13,7 @@ from fql_policy.qtable import QTableError, load_q_table
 from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTION_SIZES
 from fql_sim.sonar import SONAR_EFFECTS
+from fql_sonar.reward import REWARD_SETTINGS
 from fql_sonar.sonar_filter import FILTER_SETTINGS, ROBOT_FILTER
 from fql_sonar.sonar_memory import MEMORY_SETTINGS
 
@@ -24,8 +25,8 @@ WORLD_KEYS = ('sonar_preset', *(f for f, *_ in SONAR_EFFECTS), 'motion',
 INPUT_KEYS = (*(f'sonar_{f}' for f, *_ in FILTER_SETTINGS), 'sonar_memory',
               *(f'memory_{f}' for f, *_ in MEMORY_SETTINGS), 'commit_turns')
 LEARNING_KEYS = ('fusion', 'alpha0', 'epsilon0', 'gamma', 'clock', 'active_threshold',
-                 'fuzzy_reward', 'collision_penalty', 'turn_cost', 'new_cell_reward',
-                 'collision_distance', 'steps_per_episode', 'seed')
+                 'fuzzy_reward', *(f for f, *_ in REWARD_SETTINGS), 'collision_distance',
+                 'steps_per_episode', 'seed')
 # What a table must find again where it runs. The memory, committed turns and the contact
 # rule are added on the robot to a table trained without them (docs/results.md, "Rooms").
 COMPARED = ('sonar_preset', 'motion', 'sonar_hold_scans', 'sonar_hold_below_m')

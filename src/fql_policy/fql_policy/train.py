@@ -27,7 +27,8 @@ from fql_policy.recipe import VERSION, world_recipe
 from fql_sim.config import WorldConfig
 from fql_sim.world import GridWorld
 from fql_sonar import Action
-from fql_sonar.reward import NewGround, RewardConfig
+from fql_sonar.reward import REWARD_SETTINGS, NewGround, RewardConfig
+from fql_sonar.settings import option
 from fql_sonar.sonar_filter import SonarFilter
 
 LOG_FIELDS = ['episode', 'reward', 'steps', 'collision', 'alpha', 'epsilon']
@@ -47,13 +48,9 @@ def parse_args(argv=None):
                    help='what t in eq. 8 counts (default %(default)s)')
     p.add_argument('--no-fuzzy-reward', action='store_true',
                    help='0 per step, only the collision penalty (the Fig. 5 baseline)')
-    p.add_argument('--collision-penalty', type=float,
-                   default=RewardConfig.collision_penalty)
-    p.add_argument('--turn-cost', type=float, default=RewardConfig.turn_cost,
-                   help='subtracted from the reward of a turn (default %(default)s; 0: the paper)')
-    p.add_argument('--new-cell-reward', type=float, default=RewardConfig.new_cell_reward,
-                   help='added for a stride onto a cell not visited in the episode '
-                   '(default %(default)s)')
+    for field, kind, _, _, text in REWARD_SETTINGS:
+        p.add_argument(option(field), type=kind, default=getattr(RewardConfig, field),
+                       help=f'{text} (default %(default)s)')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--out', type=Path, default=Path('q_table.yaml'), help='Q-table file')
     p.add_argument('--log', type=Path, help='CSV, one row per episode')
@@ -74,9 +71,8 @@ def main(argv=None):
         agent_cfg = AgentConfig(fusion=args.fusion, alpha0=args.alpha0,
                                 epsilon0=args.epsilon0, gamma=args.gamma, clock=args.clock)
         world_cfg = world_config(args, steps_per_episode=args.steps_per_episode,
-                                 reward=RewardConfig(not args.no_fuzzy_reward,
-                                                     args.collision_penalty, args.turn_cost,
-                                                     args.new_cell_reward))
+                                 reward=RewardConfig(not args.no_fuzzy_reward, **{
+                                     f: getattr(args, f) for f, *_ in REWARD_SETTINGS}))
         sonar_filter = filter_config(args)
         if args.memory:
             raise ValueError('--memory: train learns in one world, without odometry; the '
@@ -95,8 +91,7 @@ def train_recipe(agent_cfg, world_cfg, args):
             **input_recipe(args), 'fusion': agent_cfg.fusion,
             'alpha0': agent_cfg.alpha0, 'epsilon0': agent_cfg.epsilon0, 'gamma': agent_cfg.gamma,
             'clock': agent_cfg.clock, 'active_threshold': agent_cfg.active_threshold,
-            'fuzzy_reward': reward.fuzzy, 'collision_penalty': reward.collision_penalty,
-            'turn_cost': reward.turn_cost, 'new_cell_reward': reward.new_cell_reward,
+            'fuzzy_reward': reward.fuzzy, **{f: getattr(reward, f) for f, *_ in REWARD_SETTINGS},
             'steps_per_episode': world_cfg.steps_per_episode,
             'seed': args.seed, 'version': VERSION}
 

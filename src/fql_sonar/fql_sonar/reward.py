@@ -8,26 +8,30 @@ import numpy as np
 from fql_sonar import fuzzy_kernels
 from fql_sonar.fuzzy import STATE_REWARDS
 from fql_sonar.fuzzy_kernels import fuzzy_memberships
+from fql_sonar.settings import check
+
+# (field, type, lowest, highest, help): the learner's parameters and train's options.
+REWARD_SETTINGS = [
+    ('collision_penalty', float, -1e6, 0.0, 'reward of a collision (terminal)'),
+    ('turn_cost', float, 0.0, 100.0, "subtracted from a turn's reward; 0: the paper's reward"),
+    ('new_cell_reward', float, 0.0, 1000.0,
+     "added for a stride onto a 10 cm cell not visited in the episode; 0: the paper's reward"),
+]
 
 
 @dataclass(frozen=True)
 class RewardConfig:
     fuzzy: bool = True  # eqs. 6-7 of what the sonars read; False: 0 a step (Fig. 5)
     collision_penalty: float = -100.0
-    # Subtracted from a turn's reward. 0 is the paper's reward, under which spinning in
-    # place is optimal (see docs/results.md); 2 makes the learned policies move.
+    # 0 is the paper's reward, under which spinning in place is optimal (see
+    # docs/results.md); 2 makes the learned policies move.
     turn_cost: float = 2.0
-    # Added for a stride onto a cell not yet visited in the episode (`NewGround`): the
-    # fuzzy reward pays for open space around the robot, this for going somewhere.
+    # `NewGround`: the fuzzy reward pays for open space around the robot, this for going
+    # somewhere.
     new_cell_reward: float = 0.0
 
     def __post_init__(self):
-        if not math.isfinite(self.collision_penalty):
-            raise ValueError(f'collision_penalty must be finite, got {self.collision_penalty}')
-        for name in ('turn_cost', 'new_cell_reward'):
-            value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise ValueError(f'{name} must be >= 0, got {value}')
+        check(self, REWARD_SETTINGS)
 
 
 PAPER_REWARD = RewardConfig(turn_cost=0.0)

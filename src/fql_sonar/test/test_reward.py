@@ -94,7 +94,8 @@ def test_step_reward_is_elementwise():
 
 
 @pytest.mark.parametrize('bad', [dict(turn_cost=-1.0), dict(turn_cost=math.nan),
-                                 dict(collision_penalty=-math.inf)])
+                                 dict(collision_penalty=-math.inf),
+                                 dict(collision_penalty=1.0)])
 def test_bad_reward_config_is_refused(bad):
     with pytest.raises(ValueError, match=next(iter(bad))):
         RewardConfig(**bad)
@@ -120,5 +121,5 @@ def test_cell_of_a_pose_floors_its_metres_and_has_none_without_one():
 
 
 def test_a_negative_new_cell_reward_is_refused():
-    with pytest.raises(ValueError, match='new_cell_reward must be >= 0'):
+    with pytest.raises(ValueError, match=r'new_cell_reward must be in \[0.0, 1000.0\], got -1.0'):
         RewardConfig(new_cell_reward=-1.0)
