@@ -21,6 +21,7 @@ import numpy as np
 from fql_policy import agent_kernels
 from fql_policy.draws import draw_into
 from fql_sonar.fuzzy import ACTIVE_THRESHOLD, N_STATES
+from fql_sonar.settings import check
 
 N_ACTIONS = 3
 
@@ -42,6 +43,16 @@ CLOCKS = ('episode', 'total')
 BATCHED_FUSIONS = (Fusion.PAPER, Fusion.FQL, Fusion.CRISP)
 
 
+# (field, type, lowest, highest, help): the learner's parameters and train's options.
+AGENT_SETTINGS = [
+    ('alpha0', float, 0.0, 1.0, 'eq. 8 initial learning rate'),
+    ('epsilon0', float, 0.0, 1.0, 'eq. 8 initial exploration rate'),
+    ('gamma', float, 0.0, 1.0, 'discount factor'),
+    ('active_threshold', float, 0.0, 0.5,
+     'normalised activation below which a state is inactive'),
+]
+
+
 @dataclass(frozen=True)
 class AgentConfig:
     # fql, not the paper's fusion: see docs/results.md for why `paper` is not the default.
@@ -59,12 +70,7 @@ class AgentConfig:
         object.__setattr__(self, 'fusion', Fusion(self.fusion))
         if self.clock not in CLOCKS:
             raise ValueError(f'clock must be one of {CLOCKS}, got {self.clock!r}')
-        for name, lo, hi in (('alpha0', 0, 1), ('epsilon0', 0, 1), ('gamma', 0, 1)):
-            value = getattr(self, name)
-            if not lo <= value <= hi:
-                raise ValueError(f'{name} must be in [{lo}, {hi}], got {value}')
-        if not 0 <= self.active_threshold < 1:
-            raise ValueError(f'active_threshold must be in [0, 1), got {self.active_threshold}')
+        check(self, AGENT_SETTINGS)
 
 
 class Choice(NamedTuple):

@@ -22,7 +22,7 @@ from sensor_msgs.msg import Range
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from std_srvs.srv import Trigger
 
-from fql_policy.agent import AgentConfig, Fusion
+from fql_policy.agent import AGENT_SETTINGS, AgentConfig, Fusion
 from fql_policy.online import Event, OnlineConfig, OnlineLearner
 from fql_policy.qtable import (
     COUNTS,
@@ -64,12 +64,8 @@ SOURCES_CHECK_S = 2.0
 NO_POSE = (nan, nan, nan)
 PARAMS = [
     Param('fusion', AGENT.fusion, 'how the rules fuse and learn: paper, fql or crisp'),
-    Param('alpha0', AGENT.alpha0, 'eq. 8 initial learning rate', 0.0, 1.0),
-    Param('epsilon0', AGENT.epsilon0, 'eq. 8 initial exploration rate', 0.0, 1.0),
-    Param('gamma', AGENT.gamma, 'discount factor', 0.0, 1.0),
+    *(Param(f, getattr(AGENT, f), text, low, high) for f, _, low, high, text in AGENT_SETTINGS),
     Param('clock', AGENT.clock, 'what t in eq. 8 counts: episode or total steps'),
-    Param('active_threshold', AGENT.active_threshold,
-          'normalised activation below which a state is inactive', 0.0, 0.5),
     Param('learning', True, 'learn online; false runs the table greedily'),
     Param('fuzzy_reward', REWARD.fuzzy, 'eq. 6-7 reward; false: 0 per step'),
     *(Param(f, getattr(REWARD, f), text, low, high) for f, _, low, high, text in REWARD_SETTINGS),
@@ -524,8 +520,8 @@ def _config(kind, table, prefix, v):
 
 def _online_config(v):
     """The OnlineLearner's settings from the node's parameters."""
-    agent = AgentConfig(fusion=v.fusion, alpha0=v.alpha0, epsilon0=v.epsilon0, gamma=v.gamma,
-                        clock=v.clock, active_threshold=v.active_threshold)
+    agent = AgentConfig(fusion=v.fusion, clock=v.clock,
+                        **{f: getattr(v, f) for f, *_ in AGENT_SETTINGS})
     reward = RewardConfig(fuzzy=v.fuzzy_reward, **{f: getattr(v, f) for f, *_ in REWARD_SETTINGS})
     return OnlineConfig(agent=agent, learning=v.learning, reward=reward,
                         collision_distance=v.collision_distance,

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from fql_policy.agent import FUSIONS, Agent, AgentConfig, Fusion, probe
+from fql_policy.agent import AGENT_SETTINGS, FUSIONS, Agent, AgentConfig, Fusion, probe
 from fql_policy.cli import (
     add_world_options,
     filter_config,
@@ -41,16 +41,14 @@ def parse_args(argv=None):
     p.add_argument('--episodes', type=positive_int, default=400)
     p.add_argument('--steps-per-episode', type=positive_int,
                    default=WorldConfig.steps_per_episode)
-    p.add_argument('--alpha0', type=float, default=AgentConfig.alpha0)
-    p.add_argument('--epsilon0', type=float, default=AgentConfig.epsilon0)
-    p.add_argument('--gamma', type=float, default=AgentConfig.gamma)
     p.add_argument('--clock', choices=('episode', 'total'), default=AgentConfig.clock,
                    help='what t in eq. 8 counts (default %(default)s)')
     p.add_argument('--no-fuzzy-reward', action='store_true',
                    help='0 per step, only the collision penalty (the Fig. 5 baseline)')
-    for field, kind, _, _, text in REWARD_SETTINGS:
-        p.add_argument(option(field), type=kind, default=getattr(RewardConfig, field),
-                       help=f'{text} (default %(default)s)')
+    for config, table in ((AgentConfig, AGENT_SETTINGS), (RewardConfig, REWARD_SETTINGS)):
+        for field, kind, _, _, text in table:
+            p.add_argument(option(field), type=kind, default=getattr(config, field),
+                           help=f'{text} (default %(default)s)')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--out', type=Path, default=Path('q_table.yaml'), help='Q-table file')
     p.add_argument('--log', type=Path, help='CSV, one row per episode')
@@ -68,8 +66,8 @@ def main(argv=None):
     signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
-        agent_cfg = AgentConfig(fusion=args.fusion, alpha0=args.alpha0,
-                                epsilon0=args.epsilon0, gamma=args.gamma, clock=args.clock)
+        agent_cfg = AgentConfig(fusion=args.fusion, clock=args.clock,
+                                **{f: getattr(args, f) for f, *_ in AGENT_SETTINGS})
         world_cfg = world_config(args, steps_per_episode=args.steps_per_episode,
                                  reward=RewardConfig(not args.no_fuzzy_reward, **{
                                      f: getattr(args, f) for f, *_ in REWARD_SETTINGS}))
@@ -89,8 +87,7 @@ def train_recipe(agent_cfg, world_cfg, args):
     reward = world_cfg.reward
     return {**world_recipe(world_cfg, args.sonar_preset, args.motion),
             **input_recipe(args), 'fusion': agent_cfg.fusion,
-            'alpha0': agent_cfg.alpha0, 'epsilon0': agent_cfg.epsilon0, 'gamma': agent_cfg.gamma,
-            'clock': agent_cfg.clock, 'active_threshold': agent_cfg.active_threshold,
+            'clock': agent_cfg.clock, **{f: getattr(agent_cfg, f) for f, *_ in AGENT_SETTINGS},
             'fuzzy_reward': reward.fuzzy, **{f: getattr(reward, f) for f, *_ in REWARD_SETTINGS},
             'steps_per_episode': world_cfg.steps_per_episode,
             'seed': args.seed, 'version': VERSION}
