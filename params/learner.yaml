@@ -40,7 +40,7 @@
     memory_sector_deg: 45.0   # half-width of a side sensor's sector, degrees (45: round to
                               # beside the robot)
     memory_front_sector_deg: 15.0 # half-width of the front's: its sonar's own beam
-    memory_block_m: 0.1       # m: an echo this near, anywhere ahead of the side-to-side
+    memory_block_m: 0.12      # m: an echo this near, anywhere ahead of the side-to-side
                               # axis, is in the front sector too: a stride would hit it
     memory_beam_deg: 15.0     # half-width of the beam a finite reading clears, degrees
     memory_below_m: 1.0       # m: only echoes nearer than this are remembered

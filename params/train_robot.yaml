@@ -8,6 +8,9 @@
     sonar_preset: hc_sr04     # cone, specular loss, noise, loss, crosstalk, whole cm
     motion: continuous        # the gait's 4 cm strides and 15 degree turns, off the grid
     new_map_on_reset: true    # a new room every episode: the table must generalise
+    map_family: corridors     # corridors 50-100 cm wide, loops, T-junctions, dead ends: where
+                              # walking between near walls is safe and pays. Trained on blobs
+                              # the table turned in every corridor (docs/results.md, "Rooms")
 /**/learner:
   ros__parameters:
     sonar_hold_scans: 3       # the filter in the loop, as on the robot (run_robot.sh)

@@ -25,7 +25,7 @@ from fql_policy.evaluate import EVAL_SEED, LONG_EVAL_STEPS, run_episodes, summar
 from fql_policy.policies import BASELINES, Greedy, committed
 from fql_policy.qtable import load_q_table
 from fql_policy.runs import band, in_parallel, learn, quiet
-from fql_sim.config import ROBOT_WORLD, make_world
+from fql_sim.config import ROBOT_WORLD, WorldConfig, make_world
 from fql_sonar.reward import REWARD_SETTINGS, RewardConfig
 from fql_sonar.sonar_filter import ROBOT_FILTER, FilterConfig
 from fql_sonar.sonar_memory import MemoryConfig
@@ -45,10 +45,11 @@ METRICS = ('survival_rate', 'mean_steps_before_collision', 'forward_fraction')
 
 
 def recipe(path):
-    """The world and agent the main job trains in, from train_robot.yaml's learner keys."""
+    """The world and agent the main job trains in, from train_robot.yaml's keys."""
     doc = yaml.safe_load(Path(path).read_text())
     learner = doc['/**/learner']['ros__parameters']
-    world = make_world(**ROBOT_WORLD,
+    sim = doc['/**/sim']['ros__parameters']
+    world = make_world(**ROBOT_WORLD, map_family=sim.get('map_family', WorldConfig.map_family),
                         steps_per_episode=learner['steps_per_episode'],
                         reward=RewardConfig(**{f: learner[f] for f, *_ in REWARD_SETTINGS}))
     hold = FilterConfig(hold_scans=learner['sonar_hold_scans'])

@@ -62,10 +62,11 @@ class MemoryConfig:
     # corridor, or the one the robot walks along, read as something ahead, and the robot
     # turns where it could walk (docs/results.md, "Rooms").
     front_sector_deg: float = 15.0
-    # What a stride would hit: the body's radius (5 cm) and a stride (4 cm), and 1 cm to
-    # spare. With the narrow front, an echo beside the robot's nose is in no sector that
-    # says "ahead" but this one.
-    block_m: float = 0.1
+    # What a stride would hit: the body's radius (5 cm) and a stride (4 cm), and 3 cm
+    # more, as an echo comes back along the sonar's axis, not from the obstacle's nearest
+    # point (at 10 cm one run in 300 among small blobs still touched). With the narrow
+    # front, an echo beside the robot's nose is in no sector that says "ahead" but this.
+    block_m: float = 0.12
     beam_deg: float = 15.0
     below_m: float = 1.0
     clear_margin_m: float = 0.05
