@@ -10,7 +10,8 @@ import numpy as np  # noqa: E402
 from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 
 from fql_policy.fuzzify import phi as fuzzify  # noqa: E402
-from fql_sim.world import GridWorld  # noqa: E402
+from fql_policy.remembered import Remembered  # noqa: E402
+from fql_sim.batched import BatchedGridWorld  # noqa: E402
 from fql_sonar import Action  # noqa: E402
 from fql_sonar.ranges import winning_sets  # noqa: E402
 from fql_sonar.sonar_filter import SonarFilter  # noqa: E402
@@ -18,21 +19,37 @@ from fql_sonar.sonar_filter import SonarFilter  # noqa: E402
 SET_COLOURS = ('tab:red', 'gold', 'tab:green')  # near, middle, far
 
 
-def record(policy, config, seed, rng, sonar_filter=None):
-    """One episode of GridWorld(config, seed): poses (T, 3), readings (T, 3), collided."""
-    world = GridWorld(config, seed=seed)
-    obs, _ = world.reset()
-    filt = SonarFilter(sonar_filter) if sonar_filter and sonar_filter.hold_scans else None
-    poses, readings, walked = [world.pose()], [obs], False
+def record(policy, config, seed, rng, sonar_filter=None, memory=None):
+    """The first episode that `run_episodes` runs for this seed, with the same filter and
+    memory: the grid, poses (T, 3), the live readings (T, 3), and whether it collided."""
+    world = BatchedGridWorld(config, [seed])
+    obs = world.reset()
+    filt = SonarFilter(sonar_filter, (1, 3)) if sonar_filter and sonar_filter.hold_scans else None
+    remembered = Remembered(world, [seed], memory) if memory else None
+    poses, readings, walked = [_pose(world, world.cells, world.headings)], [obs[0]], False
     while True:
         seen = filt(obs, walked) if filt else obs
-        action = int(policy(fuzzify(seen[None], config.min_range_m, config.max_range_m), rng)[0])
-        obs, _, terminated, truncated, _ = world.step(action)
-        walked = action == Action.FORWARD
-        poses.append(world.pose())
-        readings.append(obs)
-        if terminated or truncated:
-            return world.grid, np.array(poses), np.array(readings), terminated
+        seen = remembered(seen, obs) if remembered else seen
+        actions = policy(fuzzify(seen, config.min_range_m, config.max_range_m), rng)
+        obs, _, terminated, truncated, info = world.step(actions)
+        if remembered:
+            remembered.moved(actions)
+        walked = actions[0] == Action.FORWARD
+        poses.append(_pose(world, info['cells'], info['headings'], info))
+        readings.append(info['final_obs'][0])
+        if terminated[0] or truncated[0]:
+            grid = world.maps[world.map_index[0]].grid
+            return grid, np.array(poses), np.array(readings), bool(terminated[0])
+
+
+def _pose(world, cells, headings, info=None):
+    """World 0's (x, y, heading), metres and radians, REP 103 (x along columns)."""
+    cfg = world.config
+    if cfg.continuous:
+        xy, theta = (info['xy'], info['theta']) if info else (world.xy, world.theta)
+        return float(xy[0, 0]), float(xy[0, 1]), float(theta[0])
+    (i, j), c = cells[0], cfg.cell_m
+    return (j + 0.5) * c, (i + 0.5) * c, float(np.radians(cfg.turn_deg * headings[0]))
 
 
 def animate(gif, grid, config, poses, readings, collided, title, frames=150, fps=12):

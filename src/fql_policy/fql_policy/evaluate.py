@@ -210,7 +210,8 @@ def main(argv=None):
         plot_trajectory(args.plot, world_map, path, bool(result['collided'][0]), name)
     if args.animate:
         grid, poses, readings, collided = record(run_policy(), config, seeds[0],
-                                                 np.random.default_rng(args.seed), sonar_filter)
+                                                 np.random.default_rng(args.seed), sonar_filter,
+                                                 memory)
         animate(args.animate, grid, config, poses, readings, collided,
                 f'{name}, {args.sonar_preset} sonar, {args.motion} motion')
     if args.json:

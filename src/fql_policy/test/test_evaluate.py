@@ -137,3 +137,24 @@ def test_every_setting_of_the_world_and_the_input_a_recipe_holds_has_an_evaluate
     evaluated = set(WORLD_KEYS + INPUT_KEYS) - {'new_map_on_reset'}  # evaluation: one map each
     assert evaluated <= set(RECIPE_DESTS)
     assert all(RECIPE_DESTS[k] in args for k in evaluated)
+
+
+@pytest.mark.parametrize('with_memory', [False, True])
+def test_the_animated_episode_is_the_evaluated_first_episode(with_memory):
+    from fql_policy.animate import record
+    from fql_policy.policies import committed
+    from fql_sim.config import ROBOT_WORLD, make_world
+    from fql_sonar.sonar_filter import ROBOT_FILTER
+    from fql_sonar.sonar_memory import MemoryConfig
+
+    cfg = make_world(**ROBOT_WORLD, steps_per_episode=300, map_family='rooms')
+    q = np.zeros((27, 3))
+    q[:, 0], q[:9, 2] = 1.0, 2.0  # forward, but right when the left is near: it may hit
+    memory = MemoryConfig() if with_memory else None
+    seed = EVAL_SEED + 3
+    result = run_episodes(committed(Greedy(q, 'fql')), cfg, [seed], np.random.default_rng(0),
+                          sonar_filter=ROBOT_FILTER, memory=memory)[0]
+    _, poses, readings, collided = record(committed(Greedy(q, 'fql')), cfg, seed,
+                                          np.random.default_rng(0), ROBOT_FILTER, memory)
+    assert len(poses) - 1 == result['steps'][0] and collided == result['collided'][0]
+    assert len(readings) == len(poses)
