@@ -156,11 +156,15 @@ def test_a_faulty_stream_is_counted_and_never_crashes_the_node(launch, tmp_path,
 
 
 def test_a_trained_table_drives_the_emulated_robot_without_collisions(launch, tmp_path):
+    # As the robot scripts run it (lib.sh, start_robot): its recipe's filter, the memory
+    # on the driver's odometry, committed turns.
     emu, link = emulator(launch, tmp_path, '--rate', 20)
     launch('cr6_driver', 'driver', '-p', f'port:={link}', '-p', 'phase_ms:=40')
     learner = launch('fql_policy', 'learner', '--params-file', PARAMS / 'learner.yaml',
                      '--params-file', PARAMS / 'q_table.yaml', '-p', 'learning:=false',
                      '-p', "reset_service:=''", '-p', 'stamp_tolerance:=0.01',
+                     '-p', 'sonar_hold_scans:=3', '-p', 'sonar_memory:=true',
+                     '-p', 'commit_turns:=true',
                      '-p', 'steps_per_episode:=100', '-p', 'log_every:=1')
     learner.wait_output('episodes 3', timeout=60)  # 300 decisions on the robot
     moves = emu.output().count('moved ')
