@@ -4,8 +4,10 @@ baselines, with 95% intervals (docs/results.md, "Rooms").
 
     python -m fql_policy.indoor_report --seeds 10 --out docs/results
 
-The recipe is params/train_robot.yaml's learner settings, trained headless by the same
-agent code (`runs.learn`, seeds 100...), or the main job's tables given with --tables.
+The recipe is the shipped table's own (the recipe it carries, params/train_robot.yaml
+through the learner), trained headless by the same agent code (`runs.learn`, seeds
+100...), or the main job's tables given with --tables. `--fusions paper crisp` trains
+the recipe with those fusions instead, for the other learned variants' rows.
 Modes: `plain`, the sonar straight into the table; `alone`, the robot's input (hold
 filter, contact rule, sonar memory on odometry with the error model) without committed
 turns; `robot`, that input with committed turns, as the robot scripts run a table.
@@ -15,19 +17,19 @@ episodes for a single table or a baseline.
 
 import argparse
 import csv
+import dataclasses
 from pathlib import Path
 
 import numpy as np
-import yaml
 
-from fql_policy.agent import AgentConfig
+from fql_policy.agent import AGENT_SETTINGS, BATCHED_FUSIONS, AgentConfig
 from fql_policy.evaluate import EVAL_SEED, LONG_EVAL_STEPS, run_episodes, summarise
 from fql_policy.policies import BASELINES, Greedy, committed
 from fql_policy.qtable import load_q_table
 from fql_policy.runs import band, in_parallel, learn, quiet
 from fql_sim.config import ROBOT_WORLD, WorldConfig, make_world
 from fql_sonar.reward import REWARD_SETTINGS, RewardConfig
-from fql_sonar.sonar_filter import ROBOT_FILTER, FilterConfig
+from fql_sonar.sonar_filter import FILTER_SETTINGS, ROBOT_FILTER, FilterConfig
 from fql_sonar.sonar_memory import MemoryConfig
 
 PARAMS = Path('params')  # the README's commands run from the repository's root
@@ -44,20 +46,23 @@ TARGETS = {'robot': (0.95, 0.5), 'alone': (0.9, 0.4)}  # survival, forward (rand
 METRICS = ('survival_rate', 'mean_steps_before_collision', 'forward_fraction')
 
 
-def recipe(path):
-    """The world and agent the main job trains in, from train_robot.yaml's keys."""
-    doc = yaml.safe_load(Path(path).read_text())
-    learner = doc['/**/learner']['ros__parameters']
-    sim = doc['/**/sim']['ros__parameters']
-    world = make_world(**ROBOT_WORLD, map_family=sim.get('map_family', WorldConfig.map_family),
-                        steps_per_episode=learner['steps_per_episode'],
-                        reward=RewardConfig(**{f: learner[f] for f, *_ in REWARD_SETTINGS}))
-    hold = FilterConfig(hold_scans=learner['sonar_hold_scans'])
-    return world, AgentConfig('fql', gamma=learner['gamma']), hold
+def recipe(table):
+    """The world, agent and sonar filter a table was trained with, from its recipe."""
+    r = load_q_table(table)[1].get('recipe')
+    if not r:
+        raise SystemExit(f'indoor_report: {table} has no recipe to train by')
+    fields = {f.name for f in dataclasses.fields(WorldConfig)} - {'reward'}
+    reward = RewardConfig(fuzzy=r['fuzzy_reward'], **{f: r[f] for f, *_ in REWARD_SETTINGS})
+    world = WorldConfig(**{k: r[k] for k in fields & r.keys()}, reward=reward)
+    agent = AgentConfig(r['fusion'], clock=r['clock'], **{f: r[f] for f, *_ in AGENT_SETTINGS})
+    hold = FilterConfig(**{f: r[f'sonar_{f}'] for f, *_ in FILTER_SETTINGS})
+    return world, agent, hold
 
 
-def train_tables(seeds, episodes, recipe_path):
-    world, agent, hold = recipe(recipe_path)
+def train_tables(seeds, episodes, table, fusion=None):
+    """One table per seed, trained headless by the recipe of `table` (with `fusion`)."""
+    world, agent, hold = recipe(table)
+    agent = dataclasses.replace(agent, fusion=fusion or agent.fusion)
     return learn(world, agent, list(seeds), episodes, quiet, hold)[1]
 
 
@@ -81,36 +86,46 @@ def evaluate(policy_of, tables, extra, episodes, mode, groups=5):
     return out
 
 
-def greedy(q):
-    return Greedy(q, 'fql')
+def greedy(fusion):
+    return lambda q: Greedy(q, fusion)
 
 
 def baseline(name):
     return BASELINES[name]
 
 
-def report(args):
+def policy_sets(args):
+    """[(label, modes, policy_of, items)]: what the report runs, and how."""
+    learned = ('alone', 'robot')
+    if args.fusions:  # the recipe's headless training, fused and learned another way
+        return [(f'{f} fusion, {args.seeds} seeds', learned, greedy(f),
+                 list(train_tables(range(100, 100 + args.seeds), args.episodes, args.table, f)))
+                for f in args.fusions]
     if args.tables:  # the main job's own, one per seed (train_sim.sh -- -p seed:=K)
-        tables = [load_q_table(t)[0] for t in args.tables]
+        tables, label = [load_q_table(t)[0] for t in args.tables], 'main job'
     else:
-        tables = train_tables(range(100, 100 + args.seeds), args.episodes, args.recipe)
-    shipped, _ = load_q_table(args.table)
-    recipe_label = (f'main job, {len(tables)} seeds' if args.tables else
-                    f'recipe, {len(tables)} seeds')
-    jobs, labels = [], []
+        tables = train_tables(range(100, 100 + args.seeds), args.episodes, args.table)
+        label = 'recipe'
+    fql = greedy('fql')
+    return [('shipped table', tuple(MODES), fql, [load_q_table(args.table)[0]]),
+            (f'{label}, {len(tables)} seeds', learned, fql, list(tables)),
+            *((f'{name} baseline', ('alone',), baseline, [name]) for name in BASELINES)]
+
+
+def report(args):
+    """Rows (one per family, policy and mode) and, for sets of several tables, seed rows;
+    written to <out>/<name>.csv and <name>_seeds.csv."""
+    sets, jobs, labels = policy_sets(args), [], []
     for family, extra, episodes in FAMILIES:
-        runs = [('shipped table', mode, greedy, [shipped]) for mode in MODES] + \
-            [(recipe_label, mode, greedy, list(tables))
-             for mode in ('alone', 'robot')] + \
-            [(f'{name} baseline', 'alone', baseline, [name]) for name in BASELINES]
-        for label, mode, policy_of, items in runs:
-            jobs.append((evaluate, policy_of, items, extra, episodes, mode))
-            labels.append((family, label, mode))
+        for label, modes, policy_of, items in sets:
+            for mode in modes:
+                jobs.append((evaluate, policy_of, items, extra, episodes, mode))
+                labels.append((family, label, mode, len(items) > 1))
     rows, seeds = [], []
-    for (family, label, mode), summaries in zip(labels, in_parallel(jobs, _progress(len(jobs))),
-                                                strict=True):
-        if label == recipe_label:
-            seeds += [{'family': family, 'mode': mode, 'seed': k,
+    for (family, label, mode, several), summaries in zip(
+            labels, in_parallel(jobs, _progress(len(jobs))), strict=True):
+        if several:
+            seeds += [{'family': family, 'policy': label, 'mode': mode, 'seed': k,
                        **{m: float(s[m]) for m in METRICS}} for k, s in enumerate(summaries)]
         row = {'family': family, 'policy': label, 'mode': mode}
         for metric in METRICS:
@@ -118,8 +133,9 @@ def report(args):
             row[metric], row[f'{metric}_ci95'] = float(mean[0]), float(half[0])
         rows.append(row)
     args.out.mkdir(parents=True, exist_ok=True)
-    _write(args.out / 'indoor.csv', rows)
-    _write(args.out / 'indoor_seeds.csv', seeds)
+    name = 'indoor_fusions' if args.fusions else 'indoor'
+    _write(args.out / f'{name}.csv', rows)
+    _write(args.out / f'{name}_seeds.csv', seeds)
     return rows, seeds
 
 
@@ -131,16 +147,19 @@ def _write(path, rows):
 
 
 def seeds_meeting_targets(seeds):
-    """{mode: (seeds that meet issue 23's random-family targets in that mode, seeds)}:
-    as the robot runs it, survival >= 0.95 and forward >= 0.5; alone, 0.9 and 0.4."""
+    """{(policy, mode): (seeds that meet issue 23's random-family targets in that mode,
+    seeds)}: as the robot runs it, survival >= 0.95 and forward >= 0.5; alone, 0.9 and
+    0.4."""
     out = {}
-    for mode, (survive, walk) in TARGETS.items():
-        rows = [r for r in seeds if r['mode'] == mode and r['family'].startswith('random')]
+    for policy, mode in dict.fromkeys((r['policy'], r['mode']) for r in seeds):
+        survive, walk = TARGETS[mode]
+        rows = [r for r in seeds if (r['policy'], r['mode']) == (policy, mode) and
+                r['family'].startswith('random')]
         ids = sorted({r['seed'] for r in rows})
         good = [k for k in ids if all(r['survival_rate'] >= survive and
                                       r['forward_fraction'] >= walk
                                       for r in rows if r['seed'] == k)]
-        out[mode] = (len(good), len(ids))
+        out[policy, mode] = (len(good), len(ids))
     return out
 
 
@@ -168,19 +187,22 @@ def main(argv=None):
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--seeds', type=int, default=10, help='training seeds of the recipe')
     p.add_argument('--episodes', type=int, default=200, help='training episodes per seed')
-    p.add_argument('--table', type=Path, default=PARAMS / 'q_table.yaml')
+    p.add_argument('--table', type=Path, default=PARAMS / 'q_table.yaml',
+                   help='the shipped table; its recipe is what the seeds train by')
     p.add_argument('--tables', type=Path, nargs='+',
                    help="tables of the main job, one per seed, instead of the recipe's "
                    'headless training')
-    p.add_argument('--recipe', type=Path, default=PARAMS / 'train_robot.yaml')
+    p.add_argument('--fusions', nargs='+', choices=[str(f) for f in BATCHED_FUSIONS],
+                   help='only the recipe trained with these fusions instead, written to '
+                   'indoor_fusions.csv')
     p.add_argument('--out', type=Path, default=Path('docs/results'))
     args = p.parse_args(argv)
     rows, seeds = report(args)
     print(markdown(rows))
-    for mode, (good, total) in seeds_meeting_targets(seeds).items():
+    for (policy, mode), (good, total) in seeds_meeting_targets(seeds).items():
         survive, walk = TARGETS[mode]
-        print(f'{mode}: {good} of {total} seeds survive >= {survive} and walk >= {walk} on '
-              'every random family')
+        print(f'{policy} ({mode}): {good} of {total} seeds survive >= {survive} and walk >= '
+              f'{walk} on every random family')
 
 
 if __name__ == '__main__':
