@@ -1,56 +1,70 @@
 # Parameters of the learner node (fql_policy/learner). Pass with
 #   --ros-args --params-file params/learner.yaml
 # A trained table (params/q_table.yaml) can be given as a second --params-file.
+# Written by python -m fql_policy.params_files from the node's declarations.
 /**/learner:
   ros__parameters:
-    fusion: fql               # how the rules fuse and learn: paper, fql or crisp (docs/results.md)
-    alpha0: 0.05              # eq. 8: initial learning rate
-    epsilon0: 0.02            # eq. 8: initial exploration rate
+    fusion: fql               # how the rules fuse and learn: paper, fql or crisp
+                              # (docs/results.md)
+    alpha0: 0.05              # eq. 8 initial learning rate
+    epsilon0: 0.02            # eq. 8 initial exploration rate
     gamma: 0.9                # discount factor (the paper gives none)
-    clock: episode            # what t in eq. 8 counts: episode (steps this episode) or total
-    active_threshold: 0.001   # normalised activation below which a fuzzy state is inactive
-    learning: true            # false: run the table greedily, no exploration, no updates
-    fuzzy_reward: true        # eq. 6-7 reward per step; false: 0 per step (the Fig. 5 baseline)
+    active_threshold: 0.001   # normalised activation below which a state is inactive
+    clock: episode            # what t in eq. 8 counts: episode (steps this episode) or
+                              # total
+    learning: true            # learn online; false runs the table greedily: no exploration,
+                              # no updates
+    fuzzy_reward: true        # eq. 6-7 reward per step; false: 0 per step (the Fig. 5
+                              # baseline)
     collision_penalty: -100.0 # reward of a collision (terminal)
-    turn_cost: 2.0            # subtracted from a turn's reward; 0 is the paper's reward
-    new_cell_reward: 0.0      # added for a stride onto a 10 cm cell of odom not yet visited
-                              # in the episode (needs odometry); 0 is the paper's reward
+    turn_cost: 2.0            # subtracted from a turn's reward; 0: the paper's reward
+    new_cell_reward: 0.0      # added for a stride onto a 10 cm cell of odom not visited in
+                              # the episode (needs odometry); 0: the paper's reward
     collision_distance: 0.02  # m: a reading below this (or -inf) is a collision
-    clear_distance: 0.15      # m: on the robot, turn away after a collision until all are above
+    clear_distance: 0.15      # m: without a reset service, turn away until every reading is
+                              # above this
     steps_per_episode: 100    # episode length; reaching it is truncation, not failure
-    commit_turns: false       # running a table (learning: false): no turn reverses the last
-                              # one before a forward step, so a memoryless table cannot dither
-                              # left-right; run_robot.sh sets true (docs/results.md: robustness)
+    commit_turns: false       # running a table (learning:=false): no turn reverses the last
+                              # one before a forward step, so a memoryless table cannot
+                              # dither left-right; run_robot.sh sets true (docs/results.md,
+                              # Robustness)
     max_episodes: 0           # save and exit after this many episodes; 0 runs until Ctrl-C
     sensor_timeout: 0.5       # s without a whole scan before the robot is stopped
-    sonar_hold_scans: 0       # sonar filter: hold the last near reading over this many lost
-                              # echoes (+inf); 0: off (the sim's ideal sonar loses none);
-                              # run_robot.sh uses 3 (docs/results.md: robustness)
+    sonar_hold_scans: 0       # hold the last near reading over this many lost echoes
+                              # (+inf); 0: no filter (the ideal sonar loses none); the
+                              # robot's table uses 3 (docs/results.md, Robustness)
     sonar_hold_below_m: 1.0   # m: only a lost echo after a reading nearer than this is held
-    sonar_contact_below_m: 0.0 # m: walking, a front echo lost after a reading nearer than
-                              # this is contact: a collision; 0: off. train_robot.yaml sets
-                              # 0.1 for the sim, whose HC-SR04 loses half its echoes at
-                              # contact. Off on the robot: a sonar cannot tell a touch
-                              # from a lost echo 4 cm short of one (docs/results.md, "Contacts")
+    sonar_contact_below_m: 0.0 # m: walking forward, a front echo lost after a reading
+                              # nearer than this is contact (a collision); 0: off. For the
+                              # sim, whose HC-SR04 loses half its echoes at contact
+                              # (train_robot.yaml: 0.1); off on the robot, where a touch and
+                              # an echo lost 4 cm short of one sound alike (docs/results.md,
+                              # Contacts)
     sonar_memory: false       # remember where echoes came from, moved with the odometry on
                               # odom (fql_sonar.sonar_memory): a wall that the heading has
-                              # made silent stays near; without fresh odometry it is off
+                              # made silent stays near; without fresh odometry it falls back
+                              # to the live readings
     memory_keep_m: 1.0        # m walked before a remembered echo is forgotten
     memory_keep_scans: 100    # scans before a remembered echo is forgotten
     memory_sector_deg: 45.0   # half-width of a side sensor's sector, degrees (45: round to
                               # beside the robot)
-    memory_front_sector_deg: 15.0 # half-width of the front's: its sonar's own beam
+    memory_front_sector_deg: 15.0 # half-width of the front sensor's sector, degrees: its
+                              # sonar's own beam
     memory_block_m: 0.12      # m: an echo this near, anywhere ahead of the side-to-side
                               # axis, is in the front sector too: a stride would hit it
     memory_beam_deg: 15.0     # half-width of the beam a finite reading clears, degrees
     memory_below_m: 1.0       # m: only echoes nearer than this are remembered
-    memory_clear_margin_m: 0.05 # m: a reading clears echoes nearer than it by more than this
+    memory_clear_margin_m: 0.05 # m: a finite reading clears the echoes nearer than it by
+                              # more than this
     odom_timeout: 0.5         # s: odometry older than this turns the memory off
-    stamp_tolerance: 0.0      # s allowed between the three stamps of one scan (sim: equal)
+    stamp_tolerance: 0.0      # s allowed between the three stamps of one scan (0: equal, as
+                              # the sim stamps)
     linear_speed: 0.1         # m/s published for forward
     angular_speed: 0.8        # rad/s published for a turn (+ is left, REP 103)
-    reset_service: sim/reset  # Trigger called at episode ends (relative: the sim of this namespace); '' on the robot
-    save_path: q_table.yaml   # where the Q-table is saved (autosave, ~/save, Ctrl-C, SIGTERM)
+    reset_service: sim/reset  # std_srvs/Trigger called at episode ends (relative: the sim
+                              # of this namespace); empty on the robot
+    save_path: q_table.yaml   # where the Q-table is saved (autosave, ~/save, Ctrl-C,
+                              # SIGTERM)
     autosave_steps: 5000      # learning steps between saves; 0 saves only on exit
     log_every: 10             # episodes between progress lines and ~/stats messages
     seed: 0                   # seed of the exploration

@@ -1,45 +1,54 @@
 # Parameters of the sim node (fql_sim/sim). Pass with
 #   --ros-args --params-file params/sim.yaml
+# Written by python -m fql_policy.params_files from the node's declarations.
 /**/sim:
   ros__parameters:
-    mode: lockstep            # lockstep: one step per cmd_vel (training); realtime: rate_hz
-    rate_hz: 10.0             # realtime: steps per second on the latest command
-    lockstep_timeout: 0.2     # s before an unanswered scan is published again
-    seed: 0                   # seed of the random map and of the starts
-    # field_of_view: rad, Range.field_of_view; default: the preset's cone_deg, or 0.26 (an
-    # HC-SR04's 15 degrees) where the model casts one ray
-    frame_id: map             # frame of the map and of ~/pose
+    mode: lockstep            # lockstep (wait for each command) or realtime (step at
+                              # rate_hz)
+    rate_hz: 10.0             # realtime mode: steps per second
+    lockstep_timeout: 0.2     # lockstep: seconds before an unanswered scan is resent
+    seed: 0                   # seed of the map and of the starts
+    frame_id: map             # frame of the map and the pose
     size: 40                  # cells per side of a random map
-    cell_m: 0.1               # m per cell: 40 cells make a 4 m arena
+    cell_m: 0.1               # cell size in metres
     clusters: 8               # obstacle blobs in a random map
     cluster_radius: 3.0       # blob radius in cells
-    density: 0.7              # probability that a cell inside a blob is filled
-    map_path: ''              # a fixed map (.npy, or text rows of 0/1); empty: random
-    map_family: blobs         # random maps: blobs (above), rooms, corridors, pillars,
-                              # furniture, slanted, or indoor (each map one of those)
-    odom_stride_sd: 0.05      # odometry on odom: stride scale error, drawn once an episode
+    density: 0.7              # fill probability inside a blob
+    map_path: ''              # a fixed map (.npy or 0/1 text); empty for a random one
+    map_family: blobs         # random maps of this kind: one of blobs, rooms, corridors,
+                              # pillars, furniture, slanted, indoor (fql_sim.rooms)
+    odom_stride_sd: 0.05      # odometry: stride scale error (std dev, drawn once an
+                              # episode)
     odom_turn_sd_deg: 2.0     # odometry: error of each turn, degrees (std dev)
     odom_slip_m: 0.005        # odometry: slip of each stride, m (std dev, along and across)
     new_map_on_reset: false   # ~/reset also draws a new random map
-    sonar_angles_deg: [45.0, 0.0, -45.0]  # left, front, right sonar directions (+ is left)
-    # The sonar model: a preset (fql_sim.sonar: ideal is the paper's, hc_sr04 the robot's),
-    # whose effects each parameter below, when set, overrides. Default: the preset's value.
-    sonar_preset: ideal
-    #   cone_deg      beam width, degrees; 0 casts one ray        ideal 0     hc_sr04 30
-    #   cone_rays     rays that sample the beam                   ideal 3     hc_sr04 9
-    #   specular_deg  no echo off a flat face met past this       ideal 90    hc_sr04 30
-    #   edge_m        unless hit this near its edge, m            ideal 0     hc_sr04 0.03
-    #   min_range_m   nearer: -inf (too close)                    ideal 0.02  hc_sr04 0.02
-    #   max_range_m   farther: +inf (no echo)                     ideal 2.5   hc_sr04 4.0
-    #   noise_m       std dev of Gaussian range noise, m          ideal 0     hc_sr04 0.01
-    #   dropout       probability that an echo is lost            ideal 0     hc_sr04 0.02
-    #   crosstalk     probability of a spurious short reading     ideal 0     hc_sr04 0.01
-    #   quantum_m     readings rounded to this, m                 ideal 0     hc_sr04 0.01
-    #   contact_loss  at contact the front hears nothing (+inf)   ideal 0     hc_sr04 0.5
-    # Motion (fql_sim.motion): grid is the paper's, continuous the gait's. Its sizes,
-    # when set, override the mode's:
-    motion: grid
-    #   turn_deg       one turn, degrees                          grid 45     continuous 15
-    #   forward_cells  grid: cells of one forward step            grid 1
-    #   stride_m       continuous: one forward step, m                        continuous 0.04
-    #   body_radius_m  continuous: the robot's radius, m                      continuous 0.05
+    sonar_angles_deg: [45.0, 0.0, -45.0] # left, front, right sonar directions (degrees,
+                              # +left)
+    sonar_preset: ideal       # sonar model: one of ['hc_sr04', 'ideal']; the effect
+                              # parameters (cone_deg, dropout, ...) default to its values
+    motion: grid              # motion: one of ['continuous', 'grid']; turn_deg and stride_m
+                              # default to its sizes
+    # field_of_view: rad, Range.field_of_view; default: the cone_deg, or an HC-SR04's 15
+    # degrees where the model casts one ray
+    # The sonar preset's effects (fql_sim.sonar), each a parameter that overrides the
+    # preset's value:
+    #   cone_deg (ideal 0.0, hc_sr04 30.0): beam width in degrees (0: one ray)
+    #   cone_rays (ideal 3, hc_sr04 9): rays that sample the beam; the nearest echo wins
+    #   specular_deg (ideal 90.0, hc_sr04 30.0): no echo off a flat face met past this
+    #     incidence, degrees (90: always an echo)
+    #   edge_m (ideal 0.0, hc_sr04 0.03): but a face hit this near its edge echoes from any
+    #     angle, m
+    #   min_range_m (ideal 0.02, hc_sr04 0.02): nearer than this a reading is -inf (too
+    #     close), m
+    #   max_range_m (ideal 2.5, hc_sr04 4.0): past this a reading is +inf (no echo), m
+    #   noise_m (ideal 0.0, hc_sr04 0.01): std dev of Gaussian range noise, m
+    #   dropout (ideal 0.0, hc_sr04 0.02): probability that an echo is lost at random (+inf)
+    #   crosstalk (ideal 0.0, hc_sr04 0.01): probability of a spurious short reading
+    #   quantum_m (ideal 0.0, hc_sr04 0.01): readings rounded to this, m (0: exact)
+    #   contact_loss (ideal 0.0, hc_sr04 0.5): probability that at contact the front hears
+    #     nothing (+inf) rather than too close (0)
+    # The motion's sizes (fql_sim.motion), each a parameter that overrides the mode's:
+    #   turn_deg (grid 45.0, continuous 15.0): one turn, degrees (must divide 360)
+    #   forward_cells (grid 1, continuous 1): grid: cells of one forward step
+    #   stride_m (grid 0.04, continuous 0.04): continuous: one forward step, m
+    #   body_radius_m (grid 0.05, continuous 0.05): continuous: the robot's radius, m

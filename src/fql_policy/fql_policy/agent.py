@@ -47,7 +47,7 @@ BATCHED_FUSIONS = (Fusion.PAPER, Fusion.FQL, Fusion.CRISP)
 AGENT_SETTINGS = [
     ('alpha0', float, 0.0, 1.0, 'eq. 8 initial learning rate'),
     ('epsilon0', float, 0.0, 1.0, 'eq. 8 initial exploration rate'),
-    ('gamma', float, 0.0, 1.0, 'discount factor'),
+    ('gamma', float, 0.0, 1.0, 'discount factor (the paper gives none)'),
     ('active_threshold', float, 0.0, 0.5,
      'normalised activation below which a state is inactive'),
 ]

@@ -63,41 +63,52 @@ STOP_REPEAT_S = 0.5
 SOURCES_CHECK_S = 2.0
 NO_POSE = (nan, nan, nan)
 PARAMS = [
-    Param('fusion', AGENT.fusion, 'how the rules fuse and learn: paper, fql or crisp'),
+    Param('fusion', AGENT.fusion,
+          'how the rules fuse and learn: paper, fql or crisp (docs/results.md)'),
     *(Param(f, getattr(AGENT, f), text, low, high) for f, _, low, high, text in AGENT_SETTINGS),
-    Param('clock', AGENT.clock, 'what t in eq. 8 counts: episode or total steps'),
-    Param('learning', True, 'learn online; false runs the table greedily'),
-    Param('fuzzy_reward', REWARD.fuzzy, 'eq. 6-7 reward; false: 0 per step'),
+    Param('clock', AGENT.clock,
+          'what t in eq. 8 counts: episode (steps this episode) or total'),
+    Param('learning', True,
+          'learn online; false runs the table greedily: no exploration, no updates'),
+    Param('fuzzy_reward', REWARD.fuzzy,
+          'eq. 6-7 reward per step; false: 0 per step (the Fig. 5 baseline)'),
     *(Param(f, getattr(REWARD, f), text, low, high) for f, _, low, high, text in REWARD_SETTINGS),
     Param('collision_distance', ONLINE.collision_distance,
-          'm: a reading below this is a collision', 0.0, 10.0),
+          'm: a reading below this (or -inf) is a collision', 0.0, 10.0),
     Param('clear_distance', ONLINE.clear_distance,
           'm: without a reset service, turn away until every reading is above this', 0.0, 10.0),
-    Param('steps_per_episode', ONLINE.steps_per_episode, 'episode length (truncation)', 1, 10**9),
+    Param('steps_per_episode', ONLINE.steps_per_episode,
+          'episode length; reaching it is truncation, not failure', 1, 10**9),
     Param('commit_turns', ONLINE.commit_turns,
           'running a table (learning:=false): no turn reverses the last one before a '
-          'forward step (stops left-right dithering in continuous motion)'),
-    Param('max_episodes', 0, 'save and exit after this many episodes; 0 runs forever', 0, 10**9),
-    Param('sensor_timeout', 0.5, 's without a scan before the robot is stopped', 0.01, 60.0),
+          'forward step, so a memoryless table cannot dither left-right; run_robot.sh sets '
+          'true (docs/results.md, Robustness)'),
+    Param('max_episodes', 0, 'save and exit after this many episodes; 0 runs until Ctrl-C', 0,
+          10**9),
+    Param('sensor_timeout', 0.5, 's without a whole scan before the robot is stopped', 0.01, 60.0),
     *(Param(f'sonar_{f}', getattr(FILTER, f), text, low, high)
       for f, _, low, high, text in FILTER_SETTINGS),
     Param('sonar_memory', False,
           'remember where echoes came from, moved with the odometry on odom '
-          '(fql_sonar.sonar_memory); falls back to the live readings without it'),
+          '(fql_sonar.sonar_memory): a wall that the heading has made silent stays near; '
+          'without fresh odometry it falls back to the live readings'),
     *(Param(f'memory_{f}', getattr(MEMORY, f), text, low, high)
       for f, _, low, high, text in MEMORY_SETTINGS),
     Param('odom_timeout', 0.5, 's: odometry older than this turns the memory off', 0.01, 60.0),
-    Param('stamp_tolerance', 0.0, 's between the stamps of one scan (0: equal stamps)',
-          0.0, 1.0),
-    Param('linear_speed', 0.1, 'm/s of forward', 0.0, 10.0),
-    Param('angular_speed', 0.8, 'rad/s of a turn', 0.0, 10.0),
+    Param('stamp_tolerance', 0.0,
+          's allowed between the three stamps of one scan (0: equal, as the sim stamps)', 0.0,
+          1.0),
+    Param('linear_speed', 0.1, 'm/s published for forward', 0.0, 10.0),
+    Param('angular_speed', 0.8, 'rad/s published for a turn (+ is left, REP 103)', 0.0, 10.0),
     # Relative: under a namespace (/r1) it is /r1/sim/reset, that robot's own sim.
     Param('reset_service', 'sim/reset',
-          'std_srvs/Trigger that starts a new episode; empty: none (the robot)'),
-    Param('save_path', 'q_table.yaml', 'where the Q-table is saved'),
+          'std_srvs/Trigger called at episode ends (relative: the sim of this namespace); '
+          'empty on the robot'),
+    Param('save_path', 'q_table.yaml',
+          'where the Q-table is saved (autosave, ~/save, Ctrl-C, SIGTERM)'),
     Param('autosave_steps', 5000, 'learning steps between saves; 0 saves only on exit', 0,
           10**9),
-    Param('log_every', 10, 'episodes between progress lines', 1, 10**6),
+    Param('log_every', 10, 'episodes between progress lines and ~/stats messages', 1, 10**6),
     Param('seed', 0, 'seed of the exploration', 0, 2**31 - 1),
 ]
 LearnerSettings = settings_type('LearnerSettings', PARAMS)

@@ -15,7 +15,8 @@ REWARD_SETTINGS = [
     ('collision_penalty', float, -1e6, 0.0, 'reward of a collision (terminal)'),
     ('turn_cost', float, 0.0, 100.0, "subtracted from a turn's reward; 0: the paper's reward"),
     ('new_cell_reward', float, 0.0, 1000.0,
-     "added for a stride onto a 10 cm cell not visited in the episode; 0: the paper's reward"),
+     'added for a stride onto a 10 cm cell of odom not visited in the episode (needs '
+     "odometry); 0: the paper's reward"),
 ]
 
 

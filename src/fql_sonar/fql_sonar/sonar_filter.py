@@ -24,12 +24,15 @@ from fql_sonar.settings import check
 # (field, type, lowest, highest, help): the learner's parameter is sonar_<field>.
 FILTER_SETTINGS = [
     ('hold_scans', int, 0, 100,
-     'hold the last near reading over this many lost echoes (+inf); 0: no filter'),
+     'hold the last near reading over this many lost echoes (+inf); 0: no filter (the '
+     "ideal sonar loses none); the robot's table uses 3 (docs/results.md, Robustness)"),
     ('hold_below_m', float, 0.001, 100.0,
      'm: only a lost echo after a reading nearer than this is held'),
     ('contact_below_m', float, 0.0, 100.0,
      'm: walking forward, a front echo lost after a reading nearer than this is contact '
-     '(a collision); 0: off'),
+     '(a collision); 0: off. For the sim, whose HC-SR04 loses half its echoes at contact '
+     '(train_robot.yaml: 0.1); off on the robot, where a touch and an echo lost 4 cm '
+     'short of one sound alike (docs/results.md, Contacts)'),
 ]
 
 

@@ -40,10 +40,12 @@ CONTACT_M = 1e-3
 MEMORY_SETTINGS = [
     ('keep_m', float, 0.001, 100.0, 'm walked before a remembered echo is forgotten'),
     ('keep_scans', int, 1, 10**5, 'scans before a remembered echo is forgotten'),
-    ('sector_deg', float, 0.1, 180.0, "half-width of a side sensor's sector, degrees"),
-    ('front_sector_deg', float, 0.1, 180.0, "half-width of the front sensor's sector, degrees"),
+    ('sector_deg', float, 0.1, 180.0,
+     "half-width of a side sensor's sector, degrees (45: round to beside the robot)"),
+    ('front_sector_deg', float, 0.1, 180.0,
+     "half-width of the front sensor's sector, degrees: its sonar's own beam"),
     ('block_m', float, 0.0, 1.0, 'm: an echo this near, anywhere ahead of the side-to-side '
-     'axis, is in the front sector too'),
+     'axis, is in the front sector too: a stride would hit it'),
     ('beam_deg', float, 0.0, 90.0, 'half-width of the beam a finite reading clears, degrees'),
     ('below_m', float, 0.001, 100.0, 'm: only echoes nearer than this are remembered'),
     ('clear_margin_m', float, 0.0, 1.0,
