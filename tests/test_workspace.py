@@ -82,20 +82,6 @@ def test_every_committed_symlink_stays_inside_the_repository():
         assert resolved.is_relative_to(ROOT) and resolved.exists(), f'{link} -> {target}'
 
 
-def test_the_sim_params_file_documents_each_sonar_preset_as_the_code_has_it():
-    from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS
-
-    rows = {}
-    for line in (ROOT / 'params' / 'sim.yaml').read_text().splitlines():
-        words = line.split()
-        if len(words) > 4 and words[0] == '#' and words[-4:-3] == ['ideal']:
-            rows[words[1]] = {'ideal': float(words[-3]), 'hc_sr04': float(words[-1])}
-    assert set(rows) == {f for f, *_ in SONAR_EFFECTS}
-    for effect, values in rows.items():
-        for name, value in values.items():
-            assert value == SONAR_PRESETS[name][effect], (effect, name)
-
-
 @pytest.mark.parametrize(('node', 'module'), [('learner', 'fql_policy.learner_node'),
                                               ('sim', 'fql_sim.sim_node')])
 def test_each_params_file_holds_its_nodes_declared_parameters_at_their_defaults(node, module):

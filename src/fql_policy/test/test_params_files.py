@@ -1,11 +1,8 @@
 from pathlib import Path
 
 import pytest
-import yaml
 
-from fql_policy.learner_node import PARAMS as LEARNER
 from fql_policy.params_files import FILES, entry, text
-from fql_sim.sim_node import PARAMS as SIM
 
 PARAMS_DIR = Path(__file__).resolve().parents[3] / 'params'
 
@@ -15,12 +12,6 @@ def test_the_committed_file_is_what_the_declarations_write(name):
     # Fails when a default or a description changes and the file was not written again
     # (python -m fql_policy.params_files params).
     assert (PARAMS_DIR / name).read_text() == text(name)
-
-
-@pytest.mark.parametrize('name, params', [('learner.yaml', LEARNER), ('sim.yaml', SIM)])
-def test_each_value_is_the_declared_default(name, params):
-    (doc,) = yaml.safe_load(text(name)).values()
-    assert doc['ros__parameters'] == {p.name: p.default for p in params}
 
 
 def test_a_long_description_wraps_under_the_comment_column():
