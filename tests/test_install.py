@@ -22,10 +22,23 @@ def plain_install(tmp_path_factory):
     return base / 'install'
 
 
-def test_the_calibration_is_a_real_file_under_share(plain_install):
-    cal = plain_install / 'cr6_driver' / 'share' / 'cr6_driver' / 'params' / 'cr6_calibration.yaml'
-    assert cal.is_file() and not cal.is_symlink()
-    assert cal.read_text() == (ROOT / 'params' / 'cr6_calibration.yaml').read_text()
+@pytest.mark.parametrize('package, name', [
+    ('cr6_driver', 'cr6_calibration.yaml'), ('fql_sim', 'sim.yaml'),
+    *(('fql_policy', f) for f in ('q_table.yaml', 'q_table_paper.yaml', 'learner.yaml',
+                                  'train_robot.yaml'))])
+def test_the_params_files_are_real_files_under_share(plain_install, package, name):
+    installed = plain_install / package / 'share' / package / 'params' / name
+    assert installed.is_file() and not installed.is_symlink()
+    assert installed.read_text() == (ROOT / 'params' / name).read_text()
+
+
+def test_the_tools_find_the_shipped_table_from_another_folder(plain_install):
+    cmd = (f'cd / && source {plain_install}/setup.bash && python3 -c "from '
+           'fql_policy.installed import params_file; print(params_file(\'q_table.yaml\'))"')
+    out = subprocess.run(['bash', '-c', cmd], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == str(plain_install / 'fql_policy' / 'share' / 'fql_policy' /
+                                     'params' / 'q_table.yaml')
 
 
 def test_driver_and_emulator_run_from_another_folder_with_their_defaults(

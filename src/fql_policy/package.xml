@@ -7,6 +7,7 @@
   <maintainer email="maintainers@fql-hexapod.org">FQL hexapod maintainers</maintainer>
   <license>Apache-2.0</license>
 
+  <exec_depend>ament_index_python</exec_depend>
   <exec_depend>fql_sonar</exec_depend>
   <exec_depend>fql_sim</exec_depend>
   <exec_depend>python3-numpy</exec_depend>

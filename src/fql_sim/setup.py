@@ -10,6 +10,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/rviz', ['rviz/fql_sim.rviz']),
+        ('share/' + package_name + '/params', ['params/sim.yaml']),  # a link to the repo's
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -24,6 +24,7 @@ import numpy as np
 
 from fql_policy.agent import AGENT_SETTINGS, BATCHED_FUSIONS, AgentConfig
 from fql_policy.evaluate import EVAL_SEED, LONG_EVAL_STEPS, run_episodes, summarise
+from fql_policy.installed import params_file
 from fql_policy.policies import BASELINES, Greedy, committed
 from fql_policy.qtable import load_q_table
 from fql_policy.runs import band, in_parallel, learn, quiet
@@ -32,7 +33,6 @@ from fql_sonar.reward import REWARD_SETTINGS, RewardConfig
 from fql_sonar.sonar_filter import FILTER_SETTINGS, ROBOT_FILTER, FilterConfig
 from fql_sonar.sonar_memory import MemoryConfig
 
-PARAMS = Path('params')  # the README's commands run from the repository's root
 FAMILIES = [
     ('random, 8 blobs', {}, 300),
     ('random, 14 blobs', {'clusters': 14}, 300),
@@ -187,8 +187,9 @@ def main(argv=None):
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--seeds', type=int, default=10, help='training seeds of the recipe')
     p.add_argument('--episodes', type=int, default=200, help='training episodes per seed')
-    p.add_argument('--table', type=Path, default=PARAMS / 'q_table.yaml',
-                   help='the shipped table; its recipe is what the seeds train by')
+    p.add_argument('--table', type=Path,
+                   help='the shipped table, whose recipe the seeds train by (default: the '
+                   'installed params/q_table.yaml)')
     p.add_argument('--tables', type=Path, nargs='+',
                    help="tables of the main job, one per seed, instead of the recipe's "
                    'headless training')
@@ -197,6 +198,7 @@ def main(argv=None):
                    'indoor_fusions.csv')
     p.add_argument('--out', type=Path, default=Path('docs/results'))
     args = p.parse_args(argv)
+    args.table = args.table or params_file('q_table.yaml')
     rows, seeds = report(args)
     print(markdown(rows))
     for (policy, mode), (good, total) in seeds_meeting_targets(seeds).items():

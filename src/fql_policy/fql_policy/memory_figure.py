@@ -15,6 +15,7 @@ import numpy as np  # noqa: E402
 
 from fql_policy.evaluate import EVAL_SEED  # noqa: E402
 from fql_policy.fuzzify import phi as fuzzify  # noqa: E402
+from fql_policy.installed import params_file  # noqa: E402
 from fql_policy.plots import save_map_figure  # noqa: E402
 from fql_policy.policies import Greedy, committed  # noqa: E402
 from fql_policy.qtable import load_q_table  # noqa: E402
@@ -25,8 +26,6 @@ from fql_sim.rooms import MAP_FAMILIES  # noqa: E402
 from fql_sonar.actions import FORWARD  # noqa: E402
 from fql_sonar.sonar_filter import ROBOT_FILTER, SonarFilter  # noqa: E402
 from fql_sonar.sonar_memory import MemoryConfig  # noqa: E402
-
-PARAMS = Path('params')  # the README's commands run from the repository's root
 
 
 def record(table, family, seed, steps):
@@ -79,11 +78,13 @@ def main(argv=None):
     p = argparse.ArgumentParser(prog='memory_figure', description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('png', type=Path)
-    p.add_argument('--table', type=Path, default=PARAMS / 'q_table.yaml')
+    p.add_argument('--table', type=Path,
+                   help='default: the installed params/q_table.yaml')
     p.add_argument('--family', choices=MAP_FAMILIES[1:], default='rooms')
     p.add_argument('--seed', type=int, default=EVAL_SEED)
     p.add_argument('--steps', type=int, default=400)
     args = p.parse_args(argv)
+    args.table = args.table or params_file('q_table.yaml')
     path, echoes, kept, grid, cfg = record(args.table, args.family, args.seed, args.steps)
     plot(args.png, path, echoes, kept, grid, cfg,
          f'sonar memory, {args.family}: {len(path)} steps, hc_sr04, odometry with errors')

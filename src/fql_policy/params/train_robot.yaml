@@ -1,0 +1,1 @@
+../../../params/train_robot.yaml
