@@ -45,9 +45,9 @@ def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None, me
 
 def compiled_grid(config):
     """Whether `learn_compiled` gives this world's numbers: grid motion, every pose
-    reading the same on every visit, and no random draw at contact."""
+    reading the same on every visit, no random draw at contact, and one map a world."""
     return not (config.continuous or config.noisy or config.contact_loss > 0
-                or config.reward.new_cell_reward)
+                or config.reward.new_cell_reward or config.new_map_on_reset)
 
 
 class Curves:

@@ -27,6 +27,9 @@ class BatchedGridWorld:
         self.rngs = [np.random.default_rng(s) for s in seeds]
         self.faults = FaultDraws(self.rngs) if self.config.noisy else None  # 14-23 us a world
         self.n = len(self.rngs)
+        if maps is not None and self.config.new_map_on_reset:
+            raise ValueError('new_map_on_reset draws every map from the worlds\' seeds; '
+                             'give no maps')
         if maps is None:
             maps = [make_map(self.config, rng) for rng in self.rngs]
         if len(maps) != self.n:
@@ -42,12 +45,7 @@ class BatchedGridWorld:
         stack = list(unique.values())
         # Every map's start cells, and where each world's generator keeps its state, for
         # the compiled restarts: the kernels write there, so self.rngs are never replaced.
-        counts = [len(m.start_cells) for m in stack]
-        if min(counts) == 0:
-            raise ValueError('a map has no free cell to start from')
-        self.starts = np.concatenate([m.start_cells for m in stack]).astype(np.int64)
-        self.start_count = np.array(counts, dtype=np.int64)
-        self.start_first = np.cumsum(self.start_count) - self.start_count
+        self._index_starts(stack)
         self.addresses = np.array([pcg64.state_address(r) for r in self.rngs], dtype=np.intp)
         self.cells = np.zeros((self.n, 2), dtype=int)
         self.headings = np.zeros(self.n, dtype=int)
@@ -64,6 +62,7 @@ class BatchedGridWorld:
         self.slot = np.full((len(stack), self.h, self.w), -1)
         self.sonar, self.blocked, self.rewards = np.empty((0, 3)), np.empty(0, bool), np.empty(0)
         self.used = 0
+        self.free = np.empty(0, dtype=int)  # slots of cells on maps that were replaced
         for k, m in enumerate(stack):
             if 'tables' in m.__dict__:
                 cells = self.h * self.w
@@ -72,14 +71,25 @@ class BatchedGridWorld:
                 self._store(np.full(cells, k), *np.divmod(np.arange(cells), self.w), *per_cell)
         self.moves = geometry(self.config).moves
 
+    def _index_starts(self, stack):
+        counts = [len(m.start_cells) for m in stack]
+        if min(counts) == 0:
+            raise ValueError('a map has no free cell to start from')
+        self.starts = np.concatenate([m.start_cells for m in stack]).astype(np.int64)
+        self.start_count = np.array(counts, dtype=np.int64)
+        self.start_first = np.cumsum(self.start_count) - self.start_count
+
     def reset(self):
         self.restart(range(self.n))
         return self._observe(slice(None))
 
     def restart(self, worlds):
         """New episodes in these worlds (indices), from random starts (no observation):
-        each world's start is `maps.random_start`'s, from its own generator."""
+        each world's start is `maps.random_start`'s, from its own generator, after its
+        new map if new_map_on_reset (as GridWorld.reset draws them)."""
         worlds = np.asarray(worlds, dtype=np.intp)
+        if self.config.new_map_on_reset and len(worlds):
+            self._new_maps(worlds)
         restart_worlds(worlds, *self.restart_tables(), self.map_index, self.k, self.cells,
                        self.headings, self.steps)
         if self.config.continuous:
@@ -87,6 +97,17 @@ class BatchedGridWorld:
             self.xy[worlds, 0] = (self.cells[worlds, 1] + 0.5) * c
             self.xy[worlds, 1] = (self.cells[worlds, 0] + 0.5) * c
             self.theta[worlds] = np.radians(self.config.turn_deg) * self.headings[worlds]
+
+    def _new_maps(self, worlds):
+        """World n owns map n (no maps were given): its grid rows and its start cells are
+        replaced, and its cells' table slots freed for the new map's cells."""
+        for n in worlds:
+            self.maps[n] = make_map(self.config, self.rngs[n])
+            self.stacked[self.row0[n]:self.row0[n] + self.h] = self.maps[n].grid
+            if not self.config.continuous:
+                self.free = np.concatenate([self.free, self.slot[n][self.slot[n] >= 0]])
+                self.slot[n] = -1
+        self._index_starts(self.maps)
 
     def restart_tables(self):
         """What `restart_one` reads besides the worlds' maps and poses."""
@@ -112,16 +133,20 @@ class BatchedGridWorld:
         self._store(maps, i, j, *cell_tables(self.stacked, self.config, i, j, maps * self.h))
 
     def _store(self, maps, i, j, sonar, blocked, rewards):
-        """Slots for cells (maps, i, j), and their tables, each (n, K, ...)."""
-        end = self.used + len(maps)
+        """Slots for cells (maps, i, j), freed ones first, and their tables, each
+        (n, K, ...)."""
+        reused, self.free = self.free[:len(maps)], self.free[len(maps):]
+        end = self.used + len(maps) - len(reused)
         if end * self.k > len(self.rewards):  # grow by doubling: amortised O(1) a cell
             size = 2 * end * self.k
             self.sonar, self.blocked, self.rewards = (
                 grown(x, size) for x in (self.sonar, self.blocked, self.rewards))
-        rows = slice(self.used * self.k, end * self.k)
+        slots = np.concatenate([reused, np.arange(self.used, end)])
+        rows = (slice(self.used * self.k, end * self.k) if not len(reused) else
+                (slots[:, None] * self.k + np.arange(self.k)).ravel())
         self.sonar[rows] = sonar.reshape(-1, 3)
         self.blocked[rows], self.rewards[rows] = blocked.ravel(), rewards.ravel()
-        self.slot[maps, i, j] = np.arange(self.used, end)
+        self.slot[maps, i, j] = slots
         self.used = end
 
     def _observe(self, idx, flat=None):

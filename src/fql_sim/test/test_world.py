@@ -145,7 +145,8 @@ def test_reset_starts_on_a_free_cell():
 
 
 @pytest.mark.parametrize('sonar', [
-    {}, {'noise_m': 0.01, 'dropout': 0.05}, preset('hc_sr04')], ids=['ideal', 'noisy', 'hc_sr04'])
+    {}, {'noise_m': 0.01, 'dropout': 0.05}, preset('hc_sr04'), {'new_map_on_reset': True}],
+    ids=['ideal', 'noisy', 'hc_sr04', 'new maps'])
 def test_batched_equals_single_worlds(sonar):
     cfg = WorldConfig(**sonar)
     seeds = [3, 4, 5, 6]
@@ -164,6 +165,7 @@ def test_batched_equals_single_worlds(sonar):
             if te or tr:
                 o, _ = w.reset()
             assert np.array_equal(obs[n], o)
+            assert np.array_equal(batch.maps[n].grid, w.grid)
 
 
 def test_generated_map_has_walls_and_clusters():
@@ -223,6 +225,12 @@ def test_bad_config_is_refused():
         WorldConfig(edge_m=0.06)
 
 
+def test_new_maps_each_episode_and_given_maps_are_refused_together():
+    cfg = WorldConfig(new_map_on_reset=True)
+    with pytest.raises(ValueError, match='new_map_on_reset draws every map'):
+        BatchedGridWorld(cfg, [0], maps=[GridWorld(cfg, seed=0).map])
+
+
 def test_a_map_with_nowhere_to_start_is_refused():
     cfg = WorldConfig()
     full = WorldMap(np.ones((cfg.size, cfg.size), dtype=np.int8), cfg)
@@ -230,7 +238,9 @@ def test_a_map_with_nowhere_to_start_is_refused():
         BatchedGridWorld(cfg, [0, 1], maps=[GridWorld(cfg, seed=0).map, full])
 
 
-@pytest.mark.parametrize('sonar', [{}, preset('hc_sr04')], ids=['ideal', 'hc_sr04'])
+@pytest.mark.parametrize('sonar', [{}, preset('hc_sr04'),
+                                   {**preset('hc_sr04'), 'new_map_on_reset': True}],
+                         ids=['ideal', 'hc_sr04', 'new maps'])
 def test_batched_equals_single_worlds_in_continuous_motion(sonar):
     cfg = WorldConfig(**sonar, **motion('continuous'), steps_per_episode=200)
     seeds = [3, 4, 5]
@@ -254,4 +264,5 @@ def test_batched_equals_single_worlds_in_continuous_motion(sonar):
             if te or tr:
                 o, _ = w.reset()
             assert np.array_equal(obs[n], o)
+            assert np.array_equal(batch.maps[n].grid, w.grid)
     assert collisions > 10  # the rollouts did reach walls
