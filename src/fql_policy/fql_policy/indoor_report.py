@@ -63,6 +63,8 @@ def train_tables(seeds, episodes, table, fusion=None):
     """One table per seed, trained headless by the recipe of `table` (with `fusion`)."""
     world, agent, hold = recipe(table)
     agent = dataclasses.replace(agent, fusion=fusion or agent.fusion)
+    print(f'indoor_report: training {len(seeds)} seeds of {agent.fusion}, {episodes} episodes '
+          f'each, by the recipe of {table}', flush=True)
     return learn(world, agent, list(seeds), episodes, quiet, hold)[1]
 
 
@@ -98,7 +100,7 @@ def policy_sets(args):
     """[(label, modes, policy_of, items)]: what the report runs, and how."""
     learned = ('alone', 'robot')
     if args.fusions:  # the recipe's headless training, fused and learned another way
-        return [(f'{f} fusion, {args.seeds} seeds', learned, greedy(f),
+        return [(f'{f} fusion, headless, {args.seeds} seeds', learned, greedy(f),
                  list(train_tables(range(100, 100 + args.seeds), args.episodes, args.table, f)))
                 for f in args.fusions]
     if args.tables:  # the main job's own, one per seed (train_sim.sh -- -p seed:=K)
