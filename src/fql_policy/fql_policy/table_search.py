@@ -19,10 +19,17 @@ import sys
 import numpy as np
 
 from fql_policy.agent import Fusion
-from fql_policy.cli import add_world_options, filter_config, positive_int, world_config
+from fql_policy.cli import (
+    add_world_options,
+    filter_config,
+    input_recipe,
+    positive_int,
+    world_config,
+)
 from fql_policy.evaluate import LONG_EVAL_STEPS, run_episodes, summarise
 from fql_policy.policies import HAND_RULES, Greedy
 from fql_policy.qtable import save_q_table
+from fql_policy.recipe import VERSION, world_recipe
 from fql_sonar import Action
 from fql_sonar.fuzzy import N_STATES, STATE_CODES
 
@@ -91,9 +98,15 @@ def main(argv=None):
         return score(summarise(result), args.steps_per_episode, args.min_forward,
                      args.forward_weight)
 
+    # The world and input the table was searched in, as a learned table's recipe holds them.
+    recipe = {**world_recipe(config, args.sonar_preset, args.motion), **input_recipe(args),
+              'fusion': str(Fusion.FQL), 'steps_per_episode': args.steps_per_episode,
+              'version': VERSION}
+
     def keep(rules):
         # No episodes learned: the learner needs the counts to take the file as complete.
-        save_q_table(args.out, rule_table(rules), fusion=Fusion.FQL, episodes=0, steps=0)
+        save_q_table(args.out, rule_table(rules), recipe=recipe, fusion=Fusion.FQL, episodes=0,
+                     steps=0)
 
     keep(HAND_RULES)
     top = 1.0 + args.forward_weight * args.min_forward  # all survived, forward enough

@@ -45,9 +45,13 @@ def test_the_search_stops_when_a_sweep_changes_nothing():
 
 def test_a_small_search_writes_a_table_the_tools_load(tmp_path, capsys):
     out = tmp_path / 'table.yaml'
-    main(['--out', str(out), '--episodes', '2', '--steps-per-episode', '20', '--sweeps', '1'])
+    main(['--out', str(out), '--episodes', '2', '--steps-per-episode', '20', '--sweeps', '1',
+          '--sonar-preset', 'hc_sr04', '--hold-scans', '3'])
     q, meta = load_q_table(out)
     assert meta['fusion'] == 'fql' and sorted(np.unique(q)) == [0.0, 1.0]
+    recipe = meta['recipe']  # the world it was searched in
+    assert (recipe['sonar_preset'], recipe['cone_deg'], recipe['sonar_hold_scans'],
+            recipe['steps_per_episode']) == ('hc_sr04', 30.0, 3, 20)
     assert (meta['episodes'], meta['steps']) == (0, 0)  # the learner refuses a file without
     assert f'wrote {out}' in capsys.readouterr().out
 
