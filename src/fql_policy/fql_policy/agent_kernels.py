@@ -7,6 +7,8 @@ whole step. Sums over the 27 states add in numpy's pairwise order, so the kernel
 numpy's bits: the tests hold them to numpy versions of the same sums.
 """
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
 
@@ -187,6 +189,104 @@ def update_crisp(q, phi, actions, reward, phi_next, terminated, gamma, alpha0, t
 FUSION_CODES = {'paper': 0, 'fql': 1, 'crisp': 2, 'paper_probe': 0}  # probes act as paper
 
 
+# The compiled steps' state, by name: numba reads a NamedTuple's fields where they are
+# used, so no caller depends on an order.
+class GridWorlds(NamedTuple):
+    """N grid worlds (fql_sim.batched) and their flat tables; rows[n], each world's table
+    row, is read and written; -1 in greedy evaluation where its cell has no tables yet."""
+    rows: np.ndarray
+    slot: np.ndarray
+    map_index: np.ndarray
+    cells: np.ndarray
+    headings: np.ndarray
+    steps: np.ndarray
+    blocked: np.ndarray
+    rewards: np.ndarray
+    moves: np.ndarray
+    horizon: int
+    addresses: np.ndarray  # what restart_one reads
+    starts: np.ndarray
+    start_first: np.ndarray
+    start_count: np.ndarray
+
+
+def grid_worlds(world, rows):
+    """The GridWorlds of a BatchedGridWorld, as its arrays are now (a table that grows is
+    a new array)."""
+    return GridWorlds(rows, world.slot, world.map_index, world.cells, world.headings,
+                      world.steps, world.blocked, world.rewards, world.moves,
+                      world.config.steps_per_episode, world.addresses, world.starts,
+                      world.start_first, world.start_count)
+
+
+class Learning(NamedTuple):
+    """N agents: phi_table[phi_index[row]] is the phi of a table row, u and rand the
+    exploration draws, (N, 27) for fql, (N, 1) for the others; the reward's settings."""
+    q: np.ndarray
+    epsilon0: float
+    alpha0: float
+    gamma: float
+    t: np.ndarray
+    clocks: np.ndarray
+    phi_table: np.ndarray
+    phi_index: np.ndarray
+    u: np.ndarray
+    rand: np.ndarray
+    fuzzy: bool
+    penalty: float
+    turn_cost: float
+
+
+class Curves(NamedTuple):
+    """runs.Curves' running sums, episode counts and curves, (N,) and (N, episodes)."""
+    total: np.ndarray
+    length: np.ndarray
+    forward: np.ndarray
+    done: np.ndarray
+    reward: np.ndarray
+    steps: np.ndarray
+    collision: np.ndarray
+    forward_share: np.ndarray
+
+
+class LearnScratch(NamedTuple):
+    phi: np.ndarray
+    phi_next: np.ndarray
+    actions: np.ndarray
+    local: np.ndarray
+    reward: np.ndarray
+    collided: np.ndarray
+    truncated: np.ndarray
+    delta: np.ndarray
+
+
+def learn_scratch(n, states):
+    return LearnScratch(np.empty((n, states)), np.empty((n, states)), np.empty(n, np.int64),
+                        np.empty((n, states), np.int64), np.empty(n), np.empty(n, bool),
+                        np.empty(n, bool), np.empty((n, states)))
+
+
+class Tracks(NamedTuple):
+    """Greedy episodes' counts: (N,) each, and the cells visited (N, H, W)."""
+    alive: np.ndarray
+    steps: np.ndarray
+    forward: np.ndarray
+    collided: np.ndarray
+    visited: np.ndarray
+
+
+class GreedyScratch(NamedTuple):
+    phi: np.ndarray
+    actions: np.ndarray
+    local: np.ndarray
+    hit: np.ndarray
+
+
+def greedy_scratch(n, states):
+    return GreedyScratch(np.empty((n, states)), np.empty(n, np.int64),
+                         np.empty((n, states), np.int64), np.empty(n, bool))
+
+
 @_inline
 def _copy_row(source, row, target, n):
     """target[n] = source[row], element by element: a slice would be two views a call."""
@@ -230,33 +330,31 @@ def _learn(fusion, q, phi, actions, local, reward, phi_next, collided, gamma, al
 
 @_jit
 def grid_learn_step(fusion, learning, world, curves, scratch):
-    """learning: (q, epsilon0, alpha0, gamma, t, clocks, phi_table, phi_index, u, rand),
-    phi_table[phi_index[row]] the phi of a table row, u and rand the draws, (N, 27) for
-    fql, (N, 1) for the others. world: (rows (N,), each world's table row, in and out; then
-    what the world's step and `restart_one` read). curves: `runs.Curves`' running sums,
-    episode counts and curves. Returns the fewest episodes a world has done if an episode
-    ended, else -1."""
-    q, epsilon0, alpha0, gamma, t, clocks, phi_table, phi_index, u, rand = learning
-    (rows, slot, map_index, cells, headings, steps, blocked, rewards, moves, fuzzy, penalty,
-     turn_cost, horizon, addresses, starts, start_first, start_count) = world
-    total, length, forward, done, curve_reward, curve_steps, curve_collision, curve_forward = (
-        curves)
-    phi, phi_next, actions, local, reward, collided, truncated, delta = scratch
+    """One step of learning in every world (a Learning, GridWorlds, Curves and
+    LearnScratch). Returns the fewest episodes a world has done if an episode ended, else
+    -1."""
+    q, t, clocks, u, rand = learning.q, learning.t, learning.clocks, learning.u, learning.rand
+    phi_table, phi_index = learning.phi_table, learning.phi_index
+    rows, slot, map_index, cells = world.rows, world.slot, world.map_index, world.cells
+    headings, steps, moves, rewards = world.headings, world.steps, world.moves, world.rewards
+    total, length, forward, done = curves.total, curves.length, curves.forward, curves.done
+    phi, phi_next, actions, local = scratch.phi, scratch.phi_next, scratch.actions, scratch.local
+    reward, collided, truncated = scratch.reward, scratch.collided, scratch.truncated
     n_worlds, k = rows.shape[0], moves.shape[0]
     for n in range(n_worlds):
         _copy_row(phi_table, phi_index[rows[n]], phi, n)
-    _choose(fusion, q, phi, epsilon0, t, u, rand, actions, local)
-    grid_move(actions, rows, blocked, moves, k, cells, headings, collided)
+    _choose(fusion, q, phi, learning.epsilon0, t, u, rand, actions, local)
+    grid_move(actions, rows, world.blocked, moves, k, cells, headings, collided)
     for n in range(n_worlds):
         steps[n] += 1
         rows[n] = slot[map_index[n], cells[n, 0], cells[n, 1]] * k + headings[n]
         _copy_row(phi_table, phi_index[rows[n]], phi_next, n)
         turned = 1.0 if actions[n] != 0 else 0.0
-        reward[n] = penalty if collided[n] else (
-            (rewards[rows[n]] if fuzzy else 0.0) - turn_cost * turned)
-        truncated[n] = not collided[n] and steps[n] >= horizon
-    _learn(fusion, q, phi, actions, local, reward, phi_next, collided, gamma, alpha0, t,
-           clocks, delta)
+        reward[n] = learning.penalty if collided[n] else (
+            (rewards[rows[n]] if learning.fuzzy else 0.0) - learning.turn_cost * turned)
+        truncated[n] = not collided[n] and steps[n] >= world.horizon
+    _learn(fusion, q, phi, actions, local, reward, phi_next, collided, learning.gamma,
+           learning.alpha0, t, clocks, scratch.delta)
     ended = False
     for n in range(n_worlds):
         total[n] += reward[n]
@@ -266,29 +364,30 @@ def grid_learn_step(fusion, learning, world, curves, scratch):
             continue
         ended = True
         e = done[n]
-        if e < curve_reward.shape[1]:
-            curve_reward[n, e], curve_steps[n, e] = total[n], length[n]
-            curve_collision[n, e], curve_forward[n, e] = collided[n], forward[n] / length[n]
+        if e < curves.reward.shape[1]:
+            curves.reward[n, e], curves.steps[n, e] = total[n], length[n]
+            curves.collision[n, e] = collided[n]
+            curves.forward_share[n, e] = forward[n] / length[n]
             done[n] += 1
         total[n], length[n], forward[n] = 0.0, 0, 0
         clocks[1, n] = 0
-        restart_one(n, addresses, starts, start_first, start_count, map_index, k, cells,
-                    headings, steps)
+        restart_one(n, world.addresses, world.starts, world.start_first, world.start_count,
+                    map_index, k, cells, headings, steps)
         rows[n] = slot[map_index[n], cells[n, 0], cells[n, 1]] * k + headings[n]
     return done.min() if ended else -1
 
 
 @_jit
 def grid_greedy_step(fusion, q, phi_table, world, tracks, scratch):
-    """One step of greedy evaluation episodes in noise-free grid worlds, those still
-    alive: act on phi_table[rows[n]], move, count. An episode that ends stays where it
-    ended (it turns in place, which reaches no new cell). world: (rows, slot, map_index,
-    cells, headings, blocked, moves, horizon); rows[n] is -1 where a world reached a cell
-    whose tables are not built. tracks: (alive, steps, forward, collided, visited).
-    Returns how many episodes go on, and whether a table must be built first."""
-    rows, slot, map_index, cells, headings, blocked, moves, horizon = world
-    alive, steps, forward, collided, visited = tracks
-    phi, actions, local, hit = scratch
+    """One step of greedy evaluation episodes in noise-free grid worlds (GridWorlds),
+    those still alive: act on phi_table[rows[n]], move, count (Tracks). An episode that
+    ends stays where it ended (it turns in place, which reaches no new cell). Returns how
+    many episodes go on, and whether a table must be built first."""
+    rows, slot, map_index, cells = world.rows, world.slot, world.map_index, world.cells
+    headings, moves, horizon = world.headings, world.moves, world.horizon
+    alive, steps, forward, collided = tracks.alive, tracks.steps, tracks.forward, tracks.collided
+    visited = tracks.visited
+    phi, actions, local, hit = scratch.phi, scratch.actions, scratch.local, scratch.hit
     n_worlds, k = rows.shape[0], moves.shape[0]
     for n in range(n_worlds):
         _copy_row(phi_table, rows[n], phi, n)
@@ -301,7 +400,7 @@ def grid_greedy_step(fusion, q, phi_table, world, tracks, scratch):
     for n in range(n_worlds):
         if not alive[n]:
             actions[n] = LEFT_ID
-    grid_move(actions, rows, blocked, moves, k, cells, headings, hit)
+    grid_move(actions, rows, world.blocked, moves, k, cells, headings, hit)
     going, unbuilt = 0, False
     for n in range(n_worlds):
         if not alive[n]:

@@ -17,7 +17,13 @@ from pathlib import Path
 import numpy as np
 
 from fql_policy.agent import FUSIONS, Fusion
-from fql_policy.agent_kernels import FUSION_CODES, grid_greedy_step
+from fql_policy.agent_kernels import (
+    FUSION_CODES,
+    Tracks,
+    greedy_scratch,
+    grid_greedy_step,
+    grid_worlds,
+)
 from fql_policy.animate import animate, record
 from fql_policy.cli import (
     add_world_options,
@@ -115,7 +121,7 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memor
     by_pose = PosePhi(world) if plain and compiled_grid(config) else None
     everyone = slice(None)
     if by_pose and isinstance(policy, Greedy):
-        tracks = alive, steps, forward, collided, visited
+        tracks = Tracks(alive, steps, forward, collided, visited)
         _greedy_compiled(world, policy, by_pose, tracks, path)
     while alive.any():  # any other policy or world (none is alive after the kernel's)
         if by_pose:
@@ -151,14 +157,11 @@ def _greedy_compiled(world, policy, by_pose, tracks, path):
     rows = world.rows(slice(None))
 
     def tables():  # new cells' tables grow the world's arrays into new ones
-        state = (rows, world.slot, world.map_index, world.cells, world.headings,
-                 world.blocked, world.moves, world.config.steps_per_episode)
-        return by_pose.built(), state
+        return by_pose.built(), grid_worlds(world, rows)
     table, state = tables()
-    scratch = (np.empty((n, N_STATES)), np.empty(n, dtype=np.int64),
-               np.empty((n, N_STATES), dtype=np.int64), np.empty(n, dtype=bool))
+    scratch = greedy_scratch(n, N_STATES)
     q, fusion = policy.tables(n), FUSION_CODES[policy.fusion]
-    alive = tracks[0]
+    alive = tracks.alive
     going = alive.sum()
     while going:
         first = alive[0]

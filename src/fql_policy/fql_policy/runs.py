@@ -153,17 +153,16 @@ def learn_compiled(world, agent, curves, progress):
     n = world.n
     drawn = agent.draw_arrays()
     u, rand = (x.reshape(n, -1) for x in drawn)
-    learning = (agent.q, cfg.epsilon0, cfg.alpha0, cfg.gamma, agent.t, agent.clocks,
-                phi_table, phi_index, u, rand)
-    worlds = (world.rows(slice(None)), world.slot, world.map_index, world.cells,
-              world.headings, world.steps, world.blocked, world.rewards, world.moves,
-              rc.fuzzy, rc.collision_penalty, rc.turn_cost, world.config.steps_per_episode,
-              *world.restart_tables())
-    tracks = (curves.total, curves.length, curves.forward, curves.done,
-              *(curves.out[m] for m in CURVE_METRICS))
-    scratch = (np.empty((n, N_STATES)), np.empty((n, N_STATES)), np.empty(n, dtype=np.int64),
-               np.empty((n, N_STATES), dtype=np.int64), np.empty(n), np.empty(n, dtype=bool),
-               np.empty(n, dtype=bool), np.empty((n, N_STATES)))
+    learning = agent_kernels.Learning(
+        q=agent.q, epsilon0=cfg.epsilon0, alpha0=cfg.alpha0, gamma=cfg.gamma, t=agent.t,
+        clocks=agent.clocks, phi_table=phi_table, phi_index=phi_index, u=u, rand=rand,
+        fuzzy=rc.fuzzy, penalty=rc.collision_penalty, turn_cost=rc.turn_cost)
+    worlds = agent_kernels.grid_worlds(world, world.rows(slice(None)))
+    tracks = agent_kernels.Curves(
+        total=curves.total, length=curves.length, forward=curves.forward, done=curves.done,
+        reward=curves.out['reward'], steps=curves.out['steps'],
+        collision=curves.out['collision'], forward_share=curves.out['forward'])
+    scratch = agent_kernels.learn_scratch(n, N_STATES)
     fusion = agent_kernels.FUSION_CODES[cfg.fusion]
     fewest = curves.done.min()
     while fewest < curves.episodes:

@@ -90,8 +90,8 @@ class BatchedGridWorld:
         worlds = np.asarray(worlds, dtype=np.intp)
         if self.config.new_map_on_reset and len(worlds):
             self._new_maps(worlds)
-        restart_worlds(worlds, *self.restart_tables(), self.map_index, self.k, self.cells,
-                       self.headings, self.steps)
+        restart_worlds(worlds, self.addresses, self.starts, self.start_first, self.start_count,
+                       self.map_index, self.k, self.cells, self.headings, self.steps)
         if self.config.continuous:
             c = self.config.cell_m
             self.xy[worlds, 0] = (self.cells[worlds, 1] + 0.5) * c
@@ -108,10 +108,6 @@ class BatchedGridWorld:
                 self.free = np.concatenate([self.free, self.slot[n][self.slot[n] >= 0]])
                 self.slot[n] = -1
         self._index_starts(self.maps)
-
-    def restart_tables(self):
-        """What `restart_one` reads besides the worlds' maps and poses."""
-        return self.addresses, self.starts, self.start_first, self.start_count
 
     def rows(self, idx):
         """Rows in the flat tables of the worlds `idx` (a slice or an index array), their
