@@ -18,6 +18,7 @@ episodes for a single table or a baseline.
 import argparse
 import csv
 import dataclasses
+import functools
 from pathlib import Path
 
 import numpy as np
@@ -89,7 +90,7 @@ def evaluate(policy_of, tables, extra, episodes, mode, groups=5):
 
 
 def greedy(fusion):
-    return lambda q: Greedy(q, fusion)
+    return functools.partial(Greedy, fusion=fusion)  # a lambda would not pickle
 
 
 def baseline(name):
