@@ -46,3 +46,13 @@ def test_a_table_without_a_recipe_is_refused_by_name(tmp_path):
     save_q_table(tmp_path / 'old.yaml', [[0.0] * 3] * 27)
     with pytest.raises(SystemExit, match='old.yaml has no recipe'):
         recipe(tmp_path / 'old.yaml')
+
+
+def test_a_fusions_policy_crosses_into_the_worker_processes():
+    import pickle
+
+    import numpy as np
+
+    from fql_policy.indoor_report import greedy
+    policy = pickle.loads(pickle.dumps(greedy('crisp')))(np.zeros((27, 3)))
+    assert policy.fusion == 'crisp'
