@@ -92,3 +92,16 @@ def test_each_params_file_holds_its_nodes_declared_parameters_at_their_defaults(
     declared = {p.name: p.default for p in importlib.import_module(module).PARAMS}
     doc = yaml.safe_load((ROOT / 'params' / f'{node}.yaml').read_text())
     assert doc[f'/**/{node}']['ros__parameters'] == declared
+
+
+def test_the_main_job_trains_with_the_filter_the_reports_judge_tables_with():
+    import yaml
+
+    from fql_sonar.sonar_filter import FILTER_SETTINGS, ROBOT_FILTER
+
+    doc = yaml.safe_load((ROOT / 'params' / 'train_robot.yaml').read_text())
+    learner = doc['/**/learner']['ros__parameters']
+    for field, *_ in FILTER_SETTINGS:
+        if f'sonar_{field}' in learner:
+            assert learner[f'sonar_{field}'] == getattr(ROBOT_FILTER, field), field
+    assert learner['sonar_hold_scans'] == ROBOT_FILTER.hold_scans  # the filter is there
