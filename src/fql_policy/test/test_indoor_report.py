@@ -56,3 +56,18 @@ def test_a_fusions_policy_crosses_into_the_worker_processes():
     from fql_policy.indoor_report import greedy
     policy = pickle.loads(pickle.dumps(greedy('crisp')))(np.zeros((27, 3)))
     assert policy.fusion == 'crisp'
+
+
+def test_the_report_runs_the_shipped_table_the_main_jobs_seeds_and_both_baselines(tmp_path):
+    from argparse import Namespace
+
+    from fql_policy.indoor_report import policy_sets
+    tables = []
+    for k in range(2):
+        tables.append(tmp_path / f't{k}.yaml')
+        save_q_table(tables[-1], [[float(k)] * 3] * 27, recipe=RECIPE)
+    args = Namespace(fusions=None, tables=tables, table=tables[0], seeds=10, episodes=1)
+    sets = {label: (modes, len(items)) for label, modes, _, items in policy_sets(args)}
+    assert sets == {'shipped table': (('plain', 'alone', 'robot'), 1),
+                    'main job, 2 seeds': (('alone', 'robot'), 2),
+                    'fuzzy baseline': (('alone',), 1), 'random baseline': (('alone',), 1)}
