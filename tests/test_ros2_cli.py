@@ -3,6 +3,7 @@
 import re
 import signal
 import subprocess
+from pathlib import Path
 
 import pytest
 from geometry_msgs.msg import Twist
@@ -144,6 +145,15 @@ def test_run_passes_parameters_and_param_dump_shows_them(sim_20hz):
     assert out.returncode == 0, out.stderr
     assert out.stdout.startswith('/sim:\n  ros__parameters:\n')
     assert '    seed: 5\n' in out.stdout and '    mode: realtime\n' in out.stdout
+
+
+def test_pkg_prefix_finds_the_installed_params_as_ros2pkg_does():
+    share = Path(ros2('pkg', 'prefix', '--share', 'fql_policy').stdout.strip())
+    assert (share / 'params' / 'q_table.yaml').read_text() == \
+        (ROOT / 'params' / 'q_table.yaml').read_text()
+    assert share.parent.parent == Path(ros2('pkg', 'prefix', 'fql_policy').stdout.strip())
+    out = ros2('pkg', 'prefix', 'no_such_package')
+    assert (out.returncode, out.stderr.strip()) == (1, 'Package not found')
 
 
 def test_run_errors_match_ros2run():

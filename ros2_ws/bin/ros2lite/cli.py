@@ -5,12 +5,12 @@ import os
 import signal
 import sys
 
-from ros2lite import bag, param, run, topic
+from ros2lite import bag, param, pkg, run, topic
 
 WHY = """This is a subset of ros2cli for the pip-wheel install of this workspace:
 ros2cli is on no package registry it can reach. It has `ros2 run`, `ros2 topic
-list|echo|hz|pub`, `ros2 param dump` and `ros2 bag record|play|info`, with the same
-arguments and output as ros2cli for what it covers. A real ros2 on PATH always takes
+list|echo|hz|pub`, `ros2 param dump`, `ros2 bag record|play|info` and `ros2 pkg prefix`,
+with the same arguments and output as ros2cli for what it covers. A real ros2 on PATH always takes
 precedence (env.sh adds this one only when there is none)."""
 
 
@@ -23,7 +23,7 @@ def build_parser():
         return verbs.add_parser(name, help=summary, description=f'{summary}\n\n{WHY}',
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
 
-    for module in (run, topic, param, bag):
+    for module in (run, topic, param, bag, pkg):
         module.add_parser(command)
     return parser
 
