@@ -76,6 +76,11 @@ def main(argv=None):
             raise ValueError('--memory: train learns in one world, without odometry; the '
                              'learner node learns with the memory (bash ros2_ws/train_sim.sh '
                              '-- -p sonar_memory:=true)')
+        if agent_cfg.fusion == Fusion.PAPER_PROBE and (world_cfg.reward.new_cell_reward or
+                                                       sonar_filter.hold_scans):
+            raise ValueError('--fusion paper_probe probes a copy of the world, which pays no '
+                             'new-ground reward and has no sonar filter: drop --new-cell-reward '
+                             'and --hold-scans, or use another fusion')
     except ValueError as err:
         sys.exit(f'train: {err}')
     agent, rows = train(agent_cfg, world_cfg, args, sonar_filter)

@@ -72,6 +72,14 @@ def test_train_refuses_bad_options(tmp_path):
     assert out.returncode != 0 and 'must be >= 1' in out.stderr
 
 
+@pytest.mark.parametrize('option', [('--new-cell-reward', 10), ('--hold-scans', 3)])
+def test_train_refuses_what_paper_probes_cannot_see(tmp_path, option):
+    out = run('train', '--fusion', 'paper_probe', *option, '--out', tmp_path / 'q.yaml',
+              check=False)
+    assert out.returncode != 0 and 'paper_probe probes a copy of the world' in out.stderr
+    assert not (tmp_path / 'q.yaml').exists()
+
+
 def ignore_sigint():
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # as a shell's `&` starts a job
 
