@@ -3,6 +3,7 @@ run the robot, tables it must not overwrite, and namespaced graphs."""
 
 import math
 import os
+import re
 import time
 
 import numpy as np
@@ -345,6 +346,28 @@ def test_a_wall_that_the_heading_made_silent(launch, probe, tmp_path, memory, od
     assert ('forward' in answers) == walks, (answers, learner.output())
     assert ('no odometry on odom' in learner.output()) == (memory and not odometry)
     assert 'odometry stamps lag' not in learner.output()  # none came: nothing lags
+
+
+def test_a_decision_that_waited_for_its_pose_counts_the_wait(launch, probe, tmp_path):
+    # With the memory on and no odometry yet, the first scan waits odom_timeout (0.5 s)
+    # for its pose before the watchdog decides without one: the robot waited that long.
+    learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', front_rule_table(tmp_path),
+                     '-p', 'learning:=false', '-p', 'sonar_memory:=true',
+                     '-p', 'steps_per_episode:=2', '-p', 'log_every:=1')
+    cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
+    pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+    wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
+
+    def send():
+        stamp = probe.node.get_clock().now().to_msg()
+        for pub, msg in zip(pubs, scan_ranges(stamp, [2.0, 2.0, 2.0], 0.02, 2.5), strict=True):
+            pub.publish(msg)
+
+    for _ in range(3):  # resent only after 2 s: a second scan would end the wait
+        answered(cmds, send, every=2.0)
+    learner.wait_output('decision p50')
+    p99 = float(re.search(r'decision p50 \S+ ms p99 (\S+) ms', learner.output()).group(1))
+    assert p99 > 500, learner.output()
 
 
 def test_a_second_learner_on_the_same_save_path_is_refused(launch, tmp_path):

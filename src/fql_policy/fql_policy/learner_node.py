@@ -332,6 +332,11 @@ class LearnerNode(Node):
             else:
                 self.get_logger().warning('odometry stamps lag the sonar\'s: the memory takes '
                                           'the latest pose', throttle_duration_sec=10.0)
+        self.decide(stamp, scan, received)
+
+    def decide(self, stamp, scan, received):
+        """process(), and the time from the scan's arrival to the command, a wait for its
+        pose included: that wait is the robot's latency too."""
         published = self.process(stamp, scan)
         if published:
             self.latencies.append(published - received)
@@ -436,9 +441,9 @@ class LearnerNode(Node):
 
     def on_watchdog(self):
         if self.awaiting and time.monotonic() - self.awaiting[2] > self.settings.odom_timeout:
-            (stamp, scan, _), self.awaiting = self.awaiting, None
+            (stamp, scan, received), self.awaiting = self.awaiting, None
             self.odom_missing = self.odom[1] == -inf
-            self.process(stamp, scan)
+            self.decide(stamp, scan, received)
         # Quiet since the scan came or since we answered it, whichever is later: a first
         # decision that compiles for seconds is not a silent sonar.
         quiet = time.monotonic() - max(self.last_scan_time, self.answered_at)
