@@ -348,6 +348,34 @@ def test_a_wall_that_the_heading_made_silent(launch, probe, tmp_path, memory, od
     assert 'odometry stamps lag' not in learner.output()  # none came: nothing lags
 
 
+def test_a_scan_that_comes_late_after_its_pose_keeps_the_pose(launch, probe, tmp_path):
+    # A sim's first scan is lost before the learner matched and resent later, with its
+    # stamp; its pose came on time. Judged by when it came, the pose would be stale by
+    # then, and a training run's first step would differ from the next run's.
+    from nav_msgs.msg import Odometry
+
+    from fql_sonar.ros.odometry import ODOM_QOS, odometry_message
+
+    learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', front_rule_table(tmp_path),
+                     '-p', 'learning:=false', '-p', 'sonar_memory:=true')
+    cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
+    pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+    odom = probe.node.create_publisher(Odometry, 'odom', ODOM_QOS)
+    wait_for(lambda: all(p.get_subscription_count() for p in pubs)
+             and odom.get_subscription_count(), what="the learner's sonar and odom readers")
+    stamp = probe.node.get_clock().now().to_msg()
+    odom.publish(odometry_message(stamp, 1.0, 1.0, 0.0))
+    learner.wait_output('odometry on odom')
+    time.sleep(0.7)  # the resend comes after odom_timeout (0.5 s)
+
+    def send():
+        for pub, msg in zip(pubs, scan_ranges(stamp, [2.0, 2.0, 2.0], 0.02, 2.5), strict=True):
+            pub.publish(msg)
+
+    answered(cmds, send)
+    assert 'no odometry on odom' not in learner.output(), learner.output()
+
+
 def test_a_decision_that_waited_for_its_pose_counts_the_wait(launch, probe, tmp_path):
     # With the memory on and no odometry yet, the first scan waits odom_timeout (0.5 s)
     # for its pose before the watchdog decides without one: the robot waited that long.

@@ -182,7 +182,9 @@ class LearnerNode(Node):
             self.create_subscription(Odometry, ODOM_TOPIC, self.on_odom, ODOM_QOS)
         self.odom = (NO_POSE, -inf, -inf)  # (x, y, yaw), when it came, its stamp
         self.awaiting = None  # (stamp, scan, received): a scan whose pose is on its way
-        self.odom_missing = False  # no pose came for the first scan within odom_timeout
+        # The last wait for a scan's pose ran out: scans are taken as they come until a
+        # pose comes again.
+        self.odom_lapsed = False
         self.create_service(Trigger, '~/save', self.on_save)
         self.reset_client = (self.create_client(Trigger, v.reset_service)
                              if v.reset_service else None)
@@ -303,7 +305,7 @@ class LearnerNode(Node):
             if now - self.odom[1] > self.settings.odom_timeout:
                 self.get_logger().info(f'odometry on {ODOM_TOPIC}: the ' + (
                     'sonar memory is on' if self.memory else 'new-cell reward is paid'))
-            self.odom = (pose, now, stamp)
+            self.odom, self.odom_lapsed = (pose, now, stamp), False
         except ValueError as err:
             self.get_logger().warning(f'dropped an Odometry on {ODOM_TOPIC}: {err}',
                                       throttle_duration_sec=2.0)
@@ -313,25 +315,21 @@ class LearnerNode(Node):
             self.act(scan_stamp, scan, received)
 
     def act(self, stamp, scan, received):
-        """process(), but with odometry in use, once the scan's pose has come: the sim
-        publishes them together, and which arrives first is chance. A source whose poses
-        never catch up waits one scan at most: the next one is taken with the latest."""
-        recent = time.monotonic() - self.odom[1] <= self.settings.odom_timeout
-        # The first scan waits for its pose too (the watchdog gives up after odom_timeout):
-        # taking it without one, by the chance of which came first, would make a training
-        # run differ from the next.
-        first = self.odom[1] == -inf and not self.odom_missing
-        if self.odometry and self.awaiting is None and self.odom[2] < stamp \
-                and (recent or first):
-            self.awaiting = (stamp, scan, received)
-            return
+        """process(), but with odometry in use, once the scan's pose has come: the sim and
+        the driver publish them together, and which arrives first is chance. Each scan
+        waits for its pose, up to odom_timeout (the watchdog), unless the last wait ran
+        out: taking a scan without it, by the chance of which came first or of how busy
+        the learner was, would make a training run differ from the next."""
         if self.awaiting:
-            self.awaiting = None
-            if self.odom[1] == -inf:  # a second scan before any pose: none is coming
-                self.odom_missing = True
-            else:
+            if stamp == self.awaiting[0]:
+                return  # the same scan again (a lockstep resend): its pose is still due
+            self.awaiting, self.odom_lapsed = None, True  # a newer scan first: poses lag
+            if self.odom[1] != -inf:
                 self.get_logger().warning('odometry stamps lag the sonar\'s: the memory takes '
                                           'the latest pose', throttle_duration_sec=10.0)
+        elif self.odometry and self.odom[2] < stamp and not self.odom_lapsed:
+            self.awaiting = (stamp, scan, received)
+            return
         self.decide(stamp, scan, received)
 
     def decide(self, stamp, scan, received):
@@ -341,12 +339,12 @@ class LearnerNode(Node):
         if published:
             self.latencies.append(published - received)
 
-    def pose_now(self):
+    def pose_at(self, stamp):
         """The latest odometry pose, or NaNs (the memory then forgets and passes the live
-        readings) when it is older than odom_timeout."""
-        pose, when, _ = self.odom
-        age = time.monotonic() - when
-        if age <= self.settings.odom_timeout:
+        readings) when its stamp is older than odom_timeout at the scan's stamp. Stamps,
+        not arrival: a resent scan, or one the learner was slow to take, keeps its pose."""
+        pose, _, pose_stamp = self.odom
+        if stamp - pose_stamp <= self.settings.odom_timeout:
             return pose
         lost = ('the sonar memory is off, acting on the live readings' if self.memory else
                 'no new cell is paid')
@@ -378,7 +376,7 @@ class LearnerNode(Node):
         walked = self.last_twist.linear.x > 0  # what the robot did since the last scan
         heard = [m.range for m in scan]
         live = self.filter(heard, walked)
-        pose = self.pose_now() if self.odometry else NO_POSE
+        pose = self.pose_at(stamp) if self.odometry else NO_POSE
         ranges = self.memory([live], [pose], [heard])[0] if self.memory else live
         contacts = self.learner.contacts
         decision = self.learner.on_scan(ranges.tolist(), [m.min_range for m in scan],
@@ -442,7 +440,7 @@ class LearnerNode(Node):
     def on_watchdog(self):
         if self.awaiting and time.monotonic() - self.awaiting[2] > self.settings.odom_timeout:
             (stamp, scan, received), self.awaiting = self.awaiting, None
-            self.odom_missing = self.odom[1] == -inf
+            self.odom_lapsed = True
             self.decide(stamp, scan, received)
         # Quiet since the scan came or since we answered it, whichever is later: a first
         # decision that compiles for seconds is not a silent sonar.

@@ -158,6 +158,7 @@ class SimNode(Node):
 
     def on_timeout(self):
         if not self.fresh:  # no command came for a whole timeout: resend
+            self.odom_pub.publish(self.odom_msg)  # a learner that lost the first pose waits
             for pub, msg in zip(self.sonar_pubs, self.scan, strict=True):
                 pub.publish(msg)  # the same scan, with its stamp
             self.pose_pub.publish(self.pose_message())  # and its pose, for whoever joined late
@@ -201,7 +202,8 @@ class SimNode(Node):
     def publish_scan(self):
         stamp = self.get_clock().now().to_msg()
         # Before the scan, so that a learner with the scan has the pose it was taken at.
-        self.odom_pub.publish(odometry_message(stamp, *self.odometry.poses[0]))
+        self.odom_msg = odometry_message(stamp, *self.odometry.poses[0])
+        self.odom_pub.publish(self.odom_msg)
         for msg, r in zip(self.scan, self.obs, strict=True):
             messages.set_reading(msg, stamp, r)
         for pub, msg in zip(self.sonar_pubs, self.scan, strict=True):
