@@ -57,6 +57,13 @@
     memory_clear_margin_m: 0.05 # m: a finite reading clears the echoes nearer than it by
                               # more than this
     odom_timeout: 0.5         # s: odometry older than this turns the memory off
+    odom_frame: odom          # the frame_id odometry must have (REP 105)
+    base_frame: base_link     # the child_frame_id odometry must have (REP 105)
+    odom_max_step_m: 0.25     # m: a pose further than this from the last one is refused (a
+                              # sim step or a gait cycle moves a few cm); after odom_timeout
+                              # of refusals a pose is taken anew
+    odom_ahead_s: 1.0         # s: a pose stamped further ahead of this node's clock is
+                              # refused
     stamp_tolerance: 0.0      # s allowed between the three stamps of one scan (0: equal, as
                               # the sim stamps)
     linear_speed: 0.1         # m/s published for forward

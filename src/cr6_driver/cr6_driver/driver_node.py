@@ -26,13 +26,13 @@ from fql_sonar.ros.lifecycle import run
 from fql_sonar.ros.messages import (
     CMD_VEL_QOS,
     FIELD_OF_VIEW,
-    SONAR_QOS,
+    SONAR_PUB_QOS,
     SONAR_TOPICS,
     scan_ranges,
     twist_to_action,
 )
 from fql_sonar.ros.odometry import ODOM_QOS, ODOM_TOPIC, odometry_message
-from fql_sonar.ros.params import Param, declare, settings_type
+from fql_sonar.ros.params import Param, declare, refuse_changes, settings_type
 
 GAIT = GaitConfig()
 HEARTBEAT_TIMEOUT = 2.5  # s
@@ -60,6 +60,7 @@ class DriverNode(Node):
     def __init__(self):
         super().__init__('cr6_driver')
         v = DriverSettings(**declare(self, PARAMS))
+        refuse_changes(self)  # the gait, ports and timers are made once, from these
         self.settings = v
         self.cal = load_calibration(v.calibration_path or default_calibration())
         self.gait = GaitConfig(stride_m=v.stride_m, turn_deg=v.turn_deg, lift_m=v.lift_m,
@@ -74,7 +75,7 @@ class DriverNode(Node):
                     'limit; clamped. Check stride_m, turn_deg, lift_m and the calibration.')
         # One protocol per port, owning its counters: only that port's thread writes them.
         self.reader = SonarReader()
-        self.sonar_pubs = [self.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+        self.sonar_pubs = [self.create_publisher(Range, t, SONAR_PUB_QOS) for t in SONAR_TOPICS]
         self.odom_pub = self.create_publisher(Odometry, ODOM_TOPIC, ODOM_QOS)
         self.odometry = GaitOdometry(self.cal)
         self.diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)

@@ -80,6 +80,10 @@ def make_policy(args):
         return BASELINES[args.baseline], args.baseline
     q, meta = load_q_table(args.table)
     fusion = args.fusion or meta.get('fusion', Fusion.FQL)
+    trained = (meta.get('recipe') or {}).get('fusion', fusion)
+    if fusion != trained:
+        print(f'evaluate: warning: {args.table} was trained with fusion {trained}, and runs '
+              f'with {fusion}: its q values mean another rule base there', file=sys.stderr)
     use_recipe(args, meta.get('recipe'))
     return Greedy(q, fusion), f'{args.table} ({fusion})'
 
@@ -196,7 +200,8 @@ def main(argv=None):
         if memory and not config.continuous:
             raise ValueError('--memory needs --motion continuous')
     except ValueError as err:  # QTableError is one
-        sys.exit(f'evaluate: {err}')
+        print(f'evaluate: {err}', file=sys.stderr)
+        sys.exit(2)
     seeds = [args.seed + k for k in range(args.episodes)]
 
     def run_policy():  # committed turns remember the last turn: a new one for each run

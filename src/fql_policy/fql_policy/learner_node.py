@@ -4,6 +4,7 @@
     ros2 run fql_policy learner --ros-args --params-file params/q_table.yaml -p learning:=false
 """
 
+import dataclasses
 import os
 import sys
 import tempfile
@@ -15,20 +16,23 @@ from pathlib import Path
 import numpy as np
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
+from rclpy.duration import Duration
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, LivelinessPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.task import Future
 from sensor_msgs.msg import Range
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from std_srvs.srv import Trigger
 
-from fql_policy.agent import AGENT_SETTINGS, AgentConfig, Fusion
+from fql_policy.agent import AGENT_SETTINGS, N_ACTIONS, AgentConfig, Fusion
 from fql_policy.online import Event, OnlineConfig, OnlineLearner
 from fql_policy.qtable import (
     COUNTS,
     MODEL,
     QTableError,
-    check_digest,
+    check_table,
     hold_save_path,
     keep_backup,
     q_from_params,
@@ -38,12 +42,14 @@ from fql_policy.qtable import (
 from fql_policy.recipe import learner_recipe
 from fql_policy.table_world import TableWorld
 from fql_sonar.actions import Action
+from fql_sonar.fuzzy import N_STATES
+from fql_sonar.pose_gate import PoseGate
 from fql_sonar.ranges import reading_error
 from fql_sonar.reward import REWARD_SETTINGS, RewardConfig, cell_of
 from fql_sonar.ros.lifecycle import run
 from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist, read_range
-from fql_sonar.ros.odometry import ODOM_QOS, ODOM_TOPIC, read_pose
-from fql_sonar.ros.params import Param, declare, settings_type
+from fql_sonar.ros.odometry import BASE_FRAME, ODOM_FRAME, ODOM_QOS, ODOM_TOPIC, read_pose
+from fql_sonar.ros.params import Param, declare, refuse_changes, settings_type
 from fql_sonar.ros_args import params_files
 from fql_sonar.sonar_filter import FILTER_SETTINGS, FilterConfig, SonarFilter
 from fql_sonar.sonar_memory import MEMORY_SETTINGS, MemoryConfig, SonarMemory
@@ -61,7 +67,15 @@ RESEND_GUARD_S = 0.1
 RESET_CHECK_S = 0.5
 STOP_REPEAT_S = 0.5
 SOURCES_CHECK_S = 2.0
+# What `ros2 param set` may change while the node runs; every other parameter is read
+# once, at start, and a change of it is refused.
+LIVE = ('linear_speed', 'angular_speed', 'log_every', 'q_table')
 NO_POSE = (nan, nan, nan)
+# Asks the publishers for a lease, and so hears when one dies (SONAR_PUB_QOS: 1 s).
+WATCH_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFORT,
+                       liveliness=LivelinessPolicy.AUTOMATIC,
+                       liveliness_lease_duration=Duration(seconds=2))
+SERVICE_QOS = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 PARAMS = [
     Param('fusion', AGENT.fusion,
           'how the rules fuse and learn: paper, fql or crisp (docs/results.md)'),
@@ -95,6 +109,14 @@ PARAMS = [
     *(Param(f'memory_{f}', getattr(MEMORY, f), text, low, high)
       for f, _, low, high, text in MEMORY_SETTINGS),
     Param('odom_timeout', 0.5, 's: odometry older than this turns the memory off', 0.01, 60.0),
+    Param('odom_frame', ODOM_FRAME, 'the frame_id odometry must have (REP 105)'),
+    Param('base_frame', BASE_FRAME, 'the child_frame_id odometry must have (REP 105)'),
+    Param('odom_max_step_m', 0.25,
+          'm: a pose further than this from the last one is refused (a sim step or a gait '
+          'cycle moves a few cm); after odom_timeout of refusals a pose is taken anew',
+          0.001, 100.0),
+    Param('odom_ahead_s', 1.0, "s: a pose stamped further ahead of this node's clock is "
+          'refused', 0.0, 3600.0),
     Param('stamp_tolerance', 0.0,
           's allowed between the three stamps of one scan (0: equal, as the sim stamps)', 0.0,
           1.0),
@@ -165,10 +187,38 @@ class LearnerNode(Node):
         self.saved_steps = 0
         self.started = time.monotonic()
         self.latencies = deque(maxlen=2000)  # s, last Range in to Twist out
+        self.updating_table = False  # the node's own q_table updates pass the guard
+        refuse_changes(self, LIVE, self.check_change, own=lambda: self.updating_table)
+        self.add_post_set_parameters_callback(self.on_changed)
         what = 'learning' if v.learning else 'running (no learning)'
         origin = (f'the table in {source}' if source else 'a loaded table') if loaded else \
             'a zero table'
         self.get_logger().info(f'{what} with fusion {v.fusion} from {origin}')
+
+    def check_change(self, name, value):
+        """A run-time q_table is checked as a loaded table is."""
+        if name != 'q_table':
+            return None
+        try:
+            q_from_params({**MODEL, 'q_table': list(value)})
+        except QTableError as err:
+            return str(err)
+        return None
+
+    def on_changed(self, params):
+        """A LIVE parameter that was set: it takes effect now."""
+        changes = {p.name: p.value for p in params if p.name in LIVE}
+        if self.updating_table or not changes:
+            return
+        if 'q_table' in changes:
+            self.learner.agent.q[:] = np.reshape(changes.pop('q_table'), (N_STATES, N_ACTIONS))
+            self.get_logger().info('q_table set: the new table acts from the next scan')
+        if changes:
+            self.settings = v = dataclasses.replace(self.settings, **changes)
+            # The stop keeps its object: `last_twist is twists[None]` tells a stopped robot.
+            self.twists.update({a: action_to_twist(a, v.linear_speed, v.angular_speed)
+                                for a in Action})
+            self.get_logger().info(f'set {changes}: in effect from the next scan')
 
     def _connect(self, v):
         """Topics, the save service, the reset client and the timers."""
@@ -178,14 +228,18 @@ class LearnerNode(Node):
             # Raw: read_range takes the four numbers it needs from the bytes.
             self.create_subscription(Range, topic, lambda m, k=k: self.on_range(k, m), SONAR_QOS,
                                      raw=True)
+        self.watch, self.alive_sources = None, 0  # see check_sources
         if self.odometry:
             self.create_subscription(Odometry, ODOM_TOPIC, self.on_odom, ODOM_QOS)
         self.odom = (NO_POSE, -inf, -inf)  # (x, y, yaw), when it came, its stamp
+        self.pose_gate = PoseGate(v.odom_max_step_m, v.odom_timeout, v.odom_ahead_s)
         self.awaiting = None  # (stamp, scan, received): a scan whose pose is on its way
         # The last wait for a scan's pose ran out: scans are taken as they come until a
         # pose comes again.
         self.odom_lapsed = False
-        self.create_service(Trigger, '~/save', self.on_save)
+        # Every request kept until answered: the default keeps the last 10, and a burst of
+        # calls beyond them would wait forever for an answer.
+        self.create_service(Trigger, '~/save', self.on_save, qos_profile=SERVICE_QOS)
         self.reset_client = (self.create_client(Trigger, v.reset_service)
                              if v.reset_service else None)
         self.create_timer(v.sensor_timeout / 2, self.on_watchdog)
@@ -223,7 +277,7 @@ class LearnerNode(Node):
             raise QTableError(f'{path} holds a table for node "{key}", but this node is '
                               f'"{fqn}": rename the key, or start the node with -r __node:=...')
         if source:
-            check_digest(section, f'{source}: ')
+            check_table(section, f'{source}: ')
         return source, section
 
     def can_reset(self):
@@ -302,14 +356,27 @@ class LearnerNode(Node):
         try:
             stamp = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
             pose, now = read_pose(msg), time.monotonic()
-            if now - self.odom[1] > self.settings.odom_timeout:
-                self.get_logger().info(f'odometry on {ODOM_TOPIC}: the ' + (
-                    'sonar memory is on' if self.memory else 'new-cell reward is paid'))
-            self.odom, self.odom_lapsed = (pose, now, stamp), False
+            frames = (msg.header.frame_id, msg.child_frame_id)
+            wanted = (self.settings.odom_frame, self.settings.base_frame)
+            if frames != wanted:
+                raise ValueError(f'frames {frames[0]!r} -> {frames[1]!r}, this learner reads '
+                                 f'{wanted[0]!r} -> {wanted[1]!r} (odom_frame, base_frame)')
         except ValueError as err:
             self.get_logger().warning(f'dropped an Odometry on {ODOM_TOPIC}: {err}',
                                       throttle_duration_sec=2.0)
             return
+        refused = self.pose_gate.refusal(*pose[:2], stamp, self.get_clock().now().nanoseconds
+                                         * 1e-9)
+        if refused:
+            self.get_logger().warning(
+                f'refused an Odometry on {ODOM_TOPIC}: {refused}; the memory keeps the last '
+                'good pose', throttle_duration_sec=2.0)
+        else:
+            if now - self.odom[1] > self.settings.odom_timeout:
+                self.get_logger().info(f'odometry on {ODOM_TOPIC}: the ' + (
+                    'sonar memory is on' if self.memory else 'new-cell reward is paid'))
+            self.odom, self.odom_lapsed = (pose, now, stamp), False
+        # A refused pose was this scan's: the scan goes on with the last good one.
         if self.awaiting and stamp >= self.awaiting[0]:
             (scan_stamp, scan, received), self.awaiting = self.awaiting, None
             self.act(scan_stamp, scan, received)
@@ -410,6 +477,7 @@ class LearnerNode(Node):
             return
         if self.can_reset():
             self.table_world.ask()
+            self.pose_gate.moved(self.last_stamp)  # the sim puts the robot elsewhere
             self.waiting_reset = True
             self.held_scan = None
             self.reset_client.call_async(Trigger.Request()).add_done_callback(self.on_reset_done)
@@ -427,15 +495,36 @@ class LearnerNode(Node):
 
     def check_sources(self):
         """Two robots in one domain, or a sim beside a robot: this learner hears both,
-        and its commands drive both."""
+        and its commands drive both. A killed driver stays in the graph for its
+        participant's lease (20 s), so with more than one publisher their liveliness is
+        asked (a reader that requests a lease, made only then: it takes every message)
+        and judged at the next check."""
         topic = self.resolve_topic_name(SONAR_TOPICS[1])
-        nodes = sorted(f'{i.node_namespace.rstrip("/")}/{i.node_name}'
-                       for i in self.get_publishers_info_by_topic(topic))
-        if len(nodes) > 1:
+        infos = self.get_publishers_info_by_topic(topic)
+        if len(infos) < 2:
+            if self.watch is not None:
+                self.destroy_subscription(self.watch)
+                self.watch, self.alive_sources = None, 0
+            return
+        if self.watch is None:
+            self.watch = self.create_subscription(
+                Range, topic, lambda _: None, WATCH_QOS, raw=True,
+                event_callbacks=SubscriptionEventCallbacks(
+                    liveliness=self.on_liveliness, incompatible_qos=lambda _: None))
+            return
+        # Publishers that offer no lease as short never match the watch: taken as alive.
+        lease = WATCH_QOS.liveliness_lease_duration
+        unwatched = sum(i.qos_profile.liveliness_lease_duration > lease for i in infos)
+        alive = self.alive_sources + unwatched
+        if alive > 1:
+            nodes = sorted({f"{i.node_namespace.rstrip('/')}/{i.node_name}" for i in infos})
             self.get_logger().warning(
-                f'{len(nodes)} publishers on {topic} ({", ".join(nodes)}): two robots, or a '
+                f'{alive} publishers on {topic} ({", ".join(nodes)}): two robots, or a '
                 'sim and a robot, in one domain; this learner hears both and drives both. '
                 'Give each its own ROS_DOMAIN_ID or namespace', throttle_duration_sec=30.0)
+
+    def on_liveliness(self, info):
+        self.alive_sources = info.alive_count
 
     def on_watchdog(self):
         if self.awaiting and time.monotonic() - self.awaiting[2] > self.settings.odom_timeout:
@@ -499,6 +588,13 @@ class LearnerNode(Node):
     def update_table_params(self):
         """Keep q_table current, so `ros2 param dump /learner` is a loadable table."""
         episodes, steps = self.counts()
+        self.updating_table = True
+        try:
+            self._set_table_params(episodes, steps)
+        finally:
+            self.updating_table = False
+
+    def _set_table_params(self, episodes, steps):
         self.set_parameters([
             Parameter('q_table', Parameter.Type.DOUBLE_ARRAY,
                       self.learner.agent.q.ravel().tolist()),

@@ -7,6 +7,7 @@ rcl reads as `recipe.NAME` parameters) and, last, a digest of everything before 
 file cut short anywhere, or edited, is refused. Files without table_format still load.
 """
 
+import errno
 import fcntl
 import glob
 import hashlib
@@ -15,6 +16,7 @@ import math
 import os
 import re
 import shutil
+import stat
 import tempfile
 from pathlib import Path
 
@@ -22,6 +24,7 @@ import numpy as np
 import yaml
 
 from fql_policy.agent import N_ACTIONS
+from fql_policy.recipe import check_recipe
 from fql_sonar.actions import ACTION_NAMES
 from fql_sonar.fuzzy import CENTRES_CM, N_STATES, SPREAD
 
@@ -57,6 +60,16 @@ def check_digest(params, where=''):
                           'unchecked)')
 
 
+def check_table(params, where=''):
+    """check_digest, then the recipe against the declarations."""
+    check_digest(params, where)
+    if 'recipe' in params:
+        try:
+            check_recipe(params['recipe'])
+        except ValueError as err:
+            raise QTableError(f'{where}{err}') from None
+
+
 # A complete table also says how much training is behind it: a file cut short after
 # q_table would otherwise restart the counts at 0.
 COUNTS = ('episodes', 'steps')
@@ -88,12 +101,18 @@ def save_q_table(path, q, node=NODE, recipe=None, **meta):
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     _remove_stale_temps(path)
+    _write_atomically(path, text.encode())
+
+
+def _write_atomically(path, content):
+    """A temp file in path's folder (mkstemp: O_EXCL, so never a link's target), fsync,
+    rename over path: a crash leaves the old file, and a link at path is replaced."""
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.{os.getpid()}.',
                                suffix='.tmp')
     try:
         os.fchmod(fd, 0o666 & ~_umask())  # mkstemp's 0600 would hide the table from others
-        with os.fdopen(fd, 'w') as f:
-            f.write(text)
+        with os.fdopen(fd, 'wb') as f:
+            f.write(content)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
@@ -133,14 +152,21 @@ MIN_FREE_BYTES = 1 << 16  # a table file is 3 kB; a save writes a second copy fi
 def hold_save_path(path):
     """Make path this process's to save to while the returned file stays open; a second
     process is refused, with the first one's PID. The lock goes with its process, so a
-    killed learner leaves nothing to clean up."""
+    killed learner leaves nothing to clean up.
+
+    Neither save_path nor its lock file may be a link: whoever could plant one in the
+    save folder would have the learner (root, on a robot) write wherever it points."""
     path = Path(path)
     if path.is_dir():
         raise QTableError(f'save_path {path} is a folder: name a file in it, for example '
                           f'{path / "q_table.yaml"}')
+    if path.is_symlink():
+        raise QTableError(f'save_path {path} is a symbolic link (to {os.readlink(path)}): '
+                          'name the file itself')
+    lock_path = path.with_name(f'.{path.name}.lock')
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        lock = open(path.with_name(f'.{path.name}.lock'), 'a+')  # noqa: SIM115 (held open)
+        lock = _open_lock(lock_path)
         free = shutil.disk_usage(path.parent).free
     except OSError as err:  # checked now: learning for an hour to lose it all at exit
         raise QTableError(f'save_path {path} cannot be written: {err}') from None
@@ -163,6 +189,24 @@ def hold_save_path(path):
     return lock
 
 
+def _open_lock(lock_path):
+    """The lock file, opened without following a link or blocking on a FIFO; anything
+    but a plain file of one name is refused."""
+    flags = os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC
+    try:
+        fd = os.open(lock_path, flags, 0o644)
+    except OSError as err:
+        if err.errno == errno.ELOOP:
+            raise OSError(f'its lock file {lock_path} is a symbolic link: remove it') from None
+        raise
+    info = os.fstat(fd)
+    if not stat.S_ISREG(info.st_mode) or info.st_nlink != 1:
+        os.close(fd)
+        raise OSError(f'its lock file {lock_path} is not a plain file of its own: remove it')
+    os.set_blocking(fd, True)
+    return os.fdopen(fd, 'r+')
+
+
 def _umask():
     mask = os.umask(0)
     os.umask(mask)
@@ -171,12 +215,25 @@ def _umask():
 
 def keep_backup(path):
     """Copy path to path.bak (when it exists) before a table not loaded from it
-    replaces it; returns the backup's path or None."""
+    replaces it; returns the backup's path or None. A link at either name is not
+    followed: path must be a plain file, and path.bak is replaced, never written
+    through."""
     path = Path(path)
-    if not path.exists():
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK | os.O_CLOEXEC)
+    except FileNotFoundError:
         return None
+    except OSError as err:
+        if err.errno == errno.ELOOP:
+            raise QTableError(f'{path} is a symbolic link: no backup is read through it') \
+                from None
+        raise
+    with os.fdopen(fd, 'rb') as f:
+        if not stat.S_ISREG(os.fstat(f.fileno()).st_mode):
+            raise QTableError(f'{path} is not a plain file: no backup is made of it')
+        content = f.read()
     backup = path.with_name(path.name + '.bak')
-    shutil.copy2(path, backup)
+    _write_atomically(backup, content)
     return backup
 
 
@@ -216,7 +273,7 @@ def load_q_table(path):
     if not isinstance(params, dict):
         raise QTableError(f'{path}: {node} has no ros__parameters mapping')
     q = q_from_params(params, f'{path}: ')
-    check_digest(params, f'{path}: ')
+    check_table(params, f'{path}: ')
     meta = {k: v for k, v in params.items()
             if k != 'q_table' and k not in MODEL and k not in CHECKED}
     return q, meta

@@ -6,16 +6,17 @@ a table in a world or with an input unlike the recipe's.
 """
 
 import argparse
+import dataclasses
 import importlib.metadata
 from pathlib import Path
 
-from fql_policy.qtable import QTableError, load_q_table
-from fql_sim.config import WorldConfig
+from fql_policy.agent import AGENT_SETTINGS, AgentConfig
+from fql_sim.config import WorldConfig, make_world
 from fql_sim.motion import MOTION_SIZES
 from fql_sim.sonar import SONAR_EFFECTS
-from fql_sonar.reward import REWARD_SETTINGS
-from fql_sonar.sonar_filter import FILTER_SETTINGS, ROBOT_FILTER
-from fql_sonar.sonar_memory import MEMORY_SETTINGS
+from fql_sonar.reward import REWARD_SETTINGS, RewardConfig
+from fql_sonar.sonar_filter import FILTER_SETTINGS, ROBOT_FILTER, FilterConfig
+from fql_sonar.sonar_memory import MEMORY_SETTINGS, MemoryConfig
 
 # The sim's parameters that make the world a table learns in.
 WORLD_KEYS = ('sonar_preset', *(f for f, *_ in SONAR_EFFECTS), 'motion',
@@ -29,8 +30,61 @@ LEARNING_KEYS = ('fusion', 'alpha0', 'epsilon0', 'gamma', 'clock', 'active_thres
                  'steps_per_episode', 'seed')
 # What a table must find again where it runs. The memory, committed turns and the contact
 # rule are added on the robot to a table trained without them (docs/results.md, "Rooms").
-COMPARED = ('sonar_preset', 'motion', 'sonar_hold_scans', 'sonar_hold_below_m')
+# A fusion other than the table's reads its q values as another rule base would.
+COMPARED = ('sonar_preset', 'motion', 'sonar_hold_scans', 'sonar_hold_below_m', 'fusion')
 VERSION = importlib.metadata.version('fql_policy')
+# The sim's other parameters that are world settings: a recipe may name them too.
+MAP_KEYS = ('size', 'cell_m', 'map_path', 'sonar_angles_deg')
+
+
+def _kinds():
+    """{recipe key: the type its declaration gives it}."""
+    world = {f.name: type(f.default) for f in dataclasses.fields(WorldConfig)
+             if f.name in WORLD_KEYS + MAP_KEYS}
+    world.update(map_path=str, sonar_angles_deg=list, sonar_preset=str)
+    own = {**{f'sonar_{f.name}': type(f.default) for f in dataclasses.fields(FilterConfig)},
+           **{f'memory_{f.name}': type(f.default) for f in dataclasses.fields(MemoryConfig)},
+           **{f: t for f, t, *_ in AGENT_SETTINGS + REWARD_SETTINGS},
+           'sonar_memory': bool, 'commit_turns': bool, 'fusion': str, 'clock': str,
+           'fuzzy_reward': bool, 'collision_distance': float, 'steps_per_episode': int,
+           'seed': int, 'version': str}
+    return {**world, **{k: own[k] for k in INPUT_KEYS + LEARNING_KEYS}, 'version': str}
+
+
+KINDS = _kinds()
+
+
+def check_recipe(recipe):
+    """ValueError naming the first key or value of a recipe that the sim's and the
+    learner's declarations do not allow. The file's digest catches damage, not forgery:
+    a recipe is checked for what it says."""
+    if not isinstance(recipe, dict):
+        raise ValueError(f'recipe must be a mapping of settings, got {type(recipe).__name__}')
+    unknown = sorted(set(recipe) - set(KINDS))
+    if unknown:
+        raise ValueError(f'recipe: unknown settings {", ".join(map(str, unknown))}')
+    for key, value in recipe.items():
+        kind = KINDS[key]
+        fits = isinstance(value, kind) and (kind is bool or not isinstance(value, bool))
+        if not (fits or (kind is float and type(value) is int)):
+            raise ValueError(f'recipe: {key} must be a {kind.__name__}, got {value!r}')
+    try:
+        fields = {k: v for k, v in recipe.items() if k in KINDS and hasattr(WorldConfig, k)
+                  and k != 'motion'}
+        make_world(recipe.get('sonar_preset', 'ideal'), recipe.get('motion', 'grid'), **fields)
+        for kind, prefix in ((FilterConfig, 'sonar_'), (MemoryConfig, 'memory_')):
+            kind(**_own(recipe, kind, prefix))
+        AgentConfig(**_own(recipe, AgentConfig))
+        RewardConfig(**_own(recipe, RewardConfig), **(
+            {'fuzzy': recipe['fuzzy_reward']} if 'fuzzy_reward' in recipe else {}))
+    except (KeyError, ValueError, TypeError) as err:
+        raise ValueError(f'recipe: {err.args[0] if err.args else err}') from None
+
+
+def _own(recipe, kind, prefix=''):
+    """The recipe's values of a config's fields, named prefix + field."""
+    return {f.name: recipe[prefix + f.name] for f in dataclasses.fields(kind)
+            if prefix + f.name in recipe}
 
 
 def learner_recipe(settings, world=None):
@@ -59,6 +113,8 @@ def describe(pairs):
 def robot_filter_args(path):
     """The learner's `-p` arguments for the filter a table runs with on the robot: its
     recipe's, or the robot's (ROBOT_FILTER) for a table that has none."""
+    from fql_policy.qtable import QTableError, load_q_table  # it imports this module
+
     try:
         recipe = load_q_table(path)[1].get('recipe') or {}
     except QTableError:

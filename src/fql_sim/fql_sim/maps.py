@@ -76,20 +76,34 @@ def _fill_blobs(address, clusters, radius, density, grid):
         lcg[1], lcg[0] = pcg64.jump(high, low, inc_high, inc_low, clusters * per)
 
 
+# The largest map side, in cells, generated (the sim's `size`) or loaded: a 2000 x 2000
+# map takes 1.4 GB of the world's tables.
+MAX_SIDE = 1000
+# A text map's bytes at most: MAX_SIDE rows of MAX_SIDE space-separated digits, and room
+# for comments.
+MAX_TEXT_BYTES = 4 * MAX_SIDE * MAX_SIDE
+
+
 def load_map(path):
     """A map from .npy or plain text (rows of 0/1, optionally space separated).
 
-    Border walls are added. Raises ValueError naming the file on bad content.
+    Border walls are added. Raises ValueError naming the file on bad content, or on a
+    map over MAX_SIDE cells a side, before it is read whole.
     """
     path = Path(path)
     try:
         if path.suffix == '.npy':
+            _check_side(path, np.load(path, mmap_mode='r', allow_pickle=False).shape)
             grid = np.load(path, allow_pickle=False)
         else:
+            if path.stat().st_size > MAX_TEXT_BYTES:
+                raise ValueError(f'it holds {path.stat().st_size} bytes, more than a map of '
+                                 f'{MAX_SIDE} x {MAX_SIDE} cells ({MAX_TEXT_BYTES})')
             rows = [line.replace(' ', '').replace(',', '') for line in path.read_text().split('\n')]
             rows = [r for r in rows if r and not r.startswith('#')]
             if len({len(r) for r in rows}) > 1:
                 raise ValueError('rows differ in length')
+            _check_side(path, (len(rows), len(rows[0]) if rows else 0))
             grid = np.array([[int(c) for c in r] for r in rows])
     except (OSError, ValueError) as err:
         raise ValueError(f'cannot read map {path}: {err}') from err
@@ -101,6 +115,12 @@ def load_map(path):
     if not (grid == 0).any():
         raise ValueError(f'map {path} has no free cell')
     return grid
+
+
+def _check_side(path, shape):
+    if max(shape, default=0) > MAX_SIDE:
+        raise ValueError(f'its shape is {tuple(shape)}: a map has at most {MAX_SIDE} cells a '
+                         'side (the sim\'s size parameter has the same limit)')
 
 
 class Tables(NamedTuple):

@@ -20,6 +20,7 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from fql_sim.config import PAPER_WORLD, WorldConfig
+from fql_sim.maps import MAX_SIDE
 from fql_sim.markers import sim_markers
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.odometry import Odometry
@@ -29,7 +30,7 @@ from fql_sim.world import GridWorld
 from fql_sonar.ros import messages
 from fql_sonar.ros.lifecycle import run
 from fql_sonar.ros.odometry import ODOM_QOS, ODOM_TOPIC, odometry_message
-from fql_sonar.ros.params import Param, declare
+from fql_sonar.ros.params import Param, declare, refuse_changes
 
 WORLD = WorldConfig()
 MARKER_HZ = 10.0
@@ -41,7 +42,7 @@ PARAMS = [
           0.001, 60.0),
     Param('seed', 0, 'seed of the map and of the starts', 0, 2**31 - 1),
     Param('frame_id', 'map', 'frame of the map and the pose'),
-    Param('size', WORLD.size, 'cells per side of a random map', 3, 1000),
+    Param('size', WORLD.size, 'cells per side of a random map', 3, MAX_SIDE),
     Param('cell_m', WORLD.cell_m, 'cell size in metres', 0.001, 10.0),
     Param('clusters', WORLD.clusters, 'obstacle blobs in a random map', 0, 1000),
     Param('cluster_radius', WORLD.cluster_radius, 'blob radius in cells', 0.0, 100.0),
@@ -104,6 +105,7 @@ class SimNode(Node):
         world_values['map_path'] = world_values['map_path'] or None
         world_values['sonar_angles_deg'] = tuple(world_values['sonar_angles_deg'])
         self.config = WorldConfig(**world_values)
+        refuse_changes(self)  # the world is built once, from these
         self.settings = SimSettings(**{f.name: values[f.name]
                                        for f in dataclasses.fields(SimSettings)})
         if self.settings.mode not in ('lockstep', 'realtime'):
@@ -112,7 +114,7 @@ class SimNode(Node):
         self.odometry = Odometry(self.config, [self.settings.seed])
         self.odom_pub = self.create_publisher(OdometryMsg, ODOM_TOPIC, ODOM_QOS)
 
-        self.sonar_pubs = [self.create_publisher(Range, t, messages.SONAR_QOS)
+        self.sonar_pubs = [self.create_publisher(Range, t, messages.SONAR_PUB_QOS)
                            for t in messages.SONAR_TOPICS]
         latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
         self.map_pub = self.create_publisher(OccupancyGrid, 'map', latched)

@@ -1,4 +1,5 @@
 import math
+import re
 
 import numpy as np
 import pytest
@@ -266,3 +267,27 @@ def test_batched_equals_single_worlds_in_continuous_motion(sonar):
             assert np.array_equal(obs[n], o)
             assert np.array_equal(batch.maps[n].grid, w.grid)
     assert collisions > 10  # the rollouts did reach walls
+
+
+@pytest.mark.parametrize('suffix', ['.npy', '.txt'])
+def test_a_map_over_the_size_limit_is_refused_before_it_is_read(tmp_path, suffix):
+    from fql_sim.maps import MAX_SIDE
+
+    path = tmp_path / f'big{suffix}'
+    if suffix == '.npy':
+        np.save(path, np.zeros((2 * MAX_SIDE, 3), dtype=np.int8))
+    else:
+        path.write_text(('0' * (MAX_SIDE + 1) + '\n') * 3)
+    shape = (2 * MAX_SIDE, 3) if suffix == '.npy' else (3, MAX_SIDE + 1)
+    with pytest.raises(ValueError, match=re.escape(f'its shape is {shape}: a map has at most')):
+        load_map(path)
+
+
+def test_a_text_map_of_too_many_bytes_is_refused_unread(tmp_path):
+    from fql_sim.maps import MAX_TEXT_BYTES
+
+    path = tmp_path / 'huge.txt'
+    with open(path, 'wb') as f:
+        f.truncate(MAX_TEXT_BYTES + 1)  # sparse: no time spent writing it
+    with pytest.raises(ValueError, match='more than a map of 1000 x 1000 cells'):
+        load_map(path)

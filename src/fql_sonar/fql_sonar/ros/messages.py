@@ -8,7 +8,8 @@ import struct
 from typing import NamedTuple
 
 from geometry_msgs.msg import Twist
-from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from rclpy.duration import Duration
+from rclpy.qos import LivelinessPolicy, QoSProfile, qos_profile_sensor_data
 from sensor_msgs.msg import Range
 
 from fql_sonar.actions import Action
@@ -16,6 +17,13 @@ from fql_sonar.actions import Action
 SONAR_TOPICS = ('sonar/left', 'sonar/front', 'sonar/right')
 SONAR_FRAMES = ('sonar_left_link', 'sonar_front_link', 'sonar_right_link')
 SONAR_QOS = qos_profile_sensor_data  # best effort, keep last 5
+# The sim's and the driver's: their liveliness lapses a second after they die, so a
+# learner counts a killed and restarted driver once (a dead participant stays in the
+# graph for its 20 s lease). Readers ask for no lease, so any publisher matches them.
+SONAR_PUB_QOS = QoSProfile(
+    history=SONAR_QOS.history, depth=SONAR_QOS.depth, reliability=SONAR_QOS.reliability,
+    durability=SONAR_QOS.durability, liveliness=LivelinessPolicy.AUTOMATIC,
+    liveliness_lease_duration=Duration(seconds=1))
 CMD_VEL_QOS = QoSProfile(depth=10)  # reliable
 FIELD_OF_VIEW = 0.26  # rad, a 15 degree cone
 

@@ -3,7 +3,12 @@
 import dataclasses
 from dataclasses import dataclass
 
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
 
@@ -49,3 +54,26 @@ def settings_type(name, params):
     `settings.name`, and a misspelt name fails at once."""
     return dataclasses.make_dataclass(name, [(p.name, type(p.default)) for p in params],
                                       frozen=True)
+
+
+def refuse_changes(node, live=(), check=None, own=lambda: False):
+    """Refuse a run-time change (`ros2 param set`) of every parameter but those in live,
+    with the reason: the node read them once, at start, and a change that answers yes
+    and does nothing misleads. check(name, value) may refuse a live change with a reason
+    (a str); None takes it. While own() is true the node is setting its own parameters,
+    and everything passes. Call after every declaration: declaring runs this too."""
+
+    def on_set(params):
+        if own():
+            return SetParametersResult(successful=True)
+        for p in params:
+            if p.name not in live:
+                return SetParametersResult(successful=False, reason=(
+                    f'{p.name} takes effect at start: restart the node with '
+                    f'-p {p.name}:=...'))
+            reason = check(p.name, p.value) if check else None
+            if reason:
+                return SetParametersResult(successful=False, reason=f'{p.name}: {reason}')
+        return SetParametersResult(successful=True)
+
+    node.add_on_set_parameters_callback(on_set)
