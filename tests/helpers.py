@@ -100,6 +100,40 @@ class Probe:
         self.thread.join(5)
 
 
+def answered(cmds, send, every=0.5):
+    """send() until cmds grows, again every `every` s: a best-effort scan can be lost
+    (most often right after the learner matched). Returns the answer's kind."""
+    count = len(cmds)
+
+    def sent_and_answered():
+        send()
+        deadline = time.monotonic() + every
+        while len(cmds) == count and time.monotonic() < deadline:
+            time.sleep(0.01)
+        return len(cmds) > count
+
+    wait_for(sent_and_answered, what='an answer')
+    last = cmds[-1]
+    return 'forward' if last.linear.x > 0 else 'turn' if last.angular.z != 0 else 'stop'
+
+
+def front_rule_table(tmp_path):
+    """A table that walks when the front is far and turns left otherwise: its Twist says
+    which state the learner saw."""
+    import numpy as np
+
+    from fql_policy.qtable import save_q_table
+    from fql_sonar.fuzzy import STATE_DIGITS
+
+    q = np.zeros((27, 3))
+    front_far = STATE_DIGITS[:, 1] == 2
+    q[front_far, 0] = 1.0
+    q[~front_far, 1] = 1.0
+    table = tmp_path / 'q.yaml'
+    save_q_table(table, q, fusion='fql', episodes=1, steps=1)
+    return table
+
+
 async def foxglove_subscribe(ws, frame, channels, wanted=None):
     """A text frame of a Foxglove WebSocket server: subscribe to the channels it
     advertises (those on `wanted` topics, or all), keeping them in channels {id: channel}

@@ -10,12 +10,11 @@ import numpy as np
 import pytest
 import yaml
 from geometry_msgs.msg import PoseStamped, Twist
-from helpers import PARAMS, wait_for
+from helpers import PARAMS, answered, front_rule_table, wait_for
 from sensor_msgs.msg import Range
 from std_srvs.srv import Trigger
 
 from fql_policy.qtable import load_q_table, save_q_table
-from fql_sonar.fuzzy import STATE_DIGITS
 from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, scan_ranges
 
 pytestmark = pytest.mark.ros
@@ -157,35 +156,6 @@ def test_two_namespaced_pairs_each_reset_their_own_sim(launch, probe):
     # An unanswered scan is resent with its pose: count steps (stamps), not messages.
     stamps = {(p.header.stamp.sec, p.header.stamp.nanosec) for p in root_poses}
     assert len(stamps) <= len(calls) + 1  # + the start's: nobody else reset the root sim
-
-
-def answered(cmds, send, every=0.5):
-    """send() until cmds grows, again every `every` s: a best-effort scan can be lost
-    (most often right after the learner matched). Returns the answer's kind."""
-    count = len(cmds)
-
-    def sent_and_answered():
-        send()
-        deadline = time.monotonic() + every
-        while len(cmds) == count and time.monotonic() < deadline:
-            time.sleep(0.01)
-        return len(cmds) > count
-
-    wait_for(sent_and_answered, what='an answer')
-    last = cmds[-1]
-    return 'forward' if last.linear.x > 0 else 'turn' if last.angular.z != 0 else 'stop'
-
-
-def front_rule_table(tmp_path):
-    """A table that walks when the front is far and turns left otherwise: its Twist says
-    which state the learner saw."""
-    q = np.zeros((27, 3))
-    front_far = STATE_DIGITS[:, 1] == 2
-    q[front_far, 0] = 1.0
-    q[~front_far, 1] = 1.0
-    table = tmp_path / 'q.yaml'
-    save_q_table(table, q, fusion='fql', episodes=1, steps=1)
-    return table
 
 
 def front_answers(probe):
