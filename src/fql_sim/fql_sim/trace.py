@@ -1,0 +1,104 @@
+"""Walls traced out of an occupancy grid and straightened into segments: the boundary
+between free and blocked cells, followed around each free region, then simplified
+(Ramer-Douglas-Peucker) so that a slanted wall, a staircase of cell faces in the grid,
+becomes the one plane it is."""
+
+import math
+
+import numpy as np
+
+# Turns tried at a corner where two boundaries touch (a saddle), left first: the loop
+# keeps to its own free cells, which a 4-connected step cannot leave diagonally.
+_TURNS = ((0, 1), (1, 0), (0, -1))  # (forward, left) steps: left, straight, right
+
+
+def wall_segments(blocked, resolution=1.0, origin=(0.0, 0.0, 0.0), tolerance=1.0):
+    """(S, 4) x0, y0, x1, y1 in metres of the walls of blocked (H, W) bool, row 0 at
+    the origin's y (fql_sim.ros_map.RosMap); outside the grid is blocked. A polyline
+    is straightened wherever it stays within tolerance cells of a straight line."""
+    loops = boundary_loops(np.asarray(blocked, dtype=bool))
+    segments = [s for loop in loops for s in _pairs(_simplify(loop, tolerance))]
+    if not segments:
+        return np.zeros((0, 4))
+    cells = np.array(segments, dtype=float).reshape(-1, 2) * resolution
+    x0, y0, yaw = origin
+    c, s = math.cos(yaw), math.sin(yaw)
+    xy = np.column_stack([x0 + c * cells[:, 0] - s * cells[:, 1],
+                          y0 + s * cells[:, 0] + c * cells[:, 1]])
+    return xy.reshape(-1, 4)
+
+
+def boundary_loops(blocked):
+    """Closed loops of grid corners (x = column, y = row) around each free region, its
+    free cells on the left."""
+    pad = np.pad(blocked, 1, constant_values=True)
+    free = ~pad[1:-1, 1:-1]
+    edges = {}
+    ii, jj = np.nonzero(free)
+    for i, j in zip(ii.tolist(), jj.tolist(), strict=True):
+        for (di, dj), start, end in (((-1, 0), (j, i), (j + 1, i)),
+                                     ((1, 0), (j + 1, i + 1), (j, i + 1)),
+                                     ((0, -1), (j, i + 1), (j, i)),
+                                     ((0, 1), (j + 1, i), (j + 1, i + 1))):
+            if pad[i + 1 + di, j + 1 + dj]:
+                edges.setdefault(start, []).append(end)
+    loops = []
+    while edges:
+        start = here = next(iter(edges))
+        loop, heading = [start], None
+        while True:
+            ends = edges[here]
+            end = _turn(here, heading, ends) if heading and len(ends) > 1 else ends[0]
+            ends.remove(end)
+            if not ends:
+                del edges[here]
+            heading, here = (end[0] - here[0], end[1] - here[1]), end
+            if here == start:
+                break
+            loop.append(here)
+        loops.append(loop)
+    return loops
+
+
+def _turn(here, heading, ends):
+    """Where a loop goes on at a corner with two ways out."""
+    fx, fy = heading
+    for forward, left in _TURNS:
+        end = (here[0] + forward * fx - left * fy, here[1] + forward * fy + left * fx)
+        if end in ends:
+            return end
+    return ends[0]
+
+
+def _simplify(loop, tolerance):
+    """The closed loop's corners that Ramer-Douglas-Peucker keeps."""
+    points = np.array(loop, dtype=float)
+    if len(points) < 4:
+        return points
+    # Anchored at two extreme points (kept whatever the tolerance), not at where the
+    # walk began, which may lie in the middle of a wall.
+    a = int(np.argmax(np.hypot(*(points - points[0]).T)))
+    points = np.roll(points, -a, axis=0)
+    b = int(np.argmax(np.hypot(*(points - points[0]).T)))
+    first = _rdp(points[:b + 1], tolerance)
+    second = _rdp(np.vstack([points[b:], points[:1]]), tolerance)
+    return np.vstack([first[:-1], second[:-1]])
+
+
+def _rdp(points, tolerance):
+    start, end = points[0], points[-1]
+    chord = end - start
+    length = math.hypot(*chord)
+    rel = points - start
+    dist = (np.abs(chord[0] * rel[:, 1] - chord[1] * rel[:, 0]) / length if length
+            else np.hypot(rel[:, 0], rel[:, 1]))
+    k = int(np.argmax(dist))
+    if dist[k] <= tolerance or len(points) < 3:
+        return np.array([start, end])
+    return np.vstack([_rdp(points[:k + 1], tolerance)[:-1], _rdp(points[k:], tolerance)])
+
+
+def _pairs(corners):
+    """The closed polygon's edges as (x0, y0, x1, y1)."""
+    return [(*corners[k], *corners[(k + 1) % len(corners)]) for k in range(len(corners))
+            if len(corners) > 1]
