@@ -24,28 +24,30 @@ ROBOT = (*LEARNER, '-p', "reset_service:=''", '-p', 'autosave_steps:=0')
 SIM = ('--params-file', PARAMS / 'sim.yaml')
 
 
-def test_a_lock_file_planted_as_a_link_is_refused_and_its_target_kept(launch, tmp_path):
+def learner_saving_beside_a_link(launch, tmp_path, link):
+    """A learner whose save folder holds a link at `link` (relative to it) to a victim
+    file: (the learner, the victim) once the learner has exited."""
     save = tmp_path / 'save'
     save.mkdir()
     victim = tmp_path / 'victim.txt'
     victim.write_text('precious\n')
-    (save / '.q.yaml.lock').symlink_to(victim)
+    (save / link).symlink_to(victim)
     learner = launch('fql_policy', 'learner', *LEARNER, '-p', f'save_path:={save}/q.yaml',
                      '-p', "reset_service:=''")
     assert learner.wait(30) == 2, learner.output()
-    assert 'q.yaml.lock is a symbolic link: remove it' in learner.output()
     assert victim.read_text() == 'precious\n'
+    return learner, victim
+
+
+def test_a_lock_file_planted_as_a_link_is_refused_and_its_target_kept(launch, tmp_path):
+    learner, _ = learner_saving_beside_a_link(launch, tmp_path, '.q.yaml.lock')
+    assert 'q.yaml.lock is a symbolic link: remove it' in learner.output()
 
 
 def test_a_save_path_that_is_a_link_is_refused_before_anything_is_read(launch, tmp_path):
-    victim = tmp_path / 'victim.txt'
-    victim.write_text('precious\n')
-    (tmp_path / 'q.yaml').symlink_to(victim)
-    learner = launch('fql_policy', 'learner', *LEARNER, '-p', f'save_path:={tmp_path}/q.yaml',
-                     '-p', "reset_service:=''")
-    assert learner.wait(30) == 2, learner.output()
+    learner, victim = learner_saving_beside_a_link(launch, tmp_path, 'q.yaml')
     assert f'is a symbolic link (to {victim})' in learner.output()
-    assert not (tmp_path / 'q.yaml.bak').exists()
+    assert not (tmp_path / 'save' / 'q.yaml.bak').exists()
 
 
 def set_params(probe, node, **values):
