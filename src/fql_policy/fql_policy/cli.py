@@ -4,7 +4,7 @@ import argparse
 
 from fql_sim.config import PAPER_WORLD, WorldConfig
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
-from fql_sim.rooms import MAP_FAMILIES
+from fql_sim.rooms import BLOBS, MAP_FAMILIES
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
 from fql_sonar.settings import option
 from fql_sonar.sonar_filter import FILTER_SETTINGS, FilterConfig
@@ -139,6 +139,57 @@ def given_options(parser, argv):
     finally:
         for action, default in saved:
             action.default = default
+
+
+def parse_world_args(parser, argv=None, check=True):
+    """parse_args, with args.given (the destinations argv sets) and args.flags ({dest:
+    its option}), refusing a given option that the world does not read (check=False
+    leaves that to the caller, for a world that a table's recipe completes)."""
+    args = parser.parse_args(argv)
+    args.given = given_options(parser, argv)
+    args.flags = {a.dest: a.option_strings[-1] for a in parser._actions if a.option_strings}
+    if check:
+        try:
+            check_read(args)
+        except ValueError as err:
+            parser.error(str(err))
+    return args
+
+
+# (options, the world that reads them, whether this one does, what this one has): one
+# rule for every option that only some worlds read. Given for a world that does not, it
+# is refused, naming both: `--clusters 14` in corridors would measure corridors in silence.
+def _map(a):
+    return f'--map {a.map_path}' if a.map_path else f'map family {a.map_family}'
+
+
+READERS = (
+    (('clusters', 'cluster_radius', 'density'), 'map family blobs and no --map',
+     lambda a: a.map_family == BLOBS and not a.map_path, _map),
+    (('map_family', 'new_map_each_episode'), 'random maps (no --map)',
+     lambda a: not a.map_path, _map),
+    (tuple(f for _, f, _, _ in MEMORY_OPTIONS), '--memory', lambda a: a.memory,
+     lambda a: 'no --memory'),
+)
+
+
+def check_read(args, source='the options'):
+    """ValueError naming the first given option that the world chosen does not read;
+    source says where that choice came from."""
+    for dests, reader, reads, has in READERS:
+        for dest in dests:
+            if dest in args.given and not reads(args):
+                raise ValueError(f'{args.flags[dest]} is read only with {reader}, and this run '
+                                 f'has {has(args)} (from {source}): leave it out, or choose '
+                                 'a world that reads it')
+
+
+def overridden(args, recipe):
+    """[(option, its given value, the recipe's)] where a given option replaces a recipe
+    value: the option wins, and the caller says so."""
+    return [(args.flags[dest], getattr(args, dest), recipe[key])
+            for key, dest in RECIPE_DESTS.items()
+            if key in recipe and dest in args.given and getattr(args, dest) != recipe[key]]
 
 
 def apply_recipe(args, recipe, given):

@@ -28,9 +28,11 @@ from fql_policy.animate import animate, record
 from fql_policy.cli import (
     add_world_options,
     apply_recipe,
+    check_read,
     filter_config,
-    given_options,
     memory_config,
+    overridden,
+    parse_world_args,
     positive_int,
     world_config,
 )
@@ -69,14 +71,13 @@ def parse_args(argv=None):
     p.add_argument('--plot', type=Path, help='draw the first episode as a PNG (as Fig. 6)')
     p.add_argument('--animate', type=Path, help='the first episode as an animated GIF')
     add_world_options(p)
-    args = p.parse_args(argv)
-    args.given = given_options(p, argv)
-    return args
+    return parse_world_args(p, argv, check=False)
 
 
 def make_policy(args):
     """A function phi (N, 27), rng -> actions (N,), and its name."""
     if args.baseline:
+        check_read(args)
         return BASELINES[args.baseline], args.baseline
     q, meta = load_q_table(args.table)
     fusion = args.fusion or meta.get('fusion', Fusion.FQL)
@@ -98,6 +99,9 @@ def use_recipe(args, recipe):
     taken = apply_recipe(args, recipe, args.given)
     shown = ', '.join(f'{k} {v}' for k, v in taken.items())
     print(f'evaluate: from the recipe of {args.table}: {shown}', file=sys.stderr)
+    for flag, value, theirs in overridden(args, recipe):
+        print(f'evaluate: {flag} {value} as given, not the recipe\'s {theirs}', file=sys.stderr)
+    check_read(args, f'the recipe of {args.table}')
 
 
 def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memory=None):

@@ -23,6 +23,7 @@ from fql_policy.cli import (
     add_world_options,
     filter_config,
     input_recipe,
+    parse_world_args,
     positive_int,
     world_config,
 )
@@ -83,7 +84,7 @@ def main(argv=None):
     p.add_argument('--forward-weight', type=float, default=2.0)
     p.add_argument('--sweeps', type=positive_int, default=3)
     add_world_options(p)
-    args = p.parse_args(argv)
+    args = parse_world_args(p, argv)
     try:
         config = world_config(args, steps_per_episode=args.steps_per_episode)
         sonar_filter = filter_config(args)

@@ -18,6 +18,7 @@ from fql_policy.cli import (
     add_world_options,
     filter_config,
     input_recipe,
+    parse_world_args,
     positive_int,
     world_config,
 )
@@ -56,7 +57,7 @@ def parse_args(argv=None):
                    help='episodes between saves of --out (default %(default)s)')
     p.add_argument('--quiet', action='store_true', help='no progress lines')
     add_world_options(p)
-    return p.parse_args(argv)
+    return parse_world_args(p, argv)
 
 
 def main(argv=None):

@@ -158,3 +158,51 @@ def test_the_animated_episode_is_the_evaluated_first_episode(with_memory):
                                           np.random.default_rng(0), ROBOT_FILTER, memory)
     assert len(poses) - 1 == result['steps'][0] and collided == result['collided'][0]
     assert len(readings) == len(poses)
+
+
+def corridor_table(tmp_path):
+    from fql_policy.qtable import save_q_table
+
+    table = tmp_path / 'q.yaml'
+    save_q_table(table, np.tile([1.0, 0.0, 0.0], (27, 1)), fusion='fql', episodes=1, steps=1,
+                 recipe={'sonar_preset': 'hc_sr04', 'motion': 'continuous',
+                         'map_family': 'corridors', 'clusters': 8})
+    return table
+
+
+@pytest.mark.parametrize(('options', 'message'), [
+    # The recipe chose the family, which the option does not change.
+    (['--clusters', '14'], '--clusters is read only with map family blobs and no --map, and '
+                           'this run has map family corridors (from the recipe of'),
+    (['--density', '0.3', '--map-family', 'rooms'], 'this run has map family rooms'),
+    (['--memory-keep', '2.0'], '--memory-keep is read only with --memory, and this run has '
+                               'no --memory'),
+])
+def test_an_option_the_world_does_not_read_is_refused_naming_both(tmp_path, capsys, options,
+                                                                 message):
+    from fql_policy.evaluate import main
+
+    with pytest.raises(SystemExit) as end:
+        main(['--table', str(corridor_table(tmp_path)), '--episodes', '2', *options])
+    assert end.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_an_option_that_replaces_the_recipes_value_wins_and_says_so(tmp_path, capsys):
+    from fql_policy.evaluate import main
+
+    main(['--table', str(corridor_table(tmp_path)), '--episodes', '2', '--json',
+          '--map-family', 'blobs', '--clusters', '14'])
+    err = capsys.readouterr().err
+    assert 'evaluate: --map-family blobs as given, not the recipe\'s corridors' in err
+    assert 'evaluate: --clusters 14 as given, not the recipe\'s 8' in err
+
+
+def test_train_refuses_an_option_its_world_does_not_read(tmp_path, capsys):
+    from fql_policy.train import main
+
+    with pytest.raises(SystemExit) as end:
+        main(['--map-family', 'pillars', '--clusters', '3', '--episodes', '1',
+              '--out', str(tmp_path / 'q.yaml')])
+    assert end.value.code == 2 and not (tmp_path / 'q.yaml').exists()
+    assert '--clusters is read only with map family blobs' in capsys.readouterr().err
