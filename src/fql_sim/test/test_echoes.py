@@ -1,0 +1,87 @@
+import math
+
+import numpy as np
+import pytest
+
+from fql_sim.echoes import CORNER, CYLINDER, EDGE, NONE, PLANE, EchoModel, echo
+from fql_sim.shapes import shapes
+
+MODEL = EchoModel()
+
+
+def panel(distance, half_length=1.5):
+    """A large flat panel across the +x axis at this distance."""
+    return shapes(segments=[(distance, -half_length, distance, half_length)])
+
+
+def widest_heard_deg(scene, x=0.0, y=0.0, step=0.25):
+    """The largest rotation of the sensor off the panel's normal at which it still hears
+    the panel: the sweep of Dyrkacz's beam tests."""
+    heard = [a for a in np.arange(0.0, 45.0, step)
+             if echo(scene, MODEL, x, y, math.radians(a))[1] == PLANE]
+    return max(heard)
+
+
+@pytest.mark.parametrize(('distance', 'published_deg'), [(0.6, 20.0), (1.0, 23.5),
+                                                         (1.5, 23.5)])
+def test_a_flat_panel_swept_is_heard_out_to_the_published_half_angle(distance, published_deg):
+    assert abs(widest_heard_deg(panel(distance)) - published_deg) <= 3.0
+    assert echo(panel(distance), MODEL, 0.0, 0.0, 0.0) == (pytest.approx(distance), PLANE)
+
+
+def test_a_thin_target_on_axis_is_lost_between_2_0_and_2_6_m():
+    ranges = np.arange(1.5, 3.0, 0.05)
+    heard = [r for r in ranges
+             if echo(shapes(circles=[(r + 0.0125, 0.0, 0.0125)]), MODEL, 0, 0, 0)[1] == CYLINDER]
+    lost = min(r for r in ranges if r not in heard)
+    assert 2.0 <= lost <= 2.6 and all(r < lost for r in heard)
+
+
+@pytest.mark.parametrize('wall_deg', [10, 30, 45, 60])
+def test_a_wall_at_any_angle_is_silent_past_the_plane_limit_and_heard_inside_it(wall_deg):
+    # A long wall through (1, 0) at wall_deg to the y axis: its normal is wall_deg off +x.
+    a = math.radians(wall_deg)
+    along = np.array([-math.sin(a), math.cos(a)])
+    mid = np.array([1.0, 0.0])
+    wall = shapes(segments=[(*(mid - 5 * along), *(mid + 5 * along))])
+    r = math.cos(a)  # its length
+    limit = MODEL.plane_limit_deg(r)
+    for heading_deg in range(0, 360, 5):
+        off = abs((heading_deg - wall_deg + 180) % 360 - 180)  # axis to the normal
+        range_m, kind = echo(wall, MODEL, 0.0, 0.0, math.radians(heading_deg))
+        if off <= limit - 0.5:
+            assert (range_m, kind) == (pytest.approx(r), PLANE), heading_deg
+        elif off >= limit + 0.5:
+            assert kind == NONE, (heading_deg, kind)
+
+
+def test_a_cylinder_is_heard_from_every_side():
+    leg = shapes(circles=[(0.0, 0.0, 0.02)])
+    for bearing in np.radians(np.arange(0, 360, 30)):
+        x, y = math.cos(bearing), math.sin(bearing)
+        assert echo(leg, MODEL, x, y, bearing + math.pi) == (pytest.approx(0.98), CYLINDER)
+
+
+def test_a_concave_corner_is_heard_where_a_convex_edge_is_not():
+    # Two walls meeting at (1.5, 0) at 45 degrees to the sensor's axis: both are past the
+    # plane limit, so only their corner can echo.
+    corner = [(1.5 - 1.0, 1.0), (1.5, 0.0), (1.5 - 1.0, -1.0)]
+    room = shapes(segments=[(*corner[0], *corner[1]), (*corner[1], *corner[2])])
+    assert echo(room, MODEL, 0.0, 0.0, 0.0) == (pytest.approx(1.5), CORNER)
+    box = shapes(polygons=[[(1.5, 0.0), (2.5, 1.0), (3.5, 0.0), (2.5, -1.0)]])  # tip at 1.5 m
+    assert echo(box, MODEL, 0.0, 0.0, 0.0) == (math.inf, NONE)
+    assert echo(box, MODEL, 1.1, 0.0, 0.0) == (pytest.approx(0.4), EDGE)  # near: it diffracts
+
+
+def test_a_target_behind_another_is_not_heard():
+    # A wall slanted past the plane limit, its ends too far to diffract: silent, but in
+    # the way of the leg behind it.
+    leg = (2.0, 0.0, 0.05)
+    assert echo(shapes(circles=[leg]), MODEL, 0.0, 0.0, 0.0) == (pytest.approx(1.95), CYLINDER)
+    hidden = shapes(segments=[(1.0, -0.6, 2.0, 0.6)], circles=[leg])
+    assert echo(hidden, MODEL, 0.0, 0.0, 0.0) == (math.inf, NONE)
+
+
+def test_the_plane_limit_rises_from_its_near_value_and_levels():
+    assert [MODEL.plane_limit_deg(r) for r in (0.3, 0.6, 0.8, 1.25, 2.0)] == [
+        20.0, 20.0, pytest.approx(23.0), 23.5, 23.5]
