@@ -20,6 +20,10 @@ legs:                    # mount position (m) and yaw (deg) of each coxa pivot
   right_front:  {x: 0.08,  y: -0.06, yaw: -45.0}
   right_middle: {x: 0.0,   y: -0.08, yaw: -90.0}
   right_rear:   {x: -0.08, y: -0.06, yaw: -135.0}
+sonar_mounts:            # each HC-SR04 on the body: position (m) and facing (deg); estimates
+  left:  {x: 0.07, y: 0.05, yaw: 45.0}   # from the CR-6's photos: measure yours
+  front: {x: 0.10, y: 0.0,  yaw: 0.0}
+  right: {x: 0.07, y: -0.05, yaw: -45.0}
 joints:                  # SSC-32 channel, pulse at 0 degrees, direction, limits (deg)
   left_front:   {coxa: {channel: 0,  zero_us: 1500, direction: 1, min: -60, max: 60},
                  femur: {channel: 1, zero_us: 1500, direction: 1, min: -80, max: 80},

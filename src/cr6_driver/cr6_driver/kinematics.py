@@ -45,6 +45,11 @@ class Calibration:
     stand_reach_m: float
     us_per_degree: float
     legs: tuple  # Leg in LEGS order
+    # (x, y, yaw_deg) of the left, front and right sonars on the body (SONARS order)
+    sonar_mounts: tuple = ((0.0, 0.0, 45.0), (0.0, 0.0, 0.0), (0.0, 0.0, -45.0))
+
+
+SONARS = ('left', 'front', 'right')
 
 
 def default_calibration():
@@ -72,9 +77,13 @@ def load_calibration(path):
                 for j in (doc['joints'][name][k] for k in JOINTS))
             legs.append(Leg(name, float(mount['x']), float(mount['y']), float(mount['yaw']),
                             joints))
+        mounts = doc.get('sonar_mounts')  # older files: the three at the centre
+        extra = {} if mounts is None else {'sonar_mounts': tuple(
+            (float(mounts[k]['x']), float(mounts[k]['y']), float(mounts[k]['yaw']))
+            for k in SONARS)}
         cal = Calibration(float(g['coxa_m']), float(g['femur_m']), float(g['tibia_m']),
                           float(g['stand_height_m']), float(g['stand_reach_m']),
-                          float(doc['us_per_degree']), tuple(legs))
+                          float(doc['us_per_degree']), tuple(legs), **extra)
     except (OSError, yaml.YAMLError) as err:
         raise ValueError(f'cannot read calibration {path}: {err}') from err
     except (KeyError, TypeError) as err:

@@ -1,0 +1,77 @@
+import math
+
+import numpy as np
+import pytest
+
+from cr6_driver.kinematics import default_calibration, load_calibration
+from fql_sim.body import footprint
+from fql_sim.echoes import EchoModel
+from fql_sim.shape_world import ShapeWorld, ShapeWorldConfig, scene_from_grid
+from fql_sim.shapes import CIRCLE, cast, shapes
+from fql_sonar.actions import FORWARD, TURN_LEFT
+
+EXACT = ShapeWorldConfig(noise_m=0.0, dropout=0.0, quantum_m=0.0)
+
+
+@pytest.fixture(scope='module')
+def cal():
+    return load_calibration(default_calibration())
+
+
+def test_a_grid_becomes_its_walls_and_a_lone_block_a_circle():
+    grid = np.zeros((20, 20), dtype=np.uint8)
+    grid[0, :] = grid[-1, :] = grid[:, 0] = grid[:, -1] = 1
+    grid[10, 5] = 1  # a chair leg
+    scene = scene_from_grid(grid, 0.1)
+    assert np.allclose(sorted(scene.segments.tolist()), [
+        [0.1, 0.1, 1.9, 0.1], [0.1, 1.9, 0.1, 0.1], [1.9, 0.1, 1.9, 1.9], [1.9, 1.9, 0.1, 1.9]])
+    assert scene.circles.tolist() == [[0.55, 1.05, pytest.approx(0.1 / math.sqrt(math.pi))]]
+    assert cast(scene, 0.3, 1.05, 0.0)[2][0] == CIRCLE
+
+
+def test_the_front_sonar_reads_from_its_mount_and_the_feet_touch_first(cal):
+    wall = shapes(segments=[(1.0, -2.0, 1.0, 2.0)])
+    world = ShapeWorld(wall, footprint(cal), cal.sonar_mounts, [(0.5, 0.0)], EXACT, seed=1)
+    world.reset()
+    world.pose = np.array([0.5, 0.0, 0.0])
+    front_mount = cal.sonar_mounts[1][0]
+    assert world.observe()[1] == pytest.approx(1.0 - 0.5 - front_mount)
+    collided = False
+    while not collided:
+        _, reward, collided, _, _ = world.step(FORWARD)
+    # Stopped by the front feet (0.165 m ahead, 1 cm thick), not by a point at the centre.
+    assert 1.0 - 0.175 - 0.04 <= world.pose[0] <= 1.0 - 0.175
+    assert reward == EXACT.reward.collision_penalty
+
+
+def test_a_turn_that_swings_a_leg_into_a_pillar_collides(cal):
+    # A pillar just clear of the left front foot, 15 degrees round towards the middle one.
+    foot = np.array([0.08 + 0.12 * math.cos(math.radians(45)), 0.06 + 0.12 * math.sin(
+        math.radians(45))])
+    at = np.array([[math.cos(0.35), -math.sin(0.35)], [math.sin(0.35), math.cos(0.35)]]) @ foot
+    pillar = shapes(circles=[(*at, 0.015)], segments=[(5.0, -1.0, 5.0, 1.0)])
+    world = ShapeWorld(pillar, footprint(cal), cal.sonar_mounts, [(0.0, 0.0)], EXACT, seed=2)
+    world.reset()
+    world.pose = np.array([0.0, 0.0, 0.0])
+    hit = [world.step(TURN_LEFT)[2] for _ in range(2)]
+    assert hit == [False, True] or hit == [True, True]
+
+
+def test_an_episode_is_seeded_and_ends_at_its_step_limit(cal):
+    grid = np.zeros((30, 30), dtype=np.uint8)
+    grid[0, :] = grid[-1, :] = grid[:, 0] = grid[:, -1] = 1
+    scene = scene_from_grid(grid, 0.1)
+    config = ShapeWorldConfig(steps_per_episode=5, echo=EchoModel())
+
+    def run(seed):
+        world = ShapeWorld(scene, footprint(cal), cal.sonar_mounts, [(1.5, 1.5)], config, seed)
+        obs, _ = world.reset()
+        out = [obs]
+        for _ in range(5):
+            obs, _, terminated, truncated, _ = world.step(TURN_LEFT)
+            out.append(obs)
+        return np.array(out), terminated, truncated
+
+    a, terminated, truncated = run(3)
+    assert np.array_equal(a, run(3)[0]) and not np.array_equal(a, run(4)[0])
+    assert (terminated, truncated) == (False, True)
