@@ -52,44 +52,50 @@ def touches(fp, scene, x, y, heading):
     """Whether the robot at the pose touches any shape of the scene."""
     body, legs = placed(fp, x, y, heading)
     edges = np.hstack([body, np.roll(body, -1, axis=0)])
-    for a in legs:
-        if any(_segments_apart(a, b) <= fp.leg_radius for b in scene.segments):
-            return True
-        if any(_point_to_segment(c[:2], a) <= fp.leg_radius + c[2] for c in scene.circles):
-            return True
-    for b in scene.segments:
-        if any(_segments_apart(e, b) == 0.0 for e in edges) or _inside(b[:2], body):
-            return True
-    return any(_inside(c[:2], body) or min(_point_to_segment(c[:2], e) for e in edges) <= c[2]
-               for c in scene.circles)
+    walls, legs_of = scene.segments, scene.circles
+    if len(walls) and (segment_distances(legs, walls) <= fp.leg_radius).any():
+        return True
+    if len(legs_of) and (point_distances(legs_of[:, :2], legs) <=
+                         fp.leg_radius + legs_of[:, 2:3]).any():
+        return True
+    if len(walls) and ((segment_distances(edges, walls) == 0).any()
+                       or _inside(walls[:, :2], body).any()):
+        return True
+    return bool(len(legs_of)) and bool(
+        (_inside(legs_of[:, :2], body)
+         | (point_distances(legs_of[:, :2], edges) <= legs_of[:, 2:3]).any(axis=1)).any())
 
 
-def _point_to_segment(p, seg):
-    a, b = np.asarray(seg[:2]), np.asarray(seg[2:])
-    e = b - a
-    s = np.clip((p - a) @ e / (e @ e), 0.0, 1.0)
-    return float(np.hypot(*(p - (a + s * e))))
+def point_distances(points, segments):
+    """(P, S) distances from points (P, 2) to segments (S, 4)."""
+    a, e = segments[None, :, :2], segments[None, :, 2:] - segments[None, :, :2]
+    rel = points[:, None, :] - a
+    s = np.clip(np.sum(rel * e, axis=-1) / np.sum(e * e, axis=-1), 0.0, 1.0)
+    gap = rel - s[..., None] * e
+    return np.hypot(gap[..., 0], gap[..., 1])
 
 
-def _segments_apart(u, v):
-    """The distance between two segments (x0, y0, x1, y1): 0 where they cross."""
-    p, r = np.asarray(u[:2]), np.asarray(u[2:]) - np.asarray(u[:2])
-    q, s = np.asarray(v[:2]), np.asarray(v[2:]) - np.asarray(v[:2])
-    denom = r[0] * s[1] - r[1] * s[0]
-    if denom != 0.0:
-        t = ((q - p)[0] * s[1] - (q - p)[1] * s[0]) / denom
-        w = ((q - p)[0] * r[1] - (q - p)[1] * r[0]) / denom
-        if 0.0 <= t <= 1.0 and 0.0 <= w <= 1.0:
-            return 0.0
-    return min(_point_to_segment(np.asarray(u[:2]), v), _point_to_segment(np.asarray(u[2:]), v),
-               _point_to_segment(np.asarray(v[:2]), u), _point_to_segment(np.asarray(v[2:]), u))
+def segment_distances(u, v):
+    """(U, V) distances between segments u (U, 4) and v (V, 4): 0 where they cross."""
+    p, r = u[:, None, :2], u[:, None, 2:] - u[:, None, :2]
+    q, s = v[None, :, :2], v[None, :, 2:] - v[None, :, :2]
+    qp = q - p
+    denom = r[..., 0] * s[..., 1] - r[..., 1] * s[..., 0]
+    with np.errstate(divide='ignore', invalid='ignore'):
+        t = (qp[..., 0] * s[..., 1] - qp[..., 1] * s[..., 0]) / denom
+        w = (qp[..., 0] * r[..., 1] - qp[..., 1] * r[..., 0]) / denom
+    crossing = (denom != 0) & (t >= 0) & (t <= 1) & (w >= 0) & (w <= 1)
+    ends = np.minimum(
+        np.minimum(point_distances(u[:, :2], v), point_distances(u[:, 2:], v)),
+        np.minimum(point_distances(v[:, :2], u), point_distances(v[:, 2:], u)).T)
+    return np.where(crossing, 0.0, ends)
 
 
-def _inside(p, polygon):
-    """Whether p lies inside the polygon (K, 2) (even-odd rule)."""
-    x, y = p
-    inside = False
-    for (x0, y0), (x1, y1) in zip(polygon, np.roll(polygon, -1, axis=0), strict=True):
-        if (y0 > y) != (y1 > y) and x < x0 + (y - y0) * (x1 - x0) / (y1 - y0):
-            inside = not inside
-    return inside
+def _inside(points, polygon):
+    """(P,) whether each point (P, 2) lies inside the polygon (K, 2) (even-odd rule)."""
+    x, y = points[:, :1], points[:, 1:]
+    x0, y0 = polygon[None, :, 0], polygon[None, :, 1]
+    x1, y1 = np.roll(polygon, -1, axis=0)[None, :, 0], np.roll(polygon, -1, axis=0)[None, :, 1]
+    with np.errstate(divide='ignore', invalid='ignore'):
+        cross = ((y0 > y) != (y1 > y)) & (x < x0 + (y - y0) * (x1 - x0) / (y1 - y0))
+    return cross.sum(axis=1) % 2 == 1

@@ -54,72 +54,72 @@ class EchoModel:
 
 def echo(scene, model, x, y, heading):
     """(range m, kind) of what a sensor at (x, y) facing heading (radians) hears: the
-    nearest echo of a plane, a corner, an edge or a cylinder; (inf, NONE) for silence."""
+    nearest echo of a plane, a corner, an edge or a cylinder that nothing hides; (inf,
+    NONE) for silence."""
+    p = np.array([x, y], dtype=float)
     axis = np.array([math.cos(heading), math.sin(heading)])
-    heard = [(math.inf, NONE)]
-    heard += _planes(scene, model, x, y, axis)
-    heard += _vertices(scene, model, x, y, axis)
-    heard += _cylinders(scene, model, x, y, axis)
-    return min(heard)
+    found = [_planes(scene, model, p, axis), _vertices(scene, model, p, axis),
+             _cylinders(scene, model, p, axis)]
+    r = np.concatenate([f[0] for f in found])
+    kinds = np.concatenate([f[1] for f in found])
+    points = np.concatenate([f[2] for f in found])
+    for k in np.argsort(r, kind='stable'):
+        if _in_sight(scene, p, points[k], r[k]):
+            return float(r[k]), int(kinds[k])
+    return math.inf, NONE
 
 
-def _off_axis_deg(axis, v):
-    return math.degrees(math.acos(max(-1.0, min(1.0, float(axis @ v) / float(np.hypot(*v))))))
+def _within(axis, v, limit_deg):
+    """Whether each direction v (N, 2) lies within limit_deg (N,) of the axis."""
+    norm = np.hypot(v[:, 0], v[:, 1])
+    cos = np.clip((v @ axis) / np.where(norm > 0, norm, 1.0), -1.0, 1.0)
+    return np.degrees(np.arccos(cos)) <= limit_deg
 
 
-def _in_sight(scene, x, y, target, r):
-    """Whether the ray from (x, y) to target (r m away) meets nothing before it."""
-    t, _, kind, _ = cast(scene, x, y, math.atan2(target[1] - y, target[0] - x))
+def _in_sight(scene, p, target, r):
+    """Whether the ray from p to target (r m away) meets nothing before it."""
+    t, _, kind, _ = cast(scene, p[0], p[1], math.atan2(target[1] - p[1], target[0] - p[0]))
     return kind[0] != NOTHING and t[0] >= r - _SEEN
 
 
-def _planes(scene, model, x, y, axis):
-    p = np.array([x, y])
-    for x0, y0, x1, y1 in scene.segments:
-        a, e = np.array([x0, y0]), np.array([x1 - x0, y1 - y0])
-        s = float((p - a) @ e / (e @ e))
-        if not 0.0 <= s <= 1.0:
-            continue  # the normal path misses the wall: only its ends may echo
-        foot = a + s * e
-        r = float(np.hypot(*(foot - p)))
-        if 0 < r <= model.max_range_m and \
-                _off_axis_deg(axis, foot - p) <= model.plane_limit_deg(r) and \
-                _in_sight(scene, x, y, foot, r):
-            yield r, PLANE
+def _candidates(r, kind, points, keep):
+    return r[keep], np.full(int(keep.sum()), kind), points[keep]
 
 
-def _vertices(scene, model, x, y, axis):
-    p = np.array([x, y])
-    for vertex, ways in corners(scene).items():
-        v = np.array(vertex)
-        r = float(np.hypot(*(v - p)))
-        concave = _concave(ways, (p - v) / r) if r > 0 else False
-        reach = model.max_range_m if concave else model.edge_m
-        if 0 < r <= reach and _off_axis_deg(axis, v - p) <= model.beam_deg and \
-                _in_sight(scene, x, y, v, r):
-            yield r, CORNER if concave else EDGE
+def _planes(scene, model, p, axis):
+    a, e = scene.segments[:, :2], scene.segments[:, 2:] - scene.segments[:, :2]
+    s = np.einsum('ij,ij->i', p - a, e) / np.einsum('ij,ij->i', e, e)
+    foot = a + s[:, None] * e
+    r = np.hypot(*(foot - p).T)
+    limit = np.minimum(model.plane_deg + model.plane_slope_deg_per_m *
+                       np.maximum(r - model.plane_near_m, 0.0), model.plane_max_deg)
+    # The normal path must meet the wall: otherwise only its ends may echo.
+    keep = (s >= 0) & (s <= 1) & (r > 0) & (r <= model.max_range_m) & \
+        _within(axis, foot - p, limit)
+    return _candidates(r, PLANE, foot, keep)
 
 
-def _cylinders(scene, model, x, y, axis):
-    p = np.array([x, y])
-    for cx, cy, radius in scene.circles:
-        to = np.array([cx, cy]) - p
-        centre = float(np.hypot(*to))
-        r = centre - radius
-        if 0 < r <= min(model.cylinder_m, model.max_range_m) and \
-                _off_axis_deg(axis, to) <= model.beam_deg and \
-                _in_sight(scene, x, y, p + to * (r / centre), r):
-            yield r, CYLINDER
+def _vertices(scene, model, p, axis):
+    points, ways = scene.vertices
+    r = np.hypot(*(points - p).T)
+    seen = (r > 0) & (r <= model.max_range_m) & \
+        _within(axis, points - p, np.full(len(r), model.beam_deg))
+    concave = np.zeros(len(r), dtype=bool)
+    for k in np.nonzero(seen)[0]:  # only those in the beam are asked which they are
+        concave[k] = _concave(ways[k], (p - points[k]) / r[k])
+    out = [_candidates(r, CORNER, points, seen & concave),
+           _candidates(r, EDGE, points, seen & ~concave & (r <= model.edge_m))]
+    return tuple(np.concatenate(parts) for parts in zip(*out, strict=True))
 
 
-def corners(scene):
-    """{vertex (x, y): the unit directions (K, 2) of the segments that end there}."""
-    ways = {}
-    for x0, y0, x1, y1 in scene.segments:
-        length = math.hypot(x1 - x0, y1 - y0)
-        for (vx, vy), (ux, uy) in (((x0, y0), (x1, y1)), ((x1, y1), (x0, y0))):
-            ways.setdefault((vx, vy), []).append(((ux - vx) / length, (uy - vy) / length))
-    return {v: np.array(w) for v, w in ways.items()}
+def _cylinders(scene, model, p, axis):
+    to = scene.circles[:, :2] - p
+    centre = np.hypot(*to.T)
+    r = centre - scene.circles[:, 2]
+    near = p + to * (r / np.where(centre > 0, centre, 1.0))[:, None]
+    keep = (r > 0) & (r <= min(model.cylinder_m, model.max_range_m)) & \
+        _within(axis, to, np.full(len(r), model.beam_deg))
+    return _candidates(r, CYLINDER, near, keep)
 
 
 def _concave(ways, towards):

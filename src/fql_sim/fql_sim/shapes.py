@@ -9,6 +9,8 @@ its line, hits its nearer end: a vertex, whose normal faces the ray. A ray throu
 vertex hits that vertex. Normals always face the ray (n . d <= 0).
 """
 
+import functools
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -37,6 +39,18 @@ class Shapes:
             raise ValueError(f'segment {int(np.argmin(lengths))} has no length')
         if (self.circles[:, 2] <= 0).any():
             raise ValueError(f'circle {int(np.argmin(self.circles[:, 2]))} has no radius')
+
+    @functools.cached_property
+    def vertices(self):
+        """(points (V, 2), [the unit directions (K, 2) of the K segments that end there]),
+        each segment end once: where walls meet, or where one ends."""
+        ways = {}
+        for x0, y0, x1, y1 in self.segments.tolist():
+            length = math.hypot(x1 - x0, y1 - y0)
+            for (vx, vy), (ux, uy) in (((x0, y0), (x1, y1)), ((x1, y1), (x0, y0))):
+                ways.setdefault((vx, vy), []).append(((ux - vx) / length, (uy - vy) / length))
+        return np.array(list(ways), dtype=float).reshape(-1, 2), \
+            [np.array(w) for w in ways.values()]
 
 
 def shapes(segments=(), circles=(), polygons=()):
