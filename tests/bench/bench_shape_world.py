@@ -4,10 +4,11 @@ fql_sim.echoes, run as the robot runs it (the robot's filter, the memory on true
 odometry, committed turns), against the hand-written controller on the same input.
 
     source ros2_ws/env.sh && python tests/bench/bench_shape_world.py [--episodes 20]
-        [--steps 500] [--edge-m 0.5] [--plane-deg 20] [--beam-deg 20]
+        [--steps 500] [--cell-m 0.1] [--edge-m 0.5] [--plane-deg 20] [--beam-deg 20]
 
 Prints survival and the forward fraction per family and policy, and the time a step
-took. Python-speed: a few ms a step, not yet the batched world's.
+took. Python-speed: a few ms a step, not yet the batched world's. The families are
+drawn for a 10 cm disc (corridors 50-100 cm): --cell-m 0.2 draws them twice as large.
 """
 
 import argparse
@@ -28,9 +29,6 @@ from fql_sim.shape_world import ShapeWorld, ShapeWorldConfig, scene_from_grid
 from fql_sonar.actions import FORWARD
 from fql_sonar.sonar_filter import ROBOT_FILTER, SonarFilter
 from fql_sonar.sonar_memory import MemoryConfig, SonarMemory
-
-CELL_M = 0.1
-
 
 def episode(policy, world, rng, steps):
     """(collided, forward fraction) of one episode as the robot runs a policy."""
@@ -56,6 +54,7 @@ def main():
     p.add_argument('--episodes', type=int, default=20)
     p.add_argument('--steps', type=int, default=500)
     p.add_argument('--seed', type=int, default=10_000)
+    p.add_argument('--cell-m', type=float, default=0.1, help='the maps\' cell size')
     for field in ('edge_m', 'plane_deg', 'beam_deg'):
         p.add_argument('--' + field.replace('_', '-'), type=float,
                        default=getattr(EchoModel, field))
@@ -66,7 +65,8 @@ def main():
     cal = load_calibration(default_calibration())
     fp = footprint(cal)
     q, meta = load_q_table(params_file('q_table.yaml'))
-    print(f'echo model {echo}; {args.episodes} episodes of {args.steps} steps a family')
+    print(f'echo model {echo}; {args.episodes} episodes of {args.steps} steps a family, '
+          f'cells of {args.cell_m} m')
     for family in sorted(FAMILIES):
         for name, make in (('shipped table', lambda: committed(Greedy(q, meta['fusion']))),
                            ('hand-written', lambda: committed(fuzzy_baseline))):
@@ -75,8 +75,9 @@ def main():
             for k in range(args.episodes):
                 grid = indoor_map(family, rng)
                 free = np.argwhere(grid == 0)
-                world = ShapeWorld(scene_from_grid(grid, CELL_M), fp, cal.sonar_mounts,
-                                   (free[:, ::-1] + 0.5) * CELL_M, config, seed=args.seed + k)
+                world = ShapeWorld(scene_from_grid(grid, args.cell_m), fp, cal.sonar_mounts,
+                                   (free[:, ::-1] + 0.5) * args.cell_m, config,
+                                   seed=args.seed + k)
                 results.append(episode(make(), world, rng, args.steps))
             per_step = (time.perf_counter() - started) / (args.episodes * args.steps)
             collided, forward = np.array(results).T
