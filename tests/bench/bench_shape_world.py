@@ -30,6 +30,7 @@ from fql_sonar.actions import FORWARD
 from fql_sonar.sonar_filter import ROBOT_FILTER, SonarFilter
 from fql_sonar.sonar_memory import MemoryConfig, SonarMemory
 
+
 def episode(policy, world, rng, steps):
     """(collided, forward fraction) of one episode as the robot runs a policy."""
     filt, memory = SonarFilter(ROBOT_FILTER), SonarMemory(MemoryConfig())
