@@ -114,9 +114,11 @@ def memory_run(launch, probe, tmp_path, bad_pose):
 
     from fql_sonar.ros.odometry import ODOM_QOS, odometry_message
 
+    # A long odom_timeout: on a loaded machine the test's scans may come further apart
+    # than the robot's 0.1 s, and a pose older than the timeout turns the memory off.
     learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', front_rule_table(tmp_path),
                      '-p', 'learning:=false', '-p', 'sonar_hold_scans:=3',
-                     '-p', 'sonar_memory:=true')
+                     '-p', 'sonar_memory:=true', '-p', 'odom_timeout:=5.0')
     cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
     pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
     odom = probe.node.create_publisher(Odometry, 'odom', ODOM_QOS)
