@@ -52,6 +52,32 @@ class EchoModel:
         return min(self.plane_deg + rise, self.plane_max_deg)
 
 
+# The numbers no measurement pins down, each (low, nominal, high, why): training is to
+# draw them per episode (domain randomisation, Tobin et al., IROS 2017), and a table is
+# judged at every corner of the box. dropout and contact_loss are the ping's faults
+# (fql_sim.sonar), the rest EchoModel's.
+SONAR_BOX = {
+    'plane_deg': (18.0, 20.0, 30.0, 'Dyrkacz: 20 near 60 cm, sweeps agree within 5; '
+                  '30 is the old model\'s specular_deg'),
+    'edge_m': (0.0, 0.5, 1.0, 'no figure for an edge: from silent (Kuc: the hardest '
+               'target) to heard out to 1 m'),
+    'cylinder_m': (1.6, 2.3, 2.5, 'Dyrkacz: a 2.5 cm yardstick last heard at 2.15 m and '
+                   'lost at 2.45 m; Parallax: an 8.9 cm one heard at 1.66 m'),
+    'beam_deg': (10.0, 20.0, 25.0, 'half-widths: the datasheet\'s 15 degree full angle, '
+                 'Parallax\'s 20-25 for a cylinder'),
+    'dropout': (0.0, 0.02, 0.10, 'random loss: none seen to one ping in ten'),
+    'contact_loss': (0.0, 0.5, 1.0, 'at contact the echo lost never, half the time, or '
+                     'always: the module rings'),
+}
+
+
+def box_corners(box=SONAR_BOX):
+    """Every corner of the box: [{name: low or high}], 2 ** len(box) of them."""
+    names = sorted(box)
+    return [{n: box[n][2 if bits >> k & 1 else 0] for k, n in enumerate(names)}
+            for bits in range(2 ** len(names))]
+
+
 def echo(scene, model, x, y, heading):
     """(range m, kind) of what a sensor at (x, y) facing heading (radians) hears: the
     nearest echo of a plane, a corner, an edge or a cylinder that nothing hides; (inf,

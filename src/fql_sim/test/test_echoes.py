@@ -85,3 +85,17 @@ def test_a_target_behind_another_is_not_heard():
 def test_the_plane_limit_rises_from_its_near_value_and_levels():
     assert [MODEL.plane_limit_deg(r) for r in (0.3, 0.6, 0.8, 1.25, 2.0)] == [
         20.0, 20.0, pytest.approx(23.0), 23.5, 23.5]
+
+
+def test_the_box_spans_what_the_issue_asks_and_its_corners_are_each_end():
+    from fql_sim.echoes import SONAR_BOX, box_corners
+
+    spans = {name: (low, high) for name, (low, _, high, _) in SONAR_BOX.items()}
+    assert spans['plane_deg'][0] <= 18.0 and spans['plane_deg'][1] >= 30.0
+    assert spans['edge_m'] == (0.0, 1.0) and spans['dropout'] == (0.0, 0.10)
+    assert spans['beam_deg'][0] <= 10.0 and spans['beam_deg'][1] >= 25.0
+    assert spans['contact_loss'] == (0.0, 1.0)
+    assert all(low <= nominal <= high for low, nominal, high, _ in SONAR_BOX.values())
+    corners = box_corners()
+    assert len(corners) == 2 ** len(SONAR_BOX) == len({tuple(sorted(c.items())) for c in corners})
+    assert all(c[n] in spans[n] for c in corners for n in c)
