@@ -376,7 +376,8 @@ class LearnerNode(Node):
                 self.get_logger().info(f'odometry on {ODOM_TOPIC}: the ' + (
                     'sonar memory is on' if self.memory else 'new-cell reward is paid'))
             self.odom, self.odom_lapsed = (pose, now, stamp), False
-        # A refused pose was this scan's: the scan goes on with the last good one.
+        # The scan that waited for this pose goes on: with it, or, refused, with the
+        # last good one.
         if self.awaiting and stamp >= self.awaiting[0]:
             (scan_stamp, scan, received), self.awaiting = self.awaiting, None
             self.act(scan_stamp, scan, received)
