@@ -14,7 +14,9 @@
     clusters: 8               # obstacle blobs in a random map
     cluster_radius: 3.0       # blob radius in cells
     density: 0.7              # fill probability inside a blob
-    map_path: ''              # a fixed map (.npy or 0/1 text); empty for a random one
+    map_path: ''              # a fixed map (.npy, 0/1 text, or a ROS map: map_server YAML
+                              # with its PGM or PNG, resampled to cell_m); empty for a
+                              # random one
     map_family: blobs         # random maps of this kind: one of blobs, rooms, corridors,
                               # pillars, furniture, slanted, indoor (fql_sim.rooms)
     odom_stride_sd: 0.05      # odometry: stride scale error (std dev, drawn once an

@@ -21,7 +21,8 @@ MOTION_OPTIONS = [(_OPTION_NAMES.get(f, '--' + f.replace('_', '-')), f, kind, te
 
 def add_world_options(parser):
     g = parser.add_argument_group('map')
-    g.add_argument('--map', dest='map_path', help='a fixed map: .npy or text of 0/1 rows')
+    g.add_argument('--map', dest='map_path', help='a fixed map: .npy, text of 0/1 rows, or '
+                   'a ROS map (map_server YAML with its PGM or PNG)')
     g.add_argument('--map-family', choices=MAP_FAMILIES, default=WorldConfig.map_family,
                    help='random maps of this kind (fql_sim.rooms; default %(default)s, the '
                    "paper's blobs; indoor: each map one of the indoor kinds)")

@@ -5,6 +5,7 @@ Row i, column j is the cell whose centre is at x = (j + 0.5) * cell, y = (i + 0.
 """
 
 import functools
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
@@ -15,6 +16,7 @@ import numpy as np
 from fql_sim import pcg64
 from fql_sim.config import WorldConfig
 from fql_sim.rooms import BLOBS, indoor_map
+from fql_sim.ros_map import load_ros_map
 from fql_sim.tables import cell_tables, geometry
 from fql_sonar.reward import sonar_reward, step_reward
 
@@ -84,15 +86,18 @@ MAX_SIDE = 1000
 MAX_TEXT_BYTES = 4 * MAX_SIDE * MAX_SIDE
 
 
-def load_map(path):
-    """A map from .npy or plain text (rows of 0/1, optionally space separated).
+def load_map(path, cell_m=0.1):
+    """A map from .npy or plain text (rows of 0/1, optionally space separated), or a ROS
+    map (map_server YAML and its image, fql_sim.ros_map) resampled to cells of cell_m.
 
     Border walls are added. Raises ValueError naming the file on bad content, or on a
     map over MAX_SIDE cells a side, before it is read whole.
     """
     path = Path(path)
     try:
-        if path.suffix == '.npy':
+        if path.suffix in ('.yaml', '.yml'):
+            grid = _from_ros_map(path, cell_m)
+        elif path.suffix == '.npy':
             _check_side(path, np.load(path, mmap_mode='r', allow_pickle=False).shape)
             grid = np.load(path, allow_pickle=False)
         else:
@@ -115,6 +120,30 @@ def load_map(path):
     if not (grid == 0).any():
         raise ValueError(f'map {path} has no free cell')
     return grid
+
+
+def _from_ros_map(path, cell_m):
+    """The ROS map's grid in cells of cell_m: a cell is blocked where any pixel in it
+    is, or where its centre's pixel is (a map coarser than the cells)."""
+    m = load_ros_map(path, max_side=8 * MAX_SIDE)
+    if m.origin[2] != 0.0:
+        raise ValueError(f'its origin has yaw {m.origin[2]}: this world\'s grid is not '
+                         'rotated; rotate the image and set the yaw to 0')
+    rows, cols = m.blocked.shape
+    ratio = m.resolution / cell_m
+    shape = (math.ceil(rows * ratio - 1e-9), math.ceil(cols * ratio - 1e-9))
+    _check_side(path, shape)
+    grid = np.zeros(shape, dtype=bool)
+    firsts = [np.floor(np.arange(n) * ratio + 1e-9).astype(int) for n in (rows, cols)]
+    lasts = [np.minimum(np.floor((np.arange(n) + 1) * ratio - 1e-9).astype(int), k - 1)
+             for n, k in zip((rows, cols), shape, strict=True)]
+    for i in (firsts[0], lasts[0]):
+        for j in (firsts[1], lasts[1]):
+            np.logical_or.at(grid, (i[:, None], j[None, :]), m.blocked)
+    centres = [np.minimum(((np.arange(k) + 0.5) / ratio).astype(int), n - 1)
+               for k, n in zip(shape, (rows, cols), strict=True)]
+    grid |= m.blocked[np.ix_(*centres)]
+    return grid.astype(np.uint8)
 
 
 def _check_side(path, shape):
@@ -179,7 +208,7 @@ class WorldMap:
 def make_map(config, rng):
     c = config
     if c.map_path:
-        grid = load_map(c.map_path)
+        grid = load_map(c.map_path, c.cell_m)
     elif c.map_family == BLOBS:
         grid = generate_map(rng, c.size, c.clusters, c.cluster_radius, c.density)
     else:

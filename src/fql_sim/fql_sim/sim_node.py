@@ -47,7 +47,8 @@ PARAMS = [
     Param('clusters', WORLD.clusters, 'obstacle blobs in a random map', 0, 1000),
     Param('cluster_radius', WORLD.cluster_radius, 'blob radius in cells', 0.0, 100.0),
     Param('density', WORLD.density, 'fill probability inside a blob', 0.0, 1.0),
-    Param('map_path', '', 'a fixed map (.npy or 0/1 text); empty for a random one'),
+    Param('map_path', '', 'a fixed map (.npy, 0/1 text, or a ROS map: map_server YAML with '
+          'its PGM or PNG, resampled to cell_m); empty for a random one'),
     Param('map_family', WORLD.map_family,
           f'random maps of this kind: one of {", ".join(MAP_FAMILIES)} (fql_sim.rooms)'),
     Param('odom_stride_sd', WORLD.odom_stride_sd,

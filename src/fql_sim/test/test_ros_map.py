@@ -98,3 +98,25 @@ def test_a_ros_map_with_a_slanted_wall_gives_it_as_one_segment(tmp_path):
     segments = wall_segments(m.blocked, m.resolution, m.origin)[4:]  # the map's border first
     length = np.hypot(segments[:, 2] - segments[:, 0], segments[:, 3] - segments[:, 1])
     assert (length > 20 * 0.05).sum() == 2
+
+
+def test_a_ros_map_is_a_grid_map_in_the_worlds_cells(tmp_path):
+    from fql_sim.maps import load_map
+
+    # 0.05 m pixels, one blocked pixel at column 5, row 2 from the bottom: in 0.1 m cells
+    # it is cell (1, 2); load_map walls the outer ring of cells.
+    pixels = np.full((8, 12), 254)
+    pixels[8 - 1 - 2, 5] = 0
+    grid = load_map(write_map(tmp_path, pixels), cell_m=0.1)
+    assert grid.shape == (4, 6)
+    assert np.argwhere(grid[1:-1, 1:-1] == 1).tolist() == [[0, 1]]
+    coarse = load_map(write_map(tmp_path, pixels, resolution=0.2), cell_m=0.1)
+    assert coarse.shape == (16, 24)
+    assert np.argwhere(coarse[1:-1, 1:-1] == 1).tolist() == [[3, 9], [3, 10], [4, 9], [4, 10]]
+
+
+def test_a_rotated_ros_map_is_refused_for_the_grid_world(tmp_path):
+    from fql_sim.maps import load_map
+
+    with pytest.raises(ValueError, match='its origin has yaw 0.5'):
+        load_map(write_map(tmp_path, np.full((4, 4), 254), origin=[0.0, 0.0, 0.5]))
