@@ -71,7 +71,9 @@ def _turn(here, heading, ends):
 
 
 def _simplify(loop, tolerance):
-    """The closed loop's corners that Ramer-Douglas-Peucker keeps."""
+    """The closed loop's corners: Ramer-Douglas-Peucker keeps the runs that stay within
+    tolerance of a straight line, and each corner is then where the lines fitted to its
+    two runs meet (the staircase's own corners lie up to a cell off the wall)."""
     points = np.array(loop, dtype=float)
     if len(points) < 4:
         return points
@@ -80,22 +82,47 @@ def _simplify(loop, tolerance):
     a = int(np.argmax(np.hypot(*(points - points[0]).T)))
     points = np.roll(points, -a, axis=0)
     b = int(np.argmax(np.hypot(*(points - points[0]).T)))
-    first = _rdp(points[:b + 1], tolerance)
-    second = _rdp(np.vstack([points[b:], points[:1]]), tolerance)
-    return np.vstack([first[:-1], second[:-1]])
+    closed = np.vstack([points, points[:1]])
+    kept = _rdp(closed, 0, b, tolerance)[:-1] + _rdp(closed, b, len(points), tolerance)[:-1]
+    if len(kept) < 3:
+        return points[kept]
+    lines = [_fit(closed[kept[k]:(kept[k + 1] if k + 1 < len(kept) else len(points)) + 1])
+             for k in range(len(kept))]
+    return np.array([_meet(lines[k - 1], lines[k], points[kept[k]], tolerance)
+                     for k in range(len(kept))])
 
 
-def _rdp(points, tolerance):
-    start, end = points[0], points[-1]
+def _rdp(points, lo, hi, tolerance):
+    """Indices lo..hi of points that Ramer-Douglas-Peucker keeps."""
+    start, end = points[lo], points[hi]
     chord = end - start
     length = math.hypot(*chord)
-    rel = points - start
+    rel = points[lo:hi + 1] - start
     dist = (np.abs(chord[0] * rel[:, 1] - chord[1] * rel[:, 0]) / length if length
             else np.hypot(rel[:, 0], rel[:, 1]))
-    k = int(np.argmax(dist))
-    if dist[k] <= tolerance or len(points) < 3:
-        return np.array([start, end])
-    return np.vstack([_rdp(points[:k + 1], tolerance)[:-1], _rdp(points[k:], tolerance)])
+    k = lo + int(np.argmax(dist))
+    if hi - lo < 2 or dist[k - lo] <= tolerance:
+        return [lo, hi]
+    return _rdp(points, lo, k, tolerance)[:-1] + _rdp(points, k, hi, tolerance)
+
+
+def _fit(run):
+    """(centroid, unit direction) of the least-squares line through a run's points."""
+    centre = run.mean(axis=0)
+    _, _, vt = np.linalg.svd(run - centre)
+    return centre, vt[0]
+
+
+def _meet(first, second, fallback, tolerance):
+    """Where two fitted lines cross, or fallback when they are near parallel or cross
+    further from it than the tolerance allows."""
+    (p, u), (q, v) = first, second
+    denom = u[0] * v[1] - u[1] * v[0]
+    if abs(denom) < math.sin(math.radians(5.0)):
+        return fallback
+    t = ((q - p)[0] * v[1] - (q - p)[1] * v[0]) / denom
+    point = p + t * u
+    return point if math.hypot(*(point - fallback)) <= 2 * tolerance else fallback
 
 
 def _pairs(corners):

@@ -87,7 +87,7 @@ def test_a_rasterised_slanted_wall_traces_to_one_plane_a_side(deg):
     sides = segments[length > 20]
     assert len(sides) == 2  # one segment for each face of the wall, not a staircase
     angles = np.degrees(np.arctan2(sides[:, 3] - sides[:, 1], sides[:, 2] - sides[:, 0])) % 180
-    assert np.abs(angles - deg).max() < 3.0, angles
+    assert np.abs(angles - deg).max() < 1.0, angles  # the fitted lines, not the staircase
 
 
 def test_a_ros_map_with_a_slanted_wall_gives_it_as_one_segment(tmp_path):
