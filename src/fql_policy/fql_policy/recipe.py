@@ -47,7 +47,7 @@ def _kinds():
            **{f: t for f, t, *_ in AGENT_SETTINGS + REWARD_SETTINGS},
            'sonar_memory': bool, 'commit_turns': bool, 'fusion': str, 'clock': str,
            'fuzzy_reward': bool, 'collision_distance': float, 'steps_per_episode': int,
-           'seed': int, 'version': str}
+           'seed': int}
     return {**world, **{k: own[k] for k in INPUT_KEYS + LEARNING_KEYS}, 'version': str}
 
 
