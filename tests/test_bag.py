@@ -161,7 +161,8 @@ def test_play_keeps_the_recorded_spacing_scaled_by_rate(tmp_path, probe):
     arrivals = []
     probe.node.create_subscription(String, '/chatter',
                                    lambda m: arrivals.append((m.data, time.monotonic())), 10)
-    out = ros2('bag', 'play', tmp_path / 'bag', '--rate', '2', '--delay', '1.5')
+    # The delay is discovery's: on a slow machine 1.5 s missed the first messages.
+    out = ros2('bag', 'play', tmp_path / 'bag', '--rate', '2', '--delay', '3.0')
     assert out.returncode == 0, out.stderr
     wait_for(lambda: len(arrivals) == len(times), 5, 'every message')
     assert [a[0] for a in arrivals] == [f'm{k}' for k in range(len(times))]

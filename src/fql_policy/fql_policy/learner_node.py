@@ -304,6 +304,14 @@ class LearnerNode(Node):
         if error:
             self.reject(SONAR_TOPICS[k], error)
             return
+        # A resend of the scan already answered never pairs with a newer scan's readings:
+        # after a long block (a first decision compiling) the queues hold both.
+        last = self.last_stamp
+        if last is not None:
+            if msg.stamp <= last and any(m and m.stamp > last for m in self.pending):
+                return
+            if msg.stamp > last:
+                self.pending = [m if m and m.stamp > last else None for m in self.pending]
         self.pending[k] = msg
         if any(m is None for m in self.pending):
             return
