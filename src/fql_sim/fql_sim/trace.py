@@ -127,5 +127,6 @@ def _meet(first, second, fallback, tolerance):
 
 def _pairs(corners):
     """The closed polygon's edges as (x0, y0, x1, y1)."""
-    return [(*corners[k], *corners[(k + 1) % len(corners)]) for k in range(len(corners))
-            if len(corners) > 1]
+    if len(corners) < 2:
+        return []
+    return [(*corners[k], *corners[(k + 1) % len(corners)]) for k in range(len(corners))]
