@@ -1,39 +1,185 @@
 """The robot's world as built: the CR-6's footprint (fql_sim.body) among shapes
 (fql_sim.shapes), its three sonars at their mounts hearing what physics lets them
-(fql_sim.echoes), the gait's strides and turns. A Gymnasium-style API, as GridWorld's.
+(fql_sim.echoes), the gait's strides and turns. N worlds step at once by compiled
+kernels (fql_sim.shape_kernels), with BatchedGridWorld's API in continuous motion: the
+tools train and evaluate in either. ShapeWorld is one of them with the Gymnasium API.
 
 A map of cells becomes shapes with `scene_from_grid`: its walls traced and straightened
 (fql_sim.trace), so a slanted wall is one plane, and small blocks (chair and table legs)
-as circles.
+as circles. With a sonar box, each episode draws its own sonar numbers from it (domain
+randomisation, Tobin et al., IROS 2017), or runs at one corner of it (`at_corner`).
 """
 
+import dataclasses
 import math
-from dataclasses import dataclass, field
 
+import numba
 import numpy as np
 
-from fql_sim.body import touches
-from fql_sim.echoes import EchoModel, echo
+from cr6_driver.kinematics import default_calibration, load_calibration
+from fql_sim.body import footprint
+from fql_sim.echoes import SONAR_BOX, EchoModel
+from fql_sim.maps import make_map
+from fql_sim.motion import action_motion, cell_of, heading_index
 from fql_sim.rooms import regions
+from fql_sim.shape_kernels import ECHO_FIELDS, echo, echo_row, pack, scratch_for, touches
 from fql_sim.shapes import shapes
+from fql_sim.sonar import FaultDraws, add_faults
 from fql_sim.trace import wall_segments
-from fql_sonar.actions import FORWARD, TURN_LEFT
-from fql_sonar.reward import RewardConfig, sonar_reward
+from fql_sonar.reward import sonar_reward, step_reward
 
+START_TRIES = 1000
 LEG_CELLS = 4  # a blocked region of at most this many cells is a leg: a circle
 
 
-@dataclass(frozen=True)
-class ShapeWorldConfig:
-    stride_m: float = 0.04  # the gait's (fql_sim.motion's continuous sizes)
-    turn_deg: float = 15.0
-    echo: EchoModel = field(default_factory=EchoModel)
-    min_range_m: float = 0.02
-    noise_m: float = 0.01  # hc_sr04's (fql_sim.sonar)
-    dropout: float = 0.02
-    quantum_m: float = 0.01
-    steps_per_episode: int = 1000
-    reward: RewardConfig = field(default_factory=RewardConfig)
+@dataclasses.dataclass(frozen=True)
+class Robot:
+    """The CR-6 as built: its footprint (fql_sim.body) and its sonars' mounts (3, 3):
+    x, y (m, body frame) and yaw (degrees), left, front, right."""
+
+    footprint: object
+    mounts: np.ndarray
+
+
+def robot_as_built(calibration=None):
+    """The Robot of a cr6_driver calibration file (the shipped one by default)."""
+    cal = load_calibration(calibration or default_calibration())
+    return Robot(footprint(cal), np.array(cal.sonar_mounts, dtype=float))
+
+
+class BatchedShapeWorld:
+    def __init__(self, config, seeds, robot, scenes, starts, scene_index=None, echo_model=None,
+                 box=None):
+        """config: a WorldConfig in continuous motion (stride, turn, noise, loss, range
+        limits, odometry; cell_m, the size of the cells counted as visited); scenes: a
+        list of fql_sim.shapes.Shapes, starts: for each, the (K, 2) points an episode may
+        start from (a start whose footprint touches is drawn again); scene_index: each
+        world's scene (default: world n, scene n); echo_model: the nominal EchoModel; box:
+        a sonar box ({name: (low, nominal, high, why)}, fql_sim.echoes.SONAR_BOX) to draw
+        from each episode, or None for the nominal model throughout."""
+        if not config.continuous:
+            raise ValueError('the shape world walks the gait (motion continuous)')
+        self.config, self.robot, self.box = config, robot, box
+        self.echo_model = dataclasses.replace(echo_model or EchoModel(),
+                                              max_range_m=config.max_range_m)
+        self.n = len(seeds)
+        self.rngs = [None] * self.n
+        self.faults = FaultDraws([np.random.default_rng(0)] * self.n)
+        self.box_rngs = [None] * self.n
+        for n, seed in enumerate(seeds):
+            self.reseed(n, seed)
+        self.map_index = np.arange(self.n, dtype=np.int64) if scene_index is None else \
+            np.asarray(scene_index, dtype=np.int64)
+        if len(self.map_index) != self.n or not 0 <= self.map_index.min() <= \
+                self.map_index.max() < len(scenes):
+            raise ValueError(f'need a scene for each of {self.n} worlds')
+        self.scenes, self.packed = scenes, pack(scenes)
+        self.starts = [np.asarray(s, dtype=float).reshape(-1, 2) for s in starts]
+        top = np.max([np.vstack([s.segments.reshape(-1, 2), s.circles[:, :2], (0, 0)]).max(0)
+                      for s in scenes], axis=0)
+        self.w, self.h = (np.floor(top / config.cell_m).astype(int) + 1).tolist()
+        fp = robot.footprint
+        self._body = (fp.body, fp.legs, fp.leg_radius, fp.reach_m, scratch_for(fp))
+        self.mounts = np.ascontiguousarray(robot.mounts, dtype=float)
+        self.params = np.tile(echo_row(self.echo_model), (self.n, 1))
+        self.dropout = np.full(self.n, config.dropout)
+        self.contact_loss = np.full(self.n, config.contact_loss)
+        self.corner = None
+        self.xy, self.theta = np.zeros((self.n, 2)), np.zeros(self.n)
+        self.steps = np.zeros(self.n, dtype=int)
+
+    def reseed(self, n, seed):
+        """World n's generators anew from seed: its starts, its pings, its box draws."""
+        # Not the seed's own stream: that one may have drawn the world's map.
+        self.rngs[n] = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+        self.faults.rngs[n] = self.rngs[n].spawn(1)[0]
+        self.faults.cursor[n] = self.faults.BLOCK
+        self.box_rngs[n] = self.rngs[n].spawn(1)[0]
+
+    @property
+    def cells(self):
+        return np.stack(cell_of(self.config, self.xy[:, 0], self.xy[:, 1]), axis=1)
+
+    @property
+    def headings(self):
+        return heading_index(self.config, self.theta)
+
+    def at_corner(self, corner):
+        """Run every episode at this corner of the box ({name: value}), from now on."""
+        self.corner = dict(corner)
+        self._set_sonar(np.arange(self.n), [self.corner] * self.n)
+
+    def reset(self):
+        self.restart(range(self.n))
+        return self.observe(np.arange(self.n))
+
+    def restart(self, worlds):
+        """New episodes in these worlds from random clear starts, and new sonar draws."""
+        worlds = np.asarray(worlds, dtype=np.intp)
+        if self.box is not None and self.corner is None and len(worlds):
+            self._set_sonar(worlds, [self.draw(self.box_rngs[n]) for n in worlds])
+        for n in worlds:
+            self.xy[n], self.theta[n] = self._start(n)
+        self.steps[worlds] = 0
+
+    def draw(self, rng):
+        """One episode's sonar numbers, each uniform between the box's low and high."""
+        return {name: float(rng.uniform(low, high)) for name, (low, _, high, _) in
+                sorted(self.box.items())}
+
+    def _set_sonar(self, worlds, values):
+        for n, value in zip(worlds, values, strict=True):
+            self.params[n] = echo_row(shifted(self.echo_model, value))
+            self.dropout[n] = value.get('dropout', self.config.dropout)
+            self.contact_loss[n] = value.get('contact_loss', self.config.contact_loss)
+
+    def _start(self, n):
+        m, rng = self.map_index[n], self.rngs[n]
+        starts = self.starts[m]
+        for _ in range(START_TRIES):
+            x, y = starts[rng.integers(len(starts))]
+            theta = rng.uniform(0.0, 2 * math.pi)
+            if not touches(self.packed, m, x, y, theta, *self._body):
+                return (x, y), theta
+        raise ValueError(f'map {m}: no start of {START_TRIES} tried leaves the CR-6 clear '
+                         'of every shape (is the map drawn for its 44 cm?)')
+
+    def observe(self, worlds):
+        """What the sonars of these worlds (indices) hear now, faults and all."""
+        raw = np.empty((len(worlds), 3))
+        sense(self.packed, self.map_index, self.xy, self.theta, self.mounts, self.params,
+              worlds, raw)
+        return add_faults(raw, self.config, self.faults.take(worlds), self.dropout[worlds])
+
+    def step(self, actions, restart=True):
+        """As BatchedGridWorld.step in continuous motion (restart=False: ended episodes
+        are left as they ended). A contact is any part of the footprint touching a shape,
+        after a stride or a turn (a leg swings in)."""
+        actions = np.asarray(actions)
+        if not np.isin(actions, (0, 1, 2)).all():
+            raise ValueError(f'actions must be 0, 1 or 2 (forward, left, right): {actions}')
+        forward, turn = action_motion(self.config, actions)
+        collided = np.zeros(self.n, dtype=bool)
+        move(self.packed, self.map_index, self.xy, self.theta, forward, turn, self._body,
+             collided)
+        self.steps += 1
+        everyone = np.arange(self.n)
+        final_obs = self.observe(everyone)
+        hit = collided.nonzero()[0]
+        lost = np.array([self.rngs[n].random() < self.contact_loss[n] for n in hit], bool)
+        final_obs[hit, 1] = np.where(lost, np.inf, 0.0)  # the front sonar at contact
+        cfg = self.config
+        sonar = sonar_reward(final_obs, cfg.min_range_m, cfg.max_range_m)
+        reward = step_reward(sonar, collided, forward == 0, cfg.reward)
+        truncated = ~collided & (self.steps >= cfg.steps_per_episode)
+        info = {'final_obs': final_obs, 'collision': collided, 'cells': self.cells,
+                'headings': self.headings, 'xy': self.xy.copy(), 'theta': self.theta.copy()}
+        done = (collided | truncated).nonzero()[0] if restart else np.zeros(0, dtype=np.intp)
+        obs = final_obs.copy()
+        self.restart(done)
+        if len(done):
+            obs[done] = self.observe(done)
+        return obs, reward, collided, truncated, info
 
 
 def scene_from_grid(grid, cell_m):
@@ -53,71 +199,101 @@ def scene_from_grid(grid, cell_m):
     return shapes(segments=wall_segments(solid, cell_m), circles=circles)
 
 
-class ShapeWorld:
-    """`reset(*, seed=None) -> (obs, info)`, `step(action) -> (obs, reward, terminated,
-    truncated, info)`; obs the (left, front, right) ranges in metres, +inf for no echo.
-    starts (K, 2): where an episode may begin (a free cell's centre, say); a start whose
-    footprint touches something is skipped."""
+def shape_worlds(config, seeds, robot, maps=None, **kwargs):
+    """A BatchedShapeWorld on grid maps (each world its own of config's family, drawn
+    from its seed, or maps[n]), turned into shapes (scene_from_grid)."""
+    if config.new_map_on_reset:
+        raise ValueError('the shape world keeps each world\'s map: no new_map_on_reset')
+    if maps is None:
+        maps = [make_map(config, np.random.default_rng(s)) for s in seeds]
+    if len(maps) != len(seeds):
+        raise ValueError(f'need one map per world: {len(maps)} maps for {len(seeds)} worlds')
+    unique = {id(m): m for m in maps}
+    order = {key: k for k, key in enumerate(unique)}
+    c = config.cell_m
+    world = BatchedShapeWorld(
+        config, seeds, robot, [scene_from_grid(m.grid, c) for m in unique.values()],
+        [(np.asarray(m.start_cells)[:, ::-1] + 0.5) * c for m in unique.values()],
+        [order[id(m)] for m in maps], **kwargs)
+    world.maps = maps
+    world.h = max(m.grid.shape[0] for m in maps)
+    world.w = max(m.grid.shape[1] for m in maps)
+    return world
 
-    def __init__(self, scene, footprint, mounts, starts, config=None, seed=None):
-        self.scene, self.footprint, self.mounts = scene, footprint, np.asarray(mounts, float)
-        self.starts = np.asarray(starts, dtype=float).reshape(-1, 2)
-        self.config = config or ShapeWorldConfig()
-        self.rng = np.random.default_rng(seed)
-        self.pose = np.zeros(3)
-        self.steps = 0
+
+def shifted(model, value):
+    """The EchoModel with a draw's numbers: plane_deg moves the whole plane limit (its
+    level too), so 18 and 30 degrees shift the measured curve, not cut it."""
+    fields = {k: v for k, v in value.items() if k in ECHO_FIELDS}
+    if 'plane_deg' in fields:
+        fields['plane_max_deg'] = model.plane_max_deg + fields['plane_deg'] - model.plane_deg
+    return dataclasses.replace(model, **fields)
+
+
+def nominal(box=SONAR_BOX):
+    return {name: nominal_value for name, (_, nominal_value, _, _) in box.items()}
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def sense(pk, map_index, xy, theta, mounts, params, worlds, out):
+    """The three sonars' ranges (len(worlds), 3) of these worlds, no faults."""
+    for row in numba.prange(worlds.shape[0]):
+        n = worlds[row]
+        x, y, h = xy[n, 0], xy[n, 1], theta[n]
+        c, s = math.cos(h), math.sin(h)
+        for k in range(3):
+            mx, my = mounts[k, 0], mounts[k, 1]
+            out[row, k] = echo(pk, map_index[n], x + c * mx - s * my, y + s * mx + c * my,
+                               h + math.radians(mounts[k, 2]), params[n])
+
+
+@numba.njit(cache=True, nogil=True, parallel=True)
+def move(pk, map_index, xy, theta, forward, turn, body, collided):
+    """Turn, then stride, each world in place; a pose that would touch is not taken."""
+    shape, legs, leg_radius, reach, _ = body
+    for n in numba.prange(xy.shape[0]):
+        h = (theta[n] + turn[n]) % (2 * math.pi)
+        x, y = xy[n, 0] + forward[n] * math.cos(h), xy[n, 1] + forward[n] * math.sin(h)
+        scratch = (np.empty_like(shape), np.empty_like(legs), np.empty((shape.shape[0], 4)))
+        if touches(pk, map_index[n], x, y, h, shape, legs, leg_radius, reach, scratch):
+            collided[n] = True
+        else:
+            xy[n, 0], xy[n, 1], theta[n] = x, y, h
+
+
+class ShapeWorld:
+    """One shape world with the Gymnasium API, as GridWorld's: `reset(*, seed=None) ->
+    (obs, info)`, `step(action) -> (obs, reward, terminated, truncated, info)`; obs the
+    (left, front, right) ranges in metres, +inf for no echo; `pose` (x, y, heading)."""
+
+    def __init__(self, config, robot, scene, starts, seed=None, **kwargs):
+        self.batch = BatchedShapeWorld(config, [seed], robot, [scene], [starts], **kwargs)
+        self.config = config
+
+    @property
+    def pose(self):
+        return np.array([*self.batch.xy[0], self.batch.theta[0]])
+
+    @pose.setter
+    def pose(self, value):
+        self.batch.xy[0], self.batch.theta[0] = value[:2], value[2]
+
+    @property
+    def steps(self):
+        return int(self.batch.steps[0])
 
     def reset(self, *, seed=None, options=None):
         if seed is not None:
-            self.rng = np.random.default_rng(seed)
-        for _ in range(1000):
-            x, y = self.starts[self.rng.integers(len(self.starts))]
-            heading = self.rng.uniform(-math.pi, math.pi)
-            if not touches(self.footprint, self.scene, x, y, heading):
-                break
-        else:
-            raise ValueError('no start of 1000 tried leaves the robot clear of every shape')
-        self.pose, self.steps = np.array([x, y, heading]), 0
+            self.batch.reseed(0, seed)
+        self.batch.restart([0])
         return self.observe(), {'collision': False}
 
-    def step(self, action):
-        x, y, heading = self.pose
-        collided = False
-        if action == FORWARD:
-            nx = x + self.config.stride_m * math.cos(heading)
-            ny = y + self.config.stride_m * math.sin(heading)
-            collided = touches(self.footprint, self.scene, nx, ny, heading)
-            if not collided:
-                self.pose = np.array([nx, ny, heading])
-        else:
-            turn = math.radians(self.config.turn_deg) * (1 if action == TURN_LEFT else -1)
-            new = (heading + turn + math.pi) % (2 * math.pi) - math.pi
-            collided = touches(self.footprint, self.scene, x, y, new)  # a leg swings in
-            if not collided:
-                self.pose = np.array([x, y, new])
-        self.steps += 1
-        obs = self.observe()
-        paid = self.config.reward
-        reward = paid.collision_penalty if collided else float(sonar_reward(
-            obs, self.config.min_range_m, self.config.echo.max_range_m)) - (
-            paid.turn_cost if action != FORWARD else 0.0)
-        truncated = not collided and self.steps >= self.config.steps_per_episode
-        return obs, reward, collided, truncated, {'collision': collided}
-
     def observe(self):
-        """The three sonars' readings at their mounts, with the ping's noise and loss."""
-        x, y, heading = self.pose
-        c, s = math.cos(heading), math.sin(heading)
-        obs = np.empty(3)
-        for k, (mx, my, yaw_deg) in enumerate(self.mounts):
-            r, _ = echo(self.scene, self.config.echo, x + c * mx - s * my, y + s * mx + c * my,
-                        heading + math.radians(yaw_deg))
-            obs[k] = r
-        cfg = self.config
-        heard = np.isfinite(obs)
-        obs[heard] = np.maximum(obs[heard] + cfg.noise_m * self.rng.standard_normal(
-            heard.sum()), 0.0)
-        obs[self.rng.random(3) < cfg.dropout] = np.inf
-        if cfg.quantum_m > 0:
-            obs[np.isfinite(obs)] = np.round(obs[np.isfinite(obs)] / cfg.quantum_m) * cfg.quantum_m
-        return obs
+        return self.batch.observe(np.zeros(1, dtype=np.intp))[0]
+
+    def step(self, action):
+        """As BatchedShapeWorld.step, but the episode is not restarted when it ends."""
+        obs, reward, terminated, truncated, info = self.batch.step(np.array([action]),
+                                                                    restart=False)
+        return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), {
+            'collision': bool(info['collision'][0])}

@@ -145,14 +145,16 @@ class FaultDraws:
         return out
 
 
-def add_faults(obs, config, draws):
+def add_faults(obs, config, draws, dropout=None):
     """One ping's noise, loss and crosstalk on readings obs (..., 3) in metres, from
-    draws (..., 4, 3) of FaultDraws.take."""
+    draws (..., 4, 3) of FaultDraws.take; dropout (...,), if given, each world's loss in
+    place of config's (the shape world draws it from the sonar box)."""
     obs = np.array(obs, dtype=float)
     if config.noise_m > 0:
         obs = np.maximum(obs + config.noise_m * draws[..., 0, :], 0.0)
-    if config.dropout > 0:
-        obs[draws[..., 1, :] < config.dropout] = np.inf
+    loss = config.dropout if dropout is None else np.asarray(dropout)[..., None]
+    if np.any(loss > 0):
+        obs[draws[..., 1, :] < loss] = np.inf
     if config.crosstalk > 0:
         # Another sensor's ping heard early: a reading shorter than the truth.
         low = config.min_range_m

@@ -4,18 +4,23 @@ import numpy as np
 import pytest
 
 from cr6_driver.kinematics import default_calibration, load_calibration
-from fql_sim.body import footprint
-from fql_sim.echoes import EchoModel
-from fql_sim.shape_world import ShapeWorld, ShapeWorldConfig, scene_from_grid
+from fql_sim.config import make_world
+from fql_sim.shape_world import ShapeWorld, robot_as_built, scene_from_grid
 from fql_sim.shapes import CIRCLE, cast, shapes
 from fql_sonar.actions import FORWARD, TURN_LEFT
 
-EXACT = ShapeWorldConfig(noise_m=0.0, dropout=0.0, quantum_m=0.0)
+EXACT = make_world('hc_sr04', 'continuous', noise_m=0.0, dropout=0.0, crosstalk=0.0,
+                   quantum_m=0.0)
 
 
 @pytest.fixture(scope='module')
 def cal():
     return load_calibration(default_calibration())
+
+
+@pytest.fixture(scope='module')
+def robot():
+    return robot_as_built()
 
 
 def test_a_grid_becomes_its_walls_and_a_lone_block_a_circle():
@@ -29,9 +34,9 @@ def test_a_grid_becomes_its_walls_and_a_lone_block_a_circle():
     assert cast(scene, 0.3, 1.05, 0.0)[2][0] == CIRCLE
 
 
-def test_the_front_sonar_reads_from_its_mount_and_the_feet_touch_first(cal):
+def test_the_front_sonar_reads_from_its_mount_and_the_feet_touch_first(cal, robot):
     wall = shapes(segments=[(1.0, -2.0, 1.0, 2.0)])
-    world = ShapeWorld(wall, footprint(cal), cal.sonar_mounts, [(0.5, 0.0)], EXACT, seed=1)
+    world = ShapeWorld(EXACT, robot, wall, [(0.5, 0.0)], seed=1)
     world.reset()
     world.pose = np.array([0.5, 0.0, 0.0])
     front_mount = cal.sonar_mounts[1][0]
@@ -44,27 +49,27 @@ def test_the_front_sonar_reads_from_its_mount_and_the_feet_touch_first(cal):
     assert reward == EXACT.reward.collision_penalty
 
 
-def test_a_turn_that_swings_a_leg_into_a_pillar_collides(cal):
+def test_a_turn_that_swings_a_leg_into_a_pillar_collides(robot):
     # A pillar just clear of the left front foot, 15 degrees round towards the middle one.
     foot = np.array([0.08 + 0.12 * math.cos(math.radians(45)), 0.06 + 0.12 * math.sin(
         math.radians(45))])
     at = np.array([[math.cos(0.35), -math.sin(0.35)], [math.sin(0.35), math.cos(0.35)]]) @ foot
     pillar = shapes(circles=[(*at, 0.015)], segments=[(5.0, -1.0, 5.0, 1.0)])
-    world = ShapeWorld(pillar, footprint(cal), cal.sonar_mounts, [(0.0, 0.0)], EXACT, seed=2)
+    world = ShapeWorld(EXACT, robot, pillar, [(0.0, 0.0)], seed=2)
     world.reset()
     world.pose = np.array([0.0, 0.0, 0.0])
     hit = [world.step(TURN_LEFT)[2] for _ in range(2)]
     assert hit == [False, True] or hit == [True, True]
 
 
-def test_an_episode_is_seeded_and_ends_at_its_step_limit(cal):
+def test_an_episode_is_seeded_and_ends_at_its_step_limit(robot):
     grid = np.zeros((30, 30), dtype=np.uint8)
     grid[0, :] = grid[-1, :] = grid[:, 0] = grid[:, -1] = 1
     scene = scene_from_grid(grid, 0.1)
-    config = ShapeWorldConfig(steps_per_episode=5, echo=EchoModel())
+    config = make_world('hc_sr04', 'continuous', steps_per_episode=5)
 
     def run(seed):
-        world = ShapeWorld(scene, footprint(cal), cal.sonar_mounts, [(1.5, 1.5)], config, seed)
+        world = ShapeWorld(config, robot, scene, [(1.5, 1.5)], seed)
         obs, _ = world.reset()
         out = [obs]
         for _ in range(5):

@@ -1,0 +1,82 @@
+"""The compiled shape world against the numpy one it compiles (fql_sim.shapes,
+fql_sim.echoes, fql_sim.body): one answer for every ray, echo and pose."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fql_sim import body, echoes
+from fql_sim.config import make_world
+from fql_sim.echoes import SONAR_BOX, EchoModel
+from fql_sim.maps import make_map
+from fql_sim.shape_kernels import echo, echo_row, nearest, pack, scratch_for, touches
+from fql_sim.shape_world import robot_as_built, scene_from_grid, shape_worlds, shifted
+from fql_sim.shapes import cast, shapes
+
+
+@pytest.fixture(scope='module')
+def robot():
+    return robot_as_built()
+
+
+@pytest.mark.parametrize('family', ['blobs', 'pillars', 'furniture', 'slanted'])
+def test_kernels_agree_with_the_numpy_model_on_a_family_map(family, robot):
+    config = make_world('hc_sr04', 'continuous', map_family=family)
+    scene = scene_from_grid(make_map(config, np.random.default_rng(5)).grid, config.cell_m)
+    other = shapes(circles=[(1.0, 1.0, 0.3)])
+    packed = pack([other, scene])  # map 1: its arrays start past map 0's
+    model = EchoModel(edge_m=0.8)
+    fp = robot.footprint
+    rng = np.random.default_rng(0)
+    heard = contacts = 0
+    for _ in range(400):
+        x, y, h = rng.uniform(0, 4), rng.uniform(0, 4), rng.uniform(-math.pi, math.pi)
+        assert echo(packed, 1, x, y, h, echo_row(model)) == pytest.approx(
+            echoes.echo(scene, model, x, y, h)[0], abs=1e-9)
+        assert nearest(packed, 1, x, y, math.cos(h), math.sin(h)) == pytest.approx(
+            cast(scene, x, y, h)[0][0], abs=1e-9)
+        touching = body.touches(fp, scene, x, y, h)
+        assert touches(packed, 1, x, y, h, fp.body, fp.legs, fp.leg_radius, fp.reach_m,
+                       scratch_for(fp)) == touching
+        heard += math.isfinite(echoes.echo(scene, model, x, y, h)[0])
+        contacts += touching
+    assert 0 < heard < 400 and 0 < contacts < 400  # both answers were asked of each
+
+
+def test_a_ray_along_a_wall_and_through_a_vertex_stop_where_numpy_says():
+    scene = shapes(segments=[(1.0, 0.0, 2.0, 0.0), (2.0, 0.0, 2.0, 1.0)])
+    packed = pack([scene])
+    assert nearest(packed, 0, 0.0, 0.0, 1.0, 0.0) == cast(scene, 0.0, 0.0, 0.0)[0][0] == 1.0
+    d = 1 / math.sqrt(2)
+    assert nearest(packed, 0, 1.0, -1.0, d, d) == pytest.approx(math.sqrt(2))
+
+
+def test_a_plane_limit_drawn_from_the_box_shifts_the_curve_and_keeps_its_shape():
+    model = EchoModel()
+    high = shifted(model, {'plane_deg': 30.0})
+    assert high.plane_limit_deg(0.5) == 30.0
+    assert high.plane_limit_deg(3.0) == pytest.approx(33.5)  # levels 13.5 above, as 23.5
+    assert shifted(model, {'plane_deg': 18.0}).plane_limit_deg(3.0) == pytest.approx(21.5)
+
+
+def test_episodes_draw_their_sonar_within_the_box_and_a_corner_holds(robot):
+    config = make_world('hc_sr04', 'continuous', map_family='rooms', steps_per_episode=3)
+    world = shape_worlds(config, list(range(8)), robot, box=SONAR_BOX)
+    world.reset()
+    drawn = []
+    for _ in range(7):  # two episodes each
+        drawn.append(world.params.copy())
+        world.step(np.ones(8, dtype=int))
+    names = ('plane_deg', 'beam_deg', 'edge_m', 'cylinder_m')
+    columns = [0, 4, 5, 6]
+    values = np.concatenate(drawn)[:, columns]
+    for name, column in zip(names, range(4)):
+        low, _, high, _ = SONAR_BOX[name]
+        assert low <= values[:, column].min() < values[:, column].max() <= high
+    assert len(np.unique(values[:, 0])) >= 16  # each world, each episode its own
+    corner = {name: SONAR_BOX[name][2] for name in SONAR_BOX}
+    world.at_corner(corner)
+    for _ in range(4):
+        world.step(np.ones(8, dtype=int))
+        assert (world.params[:, 4] == 25.0).all() and (world.dropout == 0.1).all()
