@@ -2,9 +2,11 @@
 
 import argparse
 
-from fql_sim.config import PAPER_WORLD, WorldConfig
+from fql_sim.config import PAPER_WORLD, ROBOT_WORLD, WorldConfig
+from fql_sim.echoes import ECHO_SETTINGS, EchoModel
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.rooms import BLOBS, MAP_FAMILIES
+from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
 from fql_sonar.settings import option
 from fql_sonar.sonar_filter import FILTER_SETTINGS, FilterConfig
@@ -19,7 +21,26 @@ MOTION_OPTIONS = [(_OPTION_NAMES.get(f, '--' + f.replace('_', '-')), f, kind, te
                   for f, kind, _, _, text in MOTION_SIZES]
 
 
+WORLDS = ('grid', 'shapes')
+ECHO_OPTIONS = [('--echo-' + f.replace('_', '-'), 'echo_' + f, kind, text)
+                for f, kind, _, _, text in ECHO_SETTINGS]
+# The grid world's own: its sonar cone and edges (the shape world has fql_sim.echoes),
+# its disc and its cells' steps (the shape world has the CR-6's footprint and its gait).
+GRID_ONLY = ('cone_deg', 'cone_rays', 'specular_deg', 'edge_m', 'body_radius_m',
+             'forward_cells')
+
+
 def add_world_options(parser):
+    s = parser.add_argument_group('world')
+    s.add_argument('--world', choices=WORLDS, default='grid',
+                   help="grid: the paper's grid world of cells, a disc robot (every preset "
+                   "and motion); shapes: the CR-6 as built (its footprint, its sonars at "
+                   'their mounts) among walls, circles and polygons, the sonar per kind of '
+                   f'target (fql_sim.echoes), continuous motion, family maps at {SHAPE_CELL_M} '
+                   'm a cell (default %(default)s)')
+    for flag, field, kind, help_text in ECHO_OPTIONS:
+        s.add_argument(flag, dest=field, type=kind, default=None,
+                       help=f'shapes: {help_text} (default {getattr(EchoModel, field[5:])})')
     g = parser.add_argument_group('map')
     g.add_argument('--map', dest='map_path', help='a fixed map: .npy, text of 0/1 rows, or '
                    'a ROS map (map_server YAML with its PGM or PNG)')
@@ -88,6 +109,11 @@ def memory_config(args):
 
 
 def world_config(args, **overrides):
+    if args.world == 'shapes':
+        if args.motion != 'continuous':
+            raise ValueError(f'--world shapes walks the gait (motion continuous); this run '
+                             f'has motion {args.motion}')
+        overrides = {'cell_m': SHAPE_CELL_M, **overrides}
     sonar = preset(args.sonar_preset)
     sonar.update(motion(args.motion))
     sonar.update({field: getattr(args, field) for _, field, _, _ in SONAR_OPTIONS + MOTION_OPTIONS
@@ -105,6 +131,22 @@ def world_config(args, **overrides):
     )
 
 
+def echo_model(args):
+    """The shape world's EchoModel: its defaults, and the --echo options given."""
+    return EchoModel(**{field[5:]: getattr(args, field) for _, field, _, _ in ECHO_OPTIONS
+                        if getattr(args, field) is not None})
+
+
+def batch_maker(args):
+    """make(config, seeds, maps=None) -> the batched world of args.world."""
+    if args.world == 'grid':
+        from fql_sim.batched import BatchedGridWorld
+        return lambda config, seeds, maps=None: BatchedGridWorld(config, seeds, maps=maps)
+    robot, model = robot_as_built(), echo_model(args)
+    return lambda config, seeds, maps=None, **kw: shape_worlds(
+        config, seeds, robot, maps, echo_model=model, **kw)
+
+
 def filter_config(args):
     return FilterConfig(**{field: getattr(args, field) for _, field, _, _ in FILTER_OPTIONS})
 
@@ -119,6 +161,7 @@ def positive_int(text):
 # A table's recipe (fql_policy.recipe: the sim's and the learner's parameter names) as
 # these options' destinations.
 RECIPE_DESTS = {
+    'world': 'world', **{field: field for _, field, _, _ in ECHO_OPTIONS},
     'sonar_preset': 'sonar_preset', 'motion': 'motion', 'map_family': 'map_family',
     'clusters': 'clusters', 'cluster_radius': 'cluster_radius', 'density': 'density',
     **{field: field for _, field, _, _ in SONAR_OPTIONS + MOTION_OPTIONS},
@@ -148,7 +191,11 @@ def parse_world_args(parser, argv=None, check=True):
     leaves that to the caller, for a world that a table's recipe completes)."""
     args = parser.parse_args(argv)
     args.given = given_options(parser, argv)
-    args.flags = {a.dest: a.option_strings[-1] for a in parser._actions if a.option_strings}
+    args.flags = {a.dest: a.option_strings[0] for a in parser._actions if a.option_strings}
+    if args.world == 'shapes':  # the robot's sonar and gait, unless given
+        args.motion = args.motion if 'motion' in args.given else ROBOT_WORLD['motion']
+        args.sonar_preset = args.sonar_preset if 'sonar_preset' in args.given else \
+            ROBOT_WORLD['sonar_preset']
     if check:
         try:
             check_read(args)
@@ -171,6 +218,9 @@ READERS = (
      lambda a: not a.map_path, _map),
     (tuple(f for _, f, _, _ in MEMORY_OPTIONS), '--memory', lambda a: a.memory,
      lambda a: 'no --memory'),
+    (tuple(f for _, f, _, _ in ECHO_OPTIONS) + ('sonar_box',), '--world shapes',
+     lambda a: a.world == 'shapes', lambda a: f'--world {a.world}'),
+    (GRID_ONLY, '--world grid', lambda a: a.world == 'grid', lambda a: f'--world {a.world}'),
 )
 
 

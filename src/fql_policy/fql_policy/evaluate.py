@@ -28,6 +28,7 @@ from fql_policy.animate import animate, record
 from fql_policy.cli import (
     add_world_options,
     apply_recipe,
+    batch_maker,
     check_read,
     filter_config,
     memory_config,
@@ -44,6 +45,7 @@ from fql_policy.qtable import load_q_table
 from fql_policy.remembered import Remembered
 from fql_policy.runs import compiled_grid
 from fql_sim.batched import BatchedGridWorld
+from fql_sim.echoes import SONAR_BOX, box_corners
 from fql_sim.maps import make_map
 from fql_sonar.actions import FORWARD
 from fql_sonar.fuzzy import N_STATES
@@ -67,6 +69,10 @@ def parse_args(argv=None):
     p.add_argument('--commit-turns', action=argparse.BooleanOptionalAction, default=False,
                    help='no turn reverses the last one before a forward step, as the learner '
                    'runs a table with commit_turns:=true (the robot does)')
+    p.add_argument('--sonar-box', action='store_true',
+                   help='shapes: also run every corner of the sonar box (fql_sim.echoes.'
+                   f'SONAR_BOX, {2 ** len(SONAR_BOX)} corners) on the same maps and starts, '
+                   'and report the worst')
     p.add_argument('--json', action='store_true', help='print the figures as one JSON object')
     p.add_argument('--plot', type=Path, help='draw the first episode as a PNG (as Fig. 6)')
     p.add_argument('--animate', type=Path, help='the first episode as an animated GIF')
@@ -104,12 +110,17 @@ def use_recipe(args, recipe):
     check_read(args, f'the recipe of {args.table}')
 
 
-def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memory=None):
+def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memory=None,
+                 make=BatchedGridWorld, corner=None):
     """One episode per seed (its own map and start, or maps[k]). Returns per-episode
     arrays and the first episode's trajectory as a list of (cell, heading).
     sonar_filter (a FilterConfig) sits between the sonar and the policy, and after it
-    memory (a MemoryConfig: continuous motion), fed by the world's odometry."""
-    world = BatchedGridWorld(config, seeds, maps=maps)
+    memory (a MemoryConfig: continuous motion), fed by the world's odometry. make(config,
+    seeds, maps=maps) builds the batched world (cli.batch_maker); corner: the shape
+    world's sonar numbers throughout ({name: value} of its sonar box)."""
+    world = make(config, seeds, maps=maps)
+    if corner is not None:
+        world.at_corner(corner)
     obs = world.reset()
     n = world.n
     filt = SonarFilter(sonar_filter, (n, 3)) if sonar_filter and sonar_filter.hold_scans else None
@@ -192,11 +203,34 @@ def summarise(result):
     }
 
 
+def worst_corner(run, quiet):
+    """The corner of the sonar box where the policy survives least (then walks least),
+    with its figures; a line per corner on stderr unless quiet."""
+    corners = box_corners()
+    worst = None
+    for k, corner in enumerate(corners, 1):
+        figures = summarise(run(corner)[0])
+        key = (figures['survival_rate'], figures['forward_fraction'])
+        if not quiet:
+            print(f'evaluate: corner {k}/{len(corners)} {_named(corner)}: survival '
+                  f'{key[0]:.3f}, forward {key[1]:.3f}', file=sys.stderr, flush=True)
+        if worst is None or key < worst[0]:
+            worst = key, {'corner': corner, **figures}
+    return worst[1]
+
+
+def _named(corner):
+    return ' '.join(f'{k} {v:g}' for k, v in sorted(corner.items()))
+
+
 def main(argv=None):
     args = parse_args(argv)
     try:
         policy, name = make_policy(args)
         config = world_config(args, steps_per_episode=args.steps_per_episode)
+        if args.world == 'shapes' and (args.plot or args.animate):
+            raise ValueError('--plot and --animate draw the grid world\'s cells; the shape '
+                             'world has no drawing yet')
         if args.plot and config.continuous:
             raise ValueError('--plot draws grid motion only, whose poses are cells')
         sonar_filter = filter_config(args)
@@ -211,12 +245,19 @@ def main(argv=None):
     def run_policy():  # committed turns remember the last turn: a new one for each run
         return committed(policy) if args.commit_turns else policy
 
-    result, path = run_episodes(run_policy(), config, seeds, np.random.default_rng(args.seed),
-                                sonar_filter=sonar_filter, memory=memory)
-    figures = {'policy': name, 'steps_per_episode': args.steps_per_episode,
+    make = batch_maker(args)
+
+    def run(corner=None):
+        return run_episodes(run_policy(), config, seeds, np.random.default_rng(args.seed),
+                            sonar_filter=sonar_filter, memory=memory, make=make, corner=corner)
+
+    result, path = run()
+    figures = {'policy': name, 'world': args.world, 'steps_per_episode': args.steps_per_episode,
                'sonar': args.sonar_preset, 'motion': args.motion, 'map_family': args.map_family,
                'hold_scans': args.hold_scans, 'memory': args.memory,
                'commit_turns': args.commit_turns, **summarise(result)}
+    if args.sonar_box:
+        figures['worst_corner'] = worst_corner(run, args.json)
     if args.plot:
         world_map = make_map(config, np.random.default_rng(seeds[0]))  # episode 0's map
         plot_trajectory(args.plot, world_map, path, bool(result['collided'][0]), name)
@@ -228,9 +269,15 @@ def main(argv=None):
                 f'{name}, {args.sonar_preset} sonar, {args.motion} motion')
     if args.json:
         print(json.dumps(figures))
-    else:
-        for key, value in figures.items():
-            print(f'{key:28s} {value:.3f}' if isinstance(value, float) else f'{key:28s} {value}')
+        return
+    worst = figures.pop('worst_corner', None)
+    for key, value in figures.items():
+        print(f'{key:28s} {value:.3f}' if isinstance(value, float) else f'{key:28s} {value}')
+    if worst:
+        print(f'worst corner of the sonar box: {_named(worst.pop("corner"))}')
+        for key, value in worst.items():
+            print(f'  {key:26s} {value:.3f}' if isinstance(value, float) else
+                  f'  {key:26s} {value}')
 
 
 if __name__ == '__main__':

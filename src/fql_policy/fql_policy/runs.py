@@ -23,18 +23,18 @@ CURVE_METRICS = ('reward', 'steps', 'collision', 'forward')
 
 
 def learn(world_cfg, agent_cfg, seeds, episodes, progress, sonar_filter=None, memory=None,
-          commit_turns=False):
+          commit_turns=False, make=BatchedGridWorld):
     """Train one agent per seed, with a sonar filter (a FilterConfig), a sonar memory
     (a MemoryConfig) and committed turns in the loop if given. Returns {reward, steps,
     collision, forward} arrays of shape (seeds, episodes) and the final Q-tables
-    (seeds, 27, 3)."""
+    (seeds, 27, 3). make(config, seeds) builds the batched world (cli.batch_maker)."""
     if agent_cfg.fusion not in BATCHED_FUSIONS:
         raise ValueError(f'learn runs {BATCHED_FUSIONS}; {agent_cfg.fusion}: learn_probe_one')
-    world = BatchedGridWorld(world_cfg, seeds)
+    world = make(world_cfg, seeds)
     agent = BatchedAgent(agent_cfg, len(seeds), seed=seeds[0] + 7919)
     curves = Curves(len(seeds), episodes)
     plain = sonar_filter is None and memory is None and not commit_turns
-    if plain and compiled_grid(world_cfg):
+    if plain and make is BatchedGridWorld and compiled_grid(world_cfg):
         learn_compiled(world, agent, curves, progress)
     else:
         remembered = Remembered(world, seeds, memory) if memory else None

@@ -24,6 +24,7 @@ spread) are the ranges of the box that training draws from and evaluation judges
 corners; EchoModel's defaults are the nominal values.
 """
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -46,10 +47,30 @@ class EchoModel:
     cylinder_m: float = 2.3  # cylinders heard out to this
     max_range_m: float = 4.0  # the sensor's range (datasheet)
 
+    def __post_init__(self):
+        for field, _, low, high, _ in ECHO_SETTINGS:
+            value = getattr(self, field)
+            if not low <= value <= high:
+                raise ValueError(f'EchoModel: {field} must be in [{low}, {high}], got {value}')
+        if self.plane_max_deg < self.plane_deg:
+            raise ValueError(f'EchoModel: the plane limit levels at plane_max_deg '
+                             f'{self.plane_max_deg}, below where it starts ({self.plane_deg})')
+
     def plane_limit_deg(self, r):
         """The plane limit at range r m."""
         rise = self.plane_slope_deg_per_m * max(r - self.plane_near_m, 0.0)
         return min(self.plane_deg + rise, self.plane_max_deg)
+
+
+# (EchoModel field, type, lowest, highest, what it is): the tools' --echo options.
+ECHO_SETTINGS = [
+    ('plane_deg', float, 0.0, 90.0, 'a plane heard within this of its normal near the '
+     'sensor, degrees (the whole measured curve moves with it)'),
+    ('beam_deg', float, 0.0, 90.0, 'half-width of the beam for corners, edges and '
+     'cylinders, degrees'),
+    ('edge_m', float, 0.0, 10.0, 'convex edges heard out to this, m'),
+    ('cylinder_m', float, 0.0, 10.0, 'cylinders (legs) heard out to this, m'),
+]
 
 
 # The numbers no measurement pins down, each (low, nominal, high, why): training is to
@@ -69,6 +90,18 @@ SONAR_BOX = {
     'contact_loss': (0.0, 0.5, 1.0, 'at contact the echo lost never, half the time, or '
                      'always: the module rings'),
 }
+
+
+_FIELDS = {f.name for f in dataclasses.fields(EchoModel)}
+
+
+def shifted(model, value):
+    """The EchoModel with a draw's numbers: plane_deg moves the whole plane limit (its
+    level too), so 18 and 30 degrees shift the measured curve, not cut it."""
+    fields = {k: v for k, v in value.items() if k in _FIELDS}
+    if 'plane_deg' in fields:
+        fields['plane_max_deg'] = model.plane_max_deg + fields['plane_deg'] - model.plane_deg
+    return dataclasses.replace(model, **fields)
 
 
 def box_corners(box=SONAR_BOX):

@@ -11,6 +11,7 @@ randomisation, Tobin et al., IROS 2017), or runs at one corner of it (`at_corner
 """
 
 import dataclasses
+import functools
 import math
 
 import numba
@@ -18,17 +19,22 @@ import numpy as np
 
 from cr6_driver.kinematics import default_calibration, load_calibration
 from fql_sim.body import footprint
-from fql_sim.echoes import SONAR_BOX, EchoModel
+from fql_sim.echoes import SONAR_BOX, EchoModel, shifted
 from fql_sim.maps import make_map
 from fql_sim.motion import action_motion, cell_of, heading_index
 from fql_sim.rooms import regions
-from fql_sim.shape_kernels import ECHO_FIELDS, echo, echo_row, pack, scratch_for, touches
+from fql_sim.shape_kernels import echo, echo_row, pack, scratch_for, touches
 from fql_sim.shapes import shapes
 from fql_sim.sonar import FaultDraws, add_faults
 from fql_sim.trace import wall_segments
 from fql_sonar.reward import sonar_reward, step_reward
 
 START_TRIES = 1000
+# The maps' cells: the families were drawn for a 10 cm disc in 10 cm cells (doorways of
+# 60-90 cm, corridors of 50-100 cm). At 15 cm a cell, a 44 cm CR-6 walks doorways of
+# 90-135 cm and corridors of 75-150 cm, as buildings have them, and turns in them.
+SHAPE_CELL_M = 0.15
+MAP_POOL = 64  # new_map_on_reset: the maps that episodes draw from
 LEG_CELLS = 4  # a blocked region of at most this many cells is a leg: a circle
 
 
@@ -85,6 +91,7 @@ class BatchedShapeWorld:
         self.dropout = np.full(self.n, config.dropout)
         self.contact_loss = np.full(self.n, config.contact_loss)
         self.corner = None
+        self.new_maps = None
         self.xy, self.theta = np.zeros((self.n, 2)), np.zeros(self.n)
         self.steps = np.zeros(self.n, dtype=int)
 
@@ -114,8 +121,11 @@ class BatchedShapeWorld:
         return self.observe(np.arange(self.n))
 
     def restart(self, worlds):
-        """New episodes in these worlds from random clear starts, and new sonar draws."""
+        """New episodes in these worlds from random clear starts, and new sonar draws
+        (and new maps, where the world draws them: shape_worlds with new_map_on_reset)."""
         worlds = np.asarray(worlds, dtype=np.intp)
+        if self.new_maps is not None and len(worlds):
+            self.new_maps(worlds)
         if self.box is not None and self.corner is None and len(worlds):
             self._set_sonar(worlds, [self.draw(self.box_rngs[n]) for n in worlds])
         for n in worlds:
@@ -202,13 +212,18 @@ def scene_from_grid(grid, cell_m):
 def shape_worlds(config, seeds, robot, maps=None, **kwargs):
     """A BatchedShapeWorld on grid maps (each world its own of config's family, drawn
     from its seed, or maps[n]), turned into shapes (scene_from_grid)."""
-    if config.new_map_on_reset:
-        raise ValueError('the shape world keeps each world\'s map: no new_map_on_reset')
+    if config.new_map_on_reset and maps is not None:
+        raise ValueError('new_map_on_reset draws every map from the worlds\' seeds; give no '
+                         'maps')
     if maps is None:
         maps = [make_map(config, np.random.default_rng(s)) for s in seeds]
     if len(maps) != len(seeds):
         raise ValueError(f'need one map per world: {len(maps)} maps for {len(seeds)} worlds')
-    unique = {id(m): m for m in maps}
+    pool = []
+    if config.new_map_on_reset:  # the pool episodes draw their maps from, past the worlds'
+        rng = np.random.default_rng(np.random.SeedSequence(seeds[0]).spawn(2)[1])
+        pool = [make_map(config, rng) for _ in range(max(MAP_POOL - len(maps), 0))]
+    unique = {id(m): m for m in maps + pool}
     order = {key: k for k, key in enumerate(unique)}
     c = config.cell_m
     world = BatchedShapeWorld(
@@ -218,20 +233,16 @@ def shape_worlds(config, seeds, robot, maps=None, **kwargs):
     world.maps = maps
     world.h = max(m.grid.shape[0] for m in maps)
     world.w = max(m.grid.shape[1] for m in maps)
+    if config.new_map_on_reset:
+        world.new_maps = functools.partial(_another_map, world)
     return world
 
 
-def shifted(model, value):
-    """The EchoModel with a draw's numbers: plane_deg moves the whole plane limit (its
-    level too), so 18 and 30 degrees shift the measured curve, not cut it."""
-    fields = {k: v for k, v in value.items() if k in ECHO_FIELDS}
-    if 'plane_deg' in fields:
-        fields['plane_max_deg'] = model.plane_max_deg + fields['plane_deg'] - model.plane_deg
-    return dataclasses.replace(model, **fields)
-
-
-def nominal(box=SONAR_BOX):
-    return {name: nominal_value for name, (_, nominal_value, _, _) in box.items()}
+def _another_map(world, worlds):
+    """Each world's next map: one of the pool's, at random (new_map_on_reset). Tracing a
+    map costs 30 ms, a training run's whole step budget for several steps."""
+    for n in worlds:
+        world.map_index[n] = world.rngs[n].integers(len(world.scenes))
 
 
 @numba.njit(cache=True, nogil=True, parallel=True)

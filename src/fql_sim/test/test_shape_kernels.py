@@ -8,10 +8,10 @@ import pytest
 
 from fql_sim import body, echoes
 from fql_sim.config import make_world
-from fql_sim.echoes import SONAR_BOX, EchoModel
+from fql_sim.echoes import SONAR_BOX, EchoModel, shifted
 from fql_sim.maps import make_map
 from fql_sim.shape_kernels import echo, echo_row, nearest, pack, scratch_for, touches
-from fql_sim.shape_world import robot_as_built, scene_from_grid, shape_worlds, shifted
+from fql_sim.shape_world import robot_as_built, scene_from_grid, shape_worlds
 from fql_sim.shapes import cast, shapes
 
 
