@@ -3,6 +3,18 @@
 # Written by python -m fql_policy.params_files from the node's declarations.
 /**/sim:
   ros__parameters:
+    world: grid               # grid (the paper's cells, a disc robot) or shapes (the CR-6's
+                              # footprint and sonar mounts among traced walls and circles,
+                              # continuous motion)
+    sonar_box: false          # shapes: each episode draws the sonar numbers that no
+                              # measurement pins down from their box
+                              # (fql_sim.echoes.SONAR_BOX)
+    echo_plane_deg: 20.0      # shapes: a plane heard within this of its normal near the
+                              # sensor, degrees (the whole measured curve moves with it)
+    echo_beam_deg: 20.0       # shapes: half-width of the beam for corners, edges and
+                              # cylinders, degrees
+    echo_edge_m: 0.5          # shapes: convex edges heard out to this, m
+    echo_cylinder_m: 2.3      # shapes: cylinders (legs) heard out to this, m
     mode: lockstep            # lockstep (wait for each command) or realtime (step at
                               # rate_hz)
     rate_hz: 10.0             # realtime mode: steps per second
@@ -10,7 +22,6 @@
     seed: 0                   # seed of the map and of the starts
     frame_id: map             # frame of the map and the pose
     size: 40                  # cells per side of a random map
-    cell_m: 0.1               # cell size in metres
     clusters: 8               # obstacle blobs in a random map
     cluster_radius: 3.0       # blob radius in cells
     density: 0.7              # fill probability inside a blob
@@ -30,6 +41,8 @@
                               # parameters (cone_deg, dropout, ...) default to its values
     motion: grid              # motion: one of ['continuous', 'grid']; turn_deg and stride_m
                               # default to its sizes
+    # cell_m: m, the size of a map's cells; default 0.1, and 0.15 with world shapes (family
+    # maps for the 44 cm CR-6)
     # field_of_view: rad, Range.field_of_view; default: the cone_deg, or an HC-SR04's 15
     # degrees where the model casts one ray
     # The sonar preset's effects (fql_sim.sonar), each a parameter that overrides the

@@ -55,3 +55,35 @@ def test_a_bad_model_parameter_is_refused_by_name(launch, param, message):
     sim = launch('fql_sim', 'sim', *SIM, '-p', param)
     assert sim.wait(20) != 0
     assert message in sim.output()
+
+
+def test_the_shape_world_by_parameter_hears_with_its_echo_model(launch, probe):
+    from nav_msgs.msg import OccupancyGrid
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+
+    # Every kind of target silenced: the room's walls, corners and edges send nothing back.
+    launch('fql_sim', 'sim', *SIM, '-p', 'world:=shapes', '-p', 'motion:=continuous',
+           '-p', 'sonar_preset:=hc_sr04', '-p', 'map_family:=rooms', '-p', 'dropout:=0.0',
+           '-p', 'crosstalk:=0.0', '-p', 'echo_plane_deg:=0.0', '-p', 'echo_beam_deg:=0.0',
+           '-p', 'echo_edge_m:=0.0', '-p', 'lockstep_timeout:=5.0')
+    latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+    maps = probe.collect(OccupancyGrid, 'map', latched)
+    scans = [probe.collect(Range, f'sonar/{side}', SONAR_QOS) for side in ('left', 'front',
+                                                                          'right')]
+    pub = probe.node.create_publisher(Twist, 'cmd_vel', CMD_VEL_QOS)
+    wait_for(lambda: pub.get_subscription_count() == 1 and maps, what='the shape sim')
+    for k in range(30):
+        count = len(scans[1])
+        pub.publish(action_to_twist(Action.TURN_LEFT, 0.1, 0.8))
+        wait_for(lambda c=count: len(scans[1]) > c, what=f'the scan after command {k}')
+    assert maps[0].info.resolution == pytest.approx(0.15)  # drawn for the 44 cm CR-6
+    assert scans[1][-1].field_of_view == 0.0  # 2 x echo_beam_deg
+    # A plane is heard only within 0 degrees of its normal, a corner within none of the
+    # beam: a full turn and a half hears nothing at all.
+    assert all(math.isinf(m.range) for side in scans for m in side[1:])
+
+
+def test_the_shape_world_refuses_the_grid_motion_by_name(launch):
+    sim = launch('fql_sim', 'sim', *SIM, '-p', 'world:=shapes')
+    assert sim.wait(20) != 0
+    assert "parameter motion must be continuous with world shapes" in sim.output()

@@ -203,17 +203,16 @@ def summarise(result):
     }
 
 
-def worst_corner(run, quiet):
+def worst_corner(run):
     """The corner of the sonar box where the policy survives least (then walks least),
-    with its figures; a line per corner on stderr unless quiet."""
+    with its figures; a line per corner on stderr, as it ends."""
     corners = box_corners()
     worst = None
     for k, corner in enumerate(corners, 1):
         figures = summarise(run(corner)[0])
         key = (figures['survival_rate'], figures['forward_fraction'])
-        if not quiet:
-            print(f'evaluate: corner {k}/{len(corners)} {_named(corner)}: survival '
-                  f'{key[0]:.3f}, forward {key[1]:.3f}', file=sys.stderr, flush=True)
+        print(f'evaluate: corner {k}/{len(corners)} {_named(corner)}: survival '
+              f'{key[0]:.3f}, forward {key[1]:.3f}', file=sys.stderr, flush=True)
         if worst is None or key < worst[0]:
             worst = key, {'corner': corner, **figures}
     return worst[1]
@@ -257,7 +256,7 @@ def main(argv=None):
                'hold_scans': args.hold_scans, 'memory': args.memory,
                'commit_turns': args.commit_turns, **summarise(result)}
     if args.sonar_box:
-        figures['worst_corner'] = worst_corner(run, args.json)
+        figures['worst_corner'] = worst_corner(run)
     if args.plot:
         world_map = make_map(config, np.random.default_rng(seeds[0]))  # episode 0's map
         plot_trajectory(args.plot, world_map, path, bool(result['collided'][0]), name)

@@ -14,6 +14,7 @@ import yaml
 from fql_policy.learner_node import PARAMS as LEARNER
 from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTION_SIZES, MOTIONS
+from fql_sim.shape_world import SHAPE_CELL_M
 from fql_sim.sim_node import PARAMS as SIM
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS
 
@@ -65,6 +66,8 @@ def sim_file():
             '/**/sim:', '  ros__parameters:']
     body = [line for p in SIM for line in entry(p.name, p.default, p.description)]
     return head + body + comment(
+        f'cell_m: m, the size of a map\'s cells; default {WorldConfig.cell_m}, and '
+        f'{SHAPE_CELL_M} with world shapes (family maps for the 44 cm CR-6)') + comment(
         'field_of_view: rad, Range.field_of_view; default: the cone_deg, or an HC-SR04\'s '
         '15 degrees where the model casts one ray') + table(
         'The sonar preset\'s effects (fql_sim.sonar), each a parameter that overrides the '

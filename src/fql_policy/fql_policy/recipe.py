@@ -12,14 +12,21 @@ from pathlib import Path
 
 from fql_policy.agent import AGENT_SETTINGS, AgentConfig
 from fql_sim.config import WorldConfig, make_world
+from fql_sim.echoes import ECHO_SETTINGS, SONAR_BOX, EchoModel, shifted
 from fql_sim.motion import MOTION_SIZES
 from fql_sim.sonar import SONAR_EFFECTS
 from fql_sonar.reward import REWARD_SETTINGS, RewardConfig
 from fql_sonar.sonar_filter import FILTER_SETTINGS, ROBOT_FILTER, FilterConfig
 from fql_sonar.sonar_memory import MEMORY_SETTINGS, MemoryConfig
 
+# The shape world's (the sim's parameters world, echo_*, sonar_box), and the sonar box a
+# table drew from, box_<number>: [low, high] (a ROS parameter file holds lists, not
+# mappings).
+ECHO_KEYS = tuple(f for f, *_ in ECHO_SETTINGS)
+SHAPE_KEYS = ('world', *(f'echo_{f}' for f in ECHO_KEYS), 'sonar_box')
+BOX_KEYS = tuple(f'box_{name}' for name in sorted(SONAR_BOX))
 # The sim's parameters that make the world a table learns in.
-WORLD_KEYS = ('sonar_preset', *(f for f, *_ in SONAR_EFFECTS), 'motion',
+WORLD_KEYS = (*SHAPE_KEYS, 'sonar_preset', *(f for f, *_ in SONAR_EFFECTS), 'motion',
               *(f for f, *_ in MOTION_SIZES), 'map_family', 'clusters', 'cluster_radius',
               'density', 'new_map_on_reset', 'odom_stride_sd', 'odom_turn_sd_deg', 'odom_slip_m')
 # The learner's parameters that shape its input, and those of its learning.
@@ -31,7 +38,8 @@ LEARNING_KEYS = ('fusion', 'alpha0', 'epsilon0', 'gamma', 'clock', 'active_thres
 # What a table must find again where it runs. The memory, committed turns and the contact
 # rule are added on the robot to a table trained without them (docs/results.md, "Rooms").
 # A fusion other than the table's reads its q values as another rule base would.
-COMPARED = ('sonar_preset', 'motion', 'sonar_hold_scans', 'sonar_hold_below_m', 'fusion')
+COMPARED = ('world', 'sonar_preset', 'motion', 'sonar_hold_scans', 'sonar_hold_below_m',
+            'fusion')
 VERSION = importlib.metadata.version('fql_policy')
 # The sim's other parameters that are world settings: a recipe may name them too.
 MAP_KEYS = ('size', 'cell_m', 'map_path', 'sonar_angles_deg')
@@ -48,7 +56,10 @@ def _kinds():
            'sonar_memory': bool, 'commit_turns': bool, 'fusion': str, 'clock': str,
            'fuzzy_reward': bool, 'collision_distance': float, 'steps_per_episode': int,
            'seed': int}
-    return {**world, **{k: own[k] for k in INPUT_KEYS + LEARNING_KEYS}, 'version': str}
+    shapes = {'world': str, **{f'echo_{f}': float for f in ECHO_KEYS}, 'sonar_box': bool,
+              **{k: list for k in BOX_KEYS}}
+    return {**world, **shapes, **{k: own[k] for k in INPUT_KEYS + LEARNING_KEYS},
+            'version': str}
 
 
 KINDS = _kinds()
@@ -75,10 +86,29 @@ def check_recipe(recipe):
         for kind, prefix in ((FilterConfig, 'sonar_'), (MemoryConfig, 'memory_')):
             kind(**_own(recipe, kind, prefix))
         AgentConfig(**_own(recipe, AgentConfig))
+        _check_shapes(recipe)
         RewardConfig(**_own(recipe, RewardConfig), **(
             {'fuzzy': recipe['fuzzy_reward']} if 'fuzzy_reward' in recipe else {}))
     except (KeyError, ValueError, TypeError) as err:
         raise ValueError(f'recipe: {err.args[0] if err.args else err}') from None
+
+
+def _check_shapes(recipe):
+    if recipe.get('world', 'grid') not in ('grid', 'shapes'):
+        raise ValueError(f'world must be grid or shapes, got {recipe["world"]!r}')
+    shifted(EchoModel(), {k[5:]: v for k, v in recipe.items() if k.startswith('echo_')})
+    for key in BOX_KEYS:
+        ends = recipe.get(key, [0.0, 0.0])
+        if not (len(ends) == 2 and all(type(v) in (float, int) for v in ends)
+                and ends[0] <= ends[1]):
+            raise ValueError(f'{key} must be [low, high], got {ends!r}')
+
+
+def box_recipe(world):
+    """The box_* keys of a world (the sim's parameters) that drew from the sonar box."""
+    if not world.get('sonar_box'):
+        return {}
+    return {f'box_{k}': [float(low), float(high)] for k, (low, _, high, _) in SONAR_BOX.items()}
 
 
 def _own(recipe, kind, prefix=''):
@@ -91,7 +121,8 @@ def learner_recipe(settings, world=None):
     """The recipe of a learner's table: its settings (an object with the learner's
     parameters as attributes) and the world it learned in (the sim's parameters)."""
     own = {k: getattr(settings, k) for k in INPUT_KEYS + LEARNING_KEYS}
-    return {**(world or {}), **own, 'version': VERSION}
+    world = world or {}
+    return {**world, **box_recipe(world), **own, 'version': VERSION}
 
 
 def world_recipe(config, sonar_preset, motion):

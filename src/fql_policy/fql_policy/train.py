@@ -16,6 +16,7 @@ import numpy as np
 from fql_policy.agent import AGENT_SETTINGS, FUSIONS, Agent, AgentConfig, Fusion, probe
 from fql_policy.cli import (
     add_world_options,
+    echo_model,
     filter_config,
     input_recipe,
     parse_world_args,
@@ -24,8 +25,10 @@ from fql_policy.cli import (
 )
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.qtable import save_q_table
-from fql_policy.recipe import VERSION, world_recipe
+from fql_policy.recipe import ECHO_KEYS, VERSION, box_recipe, world_recipe
 from fql_sim.config import WorldConfig
+from fql_sim.echoes import SONAR_BOX
+from fql_sim.shape_world import ShapeWorld, robot_as_built
 from fql_sim.world import GridWorld
 from fql_sonar import Action
 from fql_sonar.reward import REWARD_SETTINGS, NewGround, RewardConfig
@@ -56,6 +59,10 @@ def parse_args(argv=None):
     p.add_argument('--save-every', type=positive_int, default=50,
                    help='episodes between saves of --out (default %(default)s)')
     p.add_argument('--quiet', action='store_true', help='no progress lines')
+    p.add_argument('--sonar-box', action='store_true',
+                   help='shapes: each episode draws the sonar numbers that no measurement '
+                   'pins down from their box (fql_sim.echoes.SONAR_BOX), and the recipe '
+                   'records the box')
     add_world_options(p)
     return parse_world_args(p, argv)
 
@@ -91,8 +98,13 @@ def main(argv=None):
 def train_recipe(agent_cfg, world_cfg, args):
     """The table's recipe, under the learner's and the sim's parameter names."""
     reward = world_cfg.reward
-    return {**world_recipe(world_cfg, args.sonar_preset, args.motion),
-            **input_recipe(args), 'fusion': agent_cfg.fusion,
+    shapes = {'world': args.world}
+    if args.world == 'shapes':
+        model = echo_model(args)
+        shapes.update({f'echo_{f}': getattr(model, f) for f in ECHO_KEYS},
+                      sonar_box=args.sonar_box)
+    return {**world_recipe(world_cfg, args.sonar_preset, args.motion), **shapes,
+            **box_recipe(shapes), **input_recipe(args), 'fusion': agent_cfg.fusion,
             'clock': agent_cfg.clock, **{f: getattr(agent_cfg, f) for f, *_ in AGENT_SETTINGS},
             'fuzzy_reward': reward.fuzzy, **{f: getattr(reward, f) for f, *_ in REWARD_SETTINGS},
             'steps_per_episode': world_cfg.steps_per_episode,
@@ -100,7 +112,9 @@ def train_recipe(agent_cfg, world_cfg, args):
 
 
 def train(agent_cfg, world_cfg, args, sonar_filter=None):
-    world = GridWorld(world_cfg, seed=args.seed)
+    world = ShapeWorld(world_cfg, robot_as_built(), seed=args.seed, echo_model=echo_model(args),
+                       box=SONAR_BOX if args.sonar_box else None) \
+        if args.world == 'shapes' else GridWorld(world_cfg, seed=args.seed)
     filt = SonarFilter(sonar_filter) if sonar_filter and sonar_filter.hold_scans else None
     agent = Agent(agent_cfg, seed=args.seed + 1)
     fuzzify = Fuzzifier(world_cfg.min_range_m, world_cfg.max_range_m, agent_cfg.active_threshold)

@@ -134,7 +134,8 @@ def test_every_setting_of_the_world_and_the_input_a_recipe_holds_has_an_evaluate
     from fql_policy.recipe import INPUT_KEYS, WORLD_KEYS
 
     args = vars(parse_args(['--baseline', 'fuzzy']))
-    evaluated = set(WORLD_KEYS + INPUT_KEYS) - {'new_map_on_reset'}  # evaluation: one map each
+    # Evaluation runs one map an episode, at the nominal sonar (--sonar-box: and its corners).
+    evaluated = set(WORLD_KEYS + INPUT_KEYS) - {'new_map_on_reset', 'sonar_box'}
     assert evaluated <= set(RECIPE_DESTS)
     assert all(RECIPE_DESTS[k] in args for k in evaluated)
 

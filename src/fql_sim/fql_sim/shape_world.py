@@ -27,6 +27,7 @@ from fql_sim.shape_kernels import echo, echo_row, pack, scratch_for, touches
 from fql_sim.shapes import shapes
 from fql_sim.sonar import FaultDraws, add_faults
 from fql_sim.trace import wall_segments
+from fql_sonar.actions import FORWARD_ID, LEFT_ID, RIGHT_ID
 from fql_sonar.reward import sonar_reward, step_reward
 
 START_TRIES = 1000
@@ -92,6 +93,7 @@ class BatchedShapeWorld:
         self.contact_loss = np.full(self.n, config.contact_loss)
         self.corner = None
         self.new_maps = None
+        self._forward, self._turn = action_motion(config, [FORWARD_ID, LEFT_ID, RIGHT_ID])
         self.xy, self.theta = np.zeros((self.n, 2)), np.zeros(self.n)
         self.steps = np.zeros(self.n, dtype=int)
 
@@ -165,10 +167,10 @@ class BatchedShapeWorld:
         """As BatchedGridWorld.step in continuous motion (restart=False: ended episodes
         are left as they ended). A contact is any part of the footprint touching a shape,
         after a stride or a turn (a leg swings in)."""
-        actions = np.asarray(actions)
-        if not np.isin(actions, (0, 1, 2)).all():
+        actions = np.asarray(actions, dtype=np.intp)
+        if actions.min() < 0 or actions.max() > 2:
             raise ValueError(f'actions must be 0, 1 or 2 (forward, left, right): {actions}')
-        forward, turn = action_motion(self.config, actions)
+        forward, turn = self._forward[actions], self._turn[actions]
         collided = np.zeros(self.n, dtype=bool)
         move(self.packed, self.map_index, self.xy, self.theta, forward, turn, self._body,
              collided)
@@ -231,6 +233,7 @@ def shape_worlds(config, seeds, robot, maps=None, **kwargs):
         [(np.asarray(m.start_cells)[:, ::-1] + 0.5) * c for m in unique.values()],
         [order[id(m)] for m in maps], **kwargs)
     world.maps = maps
+    world.grids = [m.grid for m in unique.values()]
     world.h = max(m.grid.shape[0] for m in maps)
     world.w = max(m.grid.shape[1] for m in maps)
     if config.new_map_on_reset:
@@ -245,8 +248,7 @@ def _another_map(world, worlds):
         world.map_index[n] = world.rngs[n].integers(len(world.scenes))
 
 
-@numba.njit(cache=True, nogil=True, parallel=True)
-def sense(pk, map_index, xy, theta, mounts, params, worlds, out):
+def _sense(pk, map_index, xy, theta, mounts, params, worlds, out):
     """The three sonars' ranges (len(worlds), 3) of these worlds, no faults."""
     for row in numba.prange(worlds.shape[0]):
         n = worlds[row]
@@ -258,8 +260,7 @@ def sense(pk, map_index, xy, theta, mounts, params, worlds, out):
                                h + math.radians(mounts[k, 2]), params[n])
 
 
-@numba.njit(cache=True, nogil=True, parallel=True)
-def move(pk, map_index, xy, theta, forward, turn, body, collided):
+def _move(pk, map_index, xy, theta, forward, turn, body, collided):
     """Turn, then stride, each world in place; a pose that would touch is not taken."""
     shape, legs, leg_radius, reach, _ = body
     for n in numba.prange(xy.shape[0]):
@@ -273,21 +274,32 @@ def move(pk, map_index, xy, theta, forward, turn, body, collided):
 
 
 class ShapeWorld:
-    """One shape world with the Gymnasium API, as GridWorld's: `reset(*, seed=None) ->
-    (obs, info)`, `step(action) -> (obs, reward, terminated, truncated, info)`; obs the
-    (left, front, right) ranges in metres, +inf for no echo; `pose` (x, y, heading)."""
+    """One shape world with GridWorld's API: `reset(*, seed=None, options=None) -> (obs,
+    info)`, `step(action) -> (obs, reward, terminated, truncated, info)`; obs the (left,
+    front, right) ranges in metres, +inf for no echo; `pose()` (x, y, heading). A new map
+    each episode is config.new_map_on_reset's (options are not read)."""
 
-    def __init__(self, config, robot, scene, starts, seed=None, **kwargs):
-        self.batch = BatchedShapeWorld(config, [seed], robot, [scene], [starts], **kwargs)
+    def __init__(self, config, robot, scene=None, starts=None, seed=None, **kwargs):
+        """On the scene, from the starts; with no scene, on config's maps (shape_worlds)."""
+        self.batch = shape_worlds(config, [seed], robot, **kwargs) if scene is None else \
+            BatchedShapeWorld(config, [seed], robot, [scene], [starts], **kwargs)
         self.config = config
 
-    @property
     def pose(self):
+        """(x, y, heading) in metres and radians, as GridWorld.pose."""
         return np.array([*self.batch.xy[0], self.batch.theta[0]])
 
-    @pose.setter
-    def pose(self, value):
-        self.batch.xy[0], self.batch.theta[0] = value[:2], value[2]
+    def place(self, pose):
+        self.batch.xy[0], self.batch.theta[0] = pose[:2], pose[2]
+
+    @property
+    def cell(self):
+        return tuple(int(v) for v in self.batch.cells[0])
+
+    @property
+    def grid(self):
+        """The 0/1 cells the current map was traced from (the sim's map topic)."""
+        return self.batch.grids[self.batch.map_index[0]]
 
     @property
     def steps(self):
@@ -297,7 +309,7 @@ class ShapeWorld:
         if seed is not None:
             self.batch.reseed(0, seed)
         self.batch.restart([0])
-        return self.observe(), {'collision': False}
+        return self.observe(), {'collision': False, 'cell': self.cell}
 
     def observe(self):
         return self.batch.observe(np.zeros(1, dtype=np.intp))[0]
@@ -307,4 +319,21 @@ class ShapeWorld:
         obs, reward, terminated, truncated, info = self.batch.step(np.array([action]),
                                                                     restart=False)
         return obs[0], float(reward[0]), bool(terminated[0]), bool(truncated[0]), {
-            'collision': bool(info['collision'][0])}
+            'collision': bool(info['collision'][0]), 'cell': self.cell}
+
+
+# Each kernel twice: threads pay for a batch, and cost a lone world (the sim node's) a
+# millisecond a call to wake, more with the learner busy beside it.
+PARALLEL_FROM = 64  # worlds
+_SERIAL = {f: numba.njit(cache=True, nogil=True)(f) for f in (_sense, _move)}
+_PARALLEL = {f: numba.njit(cache=True, nogil=True, parallel=True)(f) for f in (_sense, _move)}
+
+
+def sense(pk, map_index, xy, theta, mounts, params, worlds, out):
+    kernels = _PARALLEL if len(worlds) >= PARALLEL_FROM else _SERIAL
+    kernels[_sense](pk, map_index, xy, theta, mounts, params, worlds, out)
+
+
+def move(pk, map_index, xy, theta, forward, turn, body, collided):
+    kernels = _PARALLEL if len(xy) >= PARALLEL_FROM else _SERIAL
+    kernels[_move](pk, map_index, xy, theta, forward, turn, body, collided)

@@ -1,4 +1,5 @@
-"""The `sim` node: the grid world on the driver's topics.
+"""The `sim` node: the grid world, or the shape world (world:=shapes: the CR-6 as built,
+fql_sim.shape_world), on the driver's topics.
 
 lockstep (training): publish a scan, wait for cmd_vel, step, publish the next
 scan; a scan with no answer within `lockstep_timeout` is published again, so a
@@ -20,11 +21,13 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from fql_sim.config import PAPER_WORLD, WorldConfig
+from fql_sim.echoes import ECHO_SETTINGS, SONAR_BOX, EchoModel, shifted
 from fql_sim.maps import MAX_SIDE
 from fql_sim.markers import sim_markers
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.odometry import Odometry
 from fql_sim.rooms import MAP_FAMILIES
+from fql_sim.shape_world import SHAPE_CELL_M, ShapeWorld, robot_as_built
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
 from fql_sim.world import GridWorld
 from fql_sonar.ros import messages
@@ -36,6 +39,12 @@ WORLD = WorldConfig()
 MARKER_HZ = 10.0
 PATH_POSES = 300  # the recent path in the markers
 PARAMS = [
+    Param('world', 'grid', "grid (the paper's cells, a disc robot) or shapes (the CR-6's "
+          'footprint and sonar mounts among traced walls and circles, continuous motion)'),
+    Param('sonar_box', False, 'shapes: each episode draws the sonar numbers that no '
+          'measurement pins down from their box (fql_sim.echoes.SONAR_BOX)'),
+    *[Param(f'echo_{f}', float(getattr(EchoModel, f)), f'shapes: {text}', low, high)
+      for f, _, low, high, text in ECHO_SETTINGS],
     Param('mode', 'lockstep', 'lockstep (wait for each command) or realtime (step at rate_hz)'),
     Param('rate_hz', 10.0, 'realtime mode: steps per second', 0.1, 1000.0),
     Param('lockstep_timeout', 0.2, 'lockstep: seconds before an unanswered scan is resent',
@@ -43,7 +52,6 @@ PARAMS = [
     Param('seed', 0, 'seed of the map and of the starts', 0, 2**31 - 1),
     Param('frame_id', 'map', 'frame of the map and the pose'),
     Param('size', WORLD.size, 'cells per side of a random map', 3, MAX_SIDE),
-    Param('cell_m', WORLD.cell_m, 'cell size in metres', 0.001, 10.0),
     Param('clusters', WORLD.clusters, 'obstacle blobs in a random map', 0, 1000),
     Param('cluster_radius', WORLD.cluster_radius, 'blob radius in cells', 0.0, 100.0),
     Param('density', WORLD.density, 'fill probability inside a blob', 0.0, 1.0),
@@ -98,8 +106,19 @@ class SimNode(Node):
             raise ValueError(f'parameter {err.args[0]}') from None
         values.update(declare(self, preset_params(sonar, SONAR_EFFECTS)))
         values.update(declare(self, preset_params(moves, MOTION_SIZES)))
+        shapes = values['world'] == 'shapes'
+        values.update(declare(self, [Param('cell_m', SHAPE_CELL_M if shapes else WORLD.cell_m,
+                                           f'cell size in metres (default {WORLD.cell_m}, '
+                                           f'{SHAPE_CELL_M} with world shapes)', 0.001, 10.0)]))
+        if values['world'] not in ('grid', 'shapes'):
+            raise ValueError(f"parameter world must be grid or shapes, got {values['world']!r}")
+        if shapes and values['motion'] != 'continuous':
+            raise ValueError(f"parameter motion must be continuous with world shapes (the "
+                             f"CR-6's gait), got {values['motion']!r}")
         # What the Range says of its beam: the modelled cone, or the sensor's for one ray.
         cone = math.radians(values['cone_deg']) or messages.FIELD_OF_VIEW
+        if values['world'] == 'shapes':
+            cone = math.radians(2 * values['echo_beam_deg'])
         values.update(declare(self, [Param('field_of_view', cone, 'Range.field_of_view in '
                                            'radians (default: the cone_deg)', 0.0, 3.14)]))
         world_values = {k: v for k, v in values.items() if k in WORLD_FIELDS}
@@ -111,7 +130,13 @@ class SimNode(Node):
                                        for f in dataclasses.fields(SimSettings)})
         if self.settings.mode not in ('lockstep', 'realtime'):
             raise ValueError(f"parameter mode must be lockstep or realtime, got {values['mode']!r}")
-        self.world = GridWorld(self.config, seed=self.settings.seed)
+        if shapes:
+            model = shifted(EchoModel(), {f: values[f'echo_{f}'] for f, *_ in ECHO_SETTINGS})
+            self.world = ShapeWorld(self.config, robot_as_built(), seed=self.settings.seed,
+                                    echo_model=model,
+                                    box=SONAR_BOX if values['sonar_box'] else None)
+        else:
+            self.world = GridWorld(self.config, seed=self.settings.seed)
         self.odometry = Odometry(self.config, [self.settings.seed])
         self.odom_pub = self.create_publisher(OdometryMsg, ODOM_TOPIC, ODOM_QOS)
 

@@ -38,14 +38,14 @@ def test_the_front_sonar_reads_from_its_mount_and_the_feet_touch_first(cal, robo
     wall = shapes(segments=[(1.0, -2.0, 1.0, 2.0)])
     world = ShapeWorld(EXACT, robot, wall, [(0.5, 0.0)], seed=1)
     world.reset()
-    world.pose = np.array([0.5, 0.0, 0.0])
+    world.place([0.5, 0.0, 0.0])
     front_mount = cal.sonar_mounts[1][0]
     assert world.observe()[1] == pytest.approx(1.0 - 0.5 - front_mount)
     collided = False
     while not collided:
         _, reward, collided, _, _ = world.step(FORWARD)
     # Stopped by the front feet (0.165 m ahead, 1 cm thick), not by a point at the centre.
-    assert 1.0 - 0.175 - 0.04 <= world.pose[0] <= 1.0 - 0.175
+    assert 1.0 - 0.175 - 0.04 <= world.pose()[0] <= 1.0 - 0.175
     assert reward == EXACT.reward.collision_penalty
 
 
@@ -57,7 +57,7 @@ def test_a_turn_that_swings_a_leg_into_a_pillar_collides(robot):
     pillar = shapes(circles=[(*at, 0.015)], segments=[(5.0, -1.0, 5.0, 1.0)])
     world = ShapeWorld(EXACT, robot, pillar, [(0.0, 0.0)], seed=2)
     world.reset()
-    world.pose = np.array([0.0, 0.0, 0.0])
+    world.place([0.0, 0.0, 0.0])
     hit = [world.step(TURN_LEFT)[2] for _ in range(2)]
     assert hit == [False, True] or hit == [True, True]
 

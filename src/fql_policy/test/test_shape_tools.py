@@ -1,0 +1,88 @@
+"""The tools in the shape world: --world shapes, its options under the one option rule,
+the sonar box in training and in `evaluate --sonar-box`, and a recipe that records it."""
+
+import json
+
+import numpy as np
+import pytest
+
+from fql_policy import evaluate
+from fql_policy.qtable import load_q_table
+from fql_policy.recipe import BOX_KEYS, check_recipe
+from fql_policy.train import main as train
+from fql_sim import echoes
+
+
+def run_evaluate(capsys, *argv):
+    evaluate.main(['--json', '--episodes', '4', '--steps-per-episode', '30', *argv])
+    out = capsys.readouterr()
+    return json.loads(out.out), out.err
+
+
+@pytest.mark.parametrize('argv, says', [
+    (['--echo-plane-deg', '25'], '--echo-plane-deg is read only with --world shapes'),
+    (['--world', 'shapes', '--cone-deg', '20'], '--cone-deg is read only with --world grid'),
+    (['--sonar-box'], '--sonar-box is read only with --world shapes'),
+    (['--world', 'shapes', '--motion', 'grid'], 'walks the gait'),
+])
+def test_an_option_the_world_does_not_read_is_refused_naming_both(capsys, argv, says):
+    with pytest.raises(SystemExit) as stop:
+        run_evaluate(capsys, '--baseline', 'fuzzy', *argv)
+    assert stop.value.code == 2 and says in capsys.readouterr().err
+
+
+def test_the_shape_world_runs_the_robots_sonar_and_gait_and_reads_its_echo_options(capsys):
+    figures, _ = run_evaluate(capsys, '--baseline', 'fuzzy', '--world', 'shapes',
+                              '--map-family', 'rooms')
+    assert (figures['world'], figures['sonar'], figures['motion']) == (
+        'shapes', 'hc_sr04', 'continuous')
+    deaf, _ = run_evaluate(capsys, '--baseline', 'fuzzy', '--world', 'shapes', '--map-family',
+                           'rooms', '--echo-plane-deg', '0', '--echo-beam-deg', '0',
+                           '--echo-edge-m', '0', '--echo-cylinder-m', '0')
+    assert deaf != figures  # walls, corners, edges and legs all silent: another walk
+
+
+def test_sonar_box_names_the_corner_it_found_worst(capsys, monkeypatch):
+    box = {k: echoes.SONAR_BOX[k] for k in ('beam_deg', 'edge_m')}
+    monkeypatch.setattr(evaluate, 'box_corners', lambda: echoes.box_corners(box))
+    figures, err = run_evaluate(capsys, '--baseline', 'fuzzy', '--world', 'shapes',
+                                '--map-family', 'pillars', '--sonar-box')
+    lines = [line for line in err.splitlines() if line.startswith('evaluate: corner')]
+    assert len(lines) == 4
+    survival = [float(line.split('survival ')[1].split(',')[0]) for line in lines]
+    worst = figures['worst_corner']
+    assert worst['survival_rate'] == pytest.approx(min(survival), abs=1e-3)
+    named = f"beam_deg {worst['corner']['beam_deg']:g} edge_m {worst['corner']['edge_m']:g}"
+    assert any(named in line and f'survival {min(survival):.3f}' in line for line in lines)
+
+
+def test_a_table_trained_across_the_box_records_it_and_the_recipe_round_trips(tmp_path,
+                                                                               capsys):
+    out = tmp_path / 'q.yaml'
+    train(['--world', 'shapes', '--sonar-box', '--map-family', 'rooms', '--episodes', '3',
+           '--steps-per-episode', '20', '--out', str(out), '--quiet'])
+    recipe = load_q_table(out)[1]['recipe']
+    assert recipe['world'] == 'shapes' and recipe['sonar_box'] is True
+    assert {k: tuple(recipe[k]) for k in BOX_KEYS} == {
+        f'box_{k}': (low, high) for k, (low, _, high, _) in echoes.SONAR_BOX.items()}
+    check_recipe(recipe)
+    figures, err = run_evaluate(capsys, '--table', str(out))
+    assert figures['world'] == 'shapes' and 'world shapes' in err  # taken from the recipe
+    for bad in ([30.0, 18.0], [1.0], ['a', 'b']):
+        with pytest.raises(ValueError, match='box_plane_deg must be'):
+            check_recipe({**recipe, 'box_plane_deg': bad})
+
+
+def test_training_draws_each_episode_within_the_box():
+    from fql_sim.config import make_world
+    from fql_sim.shape_world import ShapeWorld, robot_as_built
+
+    config = make_world('hc_sr04', 'continuous', map_family='rooms', steps_per_episode=2)
+    world = ShapeWorld(config, robot_as_built(), seed=4, box=echoes.SONAR_BOX)
+    drawn = []
+    for _ in range(20):
+        world.reset()
+        drawn.append((world.batch.params[0, 0], world.batch.dropout[0]))
+    plane, loss = np.array(drawn).T
+    assert 18.0 <= plane.min() < plane.max() <= 30.0 and len(set(plane)) == 20
+    assert 0.0 <= loss.min() < loss.max() <= 0.1
