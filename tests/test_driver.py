@@ -203,6 +203,22 @@ def test_contacts_the_learner_detects_are_the_contacts_the_body_made(launch, tmp
              what=f'detected contacts (now {detected()}) equal to real ones ({real()})')
 
 
+def test_the_emulator_walks_the_cr6_as_built_into_a_wall(launch, tmp_path):
+    forward = tmp_path / 'forward.yaml'
+    save_q_table(forward, np.tile([1.0, 0.0, 0.0], (27, 1)), fusion='fql', episodes=0, steps=0)
+    emu, link = emulator(launch, tmp_path, '--rate', 20, '--world', 'shapes', '--map-family',
+                         'rooms')
+    launch('cr6_driver', 'driver', '-p', f'port:={link}', '-p', 'phase_ms:=40')
+    launch('fql_policy', 'learner', '--params-file', PARAMS / 'learner.yaml',
+           '--params-file', forward, '-p', 'learning:=false', '-p', "reset_service:=''",
+           '-p', 'stamp_tolerance:=0.01', '-p', 'log_every:=1')
+    wait_for(lambda: 'contact 1 at cell' in emu.output(), timeout=120,
+             what='the footprint touching a wall')
+    walked = re.findall(r'^moved to cell \S+ \S+ \(([-\d.]+), ([-\d.]+)\) m', emu.output(),
+                        flags=re.M)
+    assert len(walked) >= 5  # the gait's pushes moved the body among shapes
+
+
 def test_shutdown_stands_the_robot_and_closes_the_port(launch, probe, pty):
     import signal
 

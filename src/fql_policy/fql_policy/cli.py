@@ -137,6 +137,18 @@ def echo_model(args):
                         if getattr(args, field) is not None})
 
 
+def shape_recipe(args, sonar_box=False):
+    """The recipe's world keys (fql_policy.recipe.SHAPE_KEYS), and the box if drawn from."""
+    from fql_policy.recipe import box_recipe  # it imports the agent: only when asked
+
+    if args.world != 'shapes':
+        return {'world': args.world}
+    model = echo_model(args)
+    keys = {'world': 'shapes', **{f'echo_{f}': getattr(model, f) for f, *_ in ECHO_SETTINGS},
+            'sonar_box': sonar_box}
+    return {**keys, **box_recipe(keys)}
+
+
 def batch_maker(args):
     """make(config, seeds, maps=None) -> the batched world of args.world."""
     if args.world == 'grid':

@@ -21,10 +21,13 @@ import numpy as np
 from fql_policy.agent import Fusion
 from fql_policy.cli import (
     add_world_options,
+    batch_maker,
     filter_config,
     input_recipe,
+    memory_config,
     parse_world_args,
     positive_int,
+    shape_recipe,
     world_config,
 )
 from fql_policy.evaluate import LONG_EVAL_STEPS, run_episodes, summarise
@@ -87,20 +90,25 @@ def main(argv=None):
     args = parse_world_args(p, argv)
     try:
         config = world_config(args, steps_per_episode=args.steps_per_episode)
-        sonar_filter = filter_config(args)
+        sonar_filter, memory = filter_config(args), memory_config(args)
+        if memory and not config.continuous:
+            raise ValueError('--memory needs --motion continuous')
     except ValueError as err:
         sys.exit(f'table_search: {err}')
     seeds = [SEARCH_SEED + k for k in range(args.episodes)]
+    make = batch_maker(args)
 
     def evaluate(rules):
         q = rule_table(rules)
         result, _ = run_episodes(Greedy(q, Fusion.FQL), config, seeds,
-                                 np.random.default_rng(SEARCH_SEED), sonar_filter=sonar_filter)
+                                 np.random.default_rng(SEARCH_SEED), sonar_filter=sonar_filter,
+                                 memory=memory, make=make)
         return score(summarise(result), args.steps_per_episode, args.min_forward,
                      args.forward_weight)
 
     # The world and input the table was searched in, as a learned table's recipe holds them.
-    recipe = {**world_recipe(config, args.sonar_preset, args.motion), **input_recipe(args),
+    recipe = {**world_recipe(config, args.sonar_preset, args.motion),
+              **shape_recipe(args), **input_recipe(args),
               'fusion': str(Fusion.FQL), 'steps_per_episode': args.steps_per_episode,
               'version': VERSION}
 

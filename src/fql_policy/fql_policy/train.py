@@ -21,11 +21,12 @@ from fql_policy.cli import (
     input_recipe,
     parse_world_args,
     positive_int,
+    shape_recipe,
     world_config,
 )
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.qtable import save_q_table
-from fql_policy.recipe import ECHO_KEYS, VERSION, box_recipe, world_recipe
+from fql_policy.recipe import VERSION, world_recipe
 from fql_sim.config import WorldConfig
 from fql_sim.echoes import SONAR_BOX
 from fql_sim.shape_world import ShapeWorld, robot_as_built
@@ -98,13 +99,8 @@ def main(argv=None):
 def train_recipe(agent_cfg, world_cfg, args):
     """The table's recipe, under the learner's and the sim's parameter names."""
     reward = world_cfg.reward
-    shapes = {'world': args.world}
-    if args.world == 'shapes':
-        model = echo_model(args)
-        shapes.update({f'echo_{f}': getattr(model, f) for f in ECHO_KEYS},
-                      sonar_box=args.sonar_box)
-    return {**world_recipe(world_cfg, args.sonar_preset, args.motion), **shapes,
-            **box_recipe(shapes), **input_recipe(args), 'fusion': agent_cfg.fusion,
+    return {**world_recipe(world_cfg, args.sonar_preset, args.motion),
+            **shape_recipe(args, args.sonar_box), **input_recipe(args), 'fusion': agent_cfg.fusion,
             'clock': agent_cfg.clock, **{f: getattr(agent_cfg, f) for f, *_ in AGENT_SETTINGS},
             'fuzzy_reward': reward.fuzzy, **{f: getattr(reward, f) for f, *_ in REWARD_SETTINGS},
             'steps_per_episode': world_cfg.steps_per_episode,

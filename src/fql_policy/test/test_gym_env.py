@@ -13,9 +13,23 @@ from fql_sim.world import GridWorld
 MODELS = [{}, {'sonar_preset': 'hc_sr04', 'motion': 'continuous'}]
 
 
-@pytest.mark.parametrize('model', MODELS, ids=['ideal-grid', 'hc_sr04-continuous'])
+@pytest.mark.parametrize('model', [*MODELS, {'world': 'shapes', 'sonar_box': True}],
+                         ids=['ideal-grid', 'hc_sr04-continuous', 'shapes'])
 def test_the_gymnasium_checker_passes(model):
     check_env(HexapodEnv(**model), skip_render_check=True)
+
+
+def test_the_shape_world_through_gymnasium_is_seeded_and_refuses_an_unknown_world():
+    def walk(seed):
+        env = gymnasium.make(ENV_ID, world='shapes', map_family='pillars', steps_per_episode=40)
+        out = [env.reset(seed=seed)[0]]
+        out += [env.step(k % 3)[0] for k in range(40)]
+        return np.array(out)
+
+    assert np.array_equal(walk(5), walk(5)) and not np.array_equal(walk(5), walk(6))
+    assert HexapodEnv(world='shapes').config.cell_m == 0.15
+    with pytest.raises(ValueError, match='world must be grid or shapes'):
+        HexapodEnv(world='cells')
 
 
 def episodes(reset, step, agent, fuzzify, count):

@@ -30,6 +30,7 @@ from fql_sim.config import ROBOT_WORLD, WorldConfig, make_world
 from fql_sim.motion import MOTIONS
 from fql_sim.odometry import Slip
 from fql_sim.rooms import MAP_FAMILIES
+from fql_sim.shape_world import SHAPE_CELL_M, ShapeWorld, robot_as_built
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS
 from fql_sim.world import GridWorld
 from fql_sonar import Action
@@ -51,6 +52,9 @@ def parse_args(argv=None):
                        help=f"{text} (default: the preset's)")
     p.add_argument('--map-family', choices=MAP_FAMILIES, default=WorldConfig.map_family,
                    help='the room it walks in (fql_sim.rooms; default %(default)s)')
+    p.add_argument('--world', choices=('grid', 'shapes'), default='grid',
+                   help='shapes: the CR-6 as built, its footprint and sonar mounts among '
+                   'traced walls and legs (fql_sim.shape_world; continuous motion)')
     p.add_argument('--exact-motion', action='store_true',
                    help='continuous: the body moves exactly as the gait pushes it, with no '
                    "stride, turn or slip error (fql_sim.odometry's)")
@@ -175,11 +179,13 @@ def main(argv=None):
         sys.exit(f'emulator: {err}')
     effects = {f: getattr(args, f) for f, *_ in SONAR_EFFECTS if getattr(args, f) is not None}
     try:
+        shapes = {'cell_m': SHAPE_CELL_M} if args.world == 'shapes' else {}
         config = make_world(args.sonar_preset, args.motion, map_family=args.map_family,
-                            **effects)
+                            **shapes, **effects)
+        world = ShapeWorld(config, robot_as_built(args.calibration), seed=args.seed) \
+            if shapes else GridWorld(config, seed=args.seed)
     except ValueError as err:
         sys.exit(f'emulator: {err}')
-    world = GridWorld(config, seed=args.seed)
     slip = None if args.exact_motion else Slip(config, np.random.default_rng([args.seed, 1]))
     robot = Robot(cal, world, slip)
     pty = Pty(args.link)

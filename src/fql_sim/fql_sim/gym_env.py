@@ -10,13 +10,19 @@ nothing in range (REP 117); actions are Discrete(3): forward, turn left, turn ri
 (fql_sonar.Action). Keyword arguments are a sonar preset, a motion mode and any
 WorldConfig field. `reset(seed=s)` builds the map from s, so an episode sequence equals
 `GridWorld(config, seed=s)` reset again and again.
+
+world='shapes' is the CR-6 as built (fql_sim.shape_world: its footprint and sonar mounts,
+the sonar per kind of target, family maps at 0.15 m a cell, the robot's sonar and gait
+unless given); sonar_box=True draws each episode's sonar numbers from their box.
 """
 
 import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from fql_sim.config import PAPER_WORLD, make_world
+from fql_sim.config import PAPER_WORLD, ROBOT_WORLD, make_world
+from fql_sim.echoes import SONAR_BOX
+from fql_sim.shape_world import SHAPE_CELL_M, ShapeWorld, robot_as_built
 from fql_sim.world import GridWorld
 
 ENV_ID = 'fql_sim/Hexapod-v0'
@@ -25,8 +31,15 @@ ENV_ID = 'fql_sim/Hexapod-v0'
 class HexapodEnv(gymnasium.Env):
     metadata = {'render_modes': []}
 
-    def __init__(self, **world):
-        self.config = make_world(**{**PAPER_WORLD, **world})
+    def __init__(self, world='grid', sonar_box=False, **fields):
+        if world not in ('grid', 'shapes'):
+            raise ValueError(f'world must be grid or shapes, got {world!r}')
+        shapes = world == 'shapes'
+        defaults = {**ROBOT_WORLD, 'cell_m': SHAPE_CELL_M} if shapes else PAPER_WORLD
+        self.config = make_world(**{**defaults, **fields})
+        self.make = (lambda seed: ShapeWorld(self.config, robot_as_built(), seed=seed,
+                                             box=SONAR_BOX if sonar_box else None)) \
+            if shapes else (lambda seed: GridWorld(self.config, seed=seed))
         self.observation_space = spaces.Box(0.0, np.inf, shape=(3,), dtype=np.float64)
         self.action_space = spaces.Discrete(3)
         self.world = None
@@ -36,7 +49,7 @@ class HexapodEnv(gymnasium.Env):
         if seed is not None or self.world is None:
             # A new seed is a new map, as GridWorld(config, seed) makes it.
             first = seed if seed is not None else int(self.np_random.integers(2**31))
-            self.world = GridWorld(self.config, seed=first)
+            self.world = self.make(first)
         return self.world.reset(options=options)
 
     def step(self, action):

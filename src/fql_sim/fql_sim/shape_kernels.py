@@ -215,7 +215,8 @@ def touches(pk, m, x, y, heading, body, legs, leg_radius, reach, scratch):
     pb, pl, edges = scratch
     c, s = math.cos(heading), math.sin(heading)
     for i in range(body.shape[0]):
-        pb[i, 0], pb[i, 1] = x + c * body[i, 0] - s * body[i, 1], y + s * body[i, 0] + c * body[i, 1]
+        pb[i, 0] = x + c * body[i, 0] - s * body[i, 1]
+        pb[i, 1] = y + s * body[i, 0] + c * body[i, 1]
     for i in range(legs.shape[0]):
         for j in (0, 2):
             pl[i, j] = x + c * legs[i, j] - s * legs[i, j + 1]

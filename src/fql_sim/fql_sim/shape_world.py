@@ -19,7 +19,7 @@ import numpy as np
 
 from cr6_driver.kinematics import default_calibration, load_calibration
 from fql_sim.body import footprint
-from fql_sim.echoes import SONAR_BOX, EchoModel, shifted
+from fql_sim.echoes import EchoModel, shifted
 from fql_sim.maps import make_map
 from fql_sim.motion import action_motion, cell_of, heading_index
 from fql_sim.rooms import regions
@@ -233,7 +233,7 @@ def shape_worlds(config, seeds, robot, maps=None, **kwargs):
         [(np.asarray(m.start_cells)[:, ::-1] + 0.5) * c for m in unique.values()],
         [order[id(m)] for m in maps], **kwargs)
     world.maps = maps
-    world.grids = [m.grid for m in unique.values()]
+    world.grid_maps = list(unique.values())
     world.h = max(m.grid.shape[0] for m in maps)
     world.w = max(m.grid.shape[1] for m in maps)
     if config.new_map_on_reset:
@@ -297,9 +297,22 @@ class ShapeWorld:
         return tuple(int(v) for v in self.batch.cells[0])
 
     @property
+    def map(self):
+        """The grid map the current scene was traced from (the sim's map topic)."""
+        return self.batch.grid_maps[self.batch.map_index[0]]
+
+    @property
     def grid(self):
-        """The 0/1 cells the current map was traced from (the sim's map topic)."""
-        return self.batch.grids[self.batch.map_index[0]]
+        return self.map.grid
+
+    def move(self, forward_m, turn_rad):
+        """A turn then a stride of any size (the emulator's gait), as GridWorld.move:
+        (obs, collided); no reward, no step count."""
+        b = self.batch
+        collided = np.zeros(1, dtype=bool)
+        move(b.packed, b.map_index, b.xy, b.theta, np.array([float(forward_m)]),
+             np.array([float(turn_rad)]), b._body, collided)
+        return self.observe(), bool(collided[0])
 
     @property
     def steps(self):

@@ -68,10 +68,8 @@ def test_episodes_draw_their_sonar_within_the_box_and_a_corner_holds(robot):
     for _ in range(7):  # two episodes each
         drawn.append(world.params.copy())
         world.step(np.ones(8, dtype=int))
-    names = ('plane_deg', 'beam_deg', 'edge_m', 'cylinder_m')
-    columns = [0, 4, 5, 6]
-    values = np.concatenate(drawn)[:, columns]
-    for name, column in zip(names, range(4)):
+    values = np.concatenate(drawn)
+    for name, column in (('plane_deg', 0), ('beam_deg', 4), ('edge_m', 5), ('cylinder_m', 6)):
         low, _, high, _ = SONAR_BOX[name]
         assert low <= values[:, column].min() < values[:, column].max() <= high
     assert len(np.unique(values[:, 0])) >= 16  # each world, each episode its own
