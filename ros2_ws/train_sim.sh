@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # The main job: train the learner against the sim over ROS, save the table, print figures.
-#   bash ros2_ws/train_sim.sh [--world robot|paper] [--episodes N] [--out PATH]
+#   bash ros2_ws/train_sim.sh [--world robot|shapes|paper] [--episodes N] [--out PATH]
 #                             [-- extra learner --ros-args]
 # --world robot (default): the sim as the CR-6 hears and walks (params/train_robot.yaml),
-#   for params/q_table.yaml; paper: the paper's ideal sonar and 45 degree grid.
+#   for params/q_table.yaml; shapes: the same in the shape world, the CR-6 as built
+#   across the sonar box (params/train_shapes.yaml on top), for params/q_table_shapes.yaml;
+#   paper: the paper's ideal sonar and 45 degree grid.
 set -euo pipefail
 # shellcheck source=lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
@@ -14,8 +16,11 @@ case ${opts[--world]} in
   robot) layer=(--params-file "$root/params/train_robot.yaml") episodes=200
     # The table's recipe gives the world and the filter; the robot adds these two.
     table=q_table.yaml eval=(--memory --commit-turns) ;;
+  shapes) layer=(--params-file "$root/params/train_robot.yaml"
+                 --params-file "$root/params/train_shapes.yaml") episodes=200
+    table=q_table_shapes.yaml eval=(--memory --commit-turns) ;;
   paper) layer=() episodes=300 table=q_table_paper.yaml eval=() ;;
-  *) die_usage "--world must be robot or paper, not ${opts[--world]}" ;;
+  *) die_usage "--world must be robot, shapes or paper, not ${opts[--world]}" ;;
 esac
 opts[--episodes]=${opts[--episodes]:-$episodes}
 need_count --episodes

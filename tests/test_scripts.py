@@ -77,3 +77,17 @@ def test_an_emulated_robot_stopped_at_once_stops_at_once():
     text = out.stdout + out.stderr
     assert out.returncode == 0, text
     assert 'stopping after 0 s' in text and 'killing it' not in text, text
+
+
+def test_the_main_job_trains_the_cr6_as_built_on_request(tmp_path):
+    from fql_policy.qtable import load_q_table
+
+    out = tmp_path / 'q.yaml'
+    run = script('train_sim.sh', '--world', 'shapes', '--episodes', 2, '--out', out,
+                 timeout=600)
+    assert run.returncode == 0, run.stdout + run.stderr
+    recipe = load_q_table(out)[1]['recipe']
+    assert (recipe['world'], recipe['sonar_box'], recipe['map_family']) == (
+        'shapes', True, 'indoor')
+    assert recipe['box_plane_deg'] == [18.0, 30.0]
+    assert 'world                        shapes' in run.stdout  # evaluated as it was trained

@@ -4,8 +4,8 @@ controller on the same input: survival / forward per family, at the nominal sona
 the worst corner of the sonar box (fql_sim.echoes.SONAR_BOX), as a markdown table.
 
     source ros2_ws/env.sh && python tests/bench/bench_shape_world.py [--episodes 100]
-        [--steps 1000] [--table params/q_table.yaml] [--families rooms pillars]
-        [--no-box]
+        [--corner-episodes 20] [--steps 1000] [--table params/q_table.yaml]
+        [--families rooms pillars] [--no-box]
 
 Each family's episodes run on the same unseen maps and starts for every policy and
 corner. Prints env-steps/s of the whole run too.
@@ -32,6 +32,8 @@ def main():
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--episodes', type=int, default=100)
+    p.add_argument('--corner-episodes', type=int, default=20,
+                   help='episodes at each of the 64 corners (the same first maps and starts)')
     p.add_argument('--steps', type=int, default=1000)
     p.add_argument('--table', default=str(params_file('q_table.yaml')))
     p.add_argument('--families', nargs='+', default=[BLOBS, *sorted(FAMILIES)])
@@ -49,8 +51,9 @@ def main():
     def make(config, seeds, maps=None):
         return shape_worlds(config, seeds, robot, maps)
 
-    print(f'{args.table}, {args.episodes} episodes of {args.steps} steps a family, filter '
-          f'{filt}, memory and committed turns\n')
+    print(f'{args.table}, {args.episodes} episodes of {args.steps} steps a family '
+          f'({args.corner_episodes} at each corner), filter {filt}, memory and committed '
+          'turns\n')
     print('| family | policy | nominal | worst corner | that corner |\n|---|---|---|---|---|')
     started, steps = time.perf_counter(), 0
     for family in args.families:
@@ -58,15 +61,18 @@ def main():
                             steps_per_episode=args.steps)
         seeds = [EVAL_SEED + k for k in range(args.episodes)]
         for name, policy in policies.items():
-            def run(corner=None, policy=policy, config=config, seeds=seeds):
+            def run(corners=None, policy=policy, config=config, seeds=seeds):
                 nonlocal steps
-                result = run_episodes(policy(), config, seeds, np.random.default_rng(0),
+                runs = seeds * (1 if corners is None else len(corners))
+                each = None if corners is None else [c for c in corners for _ in seeds]
+                result = run_episodes(policy(), config, runs, np.random.default_rng(0),
                                       sonar_filter=filt, memory=MemoryConfig(), make=make,
-                                      corner=corner)
+                                      corner=each)
                 steps += int(result[0]['steps'].sum())
                 return result
             nominal = summarise(run()[0])
-            worst = worst_corner(run) if args.box else None
+            worst = worst_corner(lambda corners, run=run: run(
+                corners, seeds=seeds[:args.corner_episodes])) if args.box else None
             cell = (f"{worst['survival_rate']:.2f} / {worst['forward_fraction']:.2f} | " +
                     ' '.join(f'{k} {v:g}' for k, v in sorted(worst['corner'].items()))
                     ) if worst else ' | '

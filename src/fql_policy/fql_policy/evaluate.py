@@ -117,7 +117,7 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memor
     sonar_filter (a FilterConfig) sits between the sonar and the policy, and after it
     memory (a MemoryConfig: continuous motion), fed by the world's odometry. make(config,
     seeds, maps=maps) builds the batched world (cli.batch_maker); corner: the shape
-    world's sonar numbers throughout ({name: value} of its sonar box)."""
+    world's sonar numbers throughout ({name: value} of its sonar box, or one a seed)."""
     world = make(config, seeds, maps=maps)
     if corner is not None:
         world.at_corner(corner)
@@ -205,11 +205,14 @@ def summarise(result):
 
 def worst_corner(run):
     """The corner of the sonar box where the policy survives least (then walks least),
-    with its figures; a line per corner on stderr, as it ends."""
+    with its figures; a line per corner on stderr. run(corners) runs the episodes at each
+    corner, all at once, corner after corner."""
     corners = box_corners()
+    result = run(corners)[0]
     worst = None
-    for k, corner in enumerate(corners, 1):
-        figures = summarise(run(corner)[0])
+    for k, (corner, rows) in enumerate(zip(corners, np.array_split(
+            np.arange(len(result['steps'])), len(corners)), strict=True), 1):
+        figures = summarise({key: value[rows] for key, value in result.items()})
         key = (figures['survival_rate'], figures['forward_fraction'])
         print(f'evaluate: corner {k}/{len(corners)} {_named(corner)}: survival '
               f'{key[0]:.3f}, forward {key[1]:.3f}', file=sys.stderr, flush=True)
@@ -246,9 +249,11 @@ def main(argv=None):
 
     make = batch_maker(args)
 
-    def run(corner=None):
-        return run_episodes(run_policy(), config, seeds, np.random.default_rng(args.seed),
-                            sonar_filter=sonar_filter, memory=memory, make=make, corner=corner)
+    def run(corners=None):  # every corner's episodes at once: one batch, the same starts
+        runs = seeds * (1 if corners is None else len(corners))
+        each = None if corners is None else [c for c in corners for _ in seeds]
+        return run_episodes(run_policy(), config, runs, np.random.default_rng(args.seed),
+                            sonar_filter=sonar_filter, memory=memory, make=make, corner=each)
 
     result, path = run()
     figures = {'policy': name, 'world': args.world, 'steps_per_episode': args.steps_per_episode,

@@ -61,6 +61,7 @@ def test_a_table_trained_across_the_box_records_it_and_the_recipe_round_trips(tm
     out = tmp_path / 'q.yaml'
     train(['--world', 'shapes', '--sonar-box', '--map-family', 'rooms', '--episodes', '3',
            '--steps-per-episode', '20', '--out', str(out), '--quiet'])
+    capsys.readouterr()  # train's last line
     recipe = load_q_table(out)[1]['recipe']
     assert recipe['world'] == 'shapes' and recipe['sonar_box'] is True
     assert {k: tuple(recipe[k]) for k in BOX_KEYS} == {

@@ -114,9 +114,12 @@ class BatchedShapeWorld:
         return heading_index(self.config, self.theta)
 
     def at_corner(self, corner):
-        """Run every episode at this corner of the box ({name: value}), from now on."""
-        self.corner = dict(corner)
-        self._set_sonar(np.arange(self.n), [self.corner] * self.n)
+        """Run every episode at this corner of the box ({name: value}), or world n at
+        corner[n] (a list), from now on."""
+        self.corner = [dict(corner)] * self.n if isinstance(corner, dict) else list(corner)
+        if len(self.corner) != self.n:
+            raise ValueError(f'need a corner for each of {self.n} worlds')
+        self._set_sonar(np.arange(self.n), self.corner)
 
     def reset(self):
         self.restart(range(self.n))
@@ -217,8 +220,9 @@ def shape_worlds(config, seeds, robot, maps=None, **kwargs):
     if config.new_map_on_reset and maps is not None:
         raise ValueError('new_map_on_reset draws every map from the worlds\' seeds; give no '
                          'maps')
-    if maps is None:
-        maps = [make_map(config, np.random.default_rng(s)) for s in seeds]
+    if maps is None:  # a seed's map once: worlds that share a seed share it (corners)
+        drawn = {s: make_map(config, np.random.default_rng(s)) for s in dict.fromkeys(seeds)}
+        maps = [drawn[s] for s in seeds]
     if len(maps) != len(seeds):
         raise ValueError(f'need one map per world: {len(maps)} maps for {len(seeds)} worlds')
     pool = []
