@@ -42,3 +42,27 @@ def test_markers_show_the_robot_its_cones_and_its_path(launch, probe):
         want = SET_COLOURS[int(winning_sets(reading.range, reading.min_range, reading.max_range))]
         assert (cone.color.r, cone.color.g, cone.color.b) == pytest.approx(want)
     assert len(markers[('path', 0)].points) >= 5  # the start and four turns in place
+
+
+def test_in_the_shape_world_the_cones_leave_the_sonar_mounts_and_the_footprint_is_drawn(
+        launch, probe):
+    from cr6_driver.kinematics import default_calibration, load_calibration
+
+    launch('fql_sim', 'sim', '--params-file', PARAMS / 'sim.yaml', '-p', 'world:=shapes',
+           '-p', 'motion:=continuous', '-p', 'sonar_preset:=hc_sr04', '-p', 'map_family:=rooms',
+           '-p', 'lockstep_timeout:=5.0')
+    arrays = probe.collect(MarkerArray, 'sim/markers', 10)
+    wait_for(lambda: arrays, what='markers')
+    markers = {(m.ns, m.id): m for m in arrays[-1].markers}
+    robot = markers[('robot', 0)].pose
+    heading = 2 * math.atan2(robot.orientation.z, robot.orientation.w)
+    c, s = math.cos(heading), math.sin(heading)
+    mounts = load_calibration(default_calibration()).sonar_mounts
+    for k, (mx, my, _) in enumerate(mounts):
+        apex = markers[('sonar', k)].points[0]
+        assert (apex.x, apex.y) == pytest.approx(
+            (robot.position.x + c * mx - s * my, robot.position.y + s * mx + c * my), abs=1e-6)
+    feet = markers[('footprint', 0)].points
+    assert len(feet) == 2 * 12  # six body edges and six legs
+    reach = max(math.hypot(p.x - robot.position.x, p.y - robot.position.y) for p in feet)
+    assert 0.19 < reach < 0.23  # the feet, 0.20-0.22 m out

@@ -1,6 +1,6 @@
 """Core speed: one world + agent in a plain loop, the batched world, default training.
 
-    source ros2_ws/env.sh && python tests/bench/bench_core.py
+    source ros2_ws/env.sh && python tests/bench/bench_core.py [--shapes-only]
 
 Not part of the test command: the machine is shared, so the figures are printed
 for a person to read, not asserted.
@@ -11,6 +11,8 @@ import os
 os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')  # "on one core"
 os.environ.setdefault('OMP_NUM_THREADS', '1')
 
+import dataclasses  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -25,6 +27,7 @@ from fql_sim.batched import BatchedGridWorld  # noqa: E402
 from fql_sim.config import WorldConfig  # noqa: E402
 from fql_sim.maps import make_map  # noqa: E402
 from fql_sim.motion import motion  # noqa: E402
+from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds  # noqa: E402
 from fql_sim.sonar import preset  # noqa: E402
 from fql_sim.world import GridWorld  # noqa: E402
 
@@ -51,13 +54,13 @@ def plain_loop(fusion, steps=100_000):
     return steps / (time.perf_counter() - t0)
 
 
-def batched(forward_share, cfg=None, n=1024, maps=16, steps=300):
+def batched(forward_share, cfg=None, n=1024, maps=16, steps=300, make=BatchedGridWorld):
     cfg = cfg or WorldConfig()
     shared = [make_map(cfg, np.random.default_rng(s)) for s in range(maps)]
     if not cfg.continuous:
         for m in shared:
             assert m.tables  # built before the clock starts: the world's step alone
-    world = BatchedGridWorld(cfg, range(n), maps=[shared[k % maps] for k in range(n)])
+    world = make(cfg, list(range(n)), maps=[shared[k % maps] for k in range(n)])
     world.reset()
     turn = (1 - forward_share) / 2
     actions = np.random.default_rng(0).choice(3, p=[forward_share, turn, turn], size=(steps, n))
@@ -67,13 +70,13 @@ def batched(forward_share, cfg=None, n=1024, maps=16, steps=300):
     return steps * n / (time.perf_counter() - t0)
 
 
-def batched_learning(learner, n=1024, maps=16, episodes=20):
+def batched_learning(learner, n=1024, maps=16, episodes=20, cfg=None, make=BatchedGridWorld):
     """runs.learn's work (fql, fuzzify included) on shared maps, with either loop; the
     compiled loop's set-up (every cell's tables and phi) inside the clock, and the loading
     of numba's cached kernels (50-100 ms, once a process) outside it."""
-    cfg = WorldConfig()
+    cfg = cfg or WorldConfig()
     shared = [make_map(cfg, np.random.default_rng(s)) for s in range(maps)]
-    world = BatchedGridWorld(cfg, range(n), maps=[shared[k % maps] for k in range(n)])
+    world = make(cfg, list(range(n)), maps=[shared[k % maps] for k in range(n)])
     agent = BatchedAgent(AgentConfig(), n, seed=0)
     t0 = time.perf_counter()
     args = (None,) if learner is learn_stepped else ()
@@ -81,13 +84,14 @@ def batched_learning(learner, n=1024, maps=16, episodes=20):
     return agent.steps.sum() / (time.perf_counter() - t0)
 
 
-def greedy_evaluation(episodes=512, steps_per_episode=400):
-    """evaluate's work: new maps (ray tables included), then greedy episodes on them."""
+def greedy_evaluation(episodes=512, steps_per_episode=400, cfg=None, make=BatchedGridWorld):
+    """evaluate's work: new maps (ray tables, or traced shapes), then greedy episodes."""
     q = np.random.default_rng(0).normal(size=(27, 3))
-    cfg = WorldConfig(steps_per_episode=steps_per_episode)
+    cfg = dataclasses.replace(cfg or WorldConfig(), steps_per_episode=steps_per_episode)
     t0 = time.perf_counter()
     result, _ = run_episodes(Greedy(q, 'fql'), cfg,
-                             [EVAL_SEED + k for k in range(episodes)], np.random.default_rng(0))
+                             [EVAL_SEED + k for k in range(episodes)], np.random.default_rng(0),
+                             make=make)
     return result['steps'].sum() / (time.perf_counter() - t0)
 
 
@@ -111,7 +115,7 @@ def best(measure, *args, runs=3, **kwargs):
     return max(measure(*args, **kwargs) for _ in range(runs))
 
 
-if __name__ == '__main__':
+def grid_figures():
     print('(best of 3 runs each, but for learning and train)')
     for fusion in ('paper', 'fql', 'crisp'):
         print(f'plain loop, {fusion:5s}: {best(plain_loop, fusion):10,.0f} steps/s   '
@@ -136,3 +140,28 @@ if __name__ == '__main__':
     print(f'batched, 256 worlds, hc_sr04 continuous, 80% forward: '
           f'{best(batched, 0.8, robot, n=256, steps=200):12,.0f} env-steps/s')
     print(f'train with defaults:  {timed_train():12.2f} s')
+
+
+def shape_figures():
+    """The CR-6 as built: every ping cast against shapes, every step a footprint test."""
+    shapes = WorldConfig(**preset('hc_sr04'), **motion('continuous'), cell_m=SHAPE_CELL_M,
+                         map_family='indoor')
+    robot = robot_as_built()
+
+    def make(config, seeds, maps=None):
+        return shape_worlds(config, seeds, robot, maps)
+    bare_shapes = best(batched, 0.8, shapes, steps=200, make=make)
+    print(f'shape world, 1024 worlds, 80% forward: {bare_shapes:12,.0f} env-steps/s')
+    learned = batched_learning(learn_stepped, cfg=shapes, make=make, episodes=5)
+    print(f'shape world, 1024 worlds, learning (fql): {learned:12,.0f} env-steps/s '
+          '(target 1,000,000)')
+    greedy = best(greedy_evaluation, 1024, 400, shapes, make)
+    print(f'shape world, greedy evaluation, 1024 new maps x 400 steps, shapes traced: '
+          f'{greedy:12,.0f} env-steps/s = {greedy / bare_shapes:.3f} of the bare shape world '
+          '(target 0.3)')
+
+
+if __name__ == '__main__':
+    if '--shapes-only' not in sys.argv:
+        grid_figures()
+    shape_figures()

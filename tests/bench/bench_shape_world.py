@@ -71,8 +71,9 @@ def main():
                 steps += int(result[0]['steps'].sum())
                 return result
             nominal = summarise(run()[0])
-            worst = worst_corner(lambda corners, run=run: run(
-                corners, seeds=seeds[:args.corner_episodes])) if args.box else None
+            few = seeds[:args.corner_episodes]
+            worst = worst_corner(lambda corners, run=run, few=few: run(corners, seeds=few)) \
+                if args.box else None
             cell = (f"{worst['survival_rate']:.2f} / {worst['forward_fraction']:.2f} | " +
                     ' '.join(f'{k} {v:g}' for k, v in sorted(worst['corner'].items()))
                     ) if worst else ' | '

@@ -243,8 +243,10 @@ class SimNode(Node):
         if self.marker_pub.get_subscription_count() == 0:
             return
         stamp = self.get_clock().now().to_msg()
+        robot, cone = (self.world.batch.robot, 2 * self.world.batch.params[0, 4]) \
+            if isinstance(self.world, ShapeWorld) else (None, None)
         self.marker_pub.publish(sim_markers(stamp, self.settings.frame_id, self.world.pose(),
-                                            self.obs, self.config, self.path))
+                                            self.obs, self.config, self.path, robot, cone))
 
     def publish_pose(self, stamp):
         """The pose, to its subscribers: lockstep training, with none, pays no message."""
