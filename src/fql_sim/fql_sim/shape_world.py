@@ -30,7 +30,8 @@ from fql_sim.trace import wall_segments
 from fql_sonar.actions import FORWARD_ID, LEFT_ID, RIGHT_ID
 from fql_sonar.reward import sonar_reward, step_reward
 
-START_TRIES = 1000
+START_TRIES = 1024
+TRIES_AT_ONCE = 16
 # The maps' cells: the families were drawn for a 10 cm disc in 10 cm cells (doorways of
 # 60-90 cm, corridors of 50-100 cm). At 15 cm a cell, a 44 cm CR-6 walks doorways of
 # 90-135 cm and corridors of 75-150 cm, as buildings have them, and turns in them.
@@ -81,7 +82,11 @@ class BatchedShapeWorld:
                 self.map_index.max() < len(scenes):
             raise ValueError(f'need a scene for each of {self.n} worlds')
         self.scenes, self.packed = scenes, pack(scenes)
-        self.starts = [np.asarray(s, dtype=float).reshape(-1, 2) for s in starts]
+        starts = [np.asarray(s, dtype=float).reshape(-1, 2) for s in starts]
+        if min(len(s) for s in starts) == 0:
+            raise ValueError('a scene has no start to begin from')
+        counts = np.array([len(s) for s in starts], dtype=np.int64)
+        self._starts = (np.concatenate(starts), np.cumsum(counts) - counts, counts)
         top = np.max([np.vstack([s.segments.reshape(-1, 2), s.circles[:, :2], (0, 0)]).max(0)
                       for s in scenes], axis=0)
         self.w, self.h = (np.floor(top / config.cell_m).astype(int) + 1).tolist()
@@ -133,8 +138,7 @@ class BatchedShapeWorld:
             self.new_maps(worlds)
         if self.box is not None and self.corner is None and len(worlds):
             self._set_sonar(worlds, [self.draw(self.box_rngs[n]) for n in worlds])
-        for n in worlds:
-            self.xy[n], self.theta[n] = self._start(n)
+        self._place(worlds)
         self.steps[worlds] = 0
 
     def draw(self, rng):
@@ -148,14 +152,19 @@ class BatchedShapeWorld:
             self.dropout[n] = value.get('dropout', self.config.dropout)
             self.contact_loss[n] = value.get('contact_loss', self.config.contact_loss)
 
-    def _start(self, n):
-        m, rng = self.map_index[n], self.rngs[n]
-        starts = self.starts[m]
-        for _ in range(START_TRIES):
-            x, y = starts[rng.integers(len(starts))]
-            theta = rng.uniform(0.0, 2 * math.pi)
-            if not touches(self.packed, m, x, y, theta, *self._body):
-                return (x, y), theta
+    def _place(self, worlds):
+        """Each world at a random start (uniform over its scene's, heading uniform) that
+        leaves the footprint clear, TRIES_AT_ONCE draws from its generator at a time."""
+        left = np.asarray(worlds, dtype=np.intp)
+        for _ in range(0, START_TRIES, TRIES_AT_ONCE):
+            if not len(left):
+                return
+            draws = np.stack([self.rngs[n].random((TRIES_AT_ONCE, 2)) for n in left])
+            placed = np.zeros(len(left), dtype=bool)
+            place(self.packed, self.map_index, left, self._starts, draws, self._body,
+                  self.xy, self.theta, placed)
+            left = left[~placed]
+        m = self.map_index[left[0]]
         raise ValueError(f'map {m}: no start of {START_TRIES} tried leaves the CR-6 clear '
                          'of every shape (is the map drawn for its 44 cm?)')
 
@@ -262,6 +271,23 @@ def _sense(pk, map_index, xy, theta, mounts, params, worlds, out):
             mx, my = mounts[k, 0], mounts[k, 1]
             out[row, k] = echo(pk, map_index[n], x + c * mx - s * my, y + s * mx + c * my,
                                h + math.radians(mounts[k, 2]), params[n])
+
+
+@numba.njit(cache=True, nogil=True)
+def place(pk, map_index, worlds, starts, draws, body, xy, theta, placed):
+    """Each world of worlds at the first of its draws (tries, 2: the start, the heading,
+    uniform in [0, 1)) whose pose leaves the footprint clear; placed says which were."""
+    points, first, count = starts
+    shape, legs, leg_radius, reach, scratch = body
+    for row in range(worlds.shape[0]):
+        n = worlds[row]
+        m = map_index[n]
+        for t in range(draws.shape[1]):
+            k = first[m] + min(int(draws[row, t, 0] * count[m]), count[m] - 1)
+            x, y, h = points[k, 0], points[k, 1], draws[row, t, 1] * 2 * math.pi
+            if not touches(pk, m, x, y, h, shape, legs, leg_radius, reach, scratch):
+                xy[n, 0], xy[n, 1], theta[n], placed[row] = x, y, h, True
+                break
 
 
 def _move(pk, map_index, xy, theta, forward, turn, body, collided):
