@@ -6,6 +6,7 @@ walls, and every free cell can be reached from every other (pockets that walls o
 furniture closed off are filled), so any start can reach the whole map.
 """
 
+import numba
 import numpy as np
 
 DOOR_CELLS = (6, 9)  # a doorway, cells: 60-90 cm
@@ -193,20 +194,32 @@ def connected(grid):
 
 
 def regions(grid):
-    """Labels (H, W) of the 4-connected free regions, 1, 2, ...; 0 on obstacles."""
-    labels = np.zeros(grid.shape, dtype=np.int64)
-    h, w = grid.shape
+    """Labels (H, W) of the 4-connected free regions, 1, 2, ... in the order of their
+    first cell row by row; 0 on obstacles."""
+    return _regions(np.ascontiguousarray(grid) == 0)
+
+
+@numba.njit(cache=True, nogil=True)
+def _regions(free):
+    """Compiled: the flood fill in Python cost 6 ms a 40 x 40 map, as long as drawing it."""
+    h, w = free.shape
+    labels = np.zeros((h, w), dtype=np.int64)
+    stack = np.empty((h * w, 2), dtype=np.int64)
     label = 0
-    for start in zip(*np.nonzero(grid == 0), strict=True):
-        if labels[start]:
-            continue
-        label += 1
-        labels[start] = label
-        stack = [start]
-        while stack:
-            i, j = stack.pop()
-            for a, b in ((i + 1, j), (i - 1, j), (i, j + 1), (i, j - 1)):
-                if 0 <= a < h and 0 <= b < w and grid[a, b] == 0 and not labels[a, b]:
-                    labels[a, b] = label
-                    stack.append((a, b))
+    for si in range(h):
+        for sj in range(w):
+            if not free[si, sj] or labels[si, sj]:
+                continue
+            label += 1
+            labels[si, sj] = label
+            stack[0, 0], stack[0, 1] = si, sj
+            top = 1
+            while top:
+                top -= 1
+                i, j = stack[top, 0], stack[top, 1]
+                for a, b in ((i + 1, j), (i - 1, j), (i, j + 1), (i, j - 1)):
+                    if 0 <= a < h and 0 <= b < w and free[a, b] and not labels[a, b]:
+                        labels[a, b] = label
+                        stack[top, 0], stack[top, 1] = a, b
+                        top += 1
     return labels

@@ -10,6 +10,10 @@ import numpy as np
 # Turns tried at a corner where two boundaries touch (a saddle), left first: the loop
 # keeps to its own free cells, which a 4-connected step cannot leave diagonally.
 _TURNS = ((0, 1), (1, 0), (0, -1))  # (forward, left) steps: left, straight, right
+# A cell's four sides: (the neighbour beyond it, (di, dj)), and the edge's start and end
+# corners relative to the cell's (column, row), so that the cell lies on the edge's left.
+_SIDES = (((-1, 0), (0, 0), (1, 0)), ((1, 0), (1, 1), (0, 1)),
+          ((0, -1), (0, 1), (0, 0)), ((0, 1), (1, 0), (1, 1)))
 
 
 def wall_segments(blocked, resolution=1.0, origin=(0.0, 0.0, 0.0), tolerance=1.0):
@@ -33,15 +37,14 @@ def boundary_loops(blocked):
     free cells on the left."""
     pad = np.pad(blocked, 1, constant_values=True)
     free = ~pad[1:-1, 1:-1]
+    # A free cell's side that faces a blocked one, cell by cell and side by side in
+    # _SIDES' order: the boundary's edges, found by array shifts, not a loop over cells.
+    faces = np.stack([free & pad[1 + di:pad.shape[0] - 1 + di, 1 + dj:pad.shape[1] - 1 + dj]
+                      for (di, dj), _, _ in _SIDES], axis=-1)
     edges = {}
-    ii, jj = np.nonzero(free)
-    for i, j in zip(ii.tolist(), jj.tolist(), strict=True):
-        for (di, dj), start, end in (((-1, 0), (j, i), (j + 1, i)),
-                                     ((1, 0), (j + 1, i + 1), (j, i + 1)),
-                                     ((0, -1), (j, i + 1), (j, i)),
-                                     ((0, 1), (j + 1, i), (j + 1, i + 1))):
-            if pad[i + 1 + di, j + 1 + dj]:
-                edges.setdefault(start, []).append(end)
+    for i, j, k in zip(*(a.tolist() for a in np.nonzero(faces)), strict=True):
+        _, (sx, sy), (ex, ey) = _SIDES[k]
+        edges.setdefault((j + sx, i + sy), []).append((j + ex, i + ey))
     loops = []
     while edges:
         start = here = next(iter(edges))
