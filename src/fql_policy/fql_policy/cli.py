@@ -3,7 +3,7 @@
 import argparse
 
 from fql_sim.config import PAPER_WORLD, ROBOT_WORLD, WorldConfig
-from fql_sim.echoes import ECHO_SETTINGS, EchoModel
+from fql_sim.echoes import ECHO_SETTINGS, EchoModel, shifted
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.rooms import BLOBS, MAP_FAMILIES
 from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds
@@ -132,9 +132,10 @@ def world_config(args, **overrides):
 
 
 def echo_model(args):
-    """The shape world's EchoModel: its defaults, and the --echo options given."""
-    return EchoModel(**{field[5:]: getattr(args, field) for _, field, _, _ in ECHO_OPTIONS
-                        if getattr(args, field) is not None})
+    """The shape world's EchoModel: its defaults, and the --echo options given (the plane
+    limit's whole curve moved by --echo-plane-deg)."""
+    return shifted(EchoModel(), {field[5:]: getattr(args, field) for _, field, _, _ in
+                                 ECHO_OPTIONS if getattr(args, field) is not None})
 
 
 def shape_recipe(args, sonar_box=False):
@@ -204,6 +205,10 @@ def parse_world_args(parser, argv=None, check=True):
     args = parser.parse_args(argv)
     args.given = given_options(parser, argv)
     args.flags = {a.dest: a.option_strings[0] for a in parser._actions if a.option_strings}
+    try:
+        echo_model(args)
+    except ValueError as err:
+        parser.error(f'{err} (an --echo option)')
     if args.world == 'shapes':  # the robot's sonar and gait, unless given
         args.motion = args.motion if 'motion' in args.given else ROBOT_WORLD['motion']
         args.sonar_preset = args.sonar_preset if 'sonar_preset' in args.given else \

@@ -24,6 +24,8 @@ def run_evaluate(capsys, *argv):
     (['--world', 'shapes', '--cone-deg', '20'], '--cone-deg is read only with --world grid'),
     (['--sonar-box'], '--sonar-box is read only with --world shapes'),
     (['--world', 'shapes', '--motion', 'grid'], 'walks the gait'),
+    (['--world', 'shapes', '--echo-plane-deg', '200'], 'plane_deg must be in [0.0, 90.0]'),
+    (['--world', 'shapes', '--echo-edge-m', '-1'], 'edge_m must be in [0.0, 10.0]'),
 ])
 def test_an_option_the_world_does_not_read_is_refused_naming_both(capsys, argv, says):
     with pytest.raises(SystemExit) as stop:
@@ -40,6 +42,10 @@ def test_the_shape_world_runs_the_robots_sonar_and_gait_and_reads_its_echo_optio
                            'rooms', '--echo-plane-deg', '0', '--echo-beam-deg', '0',
                            '--echo-edge-m', '0', '--echo-cylinder-m', '0')
     assert deaf != figures  # walls, corners, edges and legs all silent: another walk
+    from fql_policy.cli import echo_model
+    wide = echo_model(evaluate.parse_args(['--baseline', 'fuzzy', '--world', 'shapes',
+                                           '--echo-plane-deg', '30']))
+    assert wide.plane_limit_deg(3.0) == pytest.approx(33.5)  # the curve moved, not cut
 
 
 def test_sonar_box_names_the_corner_it_found_worst(capsys, monkeypatch):
