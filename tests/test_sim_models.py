@@ -50,6 +50,8 @@ def test_hc_sr04_and_continuous_motion_by_parameter(launch, probe):
     ('motion:=hover', "motion must be one of ['continuous', 'grid'], got 'hover'"),
     ('dropout:=1.5', 'parameter dropout'),
     ('stride_m:=0.5', 'stride_m must be in (0, cell_m]'),
+    ('world:=cubes', "parameter world must be grid or shapes, got 'cubes'"),
+    ('echo_beam_deg:=95.0', 'parameter echo_beam_deg'),
 ])
 def test_a_bad_model_parameter_is_refused_by_name(launch, param, message):
     sim = launch('fql_sim', 'sim', *SIM, '-p', param)
