@@ -1,6 +1,7 @@
 """Soak: the lockstep graph (sim + learner) for a while, each process's RSS slope.
 
     source ros2_ws/env.sh && python tests/bench/bench_soak.py --seconds 600 [--robot]
+        [--shapes]
 
 Samples VmRSS from /proc every --every s, drops the first --warmup s (imports,
 DDS discovery, allocator pools), and fits a line to the rest. Target: under
@@ -45,8 +46,12 @@ def main(argv=None):
     p.add_argument('--every', type=float, default=5.0, help='s between RSS samples')
     p.add_argument('--robot', action='store_true',
                    help="the main job's robot world (params/train_robot.yaml on both nodes)")
+    p.add_argument('--shapes', action='store_true',
+                   help='the robot world as built (params/train_shapes.yaml on top of --robot)')
     args = p.parse_args(argv)
     layer = ['--params-file', ROOT / 'params' / 'train_robot.yaml'] if args.robot else []
+    if args.shapes:
+        layer += ['--params-file', ROOT / 'params' / 'train_shapes.yaml']
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                ROS_DOMAIN_ID=os.environ.get('ROS_DOMAIN_ID', str(random.randint(60, 101))))
     out = tempfile.mkdtemp(prefix='fql_soak_')
