@@ -71,11 +71,9 @@ class BatchedShapeWorld:
         self.echo_model = dataclasses.replace(echo_model or EchoModel(),
                                               max_range_m=config.max_range_m)
         self.n = len(seeds)
-        self.rngs = [None] * self.n
-        self.faults = FaultDraws([np.random.default_rng(0)] * self.n)
-        self.box_rngs = [None] * self.n
-        for n, seed in enumerate(seeds):
-            self.reseed(n, seed)
+        self.rngs = [_world_rng(s) for s in seeds]
+        self.faults = FaultDraws(self.rngs)  # each spawns its own: first the pings',
+        self.box_rngs = [r.spawn(1)[0] for r in self.rngs]  # then the box's
         self.map_index = np.arange(self.n, dtype=np.int64) if scene_index is None else \
             np.asarray(scene_index, dtype=np.int64)
         if len(self.map_index) != self.n or not 0 <= self.map_index.min() <= \
@@ -104,8 +102,7 @@ class BatchedShapeWorld:
 
     def reseed(self, n, seed):
         """World n's generators anew from seed: its starts, its pings, its box draws."""
-        # Not the seed's own stream: that one may have drawn the world's map.
-        self.rngs[n] = np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
+        self.rngs[n] = _world_rng(seed)
         self.faults.rngs[n] = self.rngs[n].spawn(1)[0]
         self.faults.cursor[n] = self.faults.BLOCK
         self.box_rngs[n] = self.rngs[n].spawn(1)[0]
@@ -221,6 +218,11 @@ def scene_from_grid(grid, cell_m):
         circles.append(((jj.mean() + 0.5) * cell_m, (ii.mean() + 0.5) * cell_m,
                         math.sqrt(len(ii) / math.pi) * cell_m))
     return shapes(segments=wall_segments(solid, cell_m), circles=circles)
+
+
+def _world_rng(seed):
+    """Not the seed's own stream: that one may have drawn the world's map."""
+    return np.random.default_rng(np.random.SeedSequence(seed).spawn(1)[0])
 
 
 def shape_worlds(config, seeds, robot, maps=None, **kwargs):
