@@ -24,14 +24,14 @@ learner:
     fusion: fql
     episodes: 200
     steps: 35482
-    recipe: {sonar_preset: hc_sr04, cone_deg: 30.0, cone_rays: 9, specular_deg: 30.0, edge_m: 0.03, min_range_m: 0.02,
-      max_range_m: 4.0, noise_m: 0.01, dropout: 0.02, crosstalk: 0.01, quantum_m: 0.01, contact_loss: 0.5,
-      motion: continuous, turn_deg: 15.0, forward_cells: 1, stride_m: 0.04, body_radius_m: 0.05, map_family: corridors,
-      clusters: 8, cluster_radius: 3.0, density: 0.7, new_map_on_reset: true, odom_stride_sd: 0.05, odom_turn_sd_deg: 2.0,
-      odom_slip_m: 0.005, sonar_hold_scans: 3, sonar_hold_below_m: 1.0, sonar_contact_below_m: 0.1, sonar_memory: false,
-      memory_keep_m: 1.0, memory_keep_scans: 100, memory_sector_deg: 45.0, memory_front_sector_deg: 15.0,
+    recipe: {world: grid, sonar_preset: hc_sr04, cone_deg: 30.0, cone_rays: 9, specular_deg: 30.0, edge_m: 0.03,
+      min_range_m: 0.02, max_range_m: 4.0, noise_m: 0.01, dropout: 0.02, crosstalk: 0.01, quantum_m: 0.01,
+      contact_loss: 0.5, motion: continuous, turn_deg: 15.0, forward_cells: 1, stride_m: 0.04, body_radius_m: 0.05,
+      map_family: corridors, clusters: 8, cluster_radius: 3.0, density: 0.7, new_map_on_reset: true, odom_stride_sd: 0.05,
+      odom_turn_sd_deg: 2.0, odom_slip_m: 0.005, sonar_hold_scans: 3, sonar_hold_below_m: 1.0, sonar_contact_below_m: 0.1,
+      sonar_memory: false, memory_keep_m: 1.0, memory_keep_scans: 100, memory_sector_deg: 45.0, memory_front_sector_deg: 15.0,
       memory_block_m: 0.12, memory_beam_deg: 15.0, memory_below_m: 1.0, memory_clear_margin_m: 0.05, commit_turns: false,
       fusion: fql, alpha0: 0.05, epsilon0: 0.02, gamma: 0.95, clock: episode, active_threshold: 0.001,
       fuzzy_reward: true, collision_penalty: -1000.0, turn_cost: 10.0, new_cell_reward: 10.0, collision_distance: 0.02,
       steps_per_episode: 200, seed: 0, version: 0.1.0}
-    digest: 86d6535bbbd89e5f3c389b2875953d3ce8f05364592faf6dc72d495a88b92e6f
+    digest: 21933166d8c460eba9386ca7ac11b9ec4805091413f02eeefd53cc01ea005cc3

@@ -121,7 +121,9 @@ def learner_recipe(settings, world=None):
     """The recipe of a learner's table: its settings (an object with the learner's
     parameters as attributes) and the world it learned in (the sim's parameters)."""
     own = {k: getattr(settings, k) for k in INPUT_KEYS + LEARNING_KEYS}
-    world = world or {}
+    world = dict(world or {})
+    if world.get('world') != 'shapes':  # the echo model and its box are the shape world's
+        world = {k: v for k, v in world.items() if k == 'world' or k not in SHAPE_KEYS}
     return {**world, **box_recipe(world), **own, 'version': VERSION}
 
 
