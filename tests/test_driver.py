@@ -252,8 +252,9 @@ def values_of(diag):
 
 
 def test_a_silent_sonar_on_a_shared_cable_leaves_the_board_answering(launch, tmp_path, probe):
-    # Q replies used to wait in the line buffer for the next sonar newline.
-    _, link = emulator(launch, tmp_path, '--sonar-silent-after', 2)
+    # Q replies used to wait in the line buffer for the next sonar newline. The sonar
+    # speaks for 6 s: a driver that a loaded machine starts in 2-3 s still hears it.
+    _, link = emulator(launch, tmp_path, '--sonar-silent-after', 6)
     driver = launch('cr6_driver', 'driver', '-p', f'port:={link}')
     diags = probe.collect(DiagnosticArray, '/diagnostics', 10)
     wait_for(lambda: diags and float(values_of(diags[-1])['scan rate (Hz)']) > 1.0,
