@@ -115,9 +115,16 @@ stop_pids() {
   local pid
   # SIGTERM, which the nodes take as Ctrl-C: a child started with & ignores SIGINT until
   # its node sets a handler, and one that comes sooner was lost (10 s, then a kill).
+  # Sent again each 2 s: one that lands while a node is still starting can be lost
+  # (seen about once in seven stops at once), and the next one finds its handler.
+  local i
   for pid in "$@"; do kill -TERM "$pid" 2>/dev/null || true; done
   for pid in "$@"; do
-    for _ in $(seq 100); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
+    for i in $(seq 100); do
+      kill -0 "$pid" 2>/dev/null || break
+      ((i % 20)) || kill -TERM "$pid" 2>/dev/null || true
+      sleep 0.1
+    done
     if kill -0 "$pid" 2>/dev/null; then
       echo "$script: ${names[$pid]} ignored SIGTERM for 10 s: killing it" >&2
       kill -KILL "$pid" 2>/dev/null || true
