@@ -17,7 +17,7 @@ from dataclasses import fields
 
 import numpy as np
 
-from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise, worst_corner
+from fql_policy.evaluate import EVAL_SEED, corner_runs, run_episodes, summarise, worst_corner
 from fql_policy.installed import params_file
 from fql_policy.policies import Greedy, committed, fuzzy_baseline
 from fql_policy.qtable import load_q_table
@@ -63,8 +63,7 @@ def main():
         for name, policy in policies.items():
             def run(corners=None, policy=policy, config=config, seeds=seeds):
                 nonlocal steps
-                runs = seeds * (1 if corners is None else len(corners))
-                each = None if corners is None else [c for c in corners for _ in seeds]
+                runs, each = corner_runs(seeds, corners)
                 result = run_episodes(policy(), config, runs, np.random.default_rng(0),
                                       sonar_filter=filt, memory=MemoryConfig(), make=make,
                                       corner=each)

@@ -221,6 +221,14 @@ def worst_corner(run):
     return worst[1]
 
 
+def corner_runs(seeds, corners):
+    """(seeds, None), or with corners the seeds once for each corner, corner after corner,
+    and each run's corner: one batch runs them all on the same maps and starts."""
+    if corners is None:
+        return seeds, None
+    return seeds * len(corners), [c for c in corners for _ in seeds]
+
+
 def _named(corner):
     return ' '.join(f'{k} {v:g}' for k, v in sorted(corner.items()))
 
@@ -250,8 +258,7 @@ def main(argv=None):
     make = batch_maker(args)
 
     def run(corners=None):  # every corner's episodes at once: one batch, the same starts
-        runs = seeds * (1 if corners is None else len(corners))
-        each = None if corners is None else [c for c in corners for _ in seeds]
+        runs, each = corner_runs(seeds, corners)
         return run_episodes(run_policy(), config, runs, np.random.default_rng(args.seed),
                             sonar_filter=sonar_filter, memory=memory, make=make, corner=each)
 
