@@ -24,10 +24,10 @@
     clear_distance: 0.15      # m: without a reset service, turn away until every reading is
                               # above this
     steps_per_episode: 100    # episode length; reaching it is truncation, not failure
-    commit_turns: false       # running a table (learning:=false): no turn reverses the last
+    # commit_turns: false     # running a table (learning:=false): no turn reverses the last
                               # one before a forward step, so a memoryless table cannot
-                              # dither left-right; run_robot.sh sets true (docs/results.md,
-                              # Robustness)
+                              # dither left-right (docs/results.md, Robustness); unless
+                              # given, as the table's run.commit_turns says
     max_episodes: 0           # save and exit after this many episodes; 0 runs until Ctrl-C
     sensor_timeout: 0.5       # s without a whole scan before the robot is stopped
     sonar_hold_scans: 0       # hold the last near reading over this many lost echoes
@@ -40,10 +40,11 @@
                               # (train_robot.yaml: 0.1); off on the robot, where a touch and
                               # an echo lost 4 cm short of one sound alike (docs/results.md,
                               # Contacts)
-    sonar_memory: false       # remember where echoes came from, moved with the odometry on
+    # sonar_memory: false     # remember where echoes came from, moved with the odometry on
                               # odom (fql_sonar.sonar_memory): a wall that the heading has
                               # made silent stays near; without fresh odometry it falls back
-                              # to the live readings
+                              # to the live readings; unless given: learning, off; running a
+                              # table, as its run.sonar_memory says
     memory_keep_m: 1.0        # m walked before a remembered echo is forgotten
     memory_keep_scans: 100    # scans before a remembered echo is forgotten
     memory_sector_deg: 45.0   # half-width of a side sensor's sector, degrees (45: round to
@@ -75,3 +76,7 @@
     autosave_steps: 5000      # learning steps between saves; 0 saves only on exit
     log_every: 10             # episodes between progress lines and ~/stats messages
     seed: 0                   # seed of the exploration
+    # run.sonar_memory: false # how the table runs (learning:=false): sonar_memory unless
+                              # given; saved with the table
+    # run.commit_turns: false # how the table runs (learning:=false): commit_turns unless
+                              # given; saved with the table

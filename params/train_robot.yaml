@@ -25,3 +25,6 @@
                               # 10 walked more than 0 on every map family, as safely (15, 20:
                               # more walking, less survival; docs/results.md, "What was tried")
     steps_per_episode: 200    # 8 m of walking per episode at 4 cm a stride
+    run:                      # how the robot runs the table, kept in its file: with the
+      sonar_memory: true      # sonar memory on its odometry, and committed turns
+      commit_turns: true      # (docs/results.md, "Rooms")

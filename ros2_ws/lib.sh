@@ -148,13 +148,12 @@ start_robot() {  # start_robot PORT TABLE [learner args...]: driver + learner on
   local port=$1 table=$2; shift 2
   start driver "$(exe cr6_driver driver)" --ros-args --params-file "$root/params/cr6.yaml" \
     -p "port:=$port" -p "calibration_path:=$root/params/cr6_calibration.yaml"
-  # The filter is the table's recipe's (python -m fql_policy.recipe); the robot adds the
-  # sonar memory on its odometry and committed turns. The three readings of a scan are
-  # stamped when they arrive.
+  # The filter is the table's recipe's (python -m fql_policy.recipe), and the sonar memory
+  # and committed turns its run map's. The three readings of a scan are stamped when they
+  # arrive.
   local filter=() arg
   for arg in $(python -m fql_policy.recipe "$table"); do filter+=(-p "$arg"); done
   start learner "$(exe fql_policy learner)" --ros-args \
     --params-file "$root/params/learner.yaml" --params-file "$table" \
-    -p learning:=false -p "reset_service:=''" -p stamp_tolerance:=0.01 "${filter[@]}" \
-    -p commit_turns:=true -p sonar_memory:=true "$@"
+    -p learning:=false -p "reset_service:=''" -p stamp_tolerance:=0.01 "${filter[@]}" "$@"
 }

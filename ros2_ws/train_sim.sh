@@ -14,12 +14,11 @@ opts=([--world]=robot [--episodes]= [--out]=)
 parse_options "$@"
 case ${opts[--world]} in
   robot) layer=(--params-file "$root/params/train_robot.yaml") episodes=200
-    # The table's recipe gives the world and the filter; the robot adds these two.
-    table=q_table.yaml eval=(--memory --commit-turns) ;;
+    table=q_table.yaml ;;
   shapes) layer=(--params-file "$root/params/train_robot.yaml"
                  --params-file "$root/params/train_shapes.yaml") episodes=200
-    table=q_table_shapes.yaml eval=(--memory --commit-turns) ;;
-  paper) layer=() episodes=300 table=q_table_paper.yaml eval=() ;;
+    table=q_table_shapes.yaml ;;
+  paper) layer=() episodes=300 table=q_table_paper.yaml ;;
   *) die_usage "--world must be robot, shapes or paper, not ${opts[--world]}" ;;
 esac
 opts[--episodes]=${opts[--episodes]:-$episodes}
@@ -35,5 +34,6 @@ start learner "$(exe fql_policy learner)" --ros-args --params-file "$root/params
   "${layer[@]}" -p "max_episodes:=$episodes" -p "save_path:=$out" "${extra[@]}"
 wait_child "${children[1]}"
 stop_children
-echo "evaluating $out on 200 unseen maps (500 steps each) ${eval[*]}:"
-"$(exe fql_policy evaluate)" --table "$out" "${eval[@]}"
+# The table's recipe gives the world and the filter, and its run map how the robot runs it.
+echo "evaluating $out on 200 unseen maps (500 steps each):"
+"$(exe fql_policy evaluate)" --table "$out"

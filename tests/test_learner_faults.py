@@ -498,6 +498,18 @@ def test_a_table_run_on_the_robot_it_was_trained_for_says_nothing(launch, tmp_pa
     assert 'trained unlike' not in learner.output()
 
 
+def test_a_table_runs_as_its_file_says_and_a_part_turned_off_is_named(launch):
+    # The shipped table's run map: the sonar memory and committed turns.
+    table = ('--params-file', PARAMS / 'q_table.yaml', '-p', 'learning:=false')
+    learner = launch('fql_policy', 'learner', *ROBOT, *table)
+    learner.wait_output('q_table.yaml, with sonar_memory and commit_turns')
+    assert 'turns off' not in learner.output()
+    bare = launch('fql_policy', 'learner', *ROBOT, *table, '-p', 'sonar_memory:=false',
+                  log='bare')
+    bare.wait_output('sonar_memory:=false turns off what the table runs with')
+    assert 'with commit_turns' in bare.output()
+
+
 def test_with_the_new_cell_reward_the_learner_waits_for_each_scans_pose(launch, probe):
     # The new-cell reward reads odometry as the memory does. (That the very first scan
     # waits too is not told apart here: the first best-effort scan is often lost.)

@@ -91,13 +91,29 @@ def make_policy(args):
     if fusion != trained:
         print(f'evaluate: warning: {args.table} was trained with fusion {trained}, and runs '
               f'with {fusion}: its q values mean another rule base there', file=sys.stderr)
-    use_recipe(args, meta.get('recipe'))
+    use_recipe(args, meta.get('recipe'), meta.get('run') or {})
     return Greedy(q, fusion), f'{args.table} ({fusion})'
 
 
-def use_recipe(args, recipe):
-    """The table's world and input where no option says otherwise, said on stderr (the
-    figures on stdout stay one JSON object with --json)."""
+RUN_DESTS = {'sonar_memory': 'memory', 'commit_turns': 'commit_turns'}
+
+
+def use_run(args, run):
+    """Run the table as its file's run map says where no option says otherwise; an
+    option that turns a part of it off is reported."""
+    for key, on in run.items():
+        dest = RUN_DESTS[key]
+        if dest not in args.given:
+            setattr(args, dest, on)
+            print(f'evaluate: from the run map of {args.table}: {dest} {on}', file=sys.stderr)
+        elif on and not getattr(args, dest):
+            print(f'evaluate: {args.flags[dest].replace("--", "--no-", 1)} as given: the table '
+                  f'runs with {key} (its run map), and was judged with it', file=sys.stderr)
+
+
+def use_recipe(args, recipe, run):
+    """The table's world and input, and how it runs, where no option says otherwise, said
+    on stderr (the figures on stdout stay one JSON object with --json)."""
     if not recipe:
         print(f'evaluate: {args.table} has no recipe (written before table_format 2): '
               'the options and their defaults only', file=sys.stderr)
@@ -107,6 +123,7 @@ def use_recipe(args, recipe):
     print(f'evaluate: from the recipe of {args.table}: {shown}', file=sys.stderr)
     for flag, value, theirs in overridden(args, recipe):
         print(f'evaluate: {flag} {value} as given, not the recipe\'s {theirs}', file=sys.stderr)
+    use_run(args, run)
     check_read(args, f'the recipe of {args.table}')
 
 

@@ -39,7 +39,7 @@ from fql_policy.qtable import (
     save_q_table,
     table_sources,
 )
-from fql_policy.recipe import learner_recipe
+from fql_policy.recipe import RUN_KEYS, learner_recipe
 from fql_policy.table_world import TableWorld
 from fql_sonar.actions import Action
 from fql_sonar.fuzzy import N_STATES
@@ -95,8 +95,9 @@ PARAMS = [
           'episode length; reaching it is truncation, not failure', 1, 10**9),
     Param('commit_turns', ONLINE.commit_turns,
           'running a table (learning:=false): no turn reverses the last one before a '
-          'forward step, so a memoryless table cannot dither left-right; run_robot.sh sets '
-          'true (docs/results.md, Robustness)'),
+          'forward step, so a memoryless table cannot dither left-right (docs/results.md, '
+          'Robustness); unless given, as the table\'s run.commit_turns says',
+          optional=True),
     Param('max_episodes', 0, 'save and exit after this many episodes; 0 runs until Ctrl-C', 0,
           10**9),
     Param('sensor_timeout', 0.5, 's without a whole scan before the robot is stopped', 0.01, 60.0),
@@ -105,7 +106,8 @@ PARAMS = [
     Param('sonar_memory', False,
           'remember where echoes came from, moved with the odometry on odom '
           '(fql_sonar.sonar_memory): a wall that the heading has made silent stays near; '
-          'without fresh odometry it falls back to the live readings'),
+          'without fresh odometry it falls back to the live readings; unless given: '
+          'learning, off; running a table, as its run.sonar_memory says', optional=True),
     *(Param(f'memory_{f}', getattr(MEMORY, f), text, low, high)
       for f, _, low, high, text in MEMORY_SETTINGS),
     Param('odom_timeout', 0.5, 's: odometry older than this turns the memory off', 0.01, 60.0),
@@ -134,6 +136,11 @@ PARAMS = [
     Param('seed', 0, 'seed of the exploration', 0, 2**31 - 1),
 ]
 LearnerSettings = settings_type('LearnerSettings', PARAMS)
+# How the table is run on the robot (fql_policy.recipe.RUN_KEYS): a table file's `run:`
+# map sets them, and a table that this node saves keeps them. Not names of a dataclass.
+RUN_PARAMS = [Param(f'run.{key}', False, f'how the table runs (learning:=false): '
+                    f'{key} unless given; saved with the table', optional=True)
+              for key in RUN_KEYS]
 NO_TABLE = ('learning:=false runs a trained table, and none was loaded: pass one with '
             '--params-file params/q_table.yaml (after params/learner.yaml)')
 
@@ -141,7 +148,11 @@ NO_TABLE = ('learning:=false runs a trained table, and none was loaded: pass one
 class LearnerNode(Node):
     def __init__(self, argv=None):
         super().__init__('learner')
-        v = LearnerSettings(**declare(self, PARAMS))
+        values = declare(self, PARAMS)
+        self.run_map = {name[4:]: value for name, value in declare(self, RUN_PARAMS).items()
+                        if value is not None}
+        off = _as_run(values, self.run_map)
+        v = LearnerSettings(**values)
         self.q_params = self._declare_table()
         loaded = bool(self.q_params['q_table'])
         source, section = self._table_source(argv if argv is not None else sys.argv, loaded)
@@ -193,7 +204,12 @@ class LearnerNode(Node):
         what = 'learning' if v.learning else 'running (no learning)'
         origin = (f'the table in {source}' if source else 'a loaded table') if loaded else \
             'a zero table'
-        self.get_logger().info(f'{what} with fusion {v.fusion} from {origin}')
+        self.get_logger().info(f'{what} with fusion {v.fusion} from {origin}{_run_text(v)}')
+        if off:
+            self.get_logger().warning(
+                f'{", ".join(off)} turns off what the table runs with (its run map: '
+                f'{self.run_map}): it was judged with it (docs/usage.md, "What a table '
+                'file holds")')
 
     def check_change(self, name, value):
         """A run-time q_table is checked as a loaded table is."""
@@ -617,6 +633,7 @@ class LearnerNode(Node):
         episodes, steps = self.counts()
         save_q_table(path, self.learner.agent.q,
                      recipe=learner_recipe(self.settings, self.table_world.world),
+                     run=self.run_map,
                      fusion=self.settings.fusion, episodes=episodes, steps=steps)
         self.saved_steps = self.learner.agent.steps
         self.get_logger().info(f'saved the Q-table to {path}',
@@ -630,6 +647,24 @@ class LearnerNode(Node):
             response.success, response.message = False, f'cannot save: {err}'
         return response
 
+
+
+def _as_run(values, run):
+    """Set sonar_memory and commit_turns where not given: running a table, as its run map
+    says; learning, off. Returns the given ones that turn off a part of the run map."""
+    running = not values['learning']
+    off = []
+    for key in RUN_KEYS:
+        if values[key] is None:
+            values[key] = running and run.get(key, False)
+        elif running and run.get(key) and not values[key]:
+            off.append(f'{key}:=false')
+    return off
+
+
+def _run_text(v):
+    parts = [k for k in RUN_KEYS if getattr(v, k)] if not v.learning else []
+    return f', with {" and ".join(parts)}' if parts else ''
 
 
 def _config(kind, table, prefix, v):

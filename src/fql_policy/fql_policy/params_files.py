@@ -12,6 +12,7 @@ from pathlib import Path
 import yaml
 
 from fql_policy.learner_node import PARAMS as LEARNER
+from fql_policy.learner_node import RUN_PARAMS
 from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTION_SIZES, MOTIONS
 from fql_sim.shape_world import SHAPE_CELL_M
@@ -29,8 +30,10 @@ def value(v):
         '\n...\n').strip()
 
 
-def entry(name, default, text):
-    key = f'    {name}: {value(default)}'
+def entry(name, default, text, optional=False):
+    """A parameter's line and its comment; an optional one (fql_sonar.ros.params.Param)
+    commented out, since a value in the file would count as given."""
+    key = f'    {"# " if optional else ""}{name}: {value(default)}'
     return textwrap.wrap(text, WIDTH, initial_indent=key.ljust(COMMENT - 1) + ' # ',
                          subsequent_indent=' ' * COMMENT + '# ')
 
@@ -56,7 +59,8 @@ def learner_file():
             '# A trained table (params/q_table.yaml) can be given as a second --params-file.',
             '# Written by python -m fql_policy.params_files from the node\'s declarations.',
             '/**/learner:', '  ros__parameters:']
-    return head + [line for p in LEARNER for line in entry(p.name, p.default, p.description)]
+    return head + [line for p in LEARNER + RUN_PARAMS
+                   for line in entry(p.name, p.default, p.description, p.optional)]
 
 
 def sim_file():
@@ -64,7 +68,7 @@ def sim_file():
             '#   --ros-args --params-file params/sim.yaml',
             '# Written by python -m fql_policy.params_files from the node\'s declarations.',
             '/**/sim:', '  ros__parameters:']
-    body = [line for p in SIM for line in entry(p.name, p.default, p.description)]
+    body = [line for p in SIM for line in entry(p.name, p.default, p.description, p.optional)]
     return head + body + comment(
         f'cell_m: m, the size of a map\'s cells; default {WorldConfig.cell_m}, and '
         f'{SHAPE_CELL_M} with world shapes (family maps for the 44 cm CR-6)') + comment(

@@ -24,7 +24,7 @@ import numpy as np
 import yaml
 
 from fql_policy.agent import N_ACTIONS
-from fql_policy.recipe import check_recipe
+from fql_policy.recipe import check_recipe, check_run
 from fql_sonar.actions import ACTION_NAMES
 from fql_sonar.fuzzy import CENTRES_CM, N_STATES, SPREAD
 
@@ -61,13 +61,15 @@ def check_digest(params, where=''):
 
 
 def check_table(params, where=''):
-    """check_digest, then the recipe against the declarations."""
+    """check_digest, then the recipe against the declarations, and the run map."""
     check_digest(params, where)
-    if 'recipe' in params:
-        try:
+    try:
+        if 'recipe' in params:
             check_recipe(params['recipe'])
-        except ValueError as err:
-            raise QTableError(f'{where}{err}') from None
+        if 'run' in params:
+            check_run(params['run'])
+    except ValueError as err:
+        raise QTableError(f'{where}{err}') from None
 
 
 # A complete table also says how much training is behind it: a file cut short after
@@ -79,9 +81,10 @@ class QTableError(ValueError):
     """A Q-table file that is unreadable or does not fit this model."""
 
 
-def save_q_table(path, q, node=NODE, recipe=None, **meta):
-    """Write q (27, 3), meta and the recipe (a flat dict of settings) atomically: a
-    crash leaves the previous file."""
+def save_q_table(path, q, node=NODE, recipe=None, run=None, **meta):
+    """Write q (27, 3), meta, the recipe (a flat dict of settings) and the run map (how
+    the table is run: fql_policy.recipe.RUN_KEYS) atomically: a crash leaves the previous
+    file."""
     q = np.asarray(q, dtype=float)
     if q.shape != (N_STATES, N_ACTIONS):
         raise QTableError(f'q_table must be {N_STATES}x{N_ACTIONS}, got {q.shape}')
@@ -89,12 +92,15 @@ def save_q_table(path, q, node=NODE, recipe=None, **meta):
         raise QTableError('q_table holds NaN or inf')
     params = {'table_format': TABLE_FORMAT, 'q_table': [float(v) for v in q.ravel()], **MODEL}
     for key, value in meta.items():
-        if key in params or key in ('recipe', *CHECKED):
+        if key in params or key in ('recipe', 'run', *CHECKED):
             raise QTableError(f'{key} is written by save_q_table itself')
         params[key] = _param_value(key, value)
     if recipe:
         params['recipe'] = {key: _param_value(key, value) for key, value in recipe.items()
                             if value is not None}  # ROS parameters have no null
+    if run:
+        check_run(run)
+        params['run'] = dict(run)
     params['digest'] = digest(params)
     text = yaml.safe_dump({node: {'ros__parameters': params}}, default_flow_style=None,
                           sort_keys=False, width=100)

@@ -41,6 +41,10 @@ LEARNING_KEYS = ('fusion', 'alpha0', 'epsilon0', 'gamma', 'clock', 'active_thres
 COMPARED = ('world', 'sonar_preset', 'motion', 'sonar_hold_scans', 'sonar_hold_below_m',
             'fusion')
 VERSION = importlib.metadata.version('fql_policy')
+# How a table is run (learning:=false, `evaluate --table`): the parts of the input and
+# the choice that the robot adds to a table trained without them. A nested `run:` map of
+# the table file, which rcl reads as the learner's `run.NAME` parameters.
+RUN_KEYS = ('sonar_memory', 'commit_turns')
 # The sim's other parameters that are world settings: a recipe may name them too.
 MAP_KEYS = ('size', 'cell_m', 'map_path', 'sonar_angles_deg')
 
@@ -91,6 +95,18 @@ def check_recipe(recipe):
             {'fuzzy': recipe['fuzzy_reward']} if 'fuzzy_reward' in recipe else {}))
     except (KeyError, ValueError, TypeError) as err:
         raise ValueError(f'recipe: {err.args[0] if err.args else err}') from None
+
+
+def check_run(run):
+    """ValueError naming the first key or value of a table's run map that is not one."""
+    if not isinstance(run, dict):
+        raise ValueError(f'run must be a mapping of settings, got {type(run).__name__}')
+    for key, value in run.items():
+        if key not in RUN_KEYS:
+            raise ValueError(f'run: unknown setting {key}; a table runs with '
+                             f'{", ".join(RUN_KEYS)}')
+        if type(value) is not bool:
+            raise ValueError(f'run: {key} must be true or false, got {value!r}')
 
 
 def _check_shapes(recipe):

@@ -207,3 +207,29 @@ def test_train_refuses_an_option_its_world_does_not_read(tmp_path, capsys):
               '--out', str(tmp_path / 'q.yaml')])
     assert end.value.code == 2 and not (tmp_path / 'q.yaml').exists()
     assert '--clusters is read only with map family blobs' in capsys.readouterr().err
+
+
+def test_a_table_runs_as_its_run_map_says_and_turning_a_part_off_is_reported(tmp_path, capsys):
+    import json
+
+    from fql_policy.evaluate import main
+    from fql_policy.qtable import save_q_table
+
+    table = tmp_path / 'q.yaml'
+    save_q_table(table, np.ones((27, 3)), recipe={'sonar_preset': 'hc_sr04',
+                                                  'motion': 'continuous'},
+                 run={'sonar_memory': True, 'commit_turns': True}, fusion='fql', episodes=1,
+                 steps=1)
+
+    def figures(*options):
+        main(['--table', str(table), '--json', '--episodes', '10', '--steps-per-episode',
+              '50', *options])
+        out, err = capsys.readouterr()
+        return json.loads(out), err
+
+    as_filed, said = figures()
+    assert (as_filed['memory'], as_filed['commit_turns']) == (True, True)
+    assert f'from the run map of {table}: memory True' in said
+    bare, said = figures('--no-memory')
+    assert (bare['memory'], bare['commit_turns']) == (False, True)
+    assert '--no-memory as given: the table runs with sonar_memory (its run map)' in said

@@ -309,3 +309,22 @@ def test_a_table_without_a_format_still_loads(tmp_path):
     path.write_text('\n'.join(lines) + '\n')
     q, meta = load_q_table(path)
     assert q.shape == (27, 3) and 'recipe' not in meta and meta['steps'] == 30
+
+
+def test_a_run_map_round_trips_and_a_bad_one_is_refused(tmp_path):
+    path = tmp_path / 'q.yaml'
+    run = {'sonar_memory': True, 'commit_turns': False}
+    save_q_table(path, np.ones((27, 3)), recipe={'seed': 7}, run=run, fusion='fql',
+                 episodes=2, steps=20)
+    assert load_q_table(path)[1]['run'] == run
+    for bad, message in (({'roam': True}, 'run: unknown setting roam'),
+                         ({'sonar_memory': 1}, 'run: sonar_memory must be true or false')):
+        with pytest.raises(ValueError, match=message):
+            save_q_table(path, np.ones((27, 3)), run=bad, fusion='fql', episodes=2, steps=20)
+        text = path.read_text().replace('run: {sonar_memory: true, commit_turns: false}',
+                                        f'run: {yaml.safe_dump(bad, default_flow_style=True)}')
+        edited = tmp_path / 'edited.yaml'
+        edited.write_text('\n'.join(line for line in text.splitlines()
+                                    if 'digest' not in line and 'table_format' not in line))
+        with pytest.raises(QTableError, match=message):
+            load_q_table(edited)

@@ -10,6 +10,7 @@ from rcl_interfaces.msg import (
     SetParametersResult,
 )
 from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
+from rclpy.parameter import Parameter
 
 
 @dataclass(frozen=True)
@@ -19,6 +20,9 @@ class Param:
     description: str
     low: float | None = None
     high: float | None = None
+    # Declared with the default's type and no value: None unless a file or -p gives one,
+    # so the node can tell a value given from its default.
+    optional: bool = False
 
 
 def _descriptor(p):
@@ -43,7 +47,9 @@ def declare(node, params):
     values = {}
     for p in params:
         try:
-            values[p.name] = node.declare_parameter(p.name, p.default, _descriptor(p)).value
+            default = Parameter.Type.from_parameter_value(p.default) if p.optional else \
+                p.default
+            values[p.name] = node.declare_parameter(p.name, default, _descriptor(p)).value
         except (InvalidParameterTypeException, InvalidParameterValueException) as err:
             raise ValueError(f'parameter {p.name}: {err}') from err
     return values
@@ -52,8 +58,9 @@ def declare(node, params):
 def settings_type(name, params):
     """A frozen dataclass with a field per Param, typed by its default: the node reads
     `settings.name`, and a misspelt name fails at once."""
-    return dataclasses.make_dataclass(name, [(p.name, type(p.default)) for p in params],
-                                      frozen=True)
+    return dataclasses.make_dataclass(
+        name, [(p.name, type(p.default) | None if p.optional else type(p.default))
+               for p in params], frozen=True)
 
 
 def refuse_changes(node, live=(), check=None, own=lambda: False):
