@@ -28,6 +28,16 @@
                               # one before a forward step, so a memoryless table cannot
                               # dither left-right (docs/results.md, Robustness); unless
                               # given, as the table's run.commit_turns says
+    # roam: false             # running a table (learning:=false): seeded random turns where
+                              # the table would walk on, never near an obstacle, so it does
+                              # not walk one loop for ever (fql_policy.roam); unless given,
+                              # as the table's run.roam says
+    roam_turns_max: 6         # the most turns of a bout (each turn_deg: 15 degrees on the
+                              # robot)
+    roam_wander_p: 0.02       # chance a step, in the open, that a bout begins
+    roam_clear_m: 0.4         # m: a bout turns only while every reading is beyond this
+    roam_open_m: 1.0          # m: the open, where a wander bout may begin: every reading
+                              # beyond this
     max_episodes: 0           # save and exit after this many episodes; 0 runs until Ctrl-C
     sensor_timeout: 0.5       # s without a whole scan before the robot is stopped
     sonar_hold_scans: 0       # hold the last near reading over this many lost echoes
@@ -80,3 +90,5 @@
                               # given; saved with the table
     # run.commit_turns: false # how the table runs (learning:=false): commit_turns unless
                               # given; saved with the table
+    # run.roam: false         # how the table runs (learning:=false): roam unless given;
+                              # saved with the table

@@ -34,5 +34,5 @@ learner:
       fusion: fql, alpha0: 0.05, epsilon0: 0.02, gamma: 0.95, clock: episode, active_threshold: 0.001,
       fuzzy_reward: true, collision_penalty: -1000.0, turn_cost: 10.0, new_cell_reward: 10.0, collision_distance: 0.02,
       steps_per_episode: 200, seed: 0, version: 0.1.0}
-    run: {sonar_memory: true, commit_turns: true}
-    digest: d3b32e01cb551a54f3d34aa10a6c8214b6e462bf1c9e4a597a921c1fc9073bd0
+    run: {sonar_memory: true, commit_turns: true, roam: true}
+    digest: 4c6d969fb702e1c5930ff1cfe91e7764879fd9d19a39f2a4084e9f04884ad448

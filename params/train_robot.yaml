@@ -26,5 +26,6 @@
                               # more walking, less survival; docs/results.md, "What was tried")
     steps_per_episode: 200    # 8 m of walking per episode at 4 cm a stride
     run:                      # how the robot runs the table, kept in its file: with the
-      sonar_memory: true      # sonar memory on its odometry, and committed turns
-      commit_turns: true      # (docs/results.md, "Rooms")
+      sonar_memory: true      # sonar memory on its odometry, committed turns (docs/results.md,
+      commit_turns: true      # "Rooms"), and roaming, so that it does not walk one loop
+      roam: true              # for ever ("Coverage")

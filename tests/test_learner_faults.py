@@ -499,15 +499,15 @@ def test_a_table_run_on_the_robot_it_was_trained_for_says_nothing(launch, tmp_pa
 
 
 def test_a_table_runs_as_its_file_says_and_a_part_turned_off_is_named(launch):
-    # The shipped table's run map: the sonar memory and committed turns.
+    # The shipped table's run map: the sonar memory, committed turns and roaming.
     table = ('--params-file', PARAMS / 'q_table.yaml', '-p', 'learning:=false')
     learner = launch('fql_policy', 'learner', *ROBOT, *table)
-    learner.wait_output('q_table.yaml, with sonar_memory and commit_turns')
+    learner.wait_output('q_table.yaml, with sonar_memory, commit_turns, roam')
     assert 'turns off' not in learner.output()
     bare = launch('fql_policy', 'learner', *ROBOT, *table, '-p', 'sonar_memory:=false',
-                  log='bare')
-    bare.wait_output('sonar_memory:=false turns off what the table runs with')
-    assert 'with commit_turns' in bare.output()
+                  '-p', 'roam:=false', log='bare')
+    bare.wait_output('sonar_memory:=false, roam:=false turns off what the table runs with')
+    assert 'q_table.yaml, with commit_turns\n' in bare.output()
 
 
 def test_with_the_new_cell_reward_the_learner_waits_for_each_scans_pose(launch, probe):

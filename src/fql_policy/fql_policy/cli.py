@@ -10,6 +10,7 @@ from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
 from fql_sonar.settings import option
 from fql_sonar.sonar_filter import FILTER_SETTINGS, FilterConfig
+from fql_policy.roam import ROAM_SETTINGS
 from fql_sonar.sonar_memory import MEMORY_SETTINGS, MemoryConfig
 
 # Options named after the fields, but the range limits, which say which sensor limit.
@@ -238,6 +239,8 @@ READERS = (
     (tuple(f for _, f, _, _ in ECHO_OPTIONS) + ('sonar_box',), '--world shapes',
      lambda a: a.world == 'shapes', lambda a: f'--world {a.world}'),
     (GRID_ONLY, '--world grid', lambda a: a.world == 'grid', lambda a: f'--world {a.world}'),
+    (tuple(f'roam_{f}' for f, *_ in ROAM_SETTINGS), '--roam', lambda a: a.roam,
+     lambda a: 'no --roam'),
 )
 
 

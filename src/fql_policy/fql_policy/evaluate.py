@@ -43,8 +43,10 @@ from fql_policy.plots import plot_trajectory
 from fql_policy.policies import BASELINES, Greedy, committed
 from fql_policy.qtable import load_q_table
 from fql_policy.remembered import Remembered
+from fql_policy.roam import ROAM_SETTINGS, Bounce, Roam, RoamConfig
 from fql_policy.runs import compiled_grid
 from fql_sim.batched import BatchedGridWorld
+from fql_sim.coverage import coverage, reachable
 from fql_sim.echoes import SONAR_BOX, box_corners
 from fql_sim.maps import make_map
 from fql_sonar.actions import FORWARD
@@ -61,7 +63,9 @@ def parse_args(argv=None):
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     who = p.add_mutually_exclusive_group(required=True)
     who.add_argument('--table', type=Path, help='a Q-table file written by train or learner')
-    who.add_argument('--baseline', choices=sorted(BASELINES))
+    who.add_argument('--baseline', choices=sorted(MAKERS),
+                     help='fuzzy: the hand-written rules; random; bounce: walk straight, turn '
+                     'a random angle at each obstacle')
     p.add_argument('--fusion', choices=FUSIONS, help="fusion to act with (default: the file's)")
     p.add_argument('--episodes', type=positive_int, default=200)
     p.add_argument('--steps-per-episode', type=positive_int, default=EVAL_STEPS)
@@ -69,6 +73,14 @@ def parse_args(argv=None):
     p.add_argument('--commit-turns', action=argparse.BooleanOptionalAction, default=False,
                    help='no turn reverses the last one before a forward step, as the learner '
                    'runs a table with commit_turns:=true (the robot does)')
+    r = p.add_argument_group('roaming (fql_policy.roam), as the learner runs a table with '
+                             'roam:=true')
+    r.add_argument('--roam', action=argparse.BooleanOptionalAction, default=False,
+                   help='seeded random turns where the table would walk on, never near an '
+                   'obstacle')
+    for field, kind, _, _, text in ROAM_SETTINGS:
+        r.add_argument(f'--roam-{field.replace("_", "-")}', dest=f'roam_{field}', type=kind,
+                       default=getattr(RoamConfig, field), help=f'{text} (default %(default)s)')
     p.add_argument('--sonar-box', action='store_true',
                    help='shapes: also run every corner of the sonar box (fql_sim.echoes.'
                    f'SONAR_BOX, {2 ** len(SONAR_BOX)} corners) on the same maps and starts, '
@@ -80,11 +92,15 @@ def parse_args(argv=None):
     return parse_world_args(p, argv, check=False)
 
 
+# A new policy for each run: the bounce remembers its turns.
+MAKERS = {**{name: (lambda f=f: f) for name, f in BASELINES.items()}, 'bounce': Bounce}
+
+
 def make_policy(args):
-    """A function phi (N, 27), rng -> actions (N,), and its name."""
+    """A maker of functions phi (N, 27), rng -> actions (N,), and its name."""
     if args.baseline:
         check_read(args)
-        return BASELINES[args.baseline], args.baseline
+        return MAKERS[args.baseline], args.baseline
     q, meta = load_q_table(args.table)
     fusion = args.fusion or meta.get('fusion', Fusion.FQL)
     trained = (meta.get('recipe') or {}).get('fusion', fusion)
@@ -92,10 +108,11 @@ def make_policy(args):
         print(f'evaluate: warning: {args.table} was trained with fusion {trained}, and runs '
               f'with {fusion}: its q values mean another rule base there', file=sys.stderr)
     use_recipe(args, meta.get('recipe'), meta.get('run') or {})
-    return Greedy(q, fusion), f'{args.table} ({fusion})'
+    table = Greedy(q, fusion)
+    return lambda: table, f'{args.table} ({fusion})'
 
 
-RUN_DESTS = {'sonar_memory': 'memory', 'commit_turns': 'commit_turns'}
+RUN_DESTS = {'sonar_memory': 'memory', 'commit_turns': 'commit_turns', 'roam': 'roam'}
 
 
 def use_run(args, run):
@@ -128,13 +145,15 @@ def use_recipe(args, recipe, run):
 
 
 def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memory=None,
-                 make=BatchedGridWorld, corner=None):
+                 make=BatchedGridWorld, corner=None, roam=None, checkpoints=()):
     """One episode per seed (its own map and start, or maps[k]). Returns per-episode
     arrays and the first episode's trajectory as a list of (cell, heading).
     sonar_filter (a FilterConfig) sits between the sonar and the policy, and after it
     memory (a MemoryConfig: continuous motion), fed by the world's odometry. make(config,
     seeds, maps=maps) builds the batched world (cli.batch_maker); corner: the shape
-    world's sonar numbers throughout ({name: value} of its sonar box, or one a seed)."""
+    world's sonar numbers throughout ({name: value} of its sonar box, or one a seed);
+    roam: a RoamConfig on the policy's actions, seeded from rng; checkpoints: step counts
+    at which 'curve' (len(checkpoints), N) takes each episode's coverage so far."""
     world = make(config, seeds, maps=maps)
     if corner is not None:
         world.at_corner(corner)
@@ -150,10 +169,13 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memor
     rows = np.arange(n)
     visited[rows, world.cells[:, 0], world.cells[:, 1]] = True
     path = [(tuple(world.cells[0]), int(world.headings[0]))]
+    reach = episode_reach(world)
     walked = np.zeros(n, dtype=bool)
     # Where a pose always reads the same, its phi is a lookup, and a table's greedy
     # episodes run compiled.
-    plain = filt is None and remembered is None
+    roaming = Roam(roam, n, rng.integers(2**63)) if roam else None
+    plain = filt is None and remembered is None and roaming is None and not checkpoints
+    curve, t = [], 0
     by_pose = PosePhi(world) if plain and compiled_grid(config) else None
     everyone = slice(None)
     if by_pose and isinstance(policy, Greedy):
@@ -168,6 +190,8 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memor
                 inputs = remembered(inputs, obs)
             phi = fuzzify(inputs, config.min_range_m, config.max_range_m)
         actions = policy(phi, rng)
+        if roaming:
+            actions = roaming(actions, inputs)
         obs, _, terminated, truncated, info = world.step(actions)
         if remembered:
             remembered.moved(actions)
@@ -180,10 +204,23 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memor
         if alive[0]:
             path.append((tuple(info['cells'][0]), int(info['headings'][0])))
         alive &= ~(terminated | truncated)
-    return {
-        'steps': steps, 'collided': collided, 'forward': forward,
-        'cells': visited.sum(axis=(1, 2)),
-    }, path
+        t += 1
+        if t in checkpoints:
+            curve.append(coverage(visited, reach))
+    result = {'steps': steps, 'collided': collided, 'forward': forward,
+              'cells': visited.sum(axis=(1, 2)), 'coverage': coverage(visited, reach)}
+    if checkpoints:
+        result['curve'] = np.array(curve)
+    return result, path
+
+
+def episode_reach(world):
+    """(N, H, W): the free area reachable from each world's start this episode, on cells
+    of the world's visited grid (maps smaller than it are padded with obstacles)."""
+    grids = np.ones((world.n, world.h, world.w), dtype=bool)
+    for k, m in enumerate(world.episode_maps()):
+        grids[k, :m.grid.shape[0], :m.grid.shape[1]] = m.grid
+    return reachable(grids, world.cells, world.config.cell_m, world.reach_m)
 
 
 def _greedy_compiled(world, policy, by_pose, tracks, path):
@@ -209,6 +246,11 @@ def _greedy_compiled(world, policy, by_pose, tracks, path):
             table, state = tables()
 
 
+def roam_config(args):
+    return RoamConfig(**{f: getattr(args, f'roam_{f}') for f, *_ in ROAM_SETTINGS}) \
+        if args.roam else None
+
+
 def summarise(result):
     steps = result['steps']
     return {
@@ -217,6 +259,7 @@ def summarise(result):
         'mean_steps_before_collision': float(steps.mean()),
         'forward_fraction': float(result['forward'].sum() / steps.sum()),
         'mean_cells_visited': float(result['cells'].mean()),
+        'mean_coverage': float(result['coverage'].mean()),
     }
 
 
@@ -253,7 +296,8 @@ def _named(corner):
 def main(argv=None):
     args = parse_args(argv)
     try:
-        policy, name = make_policy(args)
+        make_one, name = make_policy(args)
+        roam = roam_config(args)
         config = world_config(args, steps_per_episode=args.steps_per_episode)
         if args.world == 'shapes' and (args.plot or args.animate):
             raise ValueError('--plot and --animate draw the grid world\'s cells; the shape '
@@ -270,6 +314,7 @@ def main(argv=None):
     seeds = [args.seed + k for k in range(args.episodes)]
 
     def run_policy():  # committed turns remember the last turn: a new one for each run
+        policy = make_one()
         return committed(policy) if args.commit_turns else policy
 
     make = batch_maker(args)
@@ -277,13 +322,14 @@ def main(argv=None):
     def run(corners=None):  # every corner's episodes at once: one batch, the same starts
         runs, each = corner_runs(seeds, corners)
         return run_episodes(run_policy(), config, runs, np.random.default_rng(args.seed),
-                            sonar_filter=sonar_filter, memory=memory, make=make, corner=each)
+                            sonar_filter=sonar_filter, memory=memory, make=make, corner=each,
+                            roam=roam)
 
     result, path = run()
     figures = {'policy': name, 'world': args.world, 'steps_per_episode': args.steps_per_episode,
                'sonar': args.sonar_preset, 'motion': args.motion, 'map_family': args.map_family,
                'hold_scans': args.hold_scans, 'memory': args.memory,
-               'commit_turns': args.commit_turns, **summarise(result)}
+               'commit_turns': args.commit_turns, 'roam': args.roam, **summarise(result)}
     if args.sonar_box:
         figures['worst_corner'] = worst_corner(run)
     if args.plot:

@@ -40,6 +40,7 @@ from fql_policy.qtable import (
     table_sources,
 )
 from fql_policy.recipe import RUN_KEYS, learner_recipe
+from fql_policy.roam import ROAM_SETTINGS, RoamConfig
 from fql_policy.table_world import TableWorld
 from fql_sonar.actions import Action
 from fql_sonar.fuzzy import N_STATES
@@ -61,6 +62,7 @@ ONLINE = OnlineConfig()
 REWARD = RewardConfig()
 FILTER = FilterConfig()
 MEMORY = MemoryConfig()
+ROAM = RoamConfig()
 # A resent scan this soon after our answer crossed it: not lost. Half the sim's
 # lockstep_timeout, which is the soonest a resend of a lost answer comes.
 RESEND_GUARD_S = 0.1
@@ -98,6 +100,11 @@ PARAMS = [
           'forward step, so a memoryless table cannot dither left-right (docs/results.md, '
           'Robustness); unless given, as the table\'s run.commit_turns says',
           optional=True),
+    Param('roam', False, 'running a table (learning:=false): seeded random turns where the '
+          'table would walk on, never near an obstacle, so it does not walk one loop for '
+          'ever (fql_policy.roam); unless given, as the table\'s run.roam says', optional=True),
+    *(Param(f'roam_{f}', getattr(ROAM, f), text, low, high)
+      for f, _, low, high, text in ROAM_SETTINGS),
     Param('max_episodes', 0, 'save and exit after this many episodes; 0 runs until Ctrl-C', 0,
           10**9),
     Param('sensor_timeout', 0.5, 's without a whole scan before the robot is stopped', 0.01, 60.0),
@@ -664,7 +671,7 @@ def _as_run(values, run):
 
 def _run_text(v):
     parts = [k for k in RUN_KEYS if getattr(v, k)] if not v.learning else []
-    return f', with {" and ".join(parts)}' if parts else ''
+    return f', with {", ".join(parts)}' if parts else ''
 
 
 def _config(kind, table, prefix, v):
@@ -680,7 +687,8 @@ def _online_config(v):
     return OnlineConfig(agent=agent, learning=v.learning, reward=reward,
                         collision_distance=v.collision_distance,
                         clear_distance=v.clear_distance, steps_per_episode=v.steps_per_episode,
-                        commit_turns=v.commit_turns)
+                        commit_turns=v.commit_turns,
+                        roam=_config(RoamConfig, ROAM_SETTINGS, 'roam_', v) if v.roam else None)
 
 
 def main(args=None):

@@ -18,6 +18,7 @@ import numpy as np
 from fql_policy.agent import Agent, AgentConfig
 from fql_policy.fuzzify import phi_of
 from fql_policy.policies import CommitTurns
+from fql_policy.roam import Roam, RoamConfig
 from fql_sim.config import WorldConfig
 from fql_sonar import Action
 from fql_sonar.fuzzy_kernels import fuzzy_memberships
@@ -35,6 +36,7 @@ class OnlineConfig:
     clear_distance: float = 0.15  # m: recovery ends when every reading is above this
     steps_per_episode: int = WorldConfig.steps_per_episode
     commit_turns: bool = False  # running a table: policies.CommitTurns (learning: ignored)
+    roam: RoamConfig | None = None  # running a table: fql_policy.roam (learning: ignored)
 
     def __post_init__(self):
         if self.collision_distance >= self.clear_distance:
@@ -78,14 +80,20 @@ class OnlineLearner:
         self.contacts = 0  # collisions seen in the readings, recoveries not counted again
         self.ground = NewGround(1)
         self.cell = None  # where the last scan was taken (`NewGround` cells), if known
-        committing = self.config.commit_turns and not self.config.learning
-        self.commit = CommitTurns() if committing else None
+        running = not self.config.learning
+        self.commit = CommitTurns() if self.config.commit_turns and running else None
+        self.roam = Roam(self.config.roam, 1, seed) if self.config.roam and running else None
 
     def interrupt(self):
         """Stale or invalid input: the next scan does not close a step."""
         self.previous = None
+        self._forget_turns()
+
+    def _forget_turns(self):
         if self.commit:
             self.commit.reset()
+        if self.roam:
+            self.roam.reset()
 
     def on_scan(self, ranges_m, min_range_m, max_range_m, can_reset, live_m=None, cell=None):
         """ranges_m: (left, front, right) in metres, REP 117, what the state is made of;
@@ -137,6 +145,8 @@ class OnlineLearner:
         choice = self.agent.act(phi, explore=cfg.learning)
         self.previous = (phi, choice)
         action = int(self.commit([choice.action])[0]) if self.commit else choice.action
+        if self.roam:
+            action = int(self.roam([action], [ranges])[0])
         return Decision(Action(action), Event.TRUNCATED if truncated else Event.STEP)
 
     def _reward(self, mu, collided):
@@ -154,8 +164,7 @@ class OnlineLearner:
         self.episode = Episode()
         self.agent.begin_episode()
         self.previous = None
-        if self.commit:
-            self.commit.reset()
+        self._forget_turns()
 
     def stats(self):
         """(episodes, mean reward, collision rate, mean steps) over the last STATS_WINDOW."""

@@ -317,7 +317,7 @@ def test_a_run_map_round_trips_and_a_bad_one_is_refused(tmp_path):
     save_q_table(path, np.ones((27, 3)), recipe={'seed': 7}, run=run, fusion='fql',
                  episodes=2, steps=20)
     assert load_q_table(path)[1]['run'] == run
-    for bad, message in (({'roam': True}, 'run: unknown setting roam'),
+    for bad, message in (({'wander': True}, 'run: unknown setting wander'),
                          ({'sonar_memory': 1}, 'run: sonar_memory must be true or false')):
         with pytest.raises(ValueError, match=message):
             save_q_table(path, np.ones((27, 3)), run=bad, fusion='fql', episodes=2, steps=20)

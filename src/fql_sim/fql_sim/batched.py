@@ -109,6 +109,15 @@ class BatchedGridWorld:
                 self.slot[n] = -1
         self._index_starts(self.maps)
 
+    def episode_maps(self):
+        """Each world's WorldMap this episode."""
+        return list(self.maps)
+
+    @property
+    def reach_m(self):
+        """How far from the centre the robot reaches: its disc."""
+        return self.config.body_radius_m
+
     def rows(self, idx):
         """Rows in the flat tables of the worlds `idx` (a slice or an index array), their
         cells' tables built if they were not."""

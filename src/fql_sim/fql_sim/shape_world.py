@@ -115,6 +115,15 @@ class BatchedShapeWorld:
     def headings(self):
         return heading_index(self.config, self.theta)
 
+    @property
+    def reach_m(self):
+        return self.robot.footprint.reach_m
+
+    def episode_maps(self):
+        """Each world's grid map this episode (shape_worlds: the maps its scenes came
+        from)."""
+        return [self.grid_maps[k] for k in self.map_index]
+
     def at_corner(self, corner):
         """Run every episode at this corner of the box ({name: value}), or world n at
         corner[n] (a list), from now on."""

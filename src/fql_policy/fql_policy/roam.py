@@ -1,0 +1,122 @@
+"""Roaming: a table run greedily repeats one path for as long as it runs (a limit cycle
+over 27 states), and walks the same loop of a room for an hour. Roaming breaks the cycle
+with seeded random turns where the table would walk on, as a random-bounce walk does,
+and never anywhere near an obstacle: there the table's choice stands.
+
+Two kinds of bout, each some whole turns the same way, drawn uniformly from 1 to
+`turns_max` (15 degrees each on the robot):
+- after the table turns away from something and would walk on: the angle it leaves at
+  (a bout of 0 to turns_max: sometimes none);
+- in the open, now and then (`wander_p` per step): a new heading.
+A bout turns only while every reading is beyond `clear_m`; the table's own turns pass,
+and one the other way ends the bout.
+
+Also the random-bounce baseline (`evaluate --baseline bounce`): walk straight, and turn
+a random angle at each obstacle.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fql_sonar.actions import FORWARD_ID as FORWARD
+from fql_sonar.actions import LEFT_ID as TURN_LEFT
+from fql_sonar.actions import RIGHT_ID as TURN_RIGHT
+from fql_sonar.fuzzy import NEAR, STATE_DIGITS
+
+# (field, type, low, high, help): the learner's roam_<field> parameters and evaluate's
+# --roam-<field> options.
+ROAM_SETTINGS = (
+    ('turns_max', int, 1, 24, 'the most turns of a bout (each turn_deg: 15 degrees on the '
+     'robot)'),
+    ('wander_p', float, 0.0, 1.0, 'chance a step, in the open, that a bout begins'),
+    ('clear_m', float, 0.0, 10.0, 'm: a bout turns only while every reading is beyond this'),
+    ('open_m', float, 0.0, 10.0, 'm: the open, where a wander bout may begin: every reading '
+     'beyond this'),
+)
+
+
+@dataclass(frozen=True)
+class RoamConfig:
+    turns_max: int = 6
+    wander_p: float = 0.02
+    clear_m: float = 0.4
+    open_m: float = 1.0
+
+    def __post_init__(self):
+        for field, kind, low, high, _ in ROAM_SETTINGS:
+            value = getattr(self, field)
+            if not (isinstance(value, kind) or (kind is float and type(value) is int)) or \
+                    isinstance(value, bool) or not low <= value <= high:
+                raise ValueError(f'roam {field} must be a {kind.__name__} in [{low}, {high}], '
+                                 f'got {value!r}')
+
+
+class Roam:
+    """Acts on the table's actions (N,), one robot each, given the readings (N, 3) in
+    metres (REP 117) they were chosen from. Seeded: the same seed, the same turns."""
+
+    def __init__(self, config, n, seed):
+        self.config, self.rng = config, np.random.default_rng(seed)
+        self.bout = np.zeros(n, dtype=int)  # turns left in each robot's bout
+        self.side = np.full(n, TURN_LEFT)
+        self.turned = np.full(n, FORWARD)  # the table's last action
+
+    def __call__(self, actions, ranges_m):
+        cfg, n = self.config, len(self.bout)
+        actions = np.asarray(actions).copy()
+        ranges = np.nan_to_num(np.asarray(ranges_m, dtype=float).reshape(n, 3), nan=0.0,
+                               neginf=0.0)
+        nearest = ranges.min(axis=1)
+        walking = actions == FORWARD
+        # A table's turn the other way ends a bout; its own turns pass.
+        self.bout[~walking & (actions != self.side)] = 0
+        lengths = self.rng.integers(0, cfg.turns_max + 1, size=n)
+        left = self.rng.random(n) < 0.5
+        wander = self.rng.random(n) < cfg.wander_p
+        idle = self.bout == 0
+        leaving = idle & walking & (self.turned != FORWARD)  # the table turned away
+        self.bout[leaving] = lengths[leaving]
+        self.side[leaving] = self.turned[leaving]
+        start = idle & ~leaving & walking & wander & (nearest > cfg.open_m)
+        self.bout[start] = np.maximum(lengths[start], 1)
+        self.side[start] = np.where(left[start], TURN_LEFT, TURN_RIGHT)
+        self.turned = np.where(walking, FORWARD, actions)
+        turn = walking & (self.bout > 0) & (nearest > cfg.clear_m)
+        actions[turn] = self.side[turn]
+        self.bout[turn] -= 1
+        self.bout[walking & ~turn] = 0  # near something: the bout gives way for good
+        return actions
+
+    def reset(self, robots=slice(None)):
+        self.bout[robots] = 0
+        self.turned[robots] = FORWARD
+
+
+class Bounce:
+    """The random-bounce baseline, a policy (phi, rng) -> actions: forward until the
+    front reading is mostly near (or a side's almost only near: a wall it walks into at
+    a glancing angle), then turn a random angle (1 to `turns` turns), away from the
+    nearer side (either way for the front alone). Turning at every near side instead, it
+    kept 60 cm from all walls and covered 10% of a room in 7000 steps, not 14%."""
+
+    def __init__(self, turns=12):
+        self.turns, self.bout, self.side = turns, None, None
+
+    def __call__(self, phi, rng):
+        phi = np.atleast_2d(phi)
+        n = len(phi)
+        if self.bout is None:
+            self.bout, self.side = np.zeros(n, dtype=int), np.full(n, TURN_LEFT)
+        near = phi @ (STATE_DIGITS == NEAR)  # (N, 3): left, front, right mostly near
+        blocked = ((near[:, 1] > 0.5) | (near[:, [0, 2]].max(axis=1) > 0.9)) & \
+            (self.bout == 0)
+        lengths = rng.integers(1, self.turns + 1, size=n)
+        coin = np.where(rng.random(n) < 0.5, TURN_LEFT, TURN_RIGHT)
+        away = np.where(near[:, 0] > near[:, 2], TURN_RIGHT,
+                        np.where(near[:, 2] > near[:, 0], TURN_LEFT, coin))
+        self.bout[blocked] = lengths[blocked]
+        self.side[blocked] = away[blocked]
+        turning = self.bout > 0
+        self.bout[turning] -= 1
+        return np.where(turning, self.side, FORWARD)

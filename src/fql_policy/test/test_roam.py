@@ -1,0 +1,119 @@
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from fql_policy.evaluate import EVAL_SEED, run_episodes
+from fql_policy.fuzzify import phi
+from fql_policy.online import OnlineConfig, OnlineLearner
+from fql_policy.policies import Greedy
+from fql_policy.qtable import load_q_table
+from fql_policy.roam import Bounce, Roam, RoamConfig
+from fql_sim.config import WorldConfig
+from fql_sim.coverage import coverage, reachable, standing
+from fql_sim.motion import motion
+from fql_sim.sonar import preset
+from fql_sonar.actions import FORWARD_ID, LEFT_ID, RIGHT_ID
+
+TABLE = Path(__file__).parents[3] / 'params' / 'q_table.yaml'
+ROBOT = WorldConfig(**preset('hc_sr04'), **motion('continuous'), steps_per_episode=600,
+                    map_family='rooms')
+
+
+def paths(seed, roam=RoamConfig()):
+    q, _ = load_q_table(TABLE)
+    return run_episodes(Greedy(q, 'fql'), ROBOT, [EVAL_SEED], np.random.default_rng(seed),
+                        roam=roam)[1]
+
+
+def test_the_same_seed_walks_the_same_path_and_another_seed_another():
+    first = paths(3)
+    assert first == paths(3)
+    assert first != paths(4)
+    assert first != paths(3, roam=None)
+
+
+readings = st.lists(st.floats(0.0, 3.0) | st.just(np.inf), min_size=3, max_size=3)
+
+
+@given(st.lists(st.tuples(st.sampled_from([FORWARD_ID, LEFT_ID, RIGHT_ID]), readings),
+                min_size=1, max_size=60), st.integers(0, 2**32))
+def test_roaming_only_turns_where_the_table_walks_and_never_near_anything(steps, seed):
+    roam = Roam(RoamConfig(wander_p=0.5), 1, seed)
+    for action, ranges in steps:
+        out = roam([action], [ranges])[0]
+        if action != FORWARD_ID or min(ranges) <= RoamConfig.clear_m:
+            assert out == action  # the table's avoiding turn, or a step near something
+        else:
+            assert out in (FORWARD_ID, LEFT_ID, RIGHT_ID)
+
+
+def test_after_the_table_turns_away_a_bout_keeps_turning_the_same_way():
+    roam = Roam(RoamConfig(turns_max=5, wander_p=0.0), 200, 0)
+    far = np.full((200, 3), 2.0)
+    roam(np.full(200, RIGHT_ID), far)  # every robot's table turns right, then walks on
+    turned = np.zeros(200, dtype=int)
+    for _ in range(6):
+        out = roam(np.full(200, FORWARD_ID), far)
+        assert set(out.tolist()) <= {FORWARD_ID, RIGHT_ID}
+        turned += out == RIGHT_ID
+    assert set(turned.tolist()) == set(range(6))  # bouts of 0 to turns_max turns
+    assert (roam(np.full(200, FORWARD_ID), far) == FORWARD_ID).all()  # and no wander
+
+
+def test_a_bad_roam_setting_is_refused_by_name():
+    with pytest.raises(ValueError, match=r'roam turns_max must be a int in \[1, 24\]'):
+        RoamConfig(turns_max=0)
+    with pytest.raises(ValueError, match='roam wander_p'):
+        RoamConfig(wander_p=1.5)
+
+
+def test_a_learner_running_a_table_roams_as_seeded():
+    q, _ = load_q_table(TABLE)
+
+    def decisions(seed):
+        learner = OnlineLearner(OnlineConfig(learning=False, roam=RoamConfig(wander_p=0.5)),
+                                q=q, seed=seed)
+        return [learner.on_scan((2.0, 2.5, 2.0), 0.02, 4.0, False).action
+                for _ in range(40)]
+
+    assert decisions(1) == decisions(1)
+    assert decisions(1) != decisions(2)
+    assert set(decisions(1)) > {FORWARD_ID}
+
+
+def test_the_bounce_walks_straight_and_turns_a_random_angle_at_each_obstacle():
+    bounce = Bounce(turns=12)
+    rng = np.random.default_rng(0)
+    open_ = phi(np.full((50, 3), 2.4), 0.02, 4.0)
+    front = phi(np.tile([2.4, 0.1, 2.4], (50, 1)), 0.02, 4.0)
+    assert (bounce(open_, rng) == FORWARD_ID).all()
+    lengths = np.zeros(50, dtype=int)
+    out = bounce(front, rng)  # an obstacle ahead: every robot starts a turn
+    assert (out != FORWARD_ID).all()
+    lengths += 1
+    for _ in range(12):
+        out = bounce(open_, rng)
+        lengths += out != FORWARD_ID
+    assert lengths.min() == 1 and lengths.max() == 12 and len(set(lengths)) > 6
+    assert (bounce(open_, rng) == FORWARD_ID).all()
+    right_near = phi(np.tile([2.4, 2.4, 0.03], (50, 1)), 0.02, 4.0)
+    assert (bounce(right_near, rng) == LEFT_ID).all()  # away from the nearer side
+
+
+def test_coverage_counts_the_area_the_footprint_can_reach():
+    grid = np.zeros((9, 12), dtype=int)
+    grid[[0, -1], :] = grid[:, [0, -1]] = 1
+    grid[:, 7] = 1
+    grid[4, 7] = 0  # a gap of one 10 cm cell: a 10 cm disc fits, a 30 cm one does not
+    small = reachable(grid[None], [(4, 3)], 0.1, 0.05)[0]
+    assert small.sum() == (grid == 0).sum() == 7 * 6 + 7 * 3 + 1
+    wide = reachable(grid[None], [(4, 3)], 0.1, 0.15)[0]
+    assert wide.sum() == 5 * 4  # 15 cm from the walls: the left room's core only
+    assert standing(grid[None], 0.1, 0.15)[0, 4, 9]  # room to stand, but no way there
+    visited = np.zeros_like(wide)[None]
+    visited[0, 2:7, 2:4] = True  # 10 cells, all reachable
+    visited[0, 4, 9] = True  # not reachable: not counted
+    assert coverage(visited, wide[None]).tolist() == [0.5]
