@@ -2,6 +2,7 @@
 
 import argparse
 
+from fql_policy.roam import ROAM_SETTINGS
 from fql_sim.config import PAPER_WORLD, ROBOT_WORLD, WorldConfig
 from fql_sim.echoes import ECHO_SETTINGS, EchoModel, shifted
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
@@ -10,7 +11,6 @@ from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS, preset
 from fql_sonar.settings import option
 from fql_sonar.sonar_filter import FILTER_SETTINGS, FilterConfig
-from fql_policy.roam import ROAM_SETTINGS
 from fql_sonar.sonar_memory import MEMORY_SETTINGS, MemoryConfig
 
 # Options named after the fields, but the range limits, which say which sensor limit.

@@ -22,17 +22,17 @@ ROBOT = WorldConfig(**preset('hc_sr04'), **motion('continuous'), steps_per_episo
                     map_family='rooms')
 
 
-def paths(seed, roam=RoamConfig()):
+def paths(seed, roam=True):
     q, _ = load_q_table(TABLE)
     return run_episodes(Greedy(q, 'fql'), ROBOT, [EVAL_SEED], np.random.default_rng(seed),
-                        roam=roam)[1]
+                        roam=RoamConfig() if roam else None)[1]
 
 
 def test_the_same_seed_walks_the_same_path_and_another_seed_another():
     first = paths(3)
     assert first == paths(3)
     assert first != paths(4)
-    assert first != paths(3, roam=None)
+    assert first != paths(3, roam=False)
 
 
 readings = st.lists(st.floats(0.0, 3.0) | st.just(np.inf), min_size=3, max_size=3)
