@@ -2,9 +2,12 @@
 real serial and DDS) in an indoor room, and what a user would want to know after it.
 
     source ros2_ws/env.sh && python tests/bench/bench_walk.py [--minutes 60] [--busy 2]
+        [--table PATH]
 
 Prints real contacts (the emulator's) and contacts the learner detected; moves, cells
-reached and their share of the room's free cells; each process's RSS slope after
+reached and their share of the room's free cells, and of the free area reachable from
+the start (fql_sim.coverage) over time, drawn as coverage.png beside the log; each
+process's RSS slope after
 --warmup; the learner's decision latency; /diagnostics levels per minute; and every
 WARN and ERROR line counted by kind. --busy N runs N CPU-bound processes beside it.
 """
@@ -97,14 +100,45 @@ class Diagnostics:
         self.rclpy.try_shutdown()
 
 
-def free_cells(family, seed=1):
-    """The emulator's room (its default seed): the free cells it could reach."""
+def room(family, seed=1):
+    """The emulator's room (its default seed): its grid and its config."""
     from fql_sim.config import WorldConfig
     from fql_sim.motion import motion
     from fql_sim.sonar import preset
     from fql_sim.world import GridWorld
     config = WorldConfig(**preset('hc_sr04'), **motion('continuous'), map_family=family)
-    return int((GridWorld(config, seed=seed).grid == 0).sum())
+    return GridWorld(config, seed=seed).grid, config
+
+
+def coverage_curve(log, marks, grid, config):
+    """[(minutes, share of the reachable free area reached by then)], marks being
+    (seconds, log bytes written by then)."""
+    from fql_sim.coverage import reachable
+    moves = [(m.start(), (int(m[1]), int(m[2]))) for m in MOVED.finditer(log)]
+    if not moves:
+        return []
+    reach = reachable(grid[None], [moves[0][1]], config.cell_m, config.body_radius_m)[0]
+    curve, seen, k = [], set(), 0
+    for seconds, size in marks:
+        while k < len(moves) and moves[k][0] < size:
+            seen.add(moves[k][1])
+            k += 1
+        curve.append((seconds / 60, sum(bool(reach[c]) for c in seen) / reach.sum()))
+    return curve
+
+
+def draw_curve(curve, path, args):
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    ax.plot(*zip(*curve, strict=True))
+    ax.set_xlabel('minutes')
+    ax.set_ylabel('share of the reachable free area')
+    ax.set_ylim(0, 1)
+    ax.grid(alpha=0.3)
+    ax.set_title(f'The robot path in {args.map_family}: coverage over time')
+    fig.savefig(path, dpi=110, bbox_inches='tight')
 
 
 def kind_of(line):
@@ -113,18 +147,29 @@ def kind_of(line):
     return re.sub(r'\d+(\.\d+)?', 'N', text)[:100]
 
 
-def report(log, samples, diag, args):
+MOVED = re.compile(r'^\[emulator\] moved(?: \w+)? to cell \((\d+), (\d+)\)', re.M)
+
+
+def report(log, samples, marks, diag, args, figure):
     real = re.findall(r'^\[emulator\] contact (\d+) at cell', log, re.M)
     detected = re.findall(r'contacts detected (\d+)', log)
-    moves = re.findall(r'^\[emulator\] moved(?: \w+)? to cell \((\d+), (\d+)\)', log, re.M)
+    moves = MOVED.findall(log)
     cells = len(set(moves))
-    room = free_cells(args.map_family)
+    grid, config = room(args.map_family)
+    free = int((grid == 0).sum())
     p50 = [float(v) for v in re.findall(r'decision p50 ([\d.]+) ms', log)]
     p99 = [float(v) for v in re.findall(r'p99 ([\d.]+) ms', log)]
     print(f'walk: {args.minutes:g} min in {args.map_family}, {args.busy} busy processes beside')
     print(f'contacts: real {int(real[-1]) if real else 0}, '
           f'detected {int(detected[-1]) if detected else 0}')
-    print(f'moves {len(moves)}, cells reached {cells} of {room} free ({cells / room:.0%})')
+    print(f'moves {len(moves)}, cells reached {cells} of {free} free ({cells / free:.0%})')
+    curve = coverage_curve(log, marks, grid, config)
+    if curve:
+        print('coverage of the reachable free area: ' + ', '.join(
+            f'{share:.0%} at {minutes:.0f} min' for minutes, share in curve[::max(
+                len(curve) // 6, 1)] + curve[-1:]))
+        draw_curve(curve, figure, args)
+        print(f'coverage curve: {figure}')
     if p50:
         print(f'decision latency: p50 {np.median(p50):.2f} ms (median of windows), '
               f'p99 worst window {max(p99):.2f} ms')
@@ -154,6 +199,8 @@ def main(argv=None):
     p.add_argument('--busy', type=int, default=0, help='CPU-bound processes beside it')
     p.add_argument('--warmup', type=float, default=60.0, help='s before RSS is fitted')
     p.add_argument('--every', type=float, default=5.0, help='s between RSS samples')
+    p.add_argument('--table', type=Path, default=ROOT / 'params' / 'q_table.yaml',
+                   help='the table to run (as its file says: run map)')
     args = p.parse_args(argv)
     os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(60, 101)))
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -163,15 +210,17 @@ def main(argv=None):
     seconds = int(args.minutes * 60)
     diag = Diagnostics()
     samples = {name: [] for name in NODES}
+    marks = []  # (s, log bytes by then): coverage over time
     try:
         with log_path.open('w') as log:
             script = subprocess.Popen(
                 ['bash', str(ROOT / 'ros2_ws' / 'run_emulated_robot.sh'), '--seconds',
-                 str(seconds), '--map-family', args.map_family, '--log-every', '1'],
+                 str(seconds), '--map-family', args.map_family, '--log-every', '1',
+                 '--table', str(args.table)],
                 stdout=log, stderr=subprocess.STDOUT)
             start, stopped = time.monotonic(), False
             try:
-                walk(script, diag, samples, args, start, seconds)
+                walk(script, diag, samples, marks, args, start, seconds, log)
             except (KeyboardInterrupt, ExternalShutdownException):  # Ctrl-C: report
                 script.send_signal(signal.SIGTERM)
                 script.wait(60)
@@ -184,13 +233,15 @@ def main(argv=None):
             b.kill()
         diag.close()
     print(f'log: {log_path}')
-    report(log_path.read_text(), samples, diag, args)
+    report(log_path.read_text(), samples, marks, diag, args, log_path.parent / 'coverage.png')
 
 
-def walk(script, diag, samples, args, start, seconds):
+def walk(script, diag, samples, marks, args, start, seconds, log):
     while script.poll() is None:
         diag.spin_for(args.every)
         elapsed = time.monotonic() - start
+        log.flush()
+        marks.append((elapsed, os.path.getsize(log.name)))
         if elapsed >= args.warmup:
             for name, pid in node_pids(script.pid).items():
                 samples[name].append((elapsed, rss_mb(pid)))

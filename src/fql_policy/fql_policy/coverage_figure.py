@@ -4,7 +4,10 @@ controller on the same input and the random-bounce baseline (docs/results/covera
 The robot makes about 7000 moves an hour (tests/bench/bench_walk.py).
 
     python -m fql_policy.coverage_figure docs/results/coverage.png [--family rooms]
-        [--episodes 20] [--steps 7000] [--table params/q_table.yaml]
+        [--episodes 20] [--steps 7000] [--table params/q_table.yaml] [--tradeoff OUT.png]
+
+--tradeoff also runs the table with the roaming settings of TRADEOFF, from none to wild,
+and draws coverage against survival: where the shipped settings sit among them.
 """
 
 import argparse
@@ -42,17 +45,58 @@ def runs(table):
     }
 
 
+# From no roaming to roaming that turns close to obstacles, often and far.
+TRADEOFF = {
+    'none': None,
+    'shipped': RoamConfig(),
+    'no wander': RoamConfig(wander_p=0.0),
+    'long bouts': RoamConfig(turns_max=12, wander_p=0.05),
+    'near walls': RoamConfig(clear_m=0.2, open_m=0.6),
+    'wild': RoamConfig(turns_max=12, wander_p=0.1, clear_m=0.1, open_m=0.4),
+}
+
+
+def tradeoff(table, family, episodes, steps, out):
+    """Survival and coverage of the table with each of TRADEOFF's settings."""
+    q, meta = load_q_table(table)
+    greedy = Greedy(q, meta.get('fusion', 'fql'))
+    cfg = make_world(**ROBOT_WORLD, map_family=family, steps_per_episode=steps)
+    seeds = [EVAL_SEED + k for k in range(episodes)]
+    fig, ax = plt.subplots(figsize=(5.6, 3.8))
+    print(f'{"roaming":12s} survival forward coverage')
+    for label, roam in TRADEOFF.items():
+        result, _ = run_episodes(committed(greedy), cfg, seeds, np.random.default_rng(EVAL_SEED),
+                                 sonar_filter=robot_filter(), memory=MemoryConfig(), roam=roam)
+        survival = float(np.mean(~result['collided']))
+        cover = float(result['coverage'].mean())
+        print(f'{label:12s} {survival:8.2f} {result["forward"].sum() / result["steps"].sum():7.2f}'
+              f' {cover:8.2f}')
+        ax.scatter(cover, survival, color='tab:orange' if label == 'shipped' else 'tab:blue')
+        ax.annotate(label, (cover, survival), textcoords='offset points', xytext=(4, 4),
+                    fontsize=8)
+    ax.set_xlabel(f'coverage at {steps} steps')
+    ax.set_ylabel('survival')
+    ax.set_title(f'Roaming: coverage against survival in {family}')
+    ax.grid(alpha=0.3)
+    fig.savefig(out, dpi=110, bbox_inches='tight')
+    print(f'wrote {out}')
+
+
+def robot_filter():
+    """The robot's hold filter, with the sim's contact rule (train_robot.yaml)."""
+    return FilterConfig(hold_scans=ROBOT_FILTER.hold_scans,
+                        hold_below_m=ROBOT_FILTER.hold_below_m, contact_below_m=0.1)
+
+
 def curves(table, family, episodes, steps):
     """({label: (survival, forward, coverage (len(ticks), episodes))}, ticks)."""
     cfg = make_world(**ROBOT_WORLD, map_family=family, steps_per_episode=steps)
     ticks = np.arange(EVERY, steps + 1, EVERY)
     seeds = [EVAL_SEED + k for k in range(episodes)]
-    held = FilterConfig(hold_scans=ROBOT_FILTER.hold_scans,
-                        hold_below_m=ROBOT_FILTER.hold_below_m, contact_below_m=0.1)
     out = {}
     for label, (make, memory, roam) in runs(table).items():
         result, _ = run_episodes(make(), cfg, seeds, np.random.default_rng(EVAL_SEED),
-                                 sonar_filter=held, memory=memory, roam=roam,
+                                 sonar_filter=robot_filter(), memory=memory, roam=roam,
                                  checkpoints=tuple(ticks))
         # An episode that ended early keeps the coverage it reached.
         curve = np.maximum.accumulate(np.vstack([result['curve'], np.zeros(
@@ -70,6 +114,7 @@ def main(argv=None):
     p.add_argument('--episodes', type=int, default=20)
     p.add_argument('--steps', type=int, default=7000)
     p.add_argument('--table', type=Path, default=params_file('q_table.yaml'))
+    p.add_argument('--tradeoff', type=Path, help='also draw coverage against survival here')
     args = p.parse_args(argv)
     if args.steps < EARLY:
         p.error(f'--steps must be at least {EARLY}')
@@ -92,6 +137,8 @@ def main(argv=None):
     args.out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.out, dpi=110, bbox_inches='tight')
     print(f'wrote {args.out}')
+    if args.tradeoff:
+        tradeoff(args.table, args.family, args.episodes, args.steps, args.tradeoff)
 
 
 if __name__ == '__main__':

@@ -117,3 +117,13 @@ def test_coverage_counts_the_area_the_footprint_can_reach():
     visited[0, 2:7, 2:4] = True  # 10 cells, all reachable
     visited[0, 4, 9] = True  # not reachable: not counted
     assert coverage(visited, wide[None]).tolist() == [0.5]
+
+
+def test_a_roam_option_without_roaming_is_refused_naming_both(capsys):
+    from fql_policy.evaluate import main
+
+    with pytest.raises(SystemExit) as stop:
+        main(['--baseline', 'fuzzy', '--roam-wander-p', '0.1'])
+    assert stop.value.code == 2
+    assert '--roam-turns-max' not in (err := capsys.readouterr().err)
+    assert '--roam-wander-p is read only with --roam, and this run has no --roam' in err
