@@ -23,6 +23,7 @@ from fql_sonar.actions import FORWARD_ID as FORWARD
 from fql_sonar.actions import LEFT_ID as TURN_LEFT
 from fql_sonar.actions import RIGHT_ID as TURN_RIGHT
 from fql_sonar.fuzzy import NEAR, STATE_DIGITS
+from fql_sonar.settings import check
 
 # (field, type, low, high, help): the learner's roam_<field> parameters and evaluate's
 # --roam-<field> options.
@@ -44,12 +45,7 @@ class RoamConfig:
     open_m: float = 1.0
 
     def __post_init__(self):
-        for field, kind, low, high, _ in ROAM_SETTINGS:
-            value = getattr(self, field)
-            if not (isinstance(value, kind) or (kind is float and type(value) is int)) or \
-                    isinstance(value, bool) or not low <= value <= high:
-                raise ValueError(f'roam {field} must be a {kind.__name__} in [{low}, {high}], '
-                                 f'got {value!r}')
+        check(self, ROAM_SETTINGS)
 
 
 class Roam:

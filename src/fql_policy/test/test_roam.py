@@ -64,9 +64,9 @@ def test_after_the_table_turns_away_a_bout_keeps_turning_the_same_way():
 
 
 def test_a_bad_roam_setting_is_refused_by_name():
-    with pytest.raises(ValueError, match=r'roam turns_max must be a int in \[1, 24\]'):
+    with pytest.raises(ValueError, match=r'RoamConfig: turns_max must be in \[1, 24\]'):
         RoamConfig(turns_max=0)
-    with pytest.raises(ValueError, match='roam wander_p'):
+    with pytest.raises(ValueError, match='RoamConfig: wander_p'):
         RoamConfig(wander_p=1.5)
 
 
