@@ -89,7 +89,9 @@ def test_each_params_file_holds_its_nodes_declared_parameters_at_their_defaults(
 
     import yaml
 
-    declared = {p.name: p.default for p in importlib.import_module(module).PARAMS}
+    # An optional parameter is commented out: a value in the file would count as given.
+    declared = {p.name: p.default for p in importlib.import_module(module).PARAMS
+                if not p.optional}
     doc = yaml.safe_load((ROOT / 'params' / f'{node}.yaml').read_text())
     assert doc[f'/**/{node}']['ros__parameters'] == declared
 

@@ -50,7 +50,7 @@ from fql_sonar.reward import REWARD_SETTINGS, RewardConfig, cell_of
 from fql_sonar.ros.lifecycle import run
 from fql_sonar.ros.messages import CMD_VEL_QOS, SONAR_QOS, SONAR_TOPICS, action_to_twist, read_range
 from fql_sonar.ros.odometry import BASE_FRAME, ODOM_FRAME, ODOM_QOS, ODOM_TOPIC, read_pose
-from fql_sonar.ros.params import Param, declare, refuse_changes, settings_type
+from fql_sonar.ros.params import Param, declare, refuse_changes, settings_type, settle
 from fql_sonar.ros_args import params_files
 from fql_sonar.sonar_filter import FILTER_SETTINGS, FilterConfig, SonarFilter
 from fql_sonar.sonar_memory import MEMORY_SETTINGS, MemoryConfig, SonarMemory
@@ -156,9 +156,12 @@ class LearnerNode(Node):
     def __init__(self, argv=None):
         super().__init__('learner')
         values = declare(self, PARAMS)
-        self.run_map = {name[4:]: value for name, value in declare(self, RUN_PARAMS).items()
+        run_params = declare(self, RUN_PARAMS)
+        self.run_map = {name[4:]: value for name, value in run_params.items()
                         if value is not None}
         off = _as_run(values, self.run_map)
+        settle(self, {**{p.name: values[p.name] for p in PARAMS if p.optional},
+                      **{name: bool(value) for name, value in run_params.items()}})
         v = LearnerSettings(**values)
         self.q_params = self._declare_table()
         loaded = bool(self.q_params['q_table'])

@@ -55,6 +55,13 @@ def declare(node, params):
     return values
 
 
+def settle(node, values):
+    """Set optional parameters ({name: value}) to the values the node runs with. rclpy's
+    get_parameters answers nothing at all when one asked for is unset, so `ros2 param
+    dump` of the node would fail. Call before refuse_changes."""
+    node.set_parameters([Parameter(name, value=value) for name, value in values.items()])
+
+
 def settings_type(name, params):
     """A frozen dataclass with a field per Param, typed by its default: the node reads
     `settings.name`, and a misspelt name fails at once."""
