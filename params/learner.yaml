@@ -67,6 +67,11 @@
     memory_below_m: 1.0       # m: only echoes nearer than this are remembered
     memory_clear_margin_m: 0.05 # m: a finite reading clears the echoes nearer than it by
                               # more than this
+    memory_mounts_m: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] # m: x, y (body frame, x forward) of the
+                              # left, front and right sonars, where the memory places and
+                              # reads echoes from; run_robot.sh sets the calibration's
+                              # sonar_mounts; 0: the centre, where the sim's grid world
+                              # casts
     odom_timeout: 0.5         # s: odometry older than this turns the memory off
     odom_frame: odom          # the frame_id odometry must have (REP 105)
     base_frame: base_link     # the child_frame_id odometry must have (REP 105)

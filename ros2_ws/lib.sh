@@ -144,6 +144,13 @@ start_recorder() {  # start_recorder DIR: every topic into a rosbag2 bag (mcap) 
   recorder=${children[-1]}
 }
 
+mounts_arg() {  # the learner's memory_mounts_m: where the calibration's sonars sit
+  python -c 'import sys; from cr6_driver.kinematics import load_calibration
+mounts = load_calibration(sys.argv[1]).sonar_mounts
+print("memory_mounts_m:=[" + ",".join(f"{v:.4f}" for m in mounts for v in m[:2]) + "]")' \
+    "$root/params/cr6_calibration.yaml"
+}
+
 start_robot() {  # start_robot PORT TABLE [learner args...]: driver + learner on the robot
   local port=$1 table=$2; shift 2
   start driver "$(exe cr6_driver driver)" --ros-args --params-file "$root/params/cr6.yaml" \

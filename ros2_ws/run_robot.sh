@@ -15,5 +15,6 @@ check_workspace
 
 echo "driving the CR-6 on ${opts[--port]} with $table (ROS_DOMAIN_ID=$ROS_DOMAIN_ID); Ctrl-C stops"
 [[ -n ${opts[--record]} ]] && start_recorder "${opts[--record]}"
-start_robot "${opts[--port]}" "$table" "${extra[@]}"
+# On the robot the sonars sit on its body: the memory places their echoes there.
+start_robot "${opts[--port]}" "$table" -p "$(mounts_arg)" "${extra[@]}"
 wait_any

@@ -548,3 +548,12 @@ def test_with_the_new_cell_reward_the_learner_waits_for_each_scans_pose(launch, 
             break
     assert answered_it, learner.output()
     learner.wait_output('the new-cell reward is paid')
+
+
+def test_sonar_mounts_that_are_not_three_pairs_are_refused_in_one_line(launch):
+    learner = launch('fql_policy', 'learner', *ROBOT, '-p', 'sonar_memory:=true',
+                     '-p', 'memory_mounts_m:=[0.1,0.0]')
+    assert learner.wait(30) == 2
+    (line,) = learner.output().strip().splitlines()
+    assert line == ('learner: memory_mounts_m must hold 6 numbers (x, y of the left, front '
+                    'and right sonars), got 2')

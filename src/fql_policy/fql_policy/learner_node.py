@@ -117,6 +117,10 @@ PARAMS = [
           'learning, off; running a table, as its run.sonar_memory says', optional=True),
     *(Param(f'memory_{f}', getattr(MEMORY, f), text, low, high)
       for f, _, low, high, text in MEMORY_SETTINGS),
+    Param('memory_mounts_m', [0.0] * 6,
+          'm: x, y (body frame, x forward) of the left, front and right sonars, where the '
+          "memory places and reads echoes from; run_robot.sh sets the calibration's "
+          "sonar_mounts; 0: the centre, where the sim's grid world casts"),
     Param('odom_timeout', 0.5, 's: odometry older than this turns the memory off', 0.01, 60.0),
     Param('odom_frame', ODOM_FRAME, 'the frame_id odometry must have (REP 105)'),
     Param('base_frame', BASE_FRAME, 'the child_frame_id odometry must have (REP 105)'),
@@ -173,8 +177,7 @@ class LearnerNode(Node):
         q = q_from_params(self.q_params, 'parameters: ') if loaded else None
         self.learner = OnlineLearner(_online_config(v), q=q, seed=v.seed)
         self.filter = SonarFilter(_config(FilterConfig, FILTER_SETTINGS, 'sonar_', v))
-        self.memory = SonarMemory(_config(MemoryConfig, MEMORY_SETTINGS, 'memory_', v)) \
-            if v.sonar_memory else None
+        self.memory = SonarMemory(_memory_config(v)) if v.sonar_memory else None
         # The memory moves echoes with the odometry; the new-cell reward counts its cells.
         self.odometry = bool(self.memory) or v.new_cell_reward > 0
         self.settings = v
@@ -680,6 +683,16 @@ def _run_text(v):
 def _config(kind, table, prefix, v):
     """A config from the node's parameters <prefix><field>, one per row of its table."""
     return kind(**{field: getattr(v, prefix + field) for field, *_ in table})
+
+
+def _memory_config(v):
+    mounts = v.memory_mounts_m
+    if len(mounts) != 6:
+        raise ValueError(f'memory_mounts_m must hold 6 numbers (x, y of the left, front '
+                         f'and right sonars), got {len(mounts)}')
+    config = _config(MemoryConfig, MEMORY_SETTINGS, 'memory_', v)
+    return dataclasses.replace(config, sonar_mounts_m=tuple(zip(mounts[::2], mounts[1::2],
+                                                                 strict=True)))
 
 
 def _online_config(v):

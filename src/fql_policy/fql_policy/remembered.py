@@ -2,6 +2,8 @@
 world's error model: what the learner's input is on the robot, for evaluation and
 training without ROS."""
 
+import dataclasses
+
 import numpy as np
 
 from fql_sim.motion import action_motion
@@ -15,6 +17,10 @@ class Remembered:
             raise ValueError('the sonar memory needs continuous motion (--motion continuous)')
         self.world = world
         self.odometry = Odometry(world.config, seeds)
+        mounts = getattr(world, 'mounts', None)  # the shape world's CR-6: x, y, yaw each
+        if mounts is not None:
+            config = dataclasses.replace(config, sonar_mounts_m=tuple(map(tuple, mounts[:, :2])),
+                                         sonar_angles_deg=tuple(mounts[:, 2]))
         self.memory = SonarMemory(config, world.n)
         self.restart(np.arange(world.n))
 

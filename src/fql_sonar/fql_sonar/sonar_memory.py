@@ -73,11 +73,19 @@ class MemoryConfig:
     below_m: float = 1.0
     clear_margin_m: float = 0.05
     sonar_angles_deg: tuple[float, ...] = (45.0, 0.0, -45.0)  # left, front, right
+    # Where each sonar sits on the body, x forward and y left (m): echoes are placed from
+    # there, and each sensor reads the remembered points from there. The CR-6's are 7-10
+    # cm ahead of its centre (the calibration's sonar_mounts); a disc's are at its centre.
+    sonar_mounts_m: tuple[tuple[float, float], ...] = ((0.0, 0.0),) * 3
 
     def __post_init__(self):
         check(self, MEMORY_SETTINGS)
         if len(self.sonar_angles_deg) != 3:
             raise ValueError('MemoryConfig: need three sonar angles (left, front, right)')
+        if np.shape(self.sonar_mounts_m) != (3, 2) or \
+                not np.isfinite(np.asarray(self.sonar_mounts_m, dtype=float)).all():
+            raise ValueError('MemoryConfig: need three sonar mounts (x, y in m), left, '
+                             f'front, right, got {self.sonar_mounts_m!r}')
 
 
 class SonarMemory:
@@ -92,6 +100,7 @@ class SonarMemory:
         self.last_xy = np.full((robots, 2), np.nan)
         self.scan = np.zeros(robots, dtype=np.int64)  # scans seen: the ring's write slot
         self.angles = np.radians(np.asarray(cfg.sonar_angles_deg, dtype=float))
+        self.mounts = np.asarray(cfg.sonar_mounts_m, dtype=float)
 
     def reset(self, rows=None):
         """Forget every echo: a new episode (all rows, or those in `rows`)."""
@@ -112,7 +121,7 @@ class SonarMemory:
         cfg = self.config
         out = np.empty_like(ranges)
         _scan(ranges, poses, heard.reshape(-1, 3), self.points, self.kept, self.walked_at,
-              self.odometer, self.last_xy, self.scan, self.angles, cfg.keep_m,
+              self.odometer, self.last_xy, self.scan, self.angles, self.mounts, cfg.keep_m,
               np.radians([cfg.sector_deg, cfg.front_sector_deg, cfg.sector_deg]),
               np.radians(cfg.beam_deg), cfg.below_m, cfg.clear_margin_m, cfg.block_m, out)
         return out
@@ -120,7 +129,7 @@ class SonarMemory:
 
 @numba.njit(cache=True, nogil=True)
 def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan, angles,
-          keep_m, sector, beam, below, margin, block, out):
+          mounts, keep_m, sector, beam, below, margin, block, out):
     """One scan of each robot (row). Compiled: numpy's arrays of every point against
     every sensor cost 6 ms a step for 60 robots, a hundred times this loop."""
     slots = points.shape[1]
@@ -135,6 +144,11 @@ def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan
         if np.isfinite(step):
             odometer[i] += step
         last_xy[i, 0], last_xy[i, 1] = x, y
+        c, s_ = np.cos(yaw), np.sin(yaw)
+        origin = np.empty((3, 2))  # each sonar's place in the odom frame
+        for k in range(3):
+            origin[k, 0] = x + mounts[k, 0] * c - mounts[k, 1] * s_
+            origin[k, 1] = y + mounts[k, 0] * s_ + mounts[k, 1] * c
         near = np.full(3, np.inf)
         for s in range(slots):
             if odometer[i] - walked_at[i, s] > keep_m:
@@ -142,8 +156,8 @@ def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan
                 continue
             for k in range(3):
                 if kept[i, s, k]:
-                    kept[i, s, k] = _look(points[i, s, k], x, y, yaw, angles, heard[i],
-                                          sector, beam, margin, block, near)
+                    kept[i, s, k] = _look(points[i, s, k], x, y, yaw, origin, angles,
+                                          heard[i], sector, beam, margin, block, near)
         for k in range(3):
             r = ranges[i, k]
             out[i, k] = near[k] if near[k] < r else r  # NaN, an invalid reading, stays
@@ -152,30 +166,33 @@ def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan
             r = max(heard[i, k], CONTACT_M)  # -inf: too close
             keep = r < below  # NaN and +inf: nothing to keep
             a = yaw + angles[k]
-            points[i, slot, k, 0] = x + (r * np.cos(a) if keep else 0.0)
-            points[i, slot, k, 1] = y + (r * np.sin(a) if keep else 0.0)
+            points[i, slot, k, 0] = origin[k, 0] + (r * np.cos(a) if keep else 0.0)
+            points[i, slot, k, 1] = origin[k, 1] + (r * np.sin(a) if keep else 0.0)
             kept[i, slot, k] = keep
         walked_at[i, slot] = odometer[i]
         scan[i] += 1
 
 
 @numba.njit(cache=True, nogil=True, inline='always')
-def _look(point, x, y, yaw, angles, heard, sector, beam, margin, block, near):
-    """A remembered point against the three sensors: False if a finite reading's beam
-    shows it is not there; else it counts in the sectors it lies in (near, updated):
-    sector (3,) holds their half-widths, and block the front's reach beside the robot."""
-    dx, dy = point[0] - x, point[1] - y
-    dist = np.hypot(dx, dy)
-    direction = np.arctan2(dy, dx)
+def _look(point, x, y, yaw, origin, angles, heard, sector, beam, margin, block, near):
+    """A remembered point against the three sensors, each seeing it from its place
+    (origin (3, 2)): False if a finite reading's beam shows it is not there; else it
+    counts in the sectors it lies in (near, updated): sector (3,) holds their
+    half-widths, and block the front's reach beside the robot, from its centre."""
     inside = np.zeros(3, dtype=np.bool_)
+    dist = np.empty(3)
     for j in range(3):
-        b = np.angle(np.exp(1j * (direction - (yaw + angles[j]))))
-        if np.isfinite(heard[j]) and abs(b) <= beam and dist < heard[j] - margin:
+        dx, dy = point[0] - origin[j, 0], point[1] - origin[j, 1]
+        dist[j] = np.hypot(dx, dy)
+        b = np.angle(np.exp(1j * (np.arctan2(dy, dx) - (yaw + angles[j]))))
+        if np.isfinite(heard[j]) and abs(b) <= beam and dist[j] < heard[j] - margin:
             return False
         inside[j] = abs(b) < sector[j]
-    if dist < block and abs(np.angle(np.exp(1j * (direction - yaw)))) < np.pi / 2:
+    dx, dy = point[0] - x, point[1] - y
+    if np.hypot(dx, dy) < block and abs(np.angle(np.exp(1j * (np.arctan2(dy, dx) - yaw)))) \
+            < np.pi / 2:
         inside[1] = True  # ahead of the side-to-side axis, and near: in a stride's way
     for j in range(3):
-        if inside[j] and dist < near[j]:
-            near[j] = dist
+        if inside[j] and dist[j] < near[j]:
+            near[j] = dist[j]
     return True

@@ -210,3 +210,25 @@ def test_the_compiled_memory_gives_the_numpy_references_numbers():
                                    rtol=0, atol=1e-12, err_msg=f'step {step}')
         np.testing.assert_array_equal(fast.kept, slow.kept)
     assert slow.kept.any() and fast.odometer.max() > 0.3
+
+
+def test_echoes_are_placed_and_read_from_where_each_sonar_sits():
+    mounted = SonarMemory(MemoryConfig(sonar_mounts_m=((0.07, 0.05), (0.1, 0.0), (0.07, -0.05))))
+    centred = SonarMemory()
+    for m in (mounted, centred):
+        scan(m, [INF, 0.5, INF], at(0, 0, 0))
+    # A stride of 4 cm: the front sonar is then 46 cm from what it heard, wherever it sits.
+    assert scan(mounted, SILENT, at(0.04, 0, 0))[1] == pytest.approx(0.46, abs=1e-12)
+    assert scan(centred, SILENT, at(0.04, 0, 0))[1] == pytest.approx(0.46, abs=1e-12)
+    # Turned 10 degrees left on the spot, the front sonar has swung along the arc of its
+    # 10 cm mount, and reads the echo from there; at the centre it would not have moved.
+    # (The centred memory placed the echo 10 cm short of where it was: at 0.5 m.)
+    mounted_front = scan(mounted, SILENT, at(0.04, 0, 10))[1]
+    mount = (0.04 + 0.1 * math.cos(math.radians(10)), 0.1 * math.sin(math.radians(10)))
+    assert mounted_front == pytest.approx(math.dist(mount, (0.6, 0.0)), abs=1e-12)
+    assert scan(centred, SILENT, at(0.04, 0, 10))[1] == pytest.approx(0.46, abs=1e-12)
+
+
+def test_mounts_that_are_not_three_pairs_are_refused():
+    with pytest.raises(ValueError, match='need three sonar mounts'):
+        MemoryConfig(sonar_mounts_m=((0.1, 0.0),))
