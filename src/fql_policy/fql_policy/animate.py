@@ -11,6 +11,7 @@ from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 
 from fql_policy.fuzzify import phi as fuzzify  # noqa: E402
 from fql_policy.remembered import Remembered  # noqa: E402
+from fql_policy.roam import Roam  # noqa: E402
 from fql_sim.batched import BatchedGridWorld  # noqa: E402
 from fql_sonar import Action  # noqa: E402
 from fql_sonar.ranges import winning_sets  # noqa: E402
@@ -19,18 +20,23 @@ from fql_sonar.sonar_filter import SonarFilter  # noqa: E402
 SET_COLOURS = ('tab:red', 'gold', 'tab:green')  # near, middle, far
 
 
-def record(policy, config, seed, rng, sonar_filter=None, memory=None):
+def record(policy, config, seed, rng, sonar_filter=None, memory=None, roam=None):
     """The first episode that `run_episodes` runs for this seed, with the same filter and
-    memory: the grid, poses (T, 3), the live readings (T, 3), and whether it collided."""
+    memory: the grid, poses (T, 3), the live readings (T, 3), and whether it collided.
+    With roam (a RoamConfig) it roams on draws of its own: a batch of one draws unlike
+    the batch of all, so the path is not run_episodes' first."""
     world = BatchedGridWorld(config, [seed])
     obs = world.reset()
     filt = SonarFilter(sonar_filter, (1, 3)) if sonar_filter and sonar_filter.hold_scans else None
     remembered = Remembered(world, [seed], memory) if memory else None
+    roaming = Roam(roam, 1, rng.integers(2**63)) if roam else None
     poses, readings, walked = [_pose(world, world.cells, world.headings)], [obs[0]], False
     while True:
         seen = filt(obs, walked) if filt else obs
         seen = remembered(seen, obs) if remembered else seen
         actions = policy(fuzzify(seen, config.min_range_m, config.max_range_m), rng)
+        if roaming:
+            actions = roaming(actions, seen)
         obs, _, terminated, truncated, info = world.step(actions)
         if remembered:
             remembered.moved(actions)

@@ -336,9 +336,13 @@ def main(argv=None):
         world_map = make_map(config, np.random.default_rng(seeds[0]))  # episode 0's map
         plot_trajectory(args.plot, world_map, path, bool(result['collided'][0]), name)
     if args.animate:
+        if roam:
+            print('evaluate: --animate: the drawn episode roams on draws of its own, so it is '
+                  'not the first episode of the figures (--no-roam draws that one)',
+                  file=sys.stderr)
         grid, poses, readings, collided = record(run_policy(), config, seeds[0],
                                                  np.random.default_rng(args.seed), sonar_filter,
-                                                 memory)
+                                                 memory, roam)
         animate(args.animate, grid, config, poses, readings, collided,
                 f'{name}, {args.sonar_preset} sonar, {args.motion} motion')
     if args.json:

@@ -127,3 +127,16 @@ def test_a_roam_option_without_roaming_is_refused_naming_both(capsys):
     assert stop.value.code == 2
     assert '--roam-turns-max' not in (err := capsys.readouterr().err)
     assert '--roam-wander-p is read only with --roam, and this run has no --roam' in err
+
+
+def test_an_animated_roaming_episode_roams_and_says_it_is_not_the_first(tmp_path, capsys):
+    from fql_policy.evaluate import main
+
+    gif = tmp_path / 'roam.gif'
+    main(['--table', str(TABLE), '--episodes', '2', '--steps-per-episode', '40', '--animate',
+          str(gif)])
+    assert 'the drawn episode roams on draws of its own' in capsys.readouterr().err
+    assert gif.read_bytes()[:3] == b'GIF'
+    main(['--table', str(TABLE), '--episodes', '2', '--steps-per-episode', '40', '--animate',
+          str(gif), '--no-roam'])
+    assert 'draws of its own' not in capsys.readouterr().err
