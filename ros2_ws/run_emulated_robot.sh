@@ -29,6 +29,10 @@ start emulator "$(exe fql_sim emulator)" --link "$link" \
   --map-family "${opts[--map-family]}" "${extra[@]}"
 for _ in $(seq 50); do [[ -e $link ]] && break; sleep 0.1; done
 [[ -e $link ]] || { echo "$script: the emulator made no pty" >&2; exit 1; }
-start_robot "$link" "$table" -p "log_every:=${opts[--log-every]}"
+learner=(-p "log_every:=${opts[--log-every]}")
+# The shape world casts from the sonars' mounts: the memory places their echoes there too.
+[[ " ${extra[*]} " == *" --world shapes "* || " ${extra[*]} " == *" --world=shapes "* ]] &&
+  learner+=(-p "$(mounts_arg)")
+start_robot "$link" "$table" "${learner[@]}"
 run_for "${opts[--seconds]}"
 echo "stopping after ${opts[--seconds]} s"
