@@ -7,7 +7,8 @@ The robot makes about 7000 moves an hour (tests/bench/bench_walk.py).
         [--episodes 20] [--steps 7000] [--table params/q_table.yaml] [--tradeoff OUT.png]
 
 --tradeoff also runs the table with the roaming settings of TRADEOFF, from none to wild,
-and draws coverage against survival: where the shipped settings sit among them.
+and draws coverage against the forward fraction, with each setting's survival: where the
+shipped settings sit among them.
 """
 
 import argparse
@@ -62,22 +63,24 @@ def tradeoff(table, family, episodes, steps, out):
     greedy = Greedy(q, meta.get('fusion', 'fql'))
     cfg = make_world(**ROBOT_WORLD, map_family=family, steps_per_episode=steps)
     seeds = [EVAL_SEED + k for k in range(episodes)]
-    fig, ax = plt.subplots(figsize=(5.6, 3.8))
+    fig, ax = plt.subplots(figsize=(6.0, 4.0))
     print(f'{"roaming":12s} survival forward coverage')
     for label, roam in TRADEOFF.items():
         result, _ = run_episodes(committed(greedy), cfg, seeds, np.random.default_rng(EVAL_SEED),
                                  sonar_filter=robot_filter(), memory=MemoryConfig(), roam=roam)
         survival = float(np.mean(~result['collided']))
+        forward = float(result['forward'].sum() / result['steps'].sum())
         cover = float(result['coverage'].mean())
-        print(f'{label:12s} {survival:8.2f} {result["forward"].sum() / result["steps"].sum():7.2f}'
-              f' {cover:8.2f}')
-        ax.scatter(cover, survival, color='tab:orange' if label == 'shipped' else 'tab:blue')
-        ax.annotate(label, (cover, survival), textcoords='offset points', xytext=(4, 4),
-                    fontsize=8)
-    ax.set_xlabel(f'coverage at {steps} steps')
-    ax.set_ylabel('survival')
-    ax.set_title(f'Roaming: coverage against survival in {family}')
+        print(f'{label:12s} {survival:8.2f} {forward:7.2f} {cover:8.2f}')
+        ax.scatter(forward, cover, marker='*' if label == 'shipped' else 'o', s=70,
+                   label=f'{label} (survival {survival:.2f})')
+    ax.set_xlabel('forward fraction')
+    ax.set_ylabel(f'coverage at {steps} steps')
+    ax.set_xlim(0, 1)
+    ax.set_ylim(0, 1)
     ax.grid(alpha=0.3)
+    ax.set_title(f'Roaming in {family}: coverage against walking, and survival')
+    ax.legend(loc='upper left', fontsize=8)
     fig.savefig(out, dpi=110, bbox_inches='tight')
     print(f'wrote {out}')
 
