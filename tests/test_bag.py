@@ -161,8 +161,9 @@ def test_play_keeps_the_recorded_spacing_scaled_by_rate(tmp_path, probe):
     arrivals = []
     probe.node.create_subscription(String, '/chatter',
                                    lambda m: arrivals.append((m.data, time.monotonic())), 10)
-    # The delay is discovery's: on a slow machine 1.5 s missed the first messages.
-    out = ros2('bag', 'play', tmp_path / 'bag', '--rate', '2', '--delay', '3.0')
+    # The delay is discovery's: on a slow machine 1.5 s missed the first messages one run
+    # in two, and 3 s once in five fresh-clone runs.
+    out = ros2('bag', 'play', tmp_path / 'bag', '--rate', '2', '--delay', '6.0')
     assert out.returncode == 0, out.stderr
     wait_for(lambda: len(arrivals) == len(times), 5, 'every message')
     assert [a[0] for a in arrivals] == [f'm{k}' for k in range(len(times))]
