@@ -26,6 +26,7 @@ from fql_policy.agent_kernels import (
 )
 from fql_policy.animate import animate, record
 from fql_policy.cli import (
+    RECIPE_DESTS,
     add_world_options,
     apply_recipe,
     batch_maker,
@@ -42,6 +43,7 @@ from fql_policy.fuzzify import phi as fuzzify
 from fql_policy.plots import plot_trajectory
 from fql_policy.policies import BASELINES, Greedy, committed
 from fql_policy.qtable import load_q_table
+from fql_policy.recipe import RUN_KEYS
 from fql_policy.remembered import Remembered
 from fql_policy.roam import ROAM_SETTINGS, Bounce, Roam, RoamConfig
 from fql_policy.runs import compiled_grid
@@ -112,7 +114,8 @@ def make_policy(args):
     return lambda: table, f'{args.table} ({fusion})'
 
 
-RUN_DESTS = {'sonar_memory': 'memory', 'commit_turns': 'commit_turns', 'roam': 'roam'}
+# The run map's keys as these options' destinations: the recipe's names where it has them.
+RUN_DESTS = {key: RECIPE_DESTS.get(key, key) for key in RUN_KEYS}
 
 
 def use_run(args, run):
