@@ -11,6 +11,15 @@ Two kinds of bout, each some whole turns the same way, drawn uniformly from 1 to
 A bout turns only while every reading is beyond `clear_m`; the table's own turns pass,
 and one the other way ends the bout.
 
+And a look, for safety (off unless `look_every` is given): after the table has walked
+`look_every` strides straight, `look_turns` turns one way and as many back, each look
+the other way first. Three sonars 45 degrees apart do not hear a smooth wall whose
+normal lies 65-90 degrees off the heading (past the plane limit of the side ones,
+fql_sim.echoes): a wall the robot walks along at a glancing angle is silent until a leg
+touches it. Turned 15 degrees towards it, the side sonar hears it, and the memory keeps
+it. In the shape world a look every 12 strides took a table trained there from 0.89 to
+0.94 survival in rooms, and from 0.82 to 0.87 among pillars (docs/results.md).
+
 Also the random-bounce baseline (`evaluate --baseline bounce`): walk straight, and turn
 a random angle at each obstacle.
 """
@@ -28,12 +37,15 @@ from fql_sonar.settings import check
 # (field, type, low, high, help): the learner's roam_<field> parameters and evaluate's
 # --roam-<field> options.
 ROAM_SETTINGS = (
-    ('turns_max', int, 1, 24, 'the most turns of a bout (each turn_deg: 15 degrees on the '
-     'robot)'),
+    ('turns_max', int, 0, 24, 'the most turns of a bout (each turn_deg: 15 degrees on the '
+     'robot); 0: no bouts, only looks'),
     ('wander_p', float, 0.0, 1.0, 'chance a step, in the open, that a bout begins'),
     ('clear_m', float, 0.0, 10.0, 'm: a bout turns only while every reading is beyond this'),
     ('open_m', float, 0.0, 10.0, 'm: the open, where a wander bout may begin: every reading '
      'beyond this'),
+    ('look_every', int, 0, 10000, 'strides walked straight before a look, look_turns each '
+     'way and back, for walls at a glancing angle; 0: no looks'),
+    ('look_turns', int, 1, 6, 'turns each way of a look'),
 )
 
 
@@ -43,6 +55,8 @@ class RoamConfig:
     wander_p: float = 0.02
     clear_m: float = 0.4
     open_m: float = 1.0
+    look_every: int = 0
+    look_turns: int = 1
 
     def __post_init__(self):
         check(self, ROAM_SETTINGS)
@@ -57,6 +71,9 @@ class Roam:
         self.bout = np.zeros(n, dtype=int)  # turns left in each robot's bout
         self.side = np.full(n, TURN_LEFT)
         self.turned = np.full(n, FORWARD)  # the table's last action
+        self.back = np.zeros(n, dtype=int)  # a look's turns back, after its bout
+        self.strides = np.zeros(n, dtype=int)  # walked straight since the last turn
+        self.look_side = np.full(n, TURN_LEFT)
 
     def __call__(self, actions, ranges_m):
         cfg, n = self.config, len(self.bout)
@@ -75,17 +92,30 @@ class Roam:
         self.bout[leaving] = lengths[leaving]
         self.side[leaving] = self.turned[leaving]
         start = idle & ~leaving & walking & wander & (nearest > cfg.open_m)
-        self.bout[start] = np.maximum(lengths[start], 1)
+        self.bout[start] = np.maximum(lengths[start], min(cfg.turns_max, 1))
         self.side[start] = np.where(left[start], TURN_LEFT, TURN_RIGHT)
+        self.back[~walking] = 0  # the table turns: a look gives way
+        if cfg.look_every:
+            look = (self.bout == 0) & (self.back == 0) & walking & \
+                (self.strides >= cfg.look_every) & (nearest > cfg.clear_m)
+            self.look_side[look] = TURN_LEFT + TURN_RIGHT - self.look_side[look]
+            self.side[look] = self.look_side[look]
+            self.bout[look] = self.back[look] = cfg.look_turns
         self.turned = np.where(walking, FORWARD, actions)
-        turn = walking & (self.bout > 0) & (nearest > cfg.clear_m)
+        clear = walking & (nearest > cfg.clear_m)
+        turn = clear & (self.bout > 0)
         actions[turn] = self.side[turn]
         self.bout[turn] -= 1
-        self.bout[walking & ~turn] = 0  # near something: the bout gives way for good
+        back = clear & ~turn & (self.back > 0)
+        actions[back] = TURN_LEFT + TURN_RIGHT - self.side[back]
+        self.back[back] -= 1
+        self.bout[walking & ~clear] = 0  # near something: the bout gives way for good
+        self.back[walking & ~clear] = 0
+        self.strides = np.where(actions == FORWARD, self.strides + 1, 0)
         return actions
 
     def reset(self, robots=slice(None)):
-        self.bout[robots] = 0
+        self.bout[robots] = self.back[robots] = self.strides[robots] = 0
         self.turned[robots] = FORWARD
 
 

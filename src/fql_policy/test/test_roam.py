@@ -1,3 +1,4 @@
+import math
 from pathlib import Path
 
 import numpy as np
@@ -11,15 +12,19 @@ from fql_policy.online import OnlineConfig, OnlineLearner
 from fql_policy.policies import Greedy
 from fql_policy.qtable import load_q_table
 from fql_policy.roam import Bounce, Roam, RoamConfig
-from fql_sim.config import WorldConfig
+from fql_sim.config import WorldConfig, make_world
 from fql_sim.coverage import coverage, reachable, standing
 from fql_sim.motion import motion
+from fql_sim.shape_world import ShapeWorld, robot_as_built
+from fql_sim.shapes import shapes
 from fql_sim.sonar import preset
 from fql_sonar.actions import FORWARD_ID, LEFT_ID, RIGHT_ID
 
 TABLE = Path(__file__).parents[3] / 'params' / 'q_table.yaml'
 ROBOT = WorldConfig(**preset('hc_sr04'), **motion('continuous'), steps_per_episode=600,
                     map_family='rooms')
+EXACT = make_world('hc_sr04', 'continuous', noise_m=0.0, dropout=0.0, crosstalk=0.0,
+                   quantum_m=0.0)
 
 
 def paths(seed, roam=True):
@@ -39,15 +44,54 @@ readings = st.lists(st.floats(0.0, 3.0) | st.just(np.inf), min_size=3, max_size=
 
 
 @given(st.lists(st.tuples(st.sampled_from([FORWARD_ID, LEFT_ID, RIGHT_ID]), readings),
-                min_size=1, max_size=60), st.integers(0, 2**32))
-def test_roaming_only_turns_where_the_table_walks_and_never_near_anything(steps, seed):
-    roam = Roam(RoamConfig(wander_p=0.5), 1, seed)
+                min_size=1, max_size=60), st.integers(0, 2**32), st.integers(0, 5))
+def test_roaming_only_turns_where_the_table_walks_and_never_near_anything(steps, seed, look):
+    roam = Roam(RoamConfig(wander_p=0.5, look_every=look), 1, seed)
     for action, ranges in steps:
         out = roam([action], [ranges])[0]
         if action != FORWARD_ID or min(ranges) <= RoamConfig.clear_m:
             assert out == action  # the table's avoiding turn, or a step near something
         else:
             assert out in (FORWARD_ID, LEFT_ID, RIGHT_ID)
+
+
+def test_a_look_turns_each_way_and_back_after_look_every_strides_the_other_way_first():
+    roam = Roam(RoamConfig(turns_max=0, wander_p=0.0, look_every=4, look_turns=2), 1, 0)
+    out = [int(roam([FORWARD_ID], [(2.0, 2.0, 2.0)])[0]) for _ in range(24)]
+    f, left, right = FORWARD_ID, LEFT_ID, RIGHT_ID
+    assert out == [f] * 4 + [right, right, left, left] + [f] * 4 + [left, left, right, right] + \
+        [f] * 4 + [right, right, left, left]
+
+
+def test_a_look_gives_way_to_the_table_and_to_anything_near():
+    roam = Roam(RoamConfig(turns_max=0, wander_p=0.0, look_every=2), 1, 0)
+    far, near = (2.0, 2.0, 2.0), (2.0, 0.3, 2.0)
+    assert [int(roam([FORWARD_ID], [far])[0]) for _ in range(3)] == [FORWARD_ID, FORWARD_ID,
+                                                                     RIGHT_ID]
+    assert roam([LEFT_ID], [far])[0] == LEFT_ID  # the table's turn: no turn back follows
+    assert roam([FORWARD_ID], [far])[0] == FORWARD_ID
+    assert roam([FORWARD_ID], [far])[0] == FORWARD_ID
+    assert roam([FORWARD_ID], [near])[0] == FORWARD_ID  # a look is due, but not here
+    assert roam([FORWARD_ID], [far])[0] == LEFT_ID
+
+
+def test_a_look_hears_a_wall_walked_along_at_a_glancing_angle():
+    # A smooth wall 15 degrees off the heading, on the left: its normal is 75 degrees
+    # off, 30 past the left sonar's axis and its plane limit (20 degrees near).
+    tilt = math.radians(-15.0)
+    wall = shapes(segments=[(-1.0, 0.6 + math.tan(-tilt), 3.0, 0.6 + 3 * math.tan(tilt))])
+    robot = robot_as_built()
+    world = ShapeWorld(EXACT, robot, wall, [(0.0, 0.0)], seed=0)
+    world.reset()
+    world.place([0.0, 0.0, 0.0])
+    assert world.observe()[0] == math.inf
+    world.place([0.0, 0.0, math.radians(15.0)])  # a look's first turn
+    x, y, yaw = robot.mounts[0]
+    c, s = math.cos(math.radians(15.0)), math.sin(math.radians(15.0))
+    mx, my = c * x - s * y, s * x + c * y
+    normal = np.array([-math.sin(tilt), math.cos(tilt)])  # the wall's, towards it
+    assert world.observe()[0] == pytest.approx(
+        (np.array([0.0, 0.6]) - (mx, my)) @ normal)  # yaw 60: 15 degrees off its normal
 
 
 def test_after_the_table_turns_away_a_bout_keeps_turning_the_same_way():
@@ -64,8 +108,8 @@ def test_after_the_table_turns_away_a_bout_keeps_turning_the_same_way():
 
 
 def test_a_bad_roam_setting_is_refused_by_name():
-    with pytest.raises(ValueError, match=r'RoamConfig: turns_max must be in \[1, 24\]'):
-        RoamConfig(turns_max=0)
+    with pytest.raises(ValueError, match=r'RoamConfig: turns_max must be in \[0, 24\]'):
+        RoamConfig(turns_max=-1)
     with pytest.raises(ValueError, match='RoamConfig: wander_p'):
         RoamConfig(wander_p=1.5)
 
@@ -82,6 +126,16 @@ def test_a_learner_running_a_table_roams_as_seeded():
     assert decisions(1) == decisions(1)
     assert decisions(1) != decisions(2)
     assert set(decisions(1)) > {FORWARD_ID}
+
+
+def test_a_learner_running_a_table_looks_every_look_every_strides():
+    q = np.zeros((27, 3))
+    q[:, FORWARD_ID] = 1.0  # a table that only walks
+    learner = OnlineLearner(OnlineConfig(learning=False, roam=RoamConfig(
+        turns_max=0, wander_p=0.0, look_every=3)), q=q, seed=0)
+    actions = [learner.on_scan((2.0, 2.5, 2.0), 0.02, 4.0, False).action for _ in range(10)]
+    assert actions == [FORWARD_ID] * 3 + [RIGHT_ID, LEFT_ID] + [FORWARD_ID] * 3 + \
+        [LEFT_ID, RIGHT_ID]
 
 
 def test_the_bounce_walks_straight_and_turns_a_random_angle_at_each_obstacle():
