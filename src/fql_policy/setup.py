@@ -27,6 +27,7 @@ setup(
             'experiments = fql_policy.experiments:main',
             'learner = fql_policy.learner_node:main',
             'table_search = fql_policy.table_search:main',
+            'train_batch = fql_policy.train_batch:main',
         ],
     },
 )

@@ -40,7 +40,17 @@ LOG_FIELDS = ['episode', 'reward', 'steps', 'collision', 'alpha', 'epsilon']
 
 
 def parse_args(argv=None):
-    p = argparse.ArgumentParser(prog='train', description=__doc__,
+    p = parser('train', __doc__)
+    p.add_argument('--log', type=Path, help='CSV, one row per episode')
+    p.add_argument('--save-every', type=positive_int, default=50,
+                   help='episodes between saves of --out (default %(default)s)')
+    p.add_argument('--quiet', action='store_true', help='no progress lines')
+    return parse_world_args(p, argv)
+
+
+def parser(prog, doc):
+    """train's options: the agent's, the reward's, the world's (train_batch's too)."""
+    p = argparse.ArgumentParser(prog=prog, description=doc,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('--fusion', choices=FUSIONS, default=AgentConfig.fusion)
     p.add_argument('--episodes', type=positive_int, default=400)
@@ -56,16 +66,12 @@ def parse_args(argv=None):
                            help=f'{text} (default %(default)s)')
     p.add_argument('--seed', type=int, default=0)
     p.add_argument('--out', type=Path, default=Path('q_table.yaml'), help='Q-table file')
-    p.add_argument('--log', type=Path, help='CSV, one row per episode')
-    p.add_argument('--save-every', type=positive_int, default=50,
-                   help='episodes between saves of --out (default %(default)s)')
-    p.add_argument('--quiet', action='store_true', help='no progress lines')
     p.add_argument('--sonar-box', action='store_true',
                    help='shapes: each episode draws the sonar numbers that no measurement '
                    'pins down from their box (fql_sim.echoes.SONAR_BOX), and the recipe '
                    'records the box')
     add_world_options(p)
-    return parse_world_args(p, argv)
+    return p
 
 
 def main(argv=None):

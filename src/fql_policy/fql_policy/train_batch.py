@@ -1,0 +1,131 @@
+"""Many agents at once in the batched world (fql_policy.runs.learn), the best one kept:
+each agent's table runs greedily on validation maps, which neither training nor
+`evaluate` uses, as the robot runs a table (the memory on odometry, committed turns),
+and the one that survives most while walking at least --min-forward is written.
+
+    train_batch --world shapes --sonar-box --map-family indoor --new-map-each-episode \\
+        --agents 8 --out params/q_table_shapes.yaml
+
+One agent learns a table that survives 0.5 or 0.9 by the luck of its seed: in the shape
+world eight agents of one recipe survived 0.51-0.89 of 100 unseen rooms. The run takes
+all agents' steps in one batch, so eight cost little more than one (docs/speed.md). A
+run stopped before its end writes nothing: the tables are chosen at the end.
+"""
+
+import dataclasses
+import sys
+import time
+
+import numpy as np
+
+from fql_policy.agent import AGENT_SETTINGS, BATCHED_FUSIONS, AgentConfig
+from fql_policy.cli import (
+    batch_maker,
+    filter_config,
+    memory_config,
+    parse_world_args,
+    positive_int,
+    world_config,
+)
+from fql_policy.evaluate import LONG_EVAL_STEPS, run_episodes, summarise
+from fql_policy.policies import Greedy, committed
+from fql_policy.qtable import save_q_table
+from fql_policy.runs import learn
+from fql_policy.train import parser, train_recipe
+from fql_sim.echoes import SONAR_BOX
+from fql_sonar.reward import REWARD_SETTINGS, RewardConfig
+from fql_sonar.sonar_memory import MemoryConfig
+
+VALIDATE_SEED = 30_000  # training's seeds are small, evaluate's from 10_000, search's 20_000
+
+
+def parse_args(argv=None):
+    p = parser('train_batch', __doc__)
+    p.add_argument('--agents', type=positive_int, default=8, help='agents trained at once, '
+                   'seeds --seed to --seed + agents - 1 (default %(default)s)')
+    p.add_argument('--validate-episodes', type=positive_int, default=64,
+                   help='validation maps each table runs on (default %(default)s)')
+    p.add_argument('--validate-steps', type=positive_int, default=LONG_EVAL_STEPS,
+                   help='steps of each validation episode (default %(default)s)')
+    p.add_argument('--min-forward', type=float, default=0.4,
+                   help='a table walking less than this fraction of its validation steps is '
+                   'kept only if none walks enough (default %(default)s)')
+    return parse_world_args(p, argv)
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    try:
+        agent_cfg = AgentConfig(fusion=args.fusion, clock=args.clock,
+                                **{f: getattr(args, f) for f, *_ in AGENT_SETTINGS})
+        if agent_cfg.fusion not in BATCHED_FUSIONS:
+            raise ValueError(f'--fusion {agent_cfg.fusion}: the batched agent runs '
+                             f'{", ".join(BATCHED_FUSIONS)}')
+        world_cfg = world_config(args, steps_per_episode=args.steps_per_episode,
+                                 reward=RewardConfig(not args.no_fuzzy_reward, **{
+                                     f: getattr(args, f) for f, *_ in REWARD_SETTINGS}))
+        if not world_cfg.continuous:
+            raise ValueError('validation runs a table as the robot does, with the memory on '
+                             'odometry: it needs --motion continuous')
+    except ValueError as err:
+        sys.exit(f'train_batch: {err}')
+    seeds = [args.seed + k for k in range(args.agents)]
+    make = batch_maker(args)
+    train_make = (lambda config, s: make(config, s, box=SONAR_BOX)) if args.sonar_box else make
+    started = time.monotonic()
+    print(f'train_batch: {args.agents} agents, {args.episodes} episodes of '
+          f'{args.steps_per_episode} steps each, in the {args.world} world', flush=True)
+    check = dataclasses.replace(world_cfg, steps_per_episode=args.validate_steps,
+                                new_map_on_reset=False)
+    _, tables = learn(world_cfg, agent_cfg, seeds, args.episodes, Progress(started),
+                      filter_config(args), memory_config(args), make=train_make)
+    scores = validate(tables, check, args, agent_cfg.fusion, make)
+    best = choose(scores, args.min_forward)
+    for k, (survival, forward) in enumerate(scores):
+        print(f'agent {k} (seed {seeds[k]}): survival {survival:.2f}, forward {forward:.2f}'
+              f'{"  <- kept" if k == best else ""}')
+    recipe = {**train_recipe(agent_cfg, world_cfg, args), 'seed': seeds[best]}
+    save_q_table(args.out, tables[best], recipe=recipe, fusion=agent_cfg.fusion,
+                 run={'sonar_memory': True, 'commit_turns': True},
+                 episodes=args.episodes, steps=args.episodes * args.steps_per_episode,
+                 seed=seeds[best])
+    print(f'train_batch: wrote {args.out} (agent {best}) after '
+          f'{time.monotonic() - started:.0f} s')
+
+
+class Progress:
+    """A line a few seconds, as train prints one."""
+
+    def __init__(self, started):
+        self.started, self.last = started, started
+
+    def __call__(self, done, total):
+        now = time.monotonic()
+        if now - self.last > 5.0 or done == total:
+            self.last = now
+            print(f'  episode {done}/{total} of every agent, {now - self.started:.0f} s',
+                  flush=True)
+
+
+def validate(tables, config, args, fusion, make):
+    """(survival, forward) of each table on the validation maps, at the nominal sonar."""
+    seeds = [VALIDATE_SEED + k for k in range(args.validate_episodes)]
+    scores = []
+    for q in tables:
+        result, _ = run_episodes(committed(Greedy(q, fusion)), config, seeds,
+                                 np.random.default_rng(VALIDATE_SEED),
+                                 sonar_filter=filter_config(args), memory=MemoryConfig(),
+                                 make=make)
+        figures = summarise(result)
+        scores.append((figures['survival_rate'], figures['forward_fraction']))
+    return scores
+
+
+def choose(scores, min_forward):
+    """The index of the most surviving table among those walking enough (all if none)."""
+    walking = [k for k, (_, forward) in enumerate(scores) if forward >= min_forward]
+    return max(walking or range(len(scores)), key=lambda k: scores[k])
+
+
+if __name__ == '__main__':
+    main()
