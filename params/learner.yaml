@@ -33,14 +33,21 @@
                               # not walk one loop for ever (fql_policy.roam); unless given,
                               # as the table's run.roam says
     roam_turns_max: 6         # the most turns of a bout (each turn_deg: 15 degrees on the
-                              # robot); 0: no bouts, only looks
+                              # robot)
     roam_wander_p: 0.02       # chance a step, in the open, that a bout begins
     roam_clear_m: 0.4         # m: a bout turns only while every reading is beyond this
     roam_open_m: 1.0          # m: the open, where a wander bout may begin: every reading
                               # beyond this
-    roam_look_every: 0        # strides walked straight before a look, look_turns each way
-                              # and back, for walls at a glancing angle; 0: no looks
-    roam_look_turns: 1        # turns each way of a look
+    # look: false             # running a table (learning:=false): turns each way and back
+                              # after look_every strides straight, for smooth walls met at a
+                              # glancing angle, which three sonars 45 degrees apart miss
+                              # (fql_policy.roam); unless given, as the table's run.look
+                              # says
+    look_every: 12            # strides walked straight before a look: turns each way and
+                              # back, for smooth walls met at a glancing angle
+    look_turns: 1             # turns each way of a look (each turn_deg: 15 degrees on the
+                              # robot)
+    look_clear_m: 0.4         # m: a look turns only while every reading is beyond this
     max_episodes: 0           # save and exit after this many episodes; 0 runs until Ctrl-C
     sensor_timeout: 0.5       # s without a whole scan before the robot is stopped
     sonar_hold_scans: 0       # hold the last near reading over this many lost echoes
@@ -99,4 +106,6 @@
     # run.commit_turns: false # how the table runs (learning:=false): commit_turns unless
                               # given; saved with the table
     # run.roam: false         # how the table runs (learning:=false): roam unless given;
+                              # saved with the table
+    # run.look: false         # how the table runs (learning:=false): look unless given;
                               # saved with the table

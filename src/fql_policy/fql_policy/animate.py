@@ -20,7 +20,7 @@ from fql_sonar.sonar_filter import SonarFilter  # noqa: E402
 SET_COLOURS = ('tab:red', 'gold', 'tab:green')  # near, middle, far
 
 
-def record(policy, config, seed, rng, sonar_filter=None, memory=None, roam=None):
+def record(policy, config, seed, rng, sonar_filter=None, memory=None, roam=None, look=None):
     """The first episode that `run_episodes` runs for this seed, with the same filter and
     memory: the grid, poses (T, 3), the live readings (T, 3), and whether it collided.
     With roam (a RoamConfig) it roams on draws of its own: a batch of one draws unlike
@@ -29,7 +29,7 @@ def record(policy, config, seed, rng, sonar_filter=None, memory=None, roam=None)
     obs = world.reset()
     filt = SonarFilter(sonar_filter, (1, 3)) if sonar_filter and sonar_filter.hold_scans else None
     remembered = Remembered(world, [seed], memory) if memory else None
-    roaming = Roam(roam, 1, rng.integers(2**63)) if roam else None
+    roaming = Roam(roam, 1, rng.integers(2**63), look) if roam or look else None
     poses, readings, walked = [_pose(world, world.cells, world.headings)], [obs[0]], False
     while True:
         seen = filt(obs, walked) if filt else obs

@@ -2,7 +2,7 @@
 
 import argparse
 
-from fql_policy.roam import ROAM_SETTINGS
+from fql_policy.roam import LOOK_SETTINGS, ROAM_SETTINGS
 from fql_sim.config import PAPER_WORLD, ROBOT_WORLD, WorldConfig
 from fql_sim.echoes import ECHO_SETTINGS, EchoModel, shifted
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
@@ -241,6 +241,8 @@ READERS = (
     (GRID_ONLY, '--world grid', lambda a: a.world == 'grid', lambda a: f'--world {a.world}'),
     (tuple(f'roam_{f}' for f, *_ in ROAM_SETTINGS), '--roam', lambda a: a.roam,
      lambda a: 'no --roam'),
+    (tuple(f'look_{f}' for f, *_ in LOOK_SETTINGS), '--look', lambda a: a.look,
+     lambda a: 'no --look'),
 )
 
 

@@ -45,7 +45,7 @@ from fql_policy.policies import BASELINES, Greedy, committed
 from fql_policy.qtable import load_q_table
 from fql_policy.recipe import RUN_KEYS
 from fql_policy.remembered import Remembered
-from fql_policy.roam import ROAM_SETTINGS, Bounce, Roam, RoamConfig
+from fql_policy.roam import LOOK_SETTINGS, ROAM_SETTINGS, Bounce, LookConfig, Roam, RoamConfig
 from fql_policy.runs import compiled_grid
 from fql_sim.batched import BatchedGridWorld
 from fql_sim.coverage import coverage, reachable
@@ -83,6 +83,12 @@ def parse_args(argv=None):
     for field, kind, _, _, text in ROAM_SETTINGS:
         r.add_argument(f'--roam-{field.replace("_", "-")}', dest=f'roam_{field}', type=kind,
                        default=getattr(RoamConfig, field), help=f'{text} (default %(default)s)')
+    r.add_argument('--look', action=argparse.BooleanOptionalAction, default=False,
+                   help='turns each way and back after some strides straight, for smooth '
+                   'walls met at a glancing angle, as the learner runs a table with look:=true')
+    for field, kind, _, _, text in LOOK_SETTINGS:
+        r.add_argument(f'--look-{field.replace("_", "-")}', dest=f'look_{field}', type=kind,
+                       default=getattr(LookConfig, field), help=f'{text} (default %(default)s)')
     p.add_argument('--sonar-box', action='store_true',
                    help='shapes: also run every corner of the sonar box (fql_sim.echoes.'
                    f'SONAR_BOX, {2 ** len(SONAR_BOX)} corners) on the same maps and starts, '
@@ -148,14 +154,15 @@ def use_recipe(args, recipe, run):
 
 
 def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memory=None,
-                 make=BatchedGridWorld, corner=None, roam=None, checkpoints=()):
+                 make=BatchedGridWorld, corner=None, roam=None, checkpoints=(), look=None):
     """One episode per seed (its own map and start, or maps[k]). Returns per-episode
     arrays and the first episode's trajectory as a list of (cell, heading).
     sonar_filter (a FilterConfig) sits between the sonar and the policy, and after it
     memory (a MemoryConfig: continuous motion), fed by the world's odometry. make(config,
     seeds, maps=maps) builds the batched world (cli.batch_maker); corner: the shape
     world's sonar numbers throughout ({name: value} of its sonar box, or one a seed);
-    roam: a RoamConfig on the policy's actions, seeded from rng; checkpoints: step counts
+    roam: a RoamConfig on the policy's actions, seeded from rng, and look a LookConfig
+    (fql_policy.roam); checkpoints: step counts
     at which 'curve' (len(checkpoints), N) takes each episode's coverage so far."""
     world = make(config, seeds, maps=maps)
     if corner is not None:
@@ -176,7 +183,7 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memor
     walked = np.zeros(n, dtype=bool)
     # Where a pose always reads the same, its phi is a lookup, and a table's greedy
     # episodes run compiled.
-    roaming = Roam(roam, n, rng.integers(2**63)) if roam else None
+    roaming = Roam(roam, n, rng.integers(2**63), look) if roam or look else None
     plain = filt is None and remembered is None and roaming is None and not checkpoints
     curve, t = [], 0
     by_pose = PosePhi(world) if plain and compiled_grid(config) else None
@@ -254,6 +261,11 @@ def roam_config(args):
         if args.roam else None
 
 
+def look_config(args):
+    return LookConfig(**{f: getattr(args, f'look_{f}') for f, *_ in LOOK_SETTINGS}) \
+        if args.look else None
+
+
 def summarise(result):
     steps = result['steps']
     return {
@@ -300,7 +312,7 @@ def main(argv=None):
     args = parse_args(argv)
     try:
         make_one, name = make_policy(args)
-        roam = roam_config(args)
+        roam, look = roam_config(args), look_config(args)
         config = world_config(args, steps_per_episode=args.steps_per_episode)
         if args.world == 'shapes' and (args.plot or args.animate):
             raise ValueError('--plot and --animate draw the grid world\'s cells; the shape '
@@ -326,13 +338,14 @@ def main(argv=None):
         runs, each = corner_runs(seeds, corners)
         return run_episodes(run_policy(), config, runs, np.random.default_rng(args.seed),
                             sonar_filter=sonar_filter, memory=memory, make=make, corner=each,
-                            roam=roam)
+                            roam=roam, look=look)
 
     result, path = run()
     figures = {'policy': name, 'world': args.world, 'steps_per_episode': args.steps_per_episode,
                'sonar': args.sonar_preset, 'motion': args.motion, 'map_family': args.map_family,
                'hold_scans': args.hold_scans, 'memory': args.memory,
-               'commit_turns': args.commit_turns, 'roam': args.roam, **summarise(result)}
+               'commit_turns': args.commit_turns, 'roam': args.roam, 'look': args.look,
+               **summarise(result)}
     if args.sonar_box:
         figures['worst_corner'] = worst_corner(run)
     if args.plot:
@@ -345,7 +358,7 @@ def main(argv=None):
                   file=sys.stderr)
         grid, poses, readings, collided = record(run_policy(), config, seeds[0],
                                                  np.random.default_rng(args.seed), sonar_filter,
-                                                 memory, roam)
+                                                 memory, roam, look)
         animate(args.animate, grid, config, poses, readings, collided,
                 f'{name}, {args.sonar_preset} sonar, {args.motion} motion')
     if args.json:

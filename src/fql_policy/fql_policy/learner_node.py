@@ -40,7 +40,7 @@ from fql_policy.qtable import (
     table_sources,
 )
 from fql_policy.recipe import RUN_KEYS, learner_recipe
-from fql_policy.roam import ROAM_SETTINGS, RoamConfig
+from fql_policy.roam import LOOK_SETTINGS, ROAM_SETTINGS, LookConfig, RoamConfig
 from fql_policy.table_world import TableWorld
 from fql_sonar.actions import Action
 from fql_sonar.fuzzy import N_STATES
@@ -63,6 +63,7 @@ REWARD = RewardConfig()
 FILTER = FilterConfig()
 MEMORY = MemoryConfig()
 ROAM = RoamConfig()
+LOOK = LookConfig()
 # A resent scan this soon after our answer crossed it: not lost. Half the sim's
 # lockstep_timeout, which is the soonest a resend of a lost answer comes.
 RESEND_GUARD_S = 0.1
@@ -105,6 +106,12 @@ PARAMS = [
           'ever (fql_policy.roam); unless given, as the table\'s run.roam says', optional=True),
     *(Param(f'roam_{f}', getattr(ROAM, f), text, low, high)
       for f, _, low, high, text in ROAM_SETTINGS),
+    Param('look', False, 'running a table (learning:=false): turns each way and back after '
+          'look_every strides straight, for smooth walls met at a glancing angle, which three '
+          'sonars 45 degrees apart miss (fql_policy.roam); unless given, as the table\'s '
+          'run.look says', optional=True),
+    *(Param(f'look_{f}', getattr(LOOK, f), text, low, high)
+      for f, _, low, high, text in LOOK_SETTINGS),
     Param('max_episodes', 0, 'save and exit after this many episodes; 0 runs until Ctrl-C', 0,
           10**9),
     Param('sensor_timeout', 0.5, 's without a whole scan before the robot is stopped', 0.01, 60.0),
@@ -704,7 +711,8 @@ def _online_config(v):
                         collision_distance=v.collision_distance,
                         clear_distance=v.clear_distance, steps_per_episode=v.steps_per_episode,
                         commit_turns=v.commit_turns,
-                        roam=_config(RoamConfig, ROAM_SETTINGS, 'roam_', v) if v.roam else None)
+                        roam=_config(RoamConfig, ROAM_SETTINGS, 'roam_', v) if v.roam else None,
+                        look=_config(LookConfig, LOOK_SETTINGS, 'look_', v) if v.look else None)
 
 
 def main(args=None):

@@ -18,7 +18,7 @@ import numpy as np
 from fql_policy.agent import Agent, AgentConfig
 from fql_policy.fuzzify import phi_of
 from fql_policy.policies import CommitTurns
-from fql_policy.roam import Roam, RoamConfig
+from fql_policy.roam import LookConfig, Roam, RoamConfig
 from fql_sim.config import WorldConfig
 from fql_sonar import Action
 from fql_sonar.fuzzy_kernels import fuzzy_memberships
@@ -37,6 +37,7 @@ class OnlineConfig:
     steps_per_episode: int = WorldConfig.steps_per_episode
     commit_turns: bool = False  # running a table: policies.CommitTurns (learning: ignored)
     roam: RoamConfig | None = None  # running a table: fql_policy.roam (learning: ignored)
+    look: LookConfig | None = None  # the same
 
     def __post_init__(self):
         if self.collision_distance >= self.clear_distance:
@@ -82,7 +83,9 @@ class OnlineLearner:
         self.cell = None  # where the last scan was taken (`NewGround` cells), if known
         running = not self.config.learning
         self.commit = CommitTurns() if self.config.commit_turns and running else None
-        self.roam = Roam(self.config.roam, 1, seed) if self.config.roam and running else None
+        turns = self.config.roam or self.config.look
+        self.roam = Roam(self.config.roam, 1, seed, self.config.look) if turns and running \
+            else None
 
     def interrupt(self):
         """Stale or invalid input: the next scan does not close a step."""

@@ -44,7 +44,7 @@ VERSION = importlib.metadata.version('fql_policy')
 # How a table is run (learning:=false, `evaluate --table`): the parts of the input and
 # the choice that the robot adds to a table trained without them. A nested `run:` map of
 # the table file, which rcl reads as the learner's `run.NAME` parameters.
-RUN_KEYS = ('sonar_memory', 'commit_turns', 'roam')
+RUN_KEYS = ('sonar_memory', 'commit_turns', 'roam', 'look')
 # The sim's other parameters that are world settings: a recipe may name them too.
 MAP_KEYS = ('size', 'cell_m', 'map_path', 'sonar_angles_deg')
 

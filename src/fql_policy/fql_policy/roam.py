@@ -11,14 +11,15 @@ Two kinds of bout, each some whole turns the same way, drawn uniformly from 1 to
 A bout turns only while every reading is beyond `clear_m`; the table's own turns pass,
 and one the other way ends the bout.
 
-And a look, for safety (off unless `look_every` is given): after the table has walked
-`look_every` strides straight, `look_turns` turns one way and as many back, each look
-the other way first. Three sonars 45 degrees apart do not hear a smooth wall whose
-normal lies 65-90 degrees off the heading (past the plane limit of the side ones,
-fql_sim.echoes): a wall the robot walks along at a glancing angle is silent until a leg
-touches it. Turned 15 degrees towards it, the side sonar hears it, and the memory keeps
-it. In the shape world a look every 12 strides took a table trained there from 0.89 to
-0.94 survival in rooms, and from 0.82 to 0.87 among pillars (docs/results.md).
+Looks (`Look`, a LookConfig), for safety: after the table has walked `every` strides
+straight, `turns` turns one way and as many back, each look the other way first, where
+every reading is beyond `clear_m`. Three sonars 45 degrees apart do not hear a smooth
+wall whose normal lies 65-90 degrees off the heading (past the plane limit of the side
+ones, fql_sim.echoes): a wall the robot walks along at a glancing angle is silent until
+a leg touches it. Turned 15 degrees towards it, the side sonar hears it, and the memory
+keeps it. In the shape world a look every 12 strides took a table trained there from
+0.89 to 0.94 survival in rooms, and from 0.82 to 0.87 among pillars (docs/results.md).
+A layer does either, or both.
 
 Also the random-bounce baseline (`evaluate --baseline bounce`): walk straight, and turn
 a random angle at each obstacle.
@@ -37,15 +38,19 @@ from fql_sonar.settings import check
 # (field, type, low, high, help): the learner's roam_<field> parameters and evaluate's
 # --roam-<field> options.
 ROAM_SETTINGS = (
-    ('turns_max', int, 0, 24, 'the most turns of a bout (each turn_deg: 15 degrees on the '
-     'robot); 0: no bouts, only looks'),
+    ('turns_max', int, 1, 24, 'the most turns of a bout (each turn_deg: 15 degrees on the '
+     'robot)'),
     ('wander_p', float, 0.0, 1.0, 'chance a step, in the open, that a bout begins'),
     ('clear_m', float, 0.0, 10.0, 'm: a bout turns only while every reading is beyond this'),
     ('open_m', float, 0.0, 10.0, 'm: the open, where a wander bout may begin: every reading '
      'beyond this'),
-    ('look_every', int, 0, 10000, 'strides walked straight before a look, look_turns each '
-     'way and back, for walls at a glancing angle; 0: no looks'),
-    ('look_turns', int, 1, 6, 'turns each way of a look'),
+)
+# The learner's look_<field> parameters and evaluate's --look-<field> options.
+LOOK_SETTINGS = (
+    ('every', int, 1, 10000, 'strides walked straight before a look: turns each way and '
+     'back, for smooth walls met at a glancing angle'),
+    ('turns', int, 1, 6, 'turns each way of a look (each turn_deg: 15 degrees on the robot)'),
+    ('clear_m', float, 0.0, 10.0, 'm: a look turns only while every reading is beyond this'),
 )
 
 
@@ -55,35 +60,68 @@ class RoamConfig:
     wander_p: float = 0.02
     clear_m: float = 0.4
     open_m: float = 1.0
-    look_every: int = 0
-    look_turns: int = 1
 
     def __post_init__(self):
         check(self, ROAM_SETTINGS)
 
 
+@dataclass(frozen=True)
+class LookConfig:
+    every: int = 12
+    turns: int = 1
+    clear_m: float = 0.4
+
+    def __post_init__(self):
+        check(self, LOOK_SETTINGS)
+
+
 class Roam:
     """Acts on the table's actions (N,), one robot each, given the readings (N, 3) in
-    metres (REP 117) they were chosen from. Seeded: the same seed, the same turns."""
+    metres (REP 117) they were chosen from: bouts (config, a RoamConfig, or None), looks
+    (look, a LookConfig, or None). Seeded: the same seed, the same turns."""
 
-    def __init__(self, config, n, seed):
-        self.config, self.rng = config, np.random.default_rng(seed)
+    def __init__(self, config, n, seed, look=None):
+        self.config, self.look, self.rng = config, look, np.random.default_rng(seed)
         self.bout = np.zeros(n, dtype=int)  # turns left in each robot's bout
         self.side = np.full(n, TURN_LEFT)
         self.turned = np.full(n, FORWARD)  # the table's last action
         self.back = np.zeros(n, dtype=int)  # a look's turns back, after its bout
+        self.looking = np.zeros(n, dtype=bool)
         self.strides = np.zeros(n, dtype=int)  # walked straight since the last turn
         self.look_side = np.full(n, TURN_LEFT)
 
     def __call__(self, actions, ranges_m):
-        cfg, n = self.config, len(self.bout)
+        n = len(self.bout)
         actions = np.asarray(actions).copy()
         ranges = np.nan_to_num(np.asarray(ranges_m, dtype=float).reshape(n, 3), nan=0.0,
                                neginf=0.0)
         nearest = ranges.min(axis=1)
         walking = actions == FORWARD
-        # A table's turn the other way ends a bout; its own turns pass.
-        self.bout[~walking & (actions != self.side)] = 0
+        # A table's turn the other way ends a bout, and any of its turns a look.
+        self.bout[~walking & ((actions != self.side) | self.looking)] = 0
+        self.back[~walking] = 0
+        self.looking &= (self.bout > 0) | (self.back > 0)
+        if self.config:
+            self._bouts(walking, nearest)
+        if self.look:
+            self._looks(walking, nearest)
+        self.turned = np.where(walking, FORWARD, actions)
+        clear_m = np.where(self.looking, self.look.clear_m if self.look else 0.0,
+                           self.config.clear_m if self.config else 0.0)
+        clear = walking & (nearest > clear_m)
+        turn = clear & (self.bout > 0)
+        actions[turn] = self.side[turn]
+        self.bout[turn] -= 1
+        back = clear & ~turn & (self.back > 0)
+        actions[back] = TURN_LEFT + TURN_RIGHT - self.side[back]
+        self.back[back] -= 1
+        # Near something, a bout or a look gives way for good.
+        self.bout[walking & ~clear] = self.back[walking & ~clear] = 0
+        self.strides = np.where(actions == FORWARD, self.strides + 1, 0)
+        return actions
+
+    def _bouts(self, walking, nearest):
+        cfg, n = self.config, len(self.bout)
         lengths = self.rng.integers(0, cfg.turns_max + 1, size=n)
         left = self.rng.random(n) < 0.5
         wander = self.rng.random(n) < cfg.wander_p
@@ -92,30 +130,20 @@ class Roam:
         self.bout[leaving] = lengths[leaving]
         self.side[leaving] = self.turned[leaving]
         start = idle & ~leaving & walking & wander & (nearest > cfg.open_m)
-        self.bout[start] = np.maximum(lengths[start], min(cfg.turns_max, 1))
+        self.bout[start] = np.maximum(lengths[start], 1)
         self.side[start] = np.where(left[start], TURN_LEFT, TURN_RIGHT)
-        self.back[~walking] = 0  # the table turns: a look gives way
-        if cfg.look_every:
-            look = (self.bout == 0) & (self.back == 0) & walking & \
-                (self.strides >= cfg.look_every) & (nearest > cfg.clear_m)
-            self.look_side[look] = TURN_LEFT + TURN_RIGHT - self.look_side[look]
-            self.side[look] = self.look_side[look]
-            self.bout[look] = self.back[look] = cfg.look_turns
-        self.turned = np.where(walking, FORWARD, actions)
-        clear = walking & (nearest > cfg.clear_m)
-        turn = clear & (self.bout > 0)
-        actions[turn] = self.side[turn]
-        self.bout[turn] -= 1
-        back = clear & ~turn & (self.back > 0)
-        actions[back] = TURN_LEFT + TURN_RIGHT - self.side[back]
-        self.back[back] -= 1
-        self.bout[walking & ~clear] = 0  # near something: the bout gives way for good
-        self.back[walking & ~clear] = 0
-        self.strides = np.where(actions == FORWARD, self.strides + 1, 0)
-        return actions
+
+    def _looks(self, walking, nearest):
+        look = (self.bout == 0) & (self.back == 0) & walking & \
+            (self.strides >= self.look.every) & (nearest > self.look.clear_m)
+        self.look_side[look] = TURN_LEFT + TURN_RIGHT - self.look_side[look]
+        self.side[look] = self.look_side[look]
+        self.bout[look] = self.back[look] = self.look.turns
+        self.looking |= look
 
     def reset(self, robots=slice(None)):
         self.bout[robots] = self.back[robots] = self.strides[robots] = 0
+        self.looking[robots] = False
         self.turned[robots] = FORWARD
 
 

@@ -1,7 +1,7 @@
 """Many agents at once in the batched world (fql_policy.runs.learn), the best one kept:
 each agent's table runs greedily on validation maps, which neither training nor
-`evaluate` uses, as the robot runs a table (the memory on odometry, committed turns),
-and the one that survives most while walking at least --min-forward is written.
+`evaluate` uses, as the robot runs a table (the memory on odometry, committed turns,
+looks), and the one that survives most while walking at least --min-forward is written.
 
     train_batch --world shapes --sonar-box --map-family indoor --new-map-each-episode \\
         --agents 8 --out params/q_table_shapes.yaml
@@ -30,12 +30,16 @@ from fql_policy.cli import (
 from fql_policy.evaluate import LONG_EVAL_STEPS, run_episodes, summarise
 from fql_policy.policies import Greedy, committed
 from fql_policy.qtable import save_q_table
+from fql_policy.roam import LookConfig
 from fql_policy.runs import learn
 from fql_policy.train import parser, train_recipe
 from fql_sim.echoes import SONAR_BOX
 from fql_sonar.reward import REWARD_SETTINGS, RewardConfig
 from fql_sonar.sonar_memory import MemoryConfig
 
+# How the kept table runs on the robot, and how it is validated: the memory on odometry,
+# committed turns, looks (fql_policy.roam). Roaming's random bouts are for coverage.
+RUN = {'sonar_memory': True, 'commit_turns': True, 'look': True}
 VALIDATE_SEED = 30_000  # training's seeds are small, evaluate's from 10_000, search's 20_000
 
 
@@ -86,7 +90,7 @@ def main(argv=None):
               f'{"  <- kept" if k == best else ""}')
     recipe = {**train_recipe(agent_cfg, world_cfg, args), 'seed': seeds[best]}
     save_q_table(args.out, tables[best], recipe=recipe, fusion=agent_cfg.fusion,
-                 run={'sonar_memory': True, 'commit_turns': True},
+                 run=RUN,
                  episodes=args.episodes, steps=args.episodes * args.steps_per_episode,
                  seed=seeds[best])
     print(f'train_batch: wrote {args.out} (agent {best}) after '
@@ -115,9 +119,10 @@ def validate(tables, config, args, fusion, make):
         result, _ = run_episodes(committed(Greedy(q, fusion)), config, seeds,
                                  np.random.default_rng(VALIDATE_SEED),
                                  sonar_filter=filter_config(args), memory=MemoryConfig(),
-                                 make=make)
+                                 make=make, look=LookConfig())
         figures = summarise(result)
         scores.append((figures['survival_rate'], figures['forward_fraction']))
+        print(f'  validated {len(scores)}/{len(tables)} tables', flush=True)
     return scores
 
 

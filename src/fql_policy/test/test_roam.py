@@ -11,7 +11,7 @@ from fql_policy.fuzzify import phi
 from fql_policy.online import OnlineConfig, OnlineLearner
 from fql_policy.policies import Greedy
 from fql_policy.qtable import load_q_table
-from fql_policy.roam import Bounce, Roam, RoamConfig
+from fql_policy.roam import Bounce, LookConfig, Roam, RoamConfig
 from fql_sim.config import WorldConfig, make_world
 from fql_sim.coverage import coverage, reachable, standing
 from fql_sim.motion import motion
@@ -46,17 +46,17 @@ readings = st.lists(st.floats(0.0, 3.0) | st.just(np.inf), min_size=3, max_size=
 @given(st.lists(st.tuples(st.sampled_from([FORWARD_ID, LEFT_ID, RIGHT_ID]), readings),
                 min_size=1, max_size=60), st.integers(0, 2**32), st.integers(0, 5))
 def test_roaming_only_turns_where_the_table_walks_and_never_near_anything(steps, seed, look):
-    roam = Roam(RoamConfig(wander_p=0.5, look_every=look), 1, seed)
+    roam = Roam(RoamConfig(wander_p=0.5), 1, seed, LookConfig(every=look) if look else None)
     for action, ranges in steps:
         out = roam([action], [ranges])[0]
-        if action != FORWARD_ID or min(ranges) <= RoamConfig.clear_m:
+        if action != FORWARD_ID or min(ranges) <= min(RoamConfig.clear_m, LookConfig.clear_m):
             assert out == action  # the table's avoiding turn, or a step near something
         else:
             assert out in (FORWARD_ID, LEFT_ID, RIGHT_ID)
 
 
 def test_a_look_turns_each_way_and_back_after_look_every_strides_the_other_way_first():
-    roam = Roam(RoamConfig(turns_max=0, wander_p=0.0, look_every=4, look_turns=2), 1, 0)
+    roam = Roam(None, 1, 0, LookConfig(every=4, turns=2))
     out = [int(roam([FORWARD_ID], [(2.0, 2.0, 2.0)])[0]) for _ in range(24)]
     f, left, right = FORWARD_ID, LEFT_ID, RIGHT_ID
     assert out == [f] * 4 + [right, right, left, left] + [f] * 4 + [left, left, right, right] + \
@@ -64,7 +64,7 @@ def test_a_look_turns_each_way_and_back_after_look_every_strides_the_other_way_f
 
 
 def test_a_look_gives_way_to_the_table_and_to_anything_near():
-    roam = Roam(RoamConfig(turns_max=0, wander_p=0.0, look_every=2), 1, 0)
+    roam = Roam(None, 1, 0, LookConfig(every=2))
     far, near = (2.0, 2.0, 2.0), (2.0, 0.3, 2.0)
     assert [int(roam([FORWARD_ID], [far])[0]) for _ in range(3)] == [FORWARD_ID, FORWARD_ID,
                                                                      RIGHT_ID]
@@ -108,8 +108,8 @@ def test_after_the_table_turns_away_a_bout_keeps_turning_the_same_way():
 
 
 def test_a_bad_roam_setting_is_refused_by_name():
-    with pytest.raises(ValueError, match=r'RoamConfig: turns_max must be in \[0, 24\]'):
-        RoamConfig(turns_max=-1)
+    with pytest.raises(ValueError, match=r'RoamConfig: turns_max must be in \[1, 24\]'):
+        RoamConfig(turns_max=0)
     with pytest.raises(ValueError, match='RoamConfig: wander_p'):
         RoamConfig(wander_p=1.5)
 
@@ -131,8 +131,7 @@ def test_a_learner_running_a_table_roams_as_seeded():
 def test_a_learner_running_a_table_looks_every_look_every_strides():
     q = np.zeros((27, 3))
     q[:, FORWARD_ID] = 1.0  # a table that only walks
-    learner = OnlineLearner(OnlineConfig(learning=False, roam=RoamConfig(
-        turns_max=0, wander_p=0.0, look_every=3)), q=q, seed=0)
+    learner = OnlineLearner(OnlineConfig(learning=False, look=LookConfig(every=3)), q=q, seed=0)
     actions = [learner.on_scan((2.0, 2.5, 2.0), 0.02, 4.0, False).action for _ in range(10)]
     assert actions == [FORWARD_ID] * 3 + [RIGHT_ID, LEFT_ID] + [FORWARD_ID] * 3 + \
         [LEFT_ID, RIGHT_ID]

@@ -23,7 +23,7 @@ def test_it_trains_several_agents_and_writes_the_kept_one_with_its_seed(tmp_path
     assert len(kept) == 1 and f'(seed {meta["recipe"]["seed"]})' in kept[0]
     assert meta['recipe']['seed'] in (5, 6, 7)
     assert meta['recipe']['world'] == 'shapes' and meta['recipe']['sonar_box'] is True
-    assert meta['run'] == {'sonar_memory': True, 'commit_turns': True}
+    assert meta['run'] == {'sonar_memory': True, 'commit_turns': True, 'look': True}
     assert printed.count('survival') == 3
 
 
