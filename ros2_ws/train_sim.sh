@@ -3,9 +3,11 @@
 #   bash ros2_ws/train_sim.sh [--world robot|shapes|paper] [--episodes N] [--out PATH]
 #                             [-- extra learner --ros-args]
 # --world robot (default): the sim as the CR-6 hears and walks (params/train_robot.yaml),
-#   for params/q_table.yaml; shapes: the same in the shape world, the CR-6 as built
-#   across the sonar box (params/train_shapes.yaml on top), for params/q_table_shapes.yaml;
-#   paper: the paper's ideal sonar and 45 degree grid.
+#   for params/q_table.yaml; paper: the paper's ideal sonar and 45 degree grid;
+#   shapes: the CR-6 as built across the sonar box, for params/q_table_shapes.yaml, with
+#   train_robot.yaml's learner settings, headless: eight agents at once in the batched
+#   world (train_batch), the best on validation maps kept. One learner over ROS there
+#   learned a table that survived 0.60 by turning (docs/results.md, "The CR-6 as built").
 set -euo pipefail
 # shellcheck source=lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
@@ -15,9 +17,7 @@ parse_options "$@"
 case ${opts[--world]} in
   robot) layer=(--params-file "$root/params/train_robot.yaml") episodes=200
     table=q_table.yaml ;;
-  shapes) layer=(--params-file "$root/params/train_robot.yaml"
-                 --params-file "$root/params/train_shapes.yaml") episodes=200
-    table=q_table_shapes.yaml ;;
+  shapes) layer=() episodes=1000 table=q_table_shapes.yaml ;;
   paper) layer=() episodes=300 table=q_table_paper.yaml ;;
   *) die_usage "--world must be robot, shapes or paper, not ${opts[--world]}" ;;
 esac
@@ -26,6 +26,14 @@ need_count --episodes
 episodes=${opts[--episodes]}
 out=$(realpath -m "${opts[--out]:-$root/params/$table}")
 setup_workspace
+if [[ ${opts[--world]} == shapes ]]; then
+  ((${#extra[@]} == 0)) || die_usage "--world shapes trains headless: no learner --ros-args"
+  exec "$(exe fql_policy train_batch)" --world shapes --sonar-preset hc_sr04 \
+    --motion continuous --map-family indoor --new-map-each-episode --sonar-box --agents 8 \
+    --hold-scans 3 --contact-below 0.1 --collision-penalty -1000 --gamma 0.95 \
+    --turn-cost 10 --new-cell-reward 10 --steps-per-episode 200 --episodes "$episodes" \
+    --out "$out"
+fi
 
 echo "training $episodes episodes in the ${opts[--world]} sim (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)," \
   "table: $out"

@@ -510,6 +510,15 @@ def test_a_table_runs_as_its_file_says_and_a_part_turned_off_is_named(launch):
     assert 'q_table.yaml, with commit_turns\n' in bare.output()
 
 
+def test_the_table_for_the_robot_as_built_runs_with_looks_unless_turned_off(launch):
+    table = ('--params-file', PARAMS / 'q_table_shapes.yaml', '-p', 'learning:=false')
+    learner = launch('fql_policy', 'learner', *ROBOT, *table)
+    learner.wait_output('q_table_shapes.yaml, with sonar_memory, commit_turns, look')
+    bare = launch('fql_policy', 'learner', *ROBOT, *table, '-p', 'look:=false', log='bare')
+    bare.wait_output('look:=false turns off what the table runs with')
+    assert 'q_table_shapes.yaml, with sonar_memory, commit_turns\n' in bare.output()
+
+
 def test_with_the_new_cell_reward_the_learner_waits_for_each_scans_pose(launch, probe):
     # The new-cell reward reads odometry as the memory does. (That the very first scan
     # waits too is not told apart here: the first best-effort scan is often lost.)

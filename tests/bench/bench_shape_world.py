@@ -5,7 +5,7 @@ the worst corner of the sonar box (fql_sim.echoes.SONAR_BOX), as a markdown tabl
 
     source ros2_ws/env.sh && python tests/bench/bench_shape_world.py [--episodes 100]
         [--corner-episodes 20] [--steps 1000] [--table params/q_table.yaml]
-        [--families rooms pillars] [--no-box]
+        [--families rooms pillars] [--no-box] [--look | --no-look]
 
 Each family's episodes run on the same unseen maps and starts for every policy and
 corner. Prints env-steps/s of the whole run too.
@@ -21,6 +21,7 @@ from fql_policy.evaluate import EVAL_SEED, corner_runs, run_episodes, summarise,
 from fql_policy.installed import params_file
 from fql_policy.policies import Greedy, committed, fuzzy_baseline
 from fql_policy.qtable import load_q_table
+from fql_policy.roam import LookConfig
 from fql_sim.config import make_world
 from fql_sim.rooms import BLOBS, FAMILIES
 from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds
@@ -39,8 +40,13 @@ def main():
     p.add_argument('--families', nargs='+', default=[BLOBS, *sorted(FAMILIES)])
     p.add_argument('--box', action=argparse.BooleanOptionalAction, default=True,
                    help='also the worst corner of the sonar box (64 runs a policy)')
+    p.add_argument('--look', action=argparse.BooleanOptionalAction,
+                   help='both policies with looks (fql_policy.roam; default: as the '
+                   "table's run map says)")
     args = p.parse_args()
     q, meta = load_q_table(args.table)
+    looking = (meta.get('run') or {}).get('look', False) if args.look is None else args.look
+    look = LookConfig() if looking else None
     recipe = meta.get('recipe') or {}
     filt = FilterConfig(**{f.name: recipe[f'sonar_{f.name}'] for f in fields(FilterConfig)
                            if f'sonar_{f.name}' in recipe})
@@ -52,8 +58,8 @@ def main():
         return shape_worlds(config, seeds, robot, maps)
 
     print(f'{args.table}, {args.episodes} episodes of {args.steps} steps a family '
-          f'({args.corner_episodes} at each corner), filter {filt}, memory and committed '
-          'turns\n')
+          f'({args.corner_episodes} at each corner), filter {filt}, memory, committed '
+          f'turns{", looks" if look else ""}\n')
     print('| family | policy | nominal | worst corner | that corner |\n|---|---|---|---|---|')
     started, steps = time.perf_counter(), 0
     for family in args.families:
@@ -66,7 +72,7 @@ def main():
                 runs, each = corner_runs(seeds, corners)
                 result = run_episodes(policy(), config, runs, np.random.default_rng(0),
                                       sonar_filter=filt, memory=MemoryConfig(), make=make,
-                                      corner=each)
+                                      corner=each, look=look)
                 steps += int(result[0]['steps'].sum())
                 return result
             nominal = summarise(run()[0])
