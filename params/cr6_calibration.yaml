@@ -43,3 +43,19 @@ joints:                  # SSC-32 channel, pulse at 0 degrees, direction, limits
   right_rear:   {coxa: {channel: 24, zero_us: 1500, direction: -1, min: -60, max: 60},
                  femur: {channel: 25, zero_us: 1500, direction: -1, min: -80, max: 80},
                  tibia: {channel: 26, zero_us: 500, direction: -1, min: -150, max: -20}}
+physics:                 # the MuJoCo model's numbers that the geometry does not hold
+                         # (fql_sim.mujoco_model); each an estimate or a source's
+  body_kg: 1.2           # estimate: frame, SSC-32, battery; about 2 kg in all with the legs
+  coxa_kg: 0.06          # estimate: a standard servo (MG996R datasheet: 55 g) and bracket
+  femur_kg: 0.07         # estimate: a servo and the femur's plates
+  tibia_kg: 0.04         # estimate: the tibia's tube and foot
+  leg_radius_m: 0.01     # the capsules (fql_sim.body's LEG_RADIUS_M, an estimate)
+  foot_radius_m: 0.006   # 12 mm sphere feet, as jethexa_rl_lab's MuJoCo hexapod has them
+  body_half_height_m: 0.02  # estimate: the body plates and boards, 4 cm deep
+  servo_torque_nm: 1.08  # MG996R datasheet: 11 kg cm stall at 6 V (9.4 at 4.8 V)
+  servo_speed_dps: 428.0 # MG996R datasheet: 0.14 s per 60 degrees at 6 V (0.17 at 4.8 V)
+  servo_kp: 20.0         # N m per rad: stall torque reached 3 degrees off target (estimate)
+  joint_damping: 0.2     # N m s per rad, estimate (jethexa_rl_lab: 4 for a 2.6 kg robot)
+  armature: 0.002        # kg m2 at each joint: the servo's gearing, estimate
+  foot_friction: 0.9     # rubber feet on a hard floor, estimate (jethexa_rl_lab: 0.95)
+  timestep_s: 0.002      # as jethexa_rl_lab, with the implicitfast integrator

@@ -1,0 +1,115 @@
+import dataclasses
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cr6_driver.gait import GaitConfig, body_motion, phases
+from cr6_driver.kinematics import load_calibration
+from fql_sim.mujoco_model import load_physics
+from fql_sim.physics import Cr6Physics
+from fql_sonar import Action
+
+CAL_PATH = Path(__file__).resolve().parents[3] / 'params' / 'cr6_calibration.yaml'
+GAIT = GaitConfig()
+
+
+@pytest.fixture(scope='module')
+def cal():
+    return load_calibration(CAL_PATH)
+
+
+@pytest.fixture(scope='module')
+def robot(cal):
+    return Cr6Physics(cal, load_physics(CAL_PATH))
+
+
+def walk(robot, driver_cal, action, cycles):
+    """The body's motion per cycle once walking (dx, dy in its start frame, dyaw), and the
+    lowest the body came, from cycles of the gait as the driver sends it."""
+    robot.stand()
+    cycle = [pulses for pulses, _ in phases(driver_cal, action, GAIT)]
+    lowest = math.inf
+
+    def play():
+        nonlocal lowest
+        for pulses in cycle:
+            robot.move(pulses, GAIT.phase_ms)
+            robot.run(GAIT.phase_ms / 1000.0)
+            lowest = min(lowest, robot.tilt()[2])
+
+    play()  # from standing, the first cycle is half a stride short
+    start, yaw = robot.pose(), 0.0
+    before = start
+    for _ in range(cycles):
+        play()
+        now = robot.pose()
+        yaw += (now[2] - before[2] + math.pi) % (2 * math.pi) - math.pi
+        before = now
+    c, s = math.cos(-start[2]), math.sin(-start[2])
+    d = now[:2] - start[:2]
+    return np.array([c * d[0] - s * d[1], s * d[0] + c * d[1]]) / cycles, yaw / cycles, lowest
+
+
+def claimed(action):
+    """(dx, dyaw) a cycle as the gait claims it: each tripod pushes one whole step."""
+    return {Action.FORWARD: (2 * GAIT.stride_m, 0.0),
+            Action.TURN_LEFT: (0.0, 2 * math.radians(GAIT.turn_deg)),
+            Action.TURN_RIGHT: (0.0, -2 * math.radians(GAIT.turn_deg))}[action]
+
+
+def geometry(cal, action):
+    """(dx, dyaw) per steady cycle as the gait's geometry has it (gait.body_motion)."""
+    cycle = [pulses for pulses, _ in phases(cal, action, GAIT)] * 2
+    moves = [body_motion(cal, a, b) for a, b in zip(cycle[3:7], cycle[4:8], strict=True)]
+    return sum(m[0] for m in moves), sum(m[1] for m in moves)
+
+
+@pytest.mark.parametrize('action', list(Action))
+def test_a_gait_cycle_moves_the_body_as_the_gait_says_within_the_band(cal, robot, action):
+    (dx, dy), dyaw, lowest = walk(robot, cal, action, 4)
+    want_dx, want_dyaw = claimed(action)
+    assert geometry(cal, action) == pytest.approx((want_dx, want_dyaw), abs=1e-9)
+    if action == Action.FORWARD:
+        assert 0.7 <= dx / want_dx <= 1.1
+        assert abs(dy) < 0.05 * want_dx and abs(dyaw) < math.radians(1)
+    else:
+        assert 0.7 <= dyaw / want_dyaw <= 1.1
+        assert math.hypot(dx, dy) < 0.01
+    body_bottom = lowest - robot.physics.body_half_height_m
+    assert body_bottom > 0.02  # never near the floor: standing on its feet
+
+
+def test_a_stance_that_does_not_push_walks_nowhere(cal, robot):
+    # Every foot back where it stands before it is put down: the tripods lift and swing,
+    # and nothing pushes. The gait still claims its stride.
+    cycle = [pulses for pulses, _ in phases(cal, Action.FORWARD, GAIT)]
+    stand = phases(cal, None, GAIT)[0][0]
+    lame = [cycle[0], stand, cycle[2], stand]
+    robot.stand()
+    start = robot.pose()
+    for _ in range(4):
+        for pulses in lame:
+            robot.move(pulses, GAIT.phase_ms)
+            robot.run(GAIT.phase_ms / 1000.0)
+    dx = (robot.pose() - start)[0] / 4
+    assert dx < 0.7 * claimed(Action.FORWARD)[0]
+
+
+def test_a_tibia_turning_the_wrong_way_fails_where_the_geometry_cannot_tell(cal, robot):
+    # The driver is told the left middle tibia turns the other way; the robot's does not.
+    legs = list(cal.legs)
+    leg = legs[1]
+    tibia = dataclasses.replace(leg.joints[2], direction=-leg.joints[2].direction,
+                                zero_us=3000 - leg.joints[2].zero_us)
+    legs[1] = dataclasses.replace(leg, joints=(*leg.joints[:2], tibia))
+    wrong = dataclasses.replace(cal, legs=tuple(legs))
+    want_dx, _ = claimed(Action.FORWARD)
+    assert geometry(wrong, Action.FORWARD)[0] == pytest.approx(want_dx)  # all is well to it
+    (dx, dy), dyaw, _ = walk(robot, wrong, Action.FORWARD, 4)
+    roll, pitch, _ = robot.tilt()
+    walked = 0.7 <= dx / want_dx <= 1.1 and abs(dy) < 0.05 * want_dx and \
+        abs(dyaw) < math.radians(1)
+    upright = max(abs(roll), abs(pitch)) < math.radians(5)
+    assert not (walked and upright)
