@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job: train the learner against the sim over ROS, save the table, print figures.
 #   bash ros2_ws/train_sim.sh [--world robot|shapes|paper] [--episodes N] [--out PATH]
-#                             [-- extra learner --ros-args]
+#                             [-- extra learner --ros-args, or train_batch options]
 # --world robot (default): the sim as the CR-6 hears and walks (params/train_robot.yaml),
 #   for params/q_table.yaml; paper: the paper's ideal sonar and 45 degree grid;
 #   shapes: the CR-6 as built across the sonar box, for params/q_table_shapes.yaml, with
@@ -27,12 +27,11 @@ episodes=${opts[--episodes]}
 out=$(realpath -m "${opts[--out]:-$root/params/$table}")
 setup_workspace
 if [[ ${opts[--world]} == shapes ]]; then
-  ((${#extra[@]} == 0)) || die_usage "--world shapes trains headless: no learner --ros-args"
   exec "$(exe fql_policy train_batch)" --world shapes --sonar-preset hc_sr04 \
     --motion continuous --map-family indoor --new-map-each-episode --sonar-box --agents 8 \
     --hold-scans 3 --contact-below 0.1 --collision-penalty -1000 --gamma 0.95 \
     --turn-cost 10 --new-cell-reward 10 --steps-per-episode 200 --episodes "$episodes" \
-    --out "$out"
+    --out "$out" "${extra[@]}"
 fi
 
 echo "training $episodes episodes in the ${opts[--world]} sim (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)," \

@@ -1,5 +1,7 @@
 """The start scripts as a user runs them: failures named, usage on bad options, clean stops."""
 
+import math
+import re
 import signal
 import subprocess
 import time
@@ -83,11 +85,29 @@ def test_the_main_job_trains_the_cr6_as_built_on_request(tmp_path):
     from fql_policy.qtable import load_q_table
 
     out = tmp_path / 'q.yaml'
-    run = script('train_sim.sh', '--world', 'shapes', '--episodes', 2, '--out', out,
-                 timeout=600)
+    run = script('train_sim.sh', '--world', 'shapes', '--episodes', 2, '--out', out, '--',
+                 '--agents', 2, '--validate-episodes', 2, '--validate-steps', 50, timeout=600)
     assert run.returncode == 0, run.stdout + run.stderr
-    recipe = load_q_table(out)[1]['recipe']
+    q, meta = load_q_table(out)
+    recipe = meta['recipe']
     assert (recipe['world'], recipe['sonar_box'], recipe['map_family']) == (
         'shapes', True, 'indoor')
     assert recipe['box_plane_deg'] == [18.0, 30.0]
-    assert 'world                        shapes' in run.stdout  # evaluated as it was trained
+    assert recipe['collision_penalty'] == -1000.0  # train_robot.yaml's learner settings
+    assert meta['run'] == {'sonar_memory': True, 'commit_turns': True, 'look': True}
+    assert run.stdout.count('<- kept') == 1 and f'wrote {out}' in run.stdout
+
+
+def test_the_emulated_robot_walks_on_the_physics_without_touching_anything():
+    out = script('run_emulated_robot.sh', '--physics', 'mujoco', '--seconds', 60,
+                 '--map-family', 'rooms', '--table', ROOT / 'params' / 'q_table_shapes.yaml',
+                 timeout=300)
+    text = out.stdout + out.stderr
+    assert out.returncode == 0, text
+    assert '[emulator] contacts 0, moves blocked 0' in text
+    assert 'with sonar_memory, commit_turns, look' in text
+    start = re.search(r'standing at \(([-\d.]+), ([-\d.]+)\) m', text)
+    end = re.search(r'falls 0, true pose \(([-\d.]+), ([-\d.]+)\) m', text)
+    assert start and end, text
+    walked = math.dist(map(float, start.groups()), map(float, end.groups()))
+    assert walked > 0.3, text  # the physics' body, not the gait's sums, got somewhere

@@ -35,6 +35,8 @@ from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS
 from fql_sim.world import GridWorld
 from fql_sonar import Action
 
+PHYSICS_TICK_S = 0.02  # the longest the physics waits for the clock
+
 
 def parse_args(argv=None):
     p = argparse.ArgumentParser(prog='emulator', description=__doc__,
@@ -52,9 +54,14 @@ def parse_args(argv=None):
                        help=f"{text} (default: the preset's)")
     p.add_argument('--map-family', choices=MAP_FAMILIES, default=WorldConfig.map_family,
                    help='the room it walks in (fql_sim.rooms; default %(default)s)')
-    p.add_argument('--world', choices=('grid', 'shapes'), default='grid',
+    p.add_argument('--world', choices=('grid', 'shapes'),
                    help='shapes: the CR-6 as built, its footprint and sonar mounts among '
-                   'traced walls and legs (fql_sim.shape_world; continuous motion)')
+                   'traced walls and legs (fql_sim.shape_world; continuous motion); default '
+                   'grid, and shapes with --physics mujoco')
+    p.add_argument('--physics', choices=('none', 'mujoco'), default='none',
+                   help='mujoco: the moves walk the legs of the CR-6 in MuJoCo (an extra: '
+                   'setup.sh --extras), and the body is where the physics has it, in the '
+                   'shape world (fql_sim.physical_robot); none: moved by the gait\'s geometry')
     p.add_argument('--exact-motion', action='store_true',
                    help='continuous: the body moves exactly as the gait pushes it, with no '
                    "stride, turn or slip error (fql_sim.odometry's)")
@@ -174,7 +181,15 @@ def main(argv=None):
     signal.signal(signal.SIGINT, signal.default_int_handler)
     signal.signal(signal.SIGTERM, signal.default_int_handler)
     try:
-        cal = load_calibration(args.calibration or default_calibration())
+        calibration = args.calibration or default_calibration()
+        cal = load_calibration(calibration)
+        physical = args.physics == 'mujoco'
+        if physical and args.world == 'grid':
+            raise ValueError('--physics mujoco walks in the shape world, not --world grid')
+        if physical and args.exact_motion:
+            raise ValueError('--exact-motion is the geometric body\'s: with --physics mujoco '
+                             'the physics moves it')
+        args.world = args.world or ('shapes' if physical else 'grid')
     except ValueError as err:
         sys.exit(f'emulator: {err}')
     effects = {f: getattr(args, f) for f, *_ in SONAR_EFFECTS if getattr(args, f) is not None}
@@ -186,8 +201,16 @@ def main(argv=None):
             if shapes else GridWorld(config, seed=args.seed)
     except ValueError as err:
         sys.exit(f'emulator: {err}')
-    slip = None if args.exact_motion else Slip(config, np.random.default_rng([args.seed, 1]))
-    robot = Robot(cal, world, slip)
+    if physical:
+        from fql_sim.physical_robot import PhysicalRobot  # mujoco: only when asked
+
+        robot = PhysicalRobot(cal, calibration, world)
+        x, y, heading = robot.pose()
+        print(f'physics: MuJoCo, the CR-6 standing at ({x:.3f}, {y:.3f}) m, '
+              f'{math.degrees(heading):.0f} deg', flush=True)
+    else:
+        slip = None if args.exact_motion else Slip(config, np.random.default_rng([args.seed, 1]))
+        robot = Robot(cal, world, slip)
     pty = Pty(args.link)
     started, lines, buffer = time.monotonic(), 0, b''
     next_scan = started
@@ -201,7 +224,11 @@ def main(argv=None):
                 time.sleep(args.hangup_for)
                 pty, hung_up = Pty(args.link), True
                 continue
-            ready, _, _ = select.select([pty.master], [], [], max(0.0, next_scan - now))
+            wait = max(0.0, next_scan - now)
+            if physical:  # the physics keeps up with the clock between lines
+                robot.advance()
+                wait = min(wait, PHYSICS_TICK_S)
+            ready, _, _ = select.select([pty.master], [], [], wait)
             if ready:
                 try:
                     buffer += os.read(pty.master, 4096)
@@ -225,6 +252,10 @@ def main(argv=None):
     finally:
         pty.unlink(args.link)
         print(f'contacts {robot.contacts}, moves blocked {robot.blocked}', flush=True)
+        if physical:
+            x, y, heading = robot.pose()
+            print(f'falls {robot.falls}, true pose ({x:.3f}, {y:.3f}) m, '
+                  f'{math.degrees(heading):.0f} deg', flush=True)
 
 
 def handle(robot, cmd):
