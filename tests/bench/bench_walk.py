@@ -2,7 +2,7 @@
 real serial and DDS) in an indoor room, and what a user would want to know after it.
 
     source ros2_ws/env.sh && python tests/bench/bench_walk.py [--minutes 60] [--busy 2]
-        [--table PATH]
+        [--table PATH] [--physics mujoco] [--map-family rooms]
 
 Prints real contacts (the emulator's) and contacts the learner detected; moves, cells
 reached and their share of the room's free cells, and of the free area reachable from
@@ -100,24 +100,31 @@ class Diagnostics:
         self.rclpy.try_shutdown()
 
 
-def room(family, seed=1):
-    """The emulator's room (its default seed): its grid and its config."""
+def room(family, physics='none', seed=1):
+    """The emulator's room (its default seed): its grid and its config, and the reach
+    that coverage counts from (fql_sim.coverage): the shape world's with the physics."""
     from fql_sim.config import WorldConfig
     from fql_sim.motion import motion
     from fql_sim.sonar import preset
     from fql_sim.world import GridWorld
+    if physics == 'mujoco':
+        from fql_sim.shape_world import SHAPE_CELL_M, ShapeWorld, robot_as_built
+        config = WorldConfig(**preset('hc_sr04'), **motion('continuous'), map_family=family,
+                             cell_m=SHAPE_CELL_M)
+        world = ShapeWorld(config, robot_as_built(), seed=seed)
+        return world.grid, config, world.batch.reach_m
     config = WorldConfig(**preset('hc_sr04'), **motion('continuous'), map_family=family)
-    return GridWorld(config, seed=seed).grid, config
+    return GridWorld(config, seed=seed).grid, config, config.body_radius_m
 
 
-def coverage_curve(log, marks, grid, config):
+def coverage_curve(log, marks, grid, config, reach_m):
     """[(minutes, share of the reachable free area reached by then)], marks being
     (seconds, log bytes written by then)."""
     from fql_sim.coverage import reachable
     moves = [(m.start(), (int(m[1]), int(m[2]))) for m in MOVED.finditer(log)]
     if not moves:
         return []
-    reach = reachable(grid[None], [moves[0][1]], config.cell_m, config.body_radius_m)[0]
+    reach = reachable(grid[None], [moves[0][1]], config.cell_m, reach_m)[0]
     curve, seen, k = [], set(), 0
     for seconds, size in marks:
         while k < len(moves) and moves[k][0] < size:
@@ -155,7 +162,7 @@ def report(log, samples, marks, diag, args, figure):
     detected = re.findall(r'contacts detected (\d+)', log)
     moves = MOVED.findall(log)
     cells = len(set(moves))
-    grid, config = room(args.map_family)
+    grid, config, reach_m = room(args.map_family, args.physics)
     free = int((grid == 0).sum())
     p50 = [float(v) for v in re.findall(r'decision p50 ([\d.]+) ms', log)]
     p99 = [float(v) for v in re.findall(r'p99 ([\d.]+) ms', log)]
@@ -163,7 +170,10 @@ def report(log, samples, marks, diag, args, figure):
     print(f'contacts: real {int(real[-1]) if real else 0}, '
           f'detected {int(detected[-1]) if detected else 0}')
     print(f'moves {len(moves)}, cells reached {cells} of {free} free ({cells / free:.0%})')
-    curve = coverage_curve(log, marks, grid, config)
+    falls = re.findall(r'^\[emulator\] falls (\d+)', log, re.M)
+    if falls:
+        print(f'falls {falls[-1]} (the physics)')
+    curve = coverage_curve(log, marks, grid, config, reach_m)
     if curve:
         print('coverage of the reachable free area: ' + ', '.join(
             f'{share:.0%} at {minutes:.0f} min' for minutes, share in curve[::max(
@@ -201,6 +211,9 @@ def main(argv=None):
     p.add_argument('--every', type=float, default=5.0, help='s between RSS samples')
     p.add_argument('--table', type=Path, default=ROOT / 'params' / 'q_table.yaml',
                    help='the table to run (as its file says: run map)')
+    p.add_argument('--physics', choices=('none', 'mujoco'), default='none',
+                   help='mujoco: the legs walk in MuJoCo, in the shape world '
+                   '(run_emulated_robot.sh --physics)')
     args = p.parse_args(argv)
     os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(60, 101)))
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -216,7 +229,7 @@ def main(argv=None):
             script = subprocess.Popen(
                 ['bash', str(ROOT / 'ros2_ws' / 'run_emulated_robot.sh'), '--seconds',
                  str(seconds), '--map-family', args.map_family, '--log-every', '1',
-                 '--table', str(args.table)],
+                 '--table', str(args.table), '--physics', args.physics],
                 stdout=log, stderr=subprocess.STDOUT)
             start, stopped = time.monotonic(), False
             try:

@@ -40,6 +40,10 @@ class PhysicalRobot:
         self.advance()
         self.physics.move(move.pulses, move.time_ms or 0)
         self.move_end = self.clock() + (move.time_ms or 0) / 1000.0
+        if not self.touching:  # as the geometric body says it, for the same readers
+            x, y, heading = self.pose()
+            print(f'moved to cell {self.world.cell} ({x:.3f}, {y:.3f}) m, '
+                  f'{math.degrees(heading):.0f} deg', flush=True)
 
     def advance(self):
         """Step the physics up to now; then place the room's robot at its pose."""
@@ -55,7 +59,8 @@ class PhysicalRobot:
             self.blocked += 1
             self.contacts += not self.touching
             if not self.touching:
-                print(f'contact {self.contacts} at ({x:.3f}, {y:.3f}) m', flush=True)
+                print(f'contact {self.contacts} at cell {self.world.cell} ({x:.3f}, {y:.3f}) m',
+                      flush=True)
         self.touching = touching
         roll, pitch, _ = self.physics.tilt()
         fallen = max(abs(roll), abs(pitch)) > math.radians(45)
