@@ -77,18 +77,11 @@ def parse_args(argv=None):
                    'runs a table with commit_turns:=true (the robot does)')
     r = p.add_argument_group('roaming (fql_policy.roam), as the learner runs a table with '
                              'roam:=true')
-    r.add_argument('--roam', action=argparse.BooleanOptionalAction, default=False,
-                   help='seeded random turns where the table would walk on, never near an '
-                   'obstacle')
-    for field, kind, _, _, text in ROAM_SETTINGS:
-        r.add_argument(f'--roam-{field.replace("_", "-")}', dest=f'roam_{field}', type=kind,
-                       default=getattr(RoamConfig, field), help=f'{text} (default %(default)s)')
-    r.add_argument('--look', action=argparse.BooleanOptionalAction, default=False,
-                   help='turns each way and back after some strides straight, for smooth '
-                   'walls met at a glancing angle, as the learner runs a table with look:=true')
-    for field, kind, _, _, text in LOOK_SETTINGS:
-        r.add_argument(f'--look-{field.replace("_", "-")}', dest=f'look_{field}', type=kind,
-                       default=getattr(LookConfig, field), help=f'{text} (default %(default)s)')
+    _add_layer(r, 'roam', ROAM_SETTINGS, RoamConfig, 'seeded random turns where the table '
+               'would walk on, never near an obstacle')
+    _add_layer(r, 'look', LOOK_SETTINGS, LookConfig, 'turns each way and back after some '
+               'strides straight, for smooth walls met at a glancing angle, as the learner '
+               'runs a table with look:=true')
     p.add_argument('--sonar-box', action='store_true',
                    help='shapes: also run every corner of the sonar box (fql_sim.echoes.'
                    f'SONAR_BOX, {2 ** len(SONAR_BOX)} corners) on the same maps and starts, '
@@ -98,6 +91,16 @@ def parse_args(argv=None):
     p.add_argument('--animate', type=Path, help='the first episode as an animated GIF')
     add_world_options(p)
     return parse_world_args(p, argv, check=False)
+
+
+def _add_layer(group, name, settings, config, text):
+    """--NAME / --no-NAME, and --NAME-FIELD for each of the layer's settings."""
+    group.add_argument(f'--{name}', action=argparse.BooleanOptionalAction, default=False,
+                       help=text)
+    for field, kind, _, _, about in settings:
+        group.add_argument(f'--{name}-{field.replace("_", "-")}', dest=f'{name}_{field}',
+                           type=kind, default=getattr(config, field),
+                           help=f'{about} (default %(default)s)')
 
 
 # A new policy for each run: the bounce remembers its turns.
@@ -257,13 +260,17 @@ def _greedy_compiled(world, policy, by_pose, tracks, path):
 
 
 def roam_config(args):
-    return RoamConfig(**{f: getattr(args, f'roam_{f}') for f, *_ in ROAM_SETTINGS}) \
-        if args.roam else None
+    return _layer_config(args, 'roam', RoamConfig, ROAM_SETTINGS)
 
 
 def look_config(args):
-    return LookConfig(**{f: getattr(args, f'look_{f}') for f, *_ in LOOK_SETTINGS}) \
-        if args.look else None
+    return _layer_config(args, 'look', LookConfig, LOOK_SETTINGS)
+
+
+def _layer_config(args, name, kind, settings):
+    """The layer's config from its options, or None when it is off."""
+    return kind(**{f: getattr(args, f'{name}_{f}') for f, *_ in settings}) \
+        if getattr(args, name) else None
 
 
 def summarise(result):

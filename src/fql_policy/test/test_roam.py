@@ -182,6 +182,16 @@ def test_a_roam_option_without_roaming_is_refused_naming_both(capsys):
     assert '--roam-wander-p is read only with --roam, and this run has no --roam' in err
 
 
+def test_a_look_option_without_looks_is_refused_naming_both(capsys):
+    from fql_policy.evaluate import main
+
+    with pytest.raises(SystemExit) as stop:
+        main(['--baseline', 'fuzzy', '--look-every', '6'])
+    assert stop.value.code == 2
+    assert '--look-every is read only with --look, and this run has no --look' in \
+        capsys.readouterr().err
+
+
 def test_an_animated_roaming_episode_roams_and_says_it_is_not_the_first(tmp_path, capsys):
     from fql_policy.evaluate import main
 
