@@ -24,8 +24,8 @@ def plain_install(tmp_path_factory):
 
 @pytest.mark.parametrize('package, name', [
     ('cr6_driver', 'cr6_calibration.yaml'), ('fql_sim', 'sim.yaml'),
-    *(('fql_policy', f) for f in ('q_table.yaml', 'q_table_paper.yaml', 'learner.yaml',
-                                  'train_robot.yaml'))])
+    *(('fql_policy', f) for f in ('q_table.yaml', 'q_table_paper.yaml', 'q_table_shapes.yaml',
+                                  'learner.yaml', 'train_robot.yaml'))])
 def test_the_params_files_are_real_files_under_share(plain_install, package, name):
     installed = plain_install / package / 'share' / package / 'params' / name
     assert installed.is_file() and not installed.is_symlink()

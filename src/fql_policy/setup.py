@@ -11,8 +11,8 @@ setup(
         ('share/' + package_name, ['package.xml']),
         # Links to the repo's params/, where users edit them; the install carries copies.
         ('share/' + package_name + '/params',
-         ['params/' + f for f in ('q_table.yaml', 'q_table_paper.yaml', 'learner.yaml',
-                                  'train_robot.yaml')]),
+         ['params/' + f for f in ('q_table.yaml', 'q_table_paper.yaml', 'q_table_shapes.yaml',
+                                  'learner.yaml', 'train_robot.yaml')]),
     ],
     install_requires=['setuptools'],
     zip_safe=True,

@@ -1,0 +1,1 @@
+../../../params/q_table_shapes.yaml
