@@ -78,21 +78,13 @@ def walk(q, fusion, args):
 
 
 def snapshot(body):
-    """The body's mounts and the feet in the room's frame, from the physics state."""
-    data, cal = body.physics.data, body.physics.cal
-    x0, y0, h0 = body.start
-    c, s = math.cos(h0), math.sin(h0)
-
-    def room(p):
-        return np.array([x0 + c * p[0] - s * p[1], y0 + s * p[0] + c * p[1]])
-
-    mounts = [room(data.xpos[body.physics.model.body(f'{leg.name}_coxa').id])
-              for leg in cal.legs]
-    feet = [(*room(data.site(f'{leg.name}_foot').xpos), data.site(f'{leg.name}_foot').xpos[2])
-            for leg in cal.legs]
-    middle = np.mean(mounts, axis=0)
+    """The body's mounts (around it) and the feet, in the room, from the physics state."""
+    data, model, cal = body.physics.data, body.physics.model, body.physics.cal
+    mounts = np.array([data.xpos[model.body(f'{leg.name}_coxa').id][:2] for leg in cal.legs])
+    feet = np.array([data.site(f'{leg.name}_foot').xpos for leg in cal.legs])
+    middle = mounts.mean(axis=0)
     order = np.argsort([math.atan2(*(m - middle)[::-1]) for m in mounts])
-    return np.array(mounts)[order], np.array(feet)[order], body.touching
+    return mounts[order], feet[order], body.touching
 
 
 def draw(out, frames, world):

@@ -61,13 +61,36 @@ def load_physics(path):
     return Physics(**section)
 
 
+ROBOT_GROUP, SCENE_GROUP = 1, 2  # geom groups: sonar rays and contact counts tell them apart
+WALL_HEIGHT_M = 1.0
+LEG_HEIGHT_M = 0.74  # a table's legs (tops at 72-76 cm); chairs' are lower, all reach the beam
+WALL_THICKNESS_M = 0.004  # the 2-D walls are lines: a thin box, 2 mm either side
+
+
+def scene_xml(shapes):
+    """MJCF worldbody geoms of a shape world's scene (fql_sim.shapes.Shapes): each wall
+    segment a box WALL_HEIGHT_M high, each circle a cylinder LEG_HEIGHT_M high."""
+    geoms = []
+    for k, (x0, y0, x1, y1) in enumerate(shapes.segments):
+        length, yaw = math.hypot(x1 - x0, y1 - y0), math.atan2(y1 - y0, x1 - x0)
+        geoms.append(f'    <geom name="wall{k}" type="box" pos="{(x0 + x1) / 2:.6f} '
+                     f'{(y0 + y1) / 2:.6f} {WALL_HEIGHT_M / 2:g}" euler="0 0 {yaw:.6f}" '
+                     f'size="{length / 2:.6f} {WALL_THICKNESS_M / 2:g} {WALL_HEIGHT_M / 2:g}" '
+                     f'group="{SCENE_GROUP}"/>')
+    for k, (x, y, r) in enumerate(shapes.circles):
+        geoms.append(f'    <geom name="leg{k}" type="cylinder" pos="{x:.6f} {y:.6f} '
+                     f'{LEG_HEIGHT_M / 2:g}" size="{r:.6f} {LEG_HEIGHT_M / 2:g}" '
+                     f'group="{SCENE_GROUP}"/>')
+    return '\n'.join(geoms)
+
+
 def joint_name(leg, joint):
     return f'{leg.name}_{joint}'
 
 
 def mjcf(cal, physics, scene=''):
     """The model's XML: the robot on a floor, with scene (MJCF worldbody elements) beside
-    it. The robot's geoms are in group 1, so that sonar rays can leave them out."""
+    it. The robot's geoms are in ROBOT_GROUP, so that sonar rays can leave them out."""
     p = physics
     legs = '\n'.join(_leg(cal, p, leg) for leg in cal.legs)
     actuators = '\n'.join(
@@ -92,7 +115,7 @@ def mjcf(cal, physics, scene=''):
     <body name="body" pos="0 0 {start:g}">
       <freejoint name="body"/>
       <geom name="body" type="box" size="{half[0]:g} {half[1]:g} {half[2]:g}"
-            mass="{p.body_kg:g}" group="1"/>
+            mass="{p.body_kg:g}" group="{ROBOT_GROUP}"/>
 {legs}
     </body>
   </worldbody>
@@ -118,17 +141,17 @@ def _leg(cal, p, leg):
     return f"""      <body name="{n}_coxa" pos="{leg.x:g} {leg.y:g} 0" euler="0 0 {yaw:.6f}">
         <joint name="{n}_coxa" axis="0 0 1" {rng(coxa)}/>
         <geom type="capsule" fromto="0 0 0 {cal.coxa_m:g} 0 0" size="{r:g}"
-              mass="{p.coxa_kg:g}" group="1"/>
+              mass="{p.coxa_kg:g}" group="{ROBOT_GROUP}"/>
         <body name="{n}_femur" pos="{cal.coxa_m:g} 0 0">
           <joint name="{n}_femur" axis="0 -1 0" {rng(femur)}/>
           <geom type="capsule" fromto="0 0 0 {cal.femur_m:g} 0 0" size="{r:g}"
-                mass="{p.femur_kg:g}" group="1"/>
+                mass="{p.femur_kg:g}" group="{ROBOT_GROUP}"/>
           <body name="{n}_tibia" pos="{cal.femur_m:g} 0 0">
             <joint name="{n}_tibia" axis="0 -1 0" {rng(tibia)}/>
             <geom type="capsule" fromto="0 0 0 {cal.tibia_m - r:g} 0 0" size="{r:g}"
-                  mass="{p.tibia_kg:g}" group="1"/>
+                  mass="{p.tibia_kg:g}" group="{ROBOT_GROUP}"/>
             <geom name="{n}_foot" type="sphere" pos="{cal.tibia_m:g} 0 0"
-                  size="{p.foot_radius_m:g}" density="0" group="1"/>
+                  size="{p.foot_radius_m:g}" density="0" group="{ROBOT_GROUP}"/>
             <site name="{n}_foot" pos="{cal.tibia_m:g} 0 0"/>
           </body>
         </body>

@@ -1,9 +1,10 @@
 """The emulator's body on MuJoCo (`emulator --physics mujoco`): the SSC-32 moves walk the
 legs of fql_sim.physics.Cr6Physics, stepped with the wall clock, and the body is where
 the physics has it, not where the gait's geometry says. The room is a shape world's
-(fql_sim.shape_world): the sonars hear it from their mounts at the physics pose, with
-the shapes' sonar physics, and a contact is the footprint touching a shape there. The
-room's shapes are not in the physics: a contact is counted, not felt.
+(fql_sim.shape_world), its walls and legs standing in the physics too
+(mujoco_model.scene_xml): a contact is any part of the robot touching one there, and it
+pushes back. The sonars hear the room from their mounts at the physics pose, with the
+shapes' sonar physics (walls and legs reach above the beam, so the plan is the scene).
 """
 
 import math
@@ -11,8 +12,7 @@ import time
 
 import numpy as np
 
-from fql_sim.body import touches
-from fql_sim.mujoco_model import load_physics
+from fql_sim.mujoco_model import load_physics, scene_xml
 from fql_sim.physics import Cr6Physics
 
 TOO_FAR_BEHIND_S = 0.5  # a busy machine: the physics skips what it cannot catch up
@@ -24,11 +24,11 @@ class PhysicalRobot:
 
     def __init__(self, cal, calibration_path, world, clock=time.monotonic):
         self.world, self.clock = world, clock
-        self.physics = Cr6Physics(cal, load_physics(calibration_path))
         world.reset()
-        self.start = world.pose()  # the physics' origin is this pose in the room
-        self.footprint = world.batch.robot.footprint
-        self.scene = world.batch.scenes[world.batch.map_index[0]]
+        self.start = world.pose()
+        scene = world.batch.scenes[world.batch.map_index[0]]
+        self.physics = Cr6Physics(cal, load_physics(calibration_path), scene_xml(scene),
+                                  self.start)
         self.touching = False
         self.contacts = self.blocked = 0
         self.move_end = 0.0
@@ -54,7 +54,7 @@ class PhysicalRobot:
             self.physics.run(behind)
         x, y, yaw = self.pose()
         self.world.place([x, y, yaw])
-        touching = touches(self.footprint, self.scene, x, y, yaw)
+        touching = self.physics.touching()
         if touching:
             self.blocked += 1
             self.contacts += not self.touching
@@ -68,12 +68,9 @@ class PhysicalRobot:
         self.fallen = fallen
 
     def pose(self):
-        """The body's true pose in the room (x, y, heading): the physics' from the start."""
-        px, py, pyaw = self.physics.pose()
-        x0, y0, h0 = self.start
-        c, s = math.cos(h0), math.sin(h0)
-        return np.array([x0 + c * px - s * py, y0 + s * px + c * py,
-                         (h0 + pyaw) % (2 * math.pi)])
+        """The body's true pose in the room (x, y, heading), the physics'."""
+        x, y, heading = self.physics.pose()
+        return np.array([x, y, heading % (2 * math.pi)])
 
     def sonar_cm(self):
         self.advance()

@@ -16,13 +16,19 @@ import mujoco
 import numpy as np
 
 from cr6_driver.kinematics import JOINTS, ik, neutral_foot
-from fql_sim.mujoco_model import joint_name, mjcf
+from fql_sim.mujoco_model import ROBOT_GROUP, SCENE_GROUP, joint_name, mjcf
 
 
 class Cr6Physics:
-    def __init__(self, cal, physics, scene=''):
-        self.cal, self.physics = cal, physics
+    """scene: MJCF worldbody geoms (mujoco_model.scene_xml); start: where the robot
+    stands in it, (x, y, heading) in metres and radians."""
+
+    def __init__(self, cal, physics, scene='', start=(0.0, 0.0, 0.0)):
+        self.cal, self.physics, self.start = cal, physics, tuple(start)
         self.model = mujoco.MjModel.from_xml_string(mjcf(cal, physics, scene))
+        groups = self.model.geom_group
+        self.robot_geoms = groups == ROBOT_GROUP
+        self.scene_geoms = groups == SCENE_GROUP
         self.data = mujoco.MjData(self.model)
         # channel -> (actuator index, the joint's calibration)
         self.channels = {
@@ -40,7 +46,9 @@ class Cr6Physics:
             for name, a in zip(JOINTS, np.radians(angles), strict=True):
                 self.data.joint(joint_name(leg, name)).qpos[0] = a
                 self.data.ctrl[self.model.actuator(joint_name(leg, name)).id] = a
-        self.data.qpos[2] = self.cal.stand_height_m + self.physics.foot_radius_m
+        x, y, heading = self.start
+        self.data.qpos[:3] = x, y, self.cal.stand_height_m + self.physics.foot_radius_m
+        self.data.qpos[3:7] = math.cos(heading / 2), 0.0, 0.0, math.sin(heading / 2)
         self.target[:] = self.data.ctrl
         self.rate[:] = 0.0
         mujoco.mj_forward(self.model, self.data)
@@ -71,6 +79,13 @@ class Cr6Physics:
         w, x, y, z = self.data.qpos[3:7]
         yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
         return np.array([self.data.qpos[0], self.data.qpos[1], yaw])
+
+    def touching(self):
+        """Whether any part of the robot touches any of the scene's shapes now."""
+        contacts = self.data.contact[:self.data.ncon]
+        a, b = contacts.geom1, contacts.geom2
+        return bool(((self.robot_geoms[a] & self.scene_geoms[b]) |
+                     (self.robot_geoms[b] & self.scene_geoms[a])).any())
 
     def tilt(self):
         """(roll, pitch) of the body, radians, and its height above the floor, metres."""

@@ -7,8 +7,9 @@ import pytest
 
 from cr6_driver.gait import GaitConfig, body_motion, phases
 from cr6_driver.kinematics import load_calibration
-from fql_sim.mujoco_model import load_physics
+from fql_sim.mujoco_model import load_physics, scene_xml
 from fql_sim.physics import Cr6Physics
+from fql_sim.shapes import shapes
 from fql_sonar import Action
 
 CAL_PATH = Path(__file__).resolve().parents[3] / 'params' / 'cr6_calibration.yaml'
@@ -113,3 +114,21 @@ def test_a_tibia_turning_the_wrong_way_fails_where_the_geometry_cannot_tell(cal,
         abs(dyaw) < math.radians(1)
     upright = max(abs(roll), abs(pitch)) < math.radians(5)
     assert not (walked and upright)
+
+
+def test_a_wall_in_the_scene_stops_the_legs_and_is_a_contact(cal):
+    wall = shapes(segments=[(0.4, -1.0, 0.4, 1.0)])
+    robot = Cr6Physics(cal, load_physics(CAL_PATH), scene_xml(wall))
+    assert not robot.touching()
+    cycle = [pulses for pulses, _ in phases(cal, Action.FORWARD, GAIT)]
+    touched, furthest = False, 0.0
+    for _ in range(12):  # 96 cm of claimed walking
+        for pulses in cycle:
+            robot.move(pulses, GAIT.phase_ms)
+            for _ in range(10):
+                robot.run(GAIT.phase_ms / 10000.0)
+                touched |= robot.touching()
+                furthest = max(furthest, robot.pose()[0])
+    assert touched
+    # The front feet stand 16.5 cm ahead of the centre: the body stays behind the wall.
+    assert 0.4 - 0.2 < furthest < 0.4 - 0.15
