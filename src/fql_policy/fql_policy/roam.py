@@ -11,7 +11,7 @@ Two kinds of bout, each some whole turns the same way, drawn uniformly from 1 to
 A bout turns only while every reading is beyond `clear_m`; the table's own turns pass,
 and one the other way ends the bout.
 
-Looks (`Look`, a LookConfig), for safety: after the table has walked `every` strides
+Looks (a LookConfig), for safety: after the table has walked `every` strides
 straight, `turns` turns one way and as many back, each look the other way first, where
 every reading is beyond `clear_m`. Three sonars 45 degrees apart do not hear a smooth
 wall whose normal lies 65-90 degrees off the heading (past the plane limit of the side
