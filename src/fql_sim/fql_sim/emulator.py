@@ -202,9 +202,7 @@ def main(argv=None):
     except ValueError as err:
         sys.exit(f'emulator: {err}')
     if physical:
-        from fql_sim.physical_robot import PhysicalRobot  # mujoco: only when asked
-
-        robot = PhysicalRobot(cal, calibration, world)
+        robot = physical_robot(cal, calibration, world)
         x, y, heading = robot.pose()
         print(f'physics: MuJoCo, the CR-6 standing at ({x:.3f}, {y:.3f}) m, '
               f'{math.degrees(heading):.0f} deg', flush=True)
@@ -256,6 +254,19 @@ def main(argv=None):
             x, y, heading = robot.pose()
             print(f'falls {robot.falls}, true pose ({x:.3f}, {y:.3f}) m, '
                   f'{math.degrees(heading):.0f} deg', flush=True)
+
+
+def physical_robot(cal, calibration, world):
+    """The MuJoCo body, or exit naming what is missing: the extra, or a physics entry."""
+    try:
+        from fql_sim.physical_robot import PhysicalRobot  # mujoco: only when asked
+    except ImportError as err:
+        sys.exit(f'emulator: --physics mujoco needs the extras (bash ros2_ws/setup.sh '
+                 f'--extras): {err}')
+    try:
+        return PhysicalRobot(cal, calibration, world)
+    except ValueError as err:
+        sys.exit(f'emulator: {err}')
 
 
 def handle(robot, cmd):

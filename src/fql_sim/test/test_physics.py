@@ -132,3 +132,20 @@ def test_a_wall_in_the_scene_stops_the_legs_and_is_a_contact(cal):
     assert touched
     # The front feet stand 16.5 cm ahead of the centre: the body stays behind the wall.
     assert 0.4 - 0.2 < furthest < 0.4 - 0.15
+
+
+def test_the_emulator_names_what_the_physics_lacks(tmp_path, monkeypatch):
+    import sys
+
+    from fql_sim import emulator
+
+    bad = tmp_path / 'cal.yaml'
+    bad.write_text(CAL_PATH.read_text().replace('servo_kp: 20.0', 'servo_kp: -1'))
+    with pytest.raises(SystemExit) as stop:
+        emulator.main(['--physics', 'mujoco', '--calibration', str(bad)])
+    assert 'physics: servo_kp must be a number above 0' in str(stop.value)
+    monkeypatch.setitem(sys.modules, 'fql_sim.physical_robot', None)  # as if not installed
+    with pytest.raises(SystemExit) as stop:
+        emulator.main(['--physics', 'mujoco'])
+    assert '--physics mujoco needs the extras (bash ros2_ws/setup.sh --extras)' in \
+        str(stop.value)
