@@ -22,9 +22,12 @@ class PhysicalRobot:
     """The emulator's Robot (on_move, sonar_cm, contacts) with MuJoCo legs; cal and
     calibration_path are the robot's own, which the driver's may not match."""
 
-    def __init__(self, cal, calibration_path, world, clock=time.monotonic):
+    def __init__(self, cal, calibration_path, world, clock=time.monotonic, start=None):
+        """start: (x, y, heading) in the room; default: the world's own start."""
         self.world, self.clock = world, clock
         world.reset()
+        if start is not None:
+            world.place(start)
         self.start = world.pose()
         scene = world.batch.scenes[world.batch.map_index[0]]
         self.physics = Cr6Physics(cal, load_physics(calibration_path), scene_xml(scene),

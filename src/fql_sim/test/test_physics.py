@@ -149,3 +149,26 @@ def test_the_emulator_names_what_the_physics_lacks(tmp_path, monkeypatch):
         emulator.main(['--physics', 'mujoco'])
     assert '--physics mujoco needs the extras (bash ros2_ws/setup.sh --extras)' in \
         str(stop.value)
+
+
+def test_the_sonars_hear_the_room_from_their_mounts_at_the_physics_pose(cal):
+    from fql_sim.config import make_world
+    from fql_sim.physical_robot import PhysicalRobot
+    from fql_sim.shape_world import ShapeWorld, robot_as_built
+
+    exact = make_world('hc_sr04', 'continuous', noise_m=0.0, dropout=0.0, crosstalk=0.0,
+                       quantum_m=0.0)
+    front = cal.sonar_mounts[1][0]
+    # A wall 50 cm ahead of the front sonar, and a chair leg ahead-left, in the left
+    # sonar's axis.
+    left_x, left_y, _ = cal.sonar_mounts[0]
+    at = 0.6 / math.sqrt(2)
+    room = shapes(segments=[(0.5 + front, -1.0, 0.5 + front, 1.0)],
+                  circles=[(left_x + at, left_y + at, 0.02)])
+    world = ShapeWorld(exact, robot_as_built(CAL_PATH), room, [(0.0, 0.0)], seed=0)
+    clock = [0.0]
+    body = PhysicalRobot(cal, CAL_PATH, world, clock=lambda: clock[0], start=(0.0, 0.0, 0.0))
+    clock[0] = 1.0  # a second standing
+    left, ahead, _ = body.sonar_cm()
+    assert ahead == pytest.approx(50.0, abs=1.0)
+    assert left == pytest.approx(60.0 - 2.0, abs=1.0)  # the leg's near side
