@@ -4,7 +4,8 @@ per command (forward, left, right), over --cycles gait cycles, each push's strid
 height; falls over --fall-cycles cycles of random commands; the driver's dead reckoning
 against the true pose over --minutes of random walking, and the sim's odometry error
 model (odom_stride_sd, odom_turn_sd_deg, odom_slip_m) fitted from its pushes, beside the
-sim's guess; and how many times real time the physics runs, alone and with the sonar.
+sim's guess; the same cycles with each estimated physics number at an end of its range; and how many
+times real time the physics runs, alone and with the sonar.
 
     source ros2_ws/env.sh && python tests/bench/bench_physics.py [--cycles 100]
         [--fall-cycles 1000] [--minutes 10] [--calibration params/cr6_calibration.yaml]
@@ -14,6 +15,7 @@ the gait's, not the world's.
 """
 
 import argparse
+import dataclasses
 import math
 import time
 from pathlib import Path
@@ -49,6 +51,7 @@ def main():
           'roll / pitch (max) | height |\n|---|---|---|---|---|---|---|')
     for action in Action:
         measure(robot, cycles[action], args.cycles, cal, action)
+    ends(cal, load_physics(args.calibration), cycles)
     falls(robot, cycles, args.fall_cycles)
     drift(robot, cal, cycles, args.minutes)
     speed(cal, args.calibration, cycles)
@@ -82,6 +85,33 @@ def measure(robot, cycle, n, cal, action):
           f'{math.degrees(np.abs(tilts[:, 0]).max()):.2f} / '
           f'{math.degrees(np.abs(tilts[:, 1]).max()):.2f} deg | '
           f'{tilts[:, 2].min() * 100:.1f}-{tilts[:, 2].max() * 100:.1f} cm |', flush=True)
+
+
+# The estimated physics numbers at the ends of what they might be (the calibration's
+# physics section; the servo's at 4.8 V as its datasheet gives them).
+ENDS = {'foot_friction': (0.5, 1.2), 'servo_kp': (10.0, 40.0), 'body_kg': (0.8, 1.8),
+        'servo_torque_nm': (0.92,), 'servo_speed_dps': (353.0,),
+        'joint_damping': (0.05, 1.0)}
+
+
+def ends(cal, physics, cycles):
+    """Each cycle's motion over the gait's claim with one estimate at an end of its range."""
+    print('\none estimate moved, the motion a cycle over the gait\'s claim (forward, left, '
+          'right):')
+    for field, values in ENDS.items():
+        for value in values:
+            robot = Cr6Physics(cal, dataclasses.replace(physics, **{field: value}))
+            ratios = []
+            for action in Action:
+                robot.stand()
+                for _ in range(2):  # from standing, then one whole cycle walking
+                    before = robot.pose()
+                    for pulses in cycles[action]:
+                        play(robot, pulses)
+                dx, _, dyaw = relative(before, robot.pose())
+                ratios.append(dx / (2 * GAIT.stride_m) if action == Action.FORWARD else
+                              abs(dyaw) / (2 * math.radians(GAIT.turn_deg)))
+            print(f'  {field} {value:g}: ' + ', '.join(f'{r:.3f}' for r in ratios), flush=True)
 
 
 def falls(robot, cycles, n):
