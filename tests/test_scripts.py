@@ -93,7 +93,12 @@ def test_the_main_job_trains_the_cr6_as_built_on_request(tmp_path):
     assert (recipe['world'], recipe['sonar_box'], recipe['map_family']) == (
         'shapes', True, 'indoor')
     assert recipe['box_plane_deg'] == [18.0, 30.0]
-    assert recipe['collision_penalty'] == -1000.0  # train_robot.yaml's learner settings
+    # train_sim.sh spells train_robot.yaml's learner settings out for train_batch.
+    import yaml
+    robot = yaml.safe_load((ROOT / 'params' / 'train_robot.yaml').read_text())
+    learner = robot['/**/learner']['ros__parameters']
+    assert {k: recipe[k] for k in learner if k != 'run'} == {
+        k: v for k, v in learner.items() if k != 'run'}
     assert meta['run'] == {'sonar_memory': True, 'commit_turns': True, 'look': True}
     assert run.stdout.count('<- kept') == 1 and f'wrote {out}' in run.stdout
 
