@@ -517,6 +517,16 @@ def test_the_table_for_the_robot_as_built_runs_with_looks_unless_turned_off(laun
     bare = launch('fql_policy', 'learner', *ROBOT, *table, '-p', 'look:=false', log='bare')
     bare.wait_output('look:=false turns off what the table runs with')
     assert 'q_table_shapes.yaml, with sonar_memory, commit_turns\n' in bare.output()
+    assert 'ignored' not in learner.output() + bare.output()
+
+
+def test_a_setting_of_a_layer_that_is_off_is_named_as_ignored(launch):
+    table = ('--params-file', PARAMS / 'q_table_shapes.yaml', '-p', 'learning:=false')
+    learner = launch('fql_policy', 'learner', *ROBOT, *table, '-p', 'look:=false',
+                     '-p', 'look_every:=6', '-p', 'roam_wander_p:=0.1')
+    learner.wait_output('look_every 6 read only with look:=true, running a table: ignored')
+    assert 'roam_wander_p 0.1 read only with roam:=true, running a table; ' in \
+        learner.output()
 
 
 def test_with_the_new_cell_reward_the_learner_waits_for_each_scans_pose(launch, probe):

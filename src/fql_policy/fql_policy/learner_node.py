@@ -230,6 +230,9 @@ class LearnerNode(Node):
                 f'{", ".join(off)} turns off what the table runs with (its run map: '
                 f'{self.run_map}): it was judged with it (docs/usage.md, "What a table '
                 'file holds")')
+        unread = _unread(v)
+        if unread:
+            self.get_logger().warning(f'{unread}: ignored')
 
     def check_change(self, name, value):
         """A run-time q_table is checked as a loaded table is."""
@@ -680,6 +683,26 @@ def _as_run(values, run):
         elif running and run.get(key) and not values[key]:
             off.append(f'{key}:=false')
     return off
+
+
+# Each layer of the input and the choice, and the prefix of its settings: a setting given
+# while its layer is off changes nothing, and is said to.
+LAYERS = (('sonar_memory', 'memory_'), ('roam', 'roam_'), ('look', 'look_'))
+
+
+def _unread(v):
+    """'SETTING VALUE, ... read only with LAYER:=true' for the layers off, or ''."""
+    parts = []
+    for layer, prefix in LAYERS:
+        running = layer == 'sonar_memory' or not v.learning  # roam and look: a table run
+        if getattr(v, layer) and running:
+            continue
+        moved = [f'{p.name} {getattr(v, p.name)}' for p in PARAMS if p.name.startswith(prefix)
+                 and list(np.atleast_1d(getattr(v, p.name))) != list(np.atleast_1d(p.default))]
+        if moved:
+            when = '' if layer == 'sonar_memory' else ', running a table'
+            parts.append(f'{", ".join(moved)} read only with {layer}:=true{when}')
+    return '; '.join(parts)
 
 
 def _run_text(v):
