@@ -43,6 +43,7 @@ class PhysicalRobot:
         self.advance()
         self.physics.move(move.pulses, move.time_ms or 0)
         self.move_end = self.clock() + (move.time_ms or 0) / 1000.0
+        self.blocked += self.touching  # a move made against something
         if not self.touching:  # as the geometric body says it, for the same readers
             x, y, heading = self.pose()
             print(f'moved to cell {self.world.cell} ({x:.3f}, {y:.3f}) m, '
@@ -59,7 +60,6 @@ class PhysicalRobot:
         self.world.place([x, y, yaw])
         touching = self.physics.touching()
         if touching:
-            self.blocked += 1
             self.contacts += not self.touching
             if not self.touching:
                 print(f'contact {self.contacts} at cell {self.world.cell} ({x:.3f}, {y:.3f}) m',
