@@ -58,4 +58,5 @@ physics:                 # the MuJoCo model's numbers that the geometry does not
   joint_damping: 0.2     # N m s per rad, estimate (jethexa_rl_lab: 4 for a 2.6 kg robot)
   armature: 0.002        # kg m2 at each joint: the servo's gearing, estimate
   foot_friction: 0.9     # rubber feet on a hard floor, estimate (jethexa_rl_lab: 0.95)
+  sonar_z_m: 0.01        # the sonars above the coxa plane: 10 cm above the floor standing (estimate)
   timestep_s: 0.002      # as jethexa_rl_lab, with the implicitfast integrator

@@ -1,10 +1,12 @@
 #!/usr/bin/env bash
 # run_robot.sh against the emulator on a pty: the whole serial stack, no robot needed.
 #   bash ros2_ws/run_emulated_robot.sh [--seconds N] [--table PATH] [--record DIR]
-#                                      [--map-family F] [--log-every N]
+#                                      [--map-family F | --map FILE] [--log-every N]
 #                                      [--physics none|mujoco] [-- extra emulator flags]
 # --map-family F: the emulated room (blobs, rooms, corridors, pillars, furniture,
-# slanted, indoor); the emulator's --help has its other flags.
+# slanted, indoor); --map FILE: a room of your own (a ROS map's YAML, or 0/1 text).
+# The emulator publishes the body's true pose on /true_pose (map -> base_link) beside
+# the driver's /odom; its --help has its other flags.
 # --record DIR: every topic into a rosbag2 bag (installs the extras it needs).
 # --log-every N: the learner's progress line every N episodes (default 10).
 # --physics mujoco: the legs walk in MuJoCo, in the shape world (installs the extras).
@@ -12,13 +14,18 @@ set -euo pipefail
 # shellcheck source=lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-opts=([--seconds]=30 [--table]=$root/params/q_table.yaml [--record]= [--map-family]=blobs [--log-every]=10
-      [--physics]=none)
+opts=([--seconds]=30 [--table]=$root/params/q_table.yaml [--record]= [--map-family]= [--map]=
+      [--log-every]=10 [--physics]=none)
 parse_options "$@"
 need_seconds --seconds
 need_count --log-every
 table=$(realpath -m "${opts[--table]}")
 [[ -f $table ]] || { echo "$script: no table at $table" >&2; exit 2; }
+room=(--map-family "${opts[--map-family]:-blobs}")
+if [[ -n ${opts[--map]} ]]; then
+  [[ -n ${opts[--map-family]} ]] && die_usage "give --map or --map-family, not both"
+  room=(--map "$(realpath -m "${opts[--map]}")")
+fi
 physics=()
 case ${opts[--physics]} in
   none) ;;
@@ -33,8 +40,8 @@ fi
 [[ -n ${opts[--record]} ]] && start_recorder "${opts[--record]}"
 
 link=$(mktemp -u /tmp/cr6-emulator.XXXXXX)
-start emulator "$(exe fql_sim emulator)" --link "$link" \
-  --map-family "${opts[--map-family]}" "${physics[@]}" "${extra[@]}"
+start emulator "$(exe fql_sim emulator)" --link "$link" --true-pose \
+  "${room[@]}" "${physics[@]}" "${extra[@]}"
 for _ in $(seq 50); do [[ -e $link ]] && break; sleep 0.1; done
 [[ -e $link ]] || { echo "$script: the emulator made no pty" >&2; exit 1; }
 learner=(-p "log_every:=${opts[--log-every]}")

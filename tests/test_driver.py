@@ -326,3 +326,35 @@ def test_the_emulator_takes_its_pty_link_with_it(launch, tmp_path, sig):
     emu.signal(getattr(signal, sig))
     assert emu.wait() == 0
     assert not link.is_symlink(), 'a stale link would lead a driver to the next pty'
+
+
+def test_the_physics_publishes_its_true_pose_and_the_driver_odometry_follows_it(
+        launch, tmp_path, probe):
+    import math
+
+    from nav_msgs.msg import Odometry
+
+    from fql_sonar.ros.odometry import ODOM_QOS, read_pose
+
+    pytest.importorskip('mujoco')
+    room = tmp_path / 'hall.txt'
+    room.write_text('\n'.join(['0' * 60] * 60))  # 9 m square at 15 cm cells
+    emu, link = emulator(launch, tmp_path, '--physics', 'mujoco', '--map', room,
+                         '--true-pose', '--seed', 1)
+    launch('cr6_driver', 'driver', '-p', f'port:={link}')
+    true = probe.collect(Odometry, 'true_pose', ODOM_QOS)
+    odom = probe.collect(Odometry, 'odom', ODOM_QOS)
+    wait_for(lambda: true and odom, timeout=60, what='the true pose and the odometry')
+    assert (true[0].header.frame_id, true[0].child_frame_id) == ('map', 'base_link')
+    x0, y0, h0 = read_pose(true[-1])
+    pub = drive(probe, Action.FORWARD, 6.0)
+    pub.publish(Twist())
+    count = len(true)
+    wait_for(lambda: len(true) > count + 10, what='the true pose after standing')
+    x, y, _ = read_pose(true[-1])
+    ahead = ((x - x0) * math.cos(h0) + (y - y0) * math.sin(h0),
+             -(x - x0) * math.sin(h0) + (y - y0) * math.cos(h0))  # in the start's frame
+    ox, oy, _ = read_pose(odom[-1])
+    assert 'contact' not in emu.output()
+    assert ahead[0] > 0.3, ahead  # the physics' body walked
+    assert math.dist(ahead, (ox, oy)) < 0.15 * ahead[0], (ahead, (ox, oy))

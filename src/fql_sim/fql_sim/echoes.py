@@ -165,7 +165,7 @@ def _vertices(scene, model, p, axis):
         _within(axis, points - p, np.full(len(r), model.beam_deg))
     concave = np.zeros(len(r), dtype=bool)
     for k in np.nonzero(seen)[0]:  # only those in the beam are asked which they are
-        concave[k] = _concave(ways[k], (p - points[k]) / r[k])
+        concave[k] = is_concave(ways[k], (p - points[k]) / r[k])
     out = [_candidates(r, CORNER, points, seen & concave),
            _candidates(r, EDGE, points, seen & ~concave & (r <= model.edge_m))]
     return tuple(np.concatenate(parts) for parts in zip(*out, strict=True))
@@ -181,7 +181,7 @@ def _cylinders(scene, model, p, axis):
     return _candidates(r, CYLINDER, near, keep)
 
 
-def _concave(ways, towards):
+def is_concave(ways, towards):
     """Whether the sector between the walls that holds `towards` (the unit direction to
     the sensor) is under 180 degrees: the sensor looks into a corner, not at an edge."""
     angles = np.sort(np.arctan2(ways[:, 1], ways[:, 0]))

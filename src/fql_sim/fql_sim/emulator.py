@@ -52,8 +52,16 @@ def parse_args(argv=None):
     for field, kind, _, _, text in SONAR_EFFECTS:  # WorldConfig checks the bounds
         p.add_argument('--' + field.replace('_', '-'), dest=field, type=kind,
                        help=f"{text} (default: the preset's)")
-    p.add_argument('--map-family', choices=MAP_FAMILIES, default=WorldConfig.map_family,
-                   help='the room it walks in (fql_sim.rooms; default %(default)s)')
+    p.add_argument('--map-family', choices=MAP_FAMILIES,
+                   help=f'the room it walks in (fql_sim.rooms; default {WorldConfig.map_family})')
+    p.add_argument('--map', type=Path, help='a fixed room instead: .npy, text of 0/1 rows, '
+                   'or a ROS map (map_server YAML and its image); with --world shapes, its '
+                   'walls traced into segments')
+    p.add_argument('--low', type=int, default=0, metavar='N',
+                   help='with --physics mujoco: N low obstacles on the floor, under the '
+                   'sonars\' beam (4 cm threshold strips and 12 mm cables, by turns)')
+    p.add_argument('--true-pose', action='store_true', help='publish the body\'s true pose '
+                   '(nav_msgs/Odometry, map -> base_link) on `true_pose` with each sonar line')
     p.add_argument('--world', choices=('grid', 'shapes'),
                    help='shapes: the CR-6 as built, its footprint and sonar mounts among '
                    'traced walls and legs (fql_sim.shape_world; continuous motion); default '
@@ -190,25 +198,34 @@ def main(argv=None):
             raise ValueError('--exact-motion is the geometric body\'s: with --physics mujoco '
                              'the physics moves it')
         args.world = args.world or ('shapes' if physical else 'grid')
+        if args.map and args.map_family:
+            raise ValueError(f'--map {args.map} is the room: give it or --map-family '
+                             f'{args.map_family}, not both')
+        if args.low and not physical:
+            raise ValueError('--low lies on the physics\' floor: it needs --physics mujoco')
+        if args.low < 0:
+            raise ValueError(f'--low must be 0 or more, got {args.low}')
     except ValueError as err:
         sys.exit(f'emulator: {err}')
     effects = {f: getattr(args, f) for f, *_ in SONAR_EFFECTS if getattr(args, f) is not None}
     try:
         shapes = {'cell_m': SHAPE_CELL_M} if args.world == 'shapes' else {}
-        config = make_world(args.sonar_preset, args.motion, map_family=args.map_family,
-                            **shapes, **effects)
+        room = {'map_path': str(args.map)} if args.map else \
+            {'map_family': args.map_family or WorldConfig.map_family}
+        config = make_world(args.sonar_preset, args.motion, **room, **shapes, **effects)
         world = ShapeWorld(config, robot_as_built(args.calibration), seed=args.seed) \
             if shapes else GridWorld(config, seed=args.seed)
     except ValueError as err:
         sys.exit(f'emulator: {err}')
     if physical:
-        robot = physical_robot(cal, calibration, world)
+        robot = physical_robot(cal, calibration, world, args.low, args.seed)
         x, y, heading = robot.pose()
         print(f'physics: MuJoCo, the CR-6 standing at ({x:.3f}, {y:.3f}) m, '
               f'{math.degrees(heading):.0f} deg', flush=True)
     else:
         slip = None if args.exact_motion else Slip(config, np.random.default_rng([args.seed, 1]))
         robot = Robot(cal, world, slip)
+    true_pose = true_pose_publisher() if args.true_pose else None
     pty = Pty(args.link)
     started, lines, buffer = time.monotonic(), 0, b''
     next_scan = started
@@ -245,10 +262,14 @@ def main(argv=None):
                 silent = args.sonar_silent_after and now - started > args.sonar_silent_after
                 if not silent:
                     pty.send(scan_line(robot, lines, args))
+                if true_pose:
+                    true_pose.publish(*(robot.pose() if physical else world.pose()))
     except KeyboardInterrupt:
         pass
     finally:
         pty.unlink(args.link)
+        if true_pose:
+            true_pose.close()
         print(f'contacts {robot.contacts}, moves blocked {robot.blocked}', flush=True)
         if physical:
             x, y, heading = robot.pose()
@@ -256,7 +277,13 @@ def main(argv=None):
                   f'{math.degrees(heading):.0f} deg', flush=True)
 
 
-def physical_robot(cal, calibration, world):
+def true_pose_publisher():
+    from fql_sim.true_pose import TruePose  # rclpy: only when asked
+
+    return TruePose()
+
+
+def physical_robot(cal, calibration, world, low, seed):
     """The MuJoCo body, or exit naming what is missing: the extra, or a physics entry."""
     try:
         from fql_sim.physical_robot import PhysicalRobot  # mujoco: only when asked
@@ -264,7 +291,7 @@ def physical_robot(cal, calibration, world):
         sys.exit(f'emulator: --physics mujoco needs the extras (bash ros2_ws/setup.sh '
                  f'--extras): {err}')
     try:
-        return PhysicalRobot(cal, calibration, world)
+        return PhysicalRobot(cal, calibration, world, low=low, seed=seed)
     except ValueError as err:
         sys.exit(f'emulator: {err}')
 

@@ -36,6 +36,7 @@ class Physics:
     joint_damping: float = 0.2
     armature: float = 0.002
     foot_friction: float = 0.9
+    sonar_z_m: float = 0.01
     timestep_s: float = 0.002
 
     def __post_init__(self):
@@ -61,27 +62,8 @@ def load_physics(path):
     return Physics(**section)
 
 
-ROBOT_GROUP, SCENE_GROUP = 1, 2  # geom groups: sonar rays and contact counts tell them apart
-WALL_HEIGHT_M = 1.0
-LEG_HEIGHT_M = 0.74  # a table's legs (tops at 72-76 cm); chairs' are lower, all reach the beam
-WALL_THICKNESS_M = 0.004  # the 2-D walls are lines: a thin box, 2 mm either side
-
-
-def scene_xml(shapes):
-    """MJCF worldbody geoms of a shape world's scene (fql_sim.shapes.Shapes): each wall
-    segment a box WALL_HEIGHT_M high, each circle a cylinder LEG_HEIGHT_M high."""
-    geoms = []
-    for k, (x0, y0, x1, y1) in enumerate(shapes.segments):
-        length, yaw = math.hypot(x1 - x0, y1 - y0), math.atan2(y1 - y0, x1 - x0)
-        geoms.append(f'    <geom name="wall{k}" type="box" pos="{(x0 + x1) / 2:.6f} '
-                     f'{(y0 + y1) / 2:.6f} {WALL_HEIGHT_M / 2:g}" euler="0 0 {yaw:.6f}" '
-                     f'size="{length / 2:.6f} {WALL_THICKNESS_M / 2:g} {WALL_HEIGHT_M / 2:g}" '
-                     f'group="{SCENE_GROUP}"/>')
-    for k, (x, y, r) in enumerate(shapes.circles):
-        geoms.append(f'    <geom name="leg{k}" type="cylinder" pos="{x:.6f} {y:.6f} '
-                     f'{LEG_HEIGHT_M / 2:g}" size="{r:.6f} {LEG_HEIGHT_M / 2:g}" '
-                     f'group="{SCENE_GROUP}"/>')
-    return '\n'.join(geoms)
+ROBOT_GROUP = 1  # geom group: sonar rays and contact counts leave the robot's out (the
+# scene's groups: fql_sim.scene)
 
 
 def joint_name(leg, joint):

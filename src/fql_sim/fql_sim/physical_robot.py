@@ -1,10 +1,11 @@
 """The emulator's body on MuJoCo (`emulator --physics mujoco`): the SSC-32 moves walk the
 legs of fql_sim.physics.Cr6Physics, stepped with the wall clock, and the body is where
 the physics has it, not where the gait's geometry says. The room is a shape world's
-(fql_sim.shape_world), its walls and legs standing in the physics too
-(mujoco_model.scene_xml): a contact is any part of the robot touching one there, and it
-pushes back. The sonars hear the room from their mounts at the physics pose, with the
-shapes' sonar physics (walls and legs reach above the beam, so the plan is the scene).
+(fql_sim.shape_world) in 3-D (fql_sim.scene): its walls, legs, tops and seats stand in
+the physics, and a contact is any part of the robot touching one of them, which pushes
+back; low obstacles lie on the floor, to be walked over. The sonars hear the 3-D room
+from their mounts as the body carries them (fql_sim.sonar3d), with the pings' faults of
+the world's sonar preset.
 """
 
 import math
@@ -12,26 +13,36 @@ import time
 
 import numpy as np
 
-from fql_sim.mujoco_model import load_physics, scene_xml
+from fql_sim.mujoco_model import load_physics
 from fql_sim.physics import Cr6Physics
+from fql_sim.scene import furnish
+from fql_sim.sonar3d import Sonar3d
 
 TOO_FAR_BEHIND_S = 0.5  # a busy machine: the physics skips what it cannot catch up
+START_CLEAR_M = 0.35  # no low obstacle under the robot where it starts: its reach and more
 
 
 class PhysicalRobot:
     """The emulator's Robot (on_move, sonar_cm, contacts) with MuJoCo legs; cal and
     calibration_path are the robot's own, which the driver's may not match."""
 
-    def __init__(self, cal, calibration_path, world, clock=time.monotonic, start=None):
-        """start: (x, y, heading) in the room; default: the world's own start."""
+    def __init__(self, cal, calibration_path, world, clock=time.monotonic, start=None,
+                 low=0, seed=0):
+        """start: (x, y, heading) in the room; default: the world's own start. low: how
+        many low obstacles lie on the floor; seed: the furniture's heights and their places."""
         self.world, self.clock = world, clock
         world.reset()
         if start is not None:
             world.place(start)
         self.start = world.pose()
-        scene = world.batch.scenes[world.batch.map_index[0]]
-        self.physics = Cr6Physics(cal, load_physics(calibration_path), scene_xml(scene),
+        batch = world.batch
+        m = batch.map_index[0]
+        self.scene = furnish(batch.scenes[m], np.random.default_rng(seed), batch.starts_of(m),
+                             low, (self.start[:2], START_CLEAR_M))
+        self.physics = Cr6Physics(cal, load_physics(calibration_path), self.scene.xml(),
                                   self.start)
+        self.sonar = Sonar3d(self.scene, self.physics.model, self.physics.data,
+                             batch.echo_model)
         self.touching = False
         self.contacts = self.blocked = 0
         self.move_end = 0.0
@@ -77,7 +88,9 @@ class PhysicalRobot:
 
     def sonar_cm(self):
         self.advance()
-        obs = self.world.observe()
+        raw = [self.sonar.echo(p, axis)[0] for p, axis in
+               self.physics.sonars(self.world.batch.mounts)]
+        obs = self.world.batch.with_faults(np.array([raw]), np.zeros(1, dtype=np.intp))[0]
         if self.touching:
             obs[1] = 0.0  # the front sonar at contact, as the shape world has it
         return [v * 100.0 for v in obs]

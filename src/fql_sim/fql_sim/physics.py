@@ -16,11 +16,12 @@ import mujoco
 import numpy as np
 
 from cr6_driver.kinematics import JOINTS, ik, neutral_foot
-from fql_sim.mujoco_model import ROBOT_GROUP, SCENE_GROUP, joint_name, mjcf
+from fql_sim.mujoco_model import ROBOT_GROUP, joint_name, mjcf
+from fql_sim.scene import SCENE_GROUP
 
 
 class Cr6Physics:
-    """scene: MJCF worldbody geoms (mujoco_model.scene_xml); start: where the robot
+    """scene: MJCF worldbody geoms (fql_sim.scene.Scene.xml); start: where the robot
     stands in it, (x, y, heading) in metres and radians."""
 
     def __init__(self, cal, physics, scene='', start=(0.0, 0.0, 0.0)):
@@ -30,6 +31,7 @@ class Cr6Physics:
         self.robot_geoms = groups == ROBOT_GROUP
         self.scene_geoms = groups == SCENE_GROUP
         self.data = mujoco.MjData(self.model)
+        self.body = self.model.body('body').id
         # channel -> (actuator index, the joint's calibration)
         self.channels = {
             joint.channel: (self.model.actuator(joint_name(leg, name)).id, joint)
@@ -93,3 +95,13 @@ class Cr6Physics:
         roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
         pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
         return roll, pitch, float(self.data.qpos[2])
+
+    def sonars(self, mounts):
+        """[(position (3,), unit axis (3,))] in the world of each sonar mount (x, y, yaw
+        degrees in the body frame, sonar_z_m above its origin), as the body stands now."""
+        rotation = self.data.xmat[self.body].reshape(3, 3)
+        at = self.data.xpos[self.body]
+        z = self.physics.sonar_z_m
+        return [(at + rotation @ (x, y, z), rotation @ (math.cos(math.radians(yaw)),
+                                                        math.sin(math.radians(yaw)), 0.0))
+                for x, y, yaw in mounts]

@@ -106,7 +106,7 @@ def _heard_better(pk, m, px, py, tx, ty, r, best):
 
 @numba.njit(cache=True, nogil=True)
 def _concave(pk, v, ux, uy):
-    """fql_sim.echoes._concave: the sector between vertex v's walls that holds the
+    """fql_sim.echoes.is_concave: the sector between vertex v's walls that holds the
     direction (ux, uy) is under 180 degrees."""
     look = math.atan2(uy, ux)
     first, count = pk.way_first[v], pk.way_count[v]

@@ -179,7 +179,16 @@ class BatchedShapeWorld:
         raw = np.empty((len(worlds), 3))
         sense(self.packed, self.map_index, self.xy, self.theta, self.mounts, self.params,
               worlds, raw)
+        return self.with_faults(raw, worlds)
+
+    def with_faults(self, raw, worlds):
+        """Echo ranges (len(worlds), 3) as these worlds' pings report them: noise, loss."""
         return add_faults(raw, self.config, self.faults.take(worlds), self.dropout[worlds])
+
+    def starts_of(self, scene):
+        """The (K, 2) points an episode in this scene (index) may start from."""
+        points, first, count = self._starts
+        return points[first[scene]:first[scene] + count[scene]]
 
     def step(self, actions, restart=True):
         """As BatchedGridWorld.step in continuous motion (restart=False: ended episodes

@@ -7,8 +7,9 @@ import pytest
 
 from cr6_driver.gait import GaitConfig, body_motion, phases
 from cr6_driver.kinematics import load_calibration
-from fql_sim.mujoco_model import load_physics, scene_xml
+from fql_sim.mujoco_model import load_physics
 from fql_sim.physics import Cr6Physics
+from fql_sim.scene import furnish
 from fql_sim.shapes import shapes
 from fql_sonar import Action
 
@@ -118,7 +119,7 @@ def test_a_tibia_turning_the_wrong_way_fails_where_the_geometry_cannot_tell(cal,
 
 def test_a_wall_in_the_scene_stops_the_legs_and_is_a_contact(cal):
     wall = shapes(segments=[(0.4, -1.0, 0.4, 1.0)])
-    robot = Cr6Physics(cal, load_physics(CAL_PATH), scene_xml(wall))
+    robot = Cr6Physics(cal, load_physics(CAL_PATH), furnish(wall, None).xml())
     assert not robot.touching()
     cycle = [pulses for pulses, _ in phases(cal, Action.FORWARD, GAIT)]
     touched, furthest = False, 0.0
