@@ -1,10 +1,10 @@
-"""A top-down GIF of the CR-6 walking on MuJoCo legs among a shape world's walls and legs:
+"""A top-down GIF of the CR-6 walking on MuJoCo legs in a 3-D room (fql_sim.scene):
 its body and feet drawn from the physics state, each foot filled while it is down, a
 table choosing each gait cycle from the sonars at the physics pose (greedy, committed
 turns; no memory).
 
     python -m fql_policy.physics_figure out.gif [--table params/q_table_shapes.yaml]
-        [--map-family furniture] [--cycles 60] [--seed 1]
+        [--map-family pillars] [--cycles 60] [--seed 1] [--low 4]
 
 Needs the extras (mujoco, and matplotlib's Pillow writer).
 """
@@ -39,14 +39,15 @@ def main(argv=None):
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument('out', type=Path)
     p.add_argument('--table', type=Path, help='default: the installed as-built table')
-    p.add_argument('--map-family', choices=MAP_FAMILIES, default='furniture')
+    p.add_argument('--map-family', choices=MAP_FAMILIES, default='pillars')
     p.add_argument('--cycles', type=int, default=60)
     p.add_argument('--seed', type=int, default=1)
+    p.add_argument('--low', type=int, default=4, help='low obstacles on the floor')
     args = p.parse_args(argv)
     from fql_policy.installed import params_file
     q, meta = load_q_table(args.table or params_file('q_table_shapes.yaml'))
-    frames, world = walk(q, meta['fusion'], args)
-    draw(args.out, frames, world)
+    frames, body = walk(q, meta['fusion'], args)
+    draw(args.out, frames, body.scene)
     print(f'physics_figure: wrote {args.out} ({len(frames)} frames)')
 
 
@@ -58,7 +59,8 @@ def walk(q, fusion, args):
                         cell_m=SHAPE_CELL_M)
     world = ShapeWorld(config, robot_as_built(path), seed=args.seed)
     clock = [0.0]
-    body = PhysicalRobot(cal, path, world, clock=lambda: clock[0])
+    body = PhysicalRobot(cal, path, world, clock=lambda: clock[0], low=args.low,
+                         seed=args.seed)
     gait = GaitConfig()
     cycles = {a: [pulses for pulses, _ in phases(cal, a, gait)] for a in range(3)}
     policy = committed(Greedy(q, fusion))
@@ -74,7 +76,7 @@ def walk(q, fusion, args):
                 clock[0] += gait.phase_ms / 1000.0 / FRAMES_PER_PHASE
                 body.advance()
                 frames.append(snapshot(body))
-    return frames, world
+    return frames, body
 
 
 def snapshot(body):
@@ -87,13 +89,20 @@ def snapshot(body):
     return mounts[order], feet[order], body.touching
 
 
-def draw(out, frames, world):
+def draw(out, frames, scene):
+    """scene: fql_sim.scene.Scene; tops and seats grey over their legs, low obstacles
+    brown."""
     fig, ax = plt.subplots(figsize=(6, 6))
-    scene = world.batch.scenes[world.batch.map_index[0]]
-    for x0, y0, x1, y1 in scene.segments:
+    for x0, y0, x1, y1 in scene.shapes.segments:
         ax.plot([x0, x1], [y0, y1], color='black', lw=1.5)
-    for x, y, r in scene.circles:
+    for x, y, r in scene.shapes.circles:
         ax.add_patch(plt.Circle((x, y), r, color='black'))
+    for rows, colour in ((scene.boxes, 'grey'), (scene.low, 'saddlebrown')):
+        for cx, cy, _, hx, hy, _, yaw in rows:
+            c, s = math.cos(yaw), math.sin(yaw)
+            corners = [(cx + c * u - s * v, cy + s * u + c * v)
+                       for u, v in ((-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy))]
+            ax.add_patch(plt.Polygon(corners, color=colour, alpha=0.35))
     track = np.array([f[0].mean(axis=0) for f in frames])
     ax.plot(track[:, 0], track[:, 1], color='tab:blue', lw=0.8, alpha=0.5)
     (hull,) = ax.fill([], [], color='tab:blue', alpha=0.6)

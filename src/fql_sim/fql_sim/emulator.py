@@ -7,7 +7,10 @@ motion from the gait it receives, moves the robot by it in an fql_sim world, and
 sends sonar lines from that world at --rate Hz, each a new ping. By default the world
 is the robot's: continuous motion (no rounding onto cells) and the hc_sr04 sonar.
 Faults on request: garbage bytes, bad checksums, sensor faults, and a hang-up (the
-pty closes, and comes back on --link).
+pty closes, and comes back on --link). The room is a --map-family's or a --map file's
+(a ROS map too). With --physics mujoco the legs walk in MuJoCo, in the room in 3-D
+(fql_sim.physical_robot), with --low obstacles on its floor; --true-pose publishes where
+the body truly is, for judging the driver's odometry.
 """
 
 import argparse

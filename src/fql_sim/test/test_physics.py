@@ -173,3 +173,38 @@ def test_the_sonars_hear_the_room_from_their_mounts_at_the_physics_pose(cal):
     left, ahead, _ = body.sonar_cm()
     assert ahead == pytest.approx(50.0, abs=1.0)
     assert left == pytest.approx(60.0 - 2.0, abs=1.0)  # the leg's near side
+
+
+@pytest.mark.parametrize('height, crossed', [(0.012, True), (0.04, False)])
+def test_the_gait_walks_over_a_cable_and_a_4_cm_threshold_stops_it(cal, height, crossed):
+    from fql_sim.scene import Scene
+
+    room = shapes(polygons=[[(-1, -2), (4, -2), (4, 2), (-1, 2)]])
+    across = np.array([(0.6, 0.0, height / 2, 0.5, 0.025, height / 2, math.pi / 2)])
+    scene = Scene(room, np.zeros(0), np.zeros((0, 7)), across)
+    robot = Cr6Physics(cal, load_physics(CAL_PATH), scene.xml())
+    cycle = [pulses for pulses, _ in phases(cal, Action.FORWARD, GAIT)]
+    for _ in range(20):  # 1.6 m claimed: every foot over the strip
+        for pulses in cycle:
+            robot.move(pulses, GAIT.phase_ms)
+            robot.run(GAIT.phase_ms / 1000.0)
+    walked = robot.pose()[0]
+    assert (walked > 0.7 * 1.6) == crossed, walked
+    assert not robot.touching()  # a low obstacle trips; it is not a contact
+
+
+def test_a_pulse_turns_its_joint_the_way_and_as_far_as_the_calibration_says(cal):
+    from fql_sim.mujoco_model import joint_name
+
+    robot = Cr6Physics(cal, load_physics(CAL_PATH))
+    robot.model.opt.gravity[:] = 0.0  # no load on the servos: the angle is the command's
+    for leg in (cal.legs[0], cal.legs[3]):  # left front (direction 1), right front (-1)
+        for name, joint in zip(('coxa', 'femur', 'tibia'), leg.joints, strict=True):
+            robot.stand()
+            qpos = robot.data.joint(joint_name(leg, name)).qpos
+            start = math.degrees(qpos[0])
+            us = joint.zero_us + joint.direction * cal.us_per_degree * (start + 10.0)
+            robot.move({joint.channel: us}, 200)
+            robot.run(0.6)
+            assert math.degrees(qpos[0]) == pytest.approx(start + 10.0, abs=0.2), \
+                (leg.name, name)
