@@ -2,7 +2,7 @@
 real serial and DDS) in an indoor room, and what a user would want to know after it.
 
     source ros2_ws/env.sh && python tests/bench/bench_walk.py [--minutes 60] [--busy 2]
-        [--table PATH] [--physics mujoco] [--map-family rooms]
+        [--table PATH] [--physics mujoco [--low N]] [--map-family rooms]
 
 Prints real contacts (the emulator's) and contacts the learner detected; moves, cells
 reached and their share of the room's free cells, and of the free area reachable from
@@ -214,7 +214,11 @@ def main(argv=None):
     p.add_argument('--physics', choices=('none', 'mujoco'), default='none',
                    help='mujoco: the legs walk in MuJoCo, in the shape world '
                    '(run_emulated_robot.sh --physics)')
+    p.add_argument('--low', type=int, default=0,
+                   help='with --physics mujoco: low obstacles on the floor (emulator --low)')
     args = p.parse_args(argv)
+    if args.low and args.physics != 'mujoco':
+        p.error('--low lies on the physics\' floor: it needs --physics mujoco')
     os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(60, 101)))
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     busy = [subprocess.Popen([sys.executable, '-c', 'while True: pass'])
@@ -229,7 +233,8 @@ def main(argv=None):
             script = subprocess.Popen(
                 ['bash', str(ROOT / 'ros2_ws' / 'run_emulated_robot.sh'), '--seconds',
                  str(seconds), '--map-family', args.map_family, '--log-every', '1',
-                 '--table', str(args.table), '--physics', args.physics],
+                 '--table', str(args.table), '--physics', args.physics,
+                 *(['--', '--low', str(args.low)] if args.low else [])],
                 stdout=log, stderr=subprocess.STDOUT)
             start, stopped = time.monotonic(), False
             try:

@@ -16,6 +16,8 @@ heard, or none (inf).
   out to cylinder_m. Dyrkacz: a 2.5 cm yardstick last read reliably at 2.15 m and lost at
   about 2.45 m; Parallax's PING))) guide: an 8.9 cm cylinder heard at 20 degrees off axis
   out to 1.66 m, and not at all by 2.29 m.
+- Soft shapes (fabric: a sofa) send no echo, and still hide what lies behind them; a
+  corner or an edge with a soft face sends none either.
 - The beam, for everything but planes: half-width beam_deg (Parallax: 20-25 degrees for
   the cylinder; the datasheet's 15 degree "effectual angle" is a full width).
 
@@ -154,14 +156,14 @@ def _planes(scene, model, p, axis):
                        np.maximum(r - model.plane_near_m, 0.0), model.plane_max_deg)
     # The normal path must meet the wall: otherwise only its ends may echo.
     keep = (s >= 0) & (s <= 1) & (r > 0) & (r <= model.max_range_m) & \
-        _within(axis, foot - p, limit)
+        ~scene.soft_segments & _within(axis, foot - p, limit)
     return _candidates(r, PLANE, foot, keep)
 
 
 def _vertices(scene, model, p, axis):
     points, ways = scene.vertices
     r = np.hypot(*(points - p).T)
-    seen = (r > 0) & (r <= model.max_range_m) & \
+    seen = (r > 0) & (r <= model.max_range_m) & ~scene.soft_vertices & \
         _within(axis, points - p, np.full(len(r), model.beam_deg))
     concave = np.zeros(len(r), dtype=bool)
     for k in np.nonzero(seen)[0]:  # only those in the beam are asked which they are
@@ -177,7 +179,7 @@ def _cylinders(scene, model, p, axis):
     r = centre - scene.circles[:, 2]
     near = p + to * (r / np.where(centre > 0, centre, 1.0))[:, None]
     keep = (r > 0) & (r <= min(model.cylinder_m, model.max_range_m)) & \
-        _within(axis, to, np.full(len(r), model.beam_deg))
+        ~scene.soft_circles & _within(axis, to, np.full(len(r), model.beam_deg))
     return _candidates(r, CYLINDER, near, keep)
 
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from fql_sim import pcg64
 from fql_sim.config import WorldConfig
-from fql_sim.rooms import BLOBS, indoor_map
+from fql_sim.rooms import BLOBS, indoor_room
 from fql_sim.ros_map import load_ros_map
 from fql_sim.tables import cell_tables, geometry
 from fql_sonar.reward import sonar_reward, step_reward
@@ -165,6 +165,7 @@ class WorldMap:
 
     grid: np.ndarray
     config: WorldConfig
+    soft: np.ndarray | None = None  # blocked cells of fabric: the shape world hears none
 
     def __post_init__(self):
         cfg = self.config
@@ -212,7 +213,8 @@ def make_map(config, rng):
     elif c.map_family == BLOBS:
         grid = generate_map(rng, c.size, c.clusters, c.cluster_radius, c.density)
     else:
-        grid = indoor_map(c.map_family, rng, c.size)
+        grid, soft = indoor_room(c.map_family, rng, c.size)
+        return WorldMap(grid, config, soft & (grid == 1))
     return WorldMap(grid, config)
 
 

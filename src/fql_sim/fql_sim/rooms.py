@@ -111,8 +111,9 @@ def legs(grid, rng, rows, cols):
 
 
 def furniture(rng, size):
-    """Cabinets, beds and shelves against the walls, and one or two blocks (a sofa, a
-    desk) in the middle of the room."""
+    """Cabinets, beds and shelves against the walls, and one or two blocks in the middle
+    of the room: the first a sofa, of fabric (soft: no echo), the second a desk. Returns
+    (grid, soft cells)."""
     grid = np.zeros((size, size), dtype=np.uint8)
     for _ in range(int(rng.integers(3, 7))):
         depth, length = int(rng.integers(3, 7)), int(rng.integers(5, 16))
@@ -126,11 +127,13 @@ def furniture(rng, size):
             grid[at:at + length, 1:1 + depth] = 1
         else:
             grid[at:at + length, size - 1 - depth:size - 1] = 1
-    for _ in range(int(rng.integers(1, 3))):
+    soft = np.zeros((size, size), dtype=bool)
+    for k in range(int(rng.integers(1, 3))):
         h, w = int(rng.integers(3, 7)), int(rng.integers(4, 10))
         i, j = (int(rng.integers(size // 4, size - size // 4 - k)) for k in (h, w))
         grid[i:i + h, j:j + w] = 1
-    return grid
+        soft[i:i + h, j:j + w] = k == 0
+    return grid, soft
 
 
 def slanted(rng, size):
@@ -169,6 +172,11 @@ MAP_FAMILIES = (BLOBS, *FAMILIES, MIXED)
 
 def indoor_map(family, rng, size=40):
     """A (size, size) uint8 map of an indoor family, or of a random one (MIXED)."""
+    return indoor_room(family, rng, size)[0]
+
+
+def indoor_room(family, rng, size=40):
+    """(indoor_map's grid, its soft cells (size, size) bool: blocked cells of fabric)."""
     if size < 20:
         raise ValueError(f'indoor maps need a size of at least 20 cells, got {size}')
     if family == MIXED:
@@ -178,9 +186,11 @@ def indoor_map(family, rng, size=40):
     except KeyError:
         raise ValueError(f'map family must be one of {", ".join(MAP_FAMILIES[1:])}, '
                          f'got {family!r}') from None
-    grid = draw(rng, size)
+    drawn = draw(rng, size)
+    grid, soft = drawn if isinstance(drawn, tuple) else (drawn, np.zeros(drawn.shape, bool))
     grid[0, :] = grid[-1, :] = grid[:, 0] = grid[:, -1] = 1
-    return connected(grid)
+    soft[0, :] = soft[-1, :] = soft[:, 0] = soft[:, -1] = False
+    return connected(grid), soft
 
 
 def connected(grid):

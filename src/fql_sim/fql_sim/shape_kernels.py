@@ -33,6 +33,9 @@ class Packed(NamedTuple):
     ways: np.ndarray
     way_first: np.ndarray
     way_count: np.ndarray
+    seg_soft: np.ndarray  # fabric: no echo (fql_sim.shapes.Shapes' soft_segments), and
+    circ_soft: np.ndarray  # the same for circles, and vertices where a soft segment ends
+    vert_soft: np.ndarray
 
 
 def pack(scenes):
@@ -48,7 +51,9 @@ def pack(scenes):
     circ = flat([s.circles for s in scenes], 3)
     vert = flat([s.vertices[0] for s in scenes], 2)
     ways = flat([w for s in scenes for w in s.vertices[1]], 2)
-    return Packed(*seg, *circ, *vert, *ways)
+    soft = [np.concatenate([getattr(s, f) for s in scenes]).astype(np.bool_) if scenes else
+            np.zeros(0, np.bool_) for f in ('soft_segments', 'soft_circles', 'soft_vertices')]
+    return Packed(*seg, *circ, *vert, *ways, *soft)
 
 
 def echo_row(model):
@@ -141,7 +146,7 @@ def echo(pk, m, px, py, heading, e):
         x0, y0 = pk.seg[k, 0], pk.seg[k, 1]
         ex, ey = pk.seg[k, 2] - x0, pk.seg[k, 3] - y0
         s = ((px - x0) * ex + (py - y0) * ey) / (ex * ex + ey * ey)
-        if s < 0.0 or s > 1.0:
+        if s < 0.0 or s > 1.0 or pk.seg_soft[k]:
             continue
         fx, fy = x0 + s * ex, y0 + s * ey
         r = math.hypot(fx - px, fy - py)
@@ -153,8 +158,8 @@ def echo(pk, m, px, py, heading, e):
     for v in range(pk.vert_first[m], pk.vert_first[m] + pk.vert_count[m]):
         vx, vy = pk.vert[v, 0], pk.vert[v, 1]
         r = math.hypot(vx - px, vy - py)
-        if r <= 0.0 or r > max_r or r >= best or not _within(ax, ay, vx - px, vy - py, r,
-                                                             cos_beam):
+        if r <= 0.0 or r > max_r or r >= best or pk.vert_soft[v] or \
+                not _within(ax, ay, vx - px, vy - py, r, cos_beam):
             continue
         if r <= edge_m or _concave(pk, v, (px - vx) / r, (py - vy) / r):
             best = _heard_better(pk, m, px, py, vx, vy, r, best)
@@ -162,7 +167,7 @@ def echo(pk, m, px, py, heading, e):
         cx, cy = pk.circ[k, 0] - px, pk.circ[k, 1] - py
         centre = math.hypot(cx, cy)
         r = centre - pk.circ[k, 2]
-        if r <= 0.0 or r > min(cyl_m, max_r) or r >= best or \
+        if r <= 0.0 or r > min(cyl_m, max_r) or r >= best or pk.circ_soft[k] or \
                 not _within(ax, ay, cx, cy, centre, cos_beam):
             continue
         best = _heard_better(pk, m, px, py, px + cx * r / centre, py + cy * r / centre, r, best)

@@ -221,9 +221,10 @@ class BatchedShapeWorld:
         return obs, reward, collided, truncated, info
 
 
-def scene_from_grid(grid, cell_m):
+def scene_from_grid(grid, cell_m, soft=None):
     """Shapes of a 0/1 grid (row 0 at y = 0): walls traced around the free space, and
-    each blocked region of at most LEG_CELLS cells as a circle of its area."""
+    each blocked region of at most LEG_CELLS cells as a circle of its area. soft: the
+    blocked cells of fabric; a wall is soft where the cell behind its middle is."""
     grid = np.asarray(grid)
     labels = regions(1 - grid)  # the blocked regions, labelled
     counts = np.bincount(labels.ravel())
@@ -235,7 +236,27 @@ def scene_from_grid(grid, cell_m):
         solid[ii, jj] = False
         circles.append(((jj.mean() + 0.5) * cell_m, (ii.mean() + 0.5) * cell_m,
                         math.sqrt(len(ii) / math.pi) * cell_m))
-    return shapes(segments=wall_segments(solid, cell_m), circles=circles)
+    segments = wall_segments(solid, cell_m)
+    scene = shapes(segments=segments, circles=circles)
+    if soft is None or not soft.any():
+        return scene
+    return dataclasses.replace(scene, soft_segments=_behind(segments, soft & solid, cell_m))
+
+
+def _behind(segments, cells, cell_m):
+    """(S,): whether the cell behind each segment's middle, on either side, is in cells
+    (a free cell never is)."""
+    segments = np.asarray(segments, dtype=float).reshape(-1, 4)
+    middle = (segments[:, :2] + segments[:, 2:]) / 2
+    e = segments[:, 2:] - segments[:, :2]
+    normal = np.column_stack([-e[:, 1], e[:, 0]]) / np.hypot(e[:, 0], e[:, 1])[:, None]
+    h, w = cells.shape
+    found = np.zeros(len(segments), dtype=bool)
+    for side in (-0.5, 0.5):
+        j, i = np.floor((middle + side * cell_m * normal) / cell_m).astype(int).T
+        inside = (i >= 0) & (i < h) & (j >= 0) & (j < w)
+        found[inside] |= cells[i[inside], j[inside]]
+    return found
 
 
 def _world_rng(seed):
@@ -262,7 +283,7 @@ def shape_worlds(config, seeds, robot, maps=None, **kwargs):
     order = {key: k for k, key in enumerate(unique)}
     c = config.cell_m
     world = BatchedShapeWorld(
-        config, seeds, robot, [scene_from_grid(m.grid, c) for m in unique.values()],
+        config, seeds, robot, [scene_from_grid(m.grid, c, m.soft) for m in unique.values()],
         [(np.asarray(m.start_cells)[:, ::-1] + 0.5) * c for m in unique.values()],
         [order[id(m)] for m in maps], **kwargs)
     world.maps = maps

@@ -22,10 +22,13 @@ _EPS = 1e-12  # relative: hits this close to a segment's end are at its vertex
 
 @dataclass(frozen=True)
 class Shapes:
-    """segments (S, 4): x0, y0, x1, y1; circles (C, 3): x, y, radius."""
+    """segments (S, 4): x0, y0, x1, y1; circles (C, 3): x, y, radius; soft_segments (S,)
+    and soft_circles (C,): which are soft (fabric), sending no echo (default: none)."""
 
     segments: np.ndarray
     circles: np.ndarray
+    soft_segments: np.ndarray = None
+    soft_circles: np.ndarray = None
 
     def __post_init__(self):
         for name, width in (('segments', 4), ('circles', 3)):
@@ -33,6 +36,11 @@ class Shapes:
             if not np.isfinite(value).all():
                 raise ValueError(f'{name} must be finite')
             object.__setattr__(self, name, value)
+            soft = getattr(self, f'soft_{name}')
+            soft = np.zeros(len(value), bool) if soft is None else np.asarray(soft, bool)
+            if soft.shape != (len(value),):
+                raise ValueError(f'soft_{name} must say for each of the {len(value)} {name}')
+            object.__setattr__(self, f'soft_{name}', soft)
         lengths = np.hypot(self.segments[:, 2] - self.segments[:, 0],
                            self.segments[:, 3] - self.segments[:, 1])
         if (lengths <= 0).any():
@@ -52,16 +60,32 @@ class Shapes:
         return np.array(list(ways), dtype=float).reshape(-1, 2), \
             [np.array(w) for w in ways.values()]
 
+    @functools.cached_property
+    def soft_vertices(self):
+        """(V,) in vertices' order: a soft segment ends there. A corner's echo is two
+        reflections and an edge's a diffraction off its faces: fabric on either kills it."""
+        soft = {}
+        for (x0, y0, x1, y1), fabric in zip(self.segments.tolist(), self.soft_segments,
+                                            strict=True):
+            for end in ((x0, y0), (x1, y1)):
+                soft[end] = soft.get(end, False) or bool(fabric)
+        return np.array(list(soft.values()), dtype=bool)
 
-def shapes(segments=(), circles=(), polygons=()):
-    """Shapes of loose segments, circles and closed polygons ((K, 2) corner arrays)."""
+
+def shapes(segments=(), circles=(), polygons=(), soft_polygons=()):
+    """Shapes of loose segments, circles and closed polygons ((K, 2) corner arrays);
+    soft_polygons are closed polygons of fabric (a sofa): they send no echo."""
     edges = [np.asarray(segments, dtype=float).reshape(-1, 4)]
-    for corners in polygons:
-        corners = np.asarray(corners, dtype=float).reshape(-1, 2)
-        if len(corners) < 3:
-            raise ValueError(f'a polygon needs 3 corners, got {len(corners)}')
-        edges.append(np.hstack([corners, np.roll(corners, -1, axis=0)]))
-    return Shapes(np.vstack(edges), np.asarray(circles, dtype=float).reshape(-1, 3))
+    soft = [np.zeros(len(edges[0]), bool)]
+    for fabric, group in ((False, polygons), (True, soft_polygons)):
+        for corners in group:
+            corners = np.asarray(corners, dtype=float).reshape(-1, 2)
+            if len(corners) < 3:
+                raise ValueError(f'a polygon needs 3 corners, got {len(corners)}')
+            edges.append(np.hstack([corners, np.roll(corners, -1, axis=0)]))
+            soft.append(np.full(len(corners), fabric))
+    return Shapes(np.vstack(edges), np.asarray(circles, dtype=float).reshape(-1, 3),
+                  np.concatenate(soft))
 
 
 def cast(scene, x, y, angle, max_m=np.inf):

@@ -12,6 +12,7 @@ what lies behind it at its height and a seat lets the beam pass under it.
   the sensor's range; convex: to edge_m), and every edge of a box (convex), each at its
   nearest point, within the beam.
 - Cylinders: at the nearest point of their side, within the beam, out to cylinder_m.
+- Soft shapes (fql_sim.shapes) send nothing, and hide what lies behind them.
 
 A ray fan would find a plane's echo only where one of its rays lies along the normal;
 taking each target's echo point exactly and then casting one ray to it finds it always.
@@ -45,9 +46,11 @@ class Sonar3d:
             edges.append(box_edges)
         self.planes = np.vstack(planes)  # (P, 5, 3): centre, normal, u, v, (hu, hv, 0)
         self.edges = np.vstack(edges)  # (E, 2, 3): ends
-        self.vertices, self.ways = scene.shapes.vertices
-        c = scene.shapes.circles
-        self.cylinders = np.column_stack([c, scene.heights]) if len(c) else np.zeros((0, 4))
+        points, ways = scene.shapes.vertices
+        hard = ~scene.shapes.soft_vertices  # soft shapes hide, and send nothing
+        self.vertices, self.ways = points[hard], [w for w, h in zip(ways, hard, strict=True) if h]
+        c = np.column_stack([scene.shapes.circles, scene.heights])
+        self.cylinders = c[~scene.shapes.soft_circles].reshape(-1, 4)
 
     def echo(self, p, axis):
         """(range m, kind) heard by a sonar at p (3,) along the unit axis (3,)."""
@@ -127,8 +130,8 @@ def _within(axis, v, limit_deg):
 
 
 def _walls(shapes):
-    """Each 2-D wall as an upright face from the floor to WALL_HEIGHT_M."""
-    seg = shapes.segments
+    """Each hard 2-D wall as an upright face from the floor to WALL_HEIGHT_M."""
+    seg = shapes.segments[~shapes.soft_segments]
     if not len(seg):
         return np.zeros((0, 5, 3))
     e = seg[:, 2:] - seg[:, :2]

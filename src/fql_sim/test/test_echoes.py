@@ -1,3 +1,4 @@
+import dataclasses
 import math
 
 import numpy as np
@@ -99,3 +100,30 @@ def test_the_box_spans_what_the_issue_asks_and_its_corners_are_each_end():
     corners = box_corners()
     assert len(corners) == 2 ** len(SONAR_BOX) == len({tuple(sorted(c.items())) for c in corners})
     assert all(c[n] in spans[n] for c in corners for n in c)
+
+
+def test_a_soft_shape_sends_no_echo_and_hides_what_is_behind_it():
+    wall = (2.0, -2.0, 2.0, 2.0)
+    sofa = [(1.0, -0.5), (1.4, -0.5), (1.4, 0.5), (1.0, 0.5)]
+    hard = shapes(segments=[wall], polygons=[sofa])
+    soft = shapes(segments=[wall], soft_polygons=[sofa])
+    assert echo(hard, EchoModel(), 0.0, 0.0, 0.0) == (pytest.approx(1.0), PLANE)
+    assert echo(soft, EchoModel(), 0.0, 0.0, 0.0) == (math.inf, NONE)  # hidden wall
+    beside = echo(soft, EchoModel(), 0.0, 1.5, 0.0)  # past the sofa: the wall again
+    assert beside == (pytest.approx(2.0), PLANE)
+    # Its corners neither: seen into at 45 degrees, a hard box's near corner is an edge.
+    model = EchoModel(edge_m=2.0)
+    at = (1.0 - 0.5, -0.5 - 0.5)
+    assert echo(hard, model, *at, math.pi / 4)[1] == EDGE
+    assert echo(soft, model, *at, math.pi / 4)[1] == NONE
+    cushion = shapes(circles=[(1.0, 0.0, 0.1)])
+    felt = dataclasses.replace(cushion, soft_circles=[True])
+    assert echo(cushion, EchoModel(), 0.0, 0.0, 0.0)[1] == CYLINDER
+    assert echo(felt, EchoModel(), 0.0, 0.0, 0.0) == (math.inf, NONE)
+
+
+def test_a_soft_flag_for_each_shape_or_none():
+    from fql_sim.shapes import Shapes
+
+    with pytest.raises(ValueError, match='soft_segments must say for each of the 1 segments'):
+        Shapes(np.array([(0, 0, 1, 0)]), np.zeros((0, 3)), soft_segments=[True, False])

@@ -208,3 +208,42 @@ def test_a_pulse_turns_its_joint_the_way_and_as_far_as_the_calibration_says(cal)
             robot.run(0.6)
             assert math.degrees(qpos[0]) == pytest.approx(start + 10.0, abs=0.2), \
                 (leg.name, name)
+
+
+@pytest.mark.parametrize('flags, message', [
+    (['--map', 'room.yaml', '--map-family', 'rooms'],
+     '--map room.yaml is the room: give it or --map-family rooms, not both'),
+    (['--low', '3'], '--low lies on the physics\' floor: it needs --physics mujoco'),
+    (['--physics', 'mujoco', '--low', '-1'], '--low must be 0 or more, got -1'),
+])
+def test_the_emulator_refuses_a_room_given_twice_or_a_floor_it_has_not(flags, message):
+    from fql_sim import emulator
+
+    with pytest.raises(SystemExit) as stop:
+        emulator.main(flags)
+    assert message in str(stop.value)
+
+
+def test_a_ros_maps_walls_stand_in_the_physics_and_are_heard(tmp_path, cal):
+    from fql_sim.config import make_world
+    from fql_sim.physical_robot import PhysicalRobot
+    from fql_sim.shape_world import SHAPE_CELL_M, ShapeWorld, robot_as_built
+
+    # A 4 x 3 m room, 5 cm pixels, its walls one pixel thick (map_server: 0 occupied).
+    pixels = np.full((60, 80), 254, dtype=np.uint8)
+    pixels[[0, -1], :] = pixels[:, [0, -1]] = 0
+    (tmp_path / 'map.pgm').write_bytes(b'P5\n80 60\n255\n' + pixels.tobytes())
+    (tmp_path / 'map.yaml').write_text('image: map.pgm\nresolution: 0.05\n'
+                                       'origin: [0.0, 0.0, 0.0]\nnegate: 0\n'
+                                       'occupied_thresh: 0.65\nfree_thresh: 0.196\n')
+    exact = make_world('hc_sr04', 'continuous', noise_m=0.0, dropout=0.0, crosstalk=0.0,
+                       quantum_m=0.0, cell_m=SHAPE_CELL_M, map_path=str(tmp_path / 'map.yaml'))
+    world = ShapeWorld(exact, robot_as_built(CAL_PATH), seed=0)
+    clock = [0.0]
+    body = PhysicalRobot(cal, CAL_PATH, world, clock=lambda: clock[0], start=(2.0, 1.5, 0.0))
+    assert body.scene.xml().count('name="wall') == len(world.batch.scenes[0].segments) >= 4
+    clock[0] = 1.0
+    left, ahead, right = body.sonar_cm()
+    front = cal.sonar_mounts[1][0]
+    east = world.batch.scenes[0].segments[:, [0, 2]].max()  # the east wall's inner face
+    assert ahead == pytest.approx((east - 2.0 - front) * 100, abs=1.5)

@@ -23,7 +23,9 @@ def robot():
 @pytest.mark.parametrize('family', ['blobs', 'pillars', 'furniture', 'slanted'])
 def test_kernels_agree_with_the_numpy_model_on_a_family_map(family, robot):
     config = make_world('hc_sr04', 'continuous', map_family=family)
-    scene = scene_from_grid(make_map(config, np.random.default_rng(5)).grid, config.cell_m)
+    room = make_map(config, np.random.default_rng(5))
+    scene = scene_from_grid(room.grid, config.cell_m, room.soft)
+    assert scene.soft_segments.any() == (family == 'furniture')  # its sofa
     other = shapes(circles=[(1.0, 1.0, 0.3)])
     packed = pack([other, scene])  # map 1: its arrays start past map 0's
     model = EchoModel(edge_m=0.8)

@@ -80,3 +80,29 @@ def test_an_episode_is_seeded_and_ends_at_its_step_limit(robot):
     a, terminated, truncated = run(3)
     assert np.array_equal(a, run(3)[0]) and not np.array_equal(a, run(4)[0])
     assert (terminated, truncated) == (False, True)
+
+
+def test_a_sofas_cells_make_its_traced_walls_soft_and_the_rooms_stay_hard():
+    grid = np.zeros((12, 12), dtype=np.uint8)
+    grid[0, :] = grid[-1, :] = grid[:, 0] = grid[:, -1] = 1
+    grid[4:7, 3:9] = 1  # a 60 x 30 cm block
+    soft = np.zeros_like(grid, dtype=bool)
+    soft[4:7, 3:9] = True
+    scene = scene_from_grid(grid, 0.1, soft)
+    block = [np.all((seg[[0, 2]] >= 0.3 - 1e-9) & (seg[[0, 2]] <= 0.9 + 1e-9) &
+                    (seg[[1, 3]] >= 0.4 - 1e-9) & (seg[[1, 3]] <= 0.7 + 1e-9))
+             for seg in scene.segments]
+    assert sum(block) == 4
+    assert scene.soft_segments.tolist() == block
+    assert scene_from_grid(grid, 0.1).soft_segments.sum() == 0
+
+
+def test_the_furniture_familys_sofa_is_soft_and_its_draws_are_unchanged():
+    from fql_sim.rooms import indoor_map, indoor_room
+
+    for seed in range(5):
+        grid, soft = indoor_room('furniture', np.random.default_rng(seed))
+        assert np.array_equal(grid, indoor_map('furniture', np.random.default_rng(seed)))
+        assert soft.any() and (grid[soft] == 1).all()
+        _, none = indoor_room('rooms', np.random.default_rng(seed))
+        assert not none.any()

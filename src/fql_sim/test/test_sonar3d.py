@@ -112,3 +112,12 @@ def test_a_low_threshold_strip_is_heard_only_as_its_edge_and_only_near():
     near = sonar(bare(plan, low=[strip]), EchoModel(edge_m=0.5))
     r, kind = near.echo(SONAR, AHEAD)
     assert kind == EDGE and r == pytest.approx(math.hypot(0.375, 0.06))
+
+
+def test_a_soft_sofa_is_not_heard_and_hides_the_wall_behind_it():
+    sofa = [(1.0, -0.5), (1.4, -0.5), (1.4, 0.5), (1.0, 0.5)]
+    wall = (2.0, -2.0, 2.0, 2.0)
+    assert sonar(bare(shapes(segments=[wall], polygons=[sofa]))).echo(SONAR, AHEAD) == \
+        (pytest.approx(1.0), PLANE)
+    assert sonar(bare(shapes(segments=[wall], soft_polygons=[sofa]))).echo(SONAR, AHEAD) == \
+        (math.inf, NONE)
