@@ -6,7 +6,8 @@ by the driver's dead reckoning (cr6_driver.odometry), committed turns and looks,
 table's run map says. One decision a gait cycle, each cycle the driver's pulses.
 
     source ros2_ws/env.sh && python tests/bench/bench_physics_room.py [--minutes 60]
-        [--map-family pillars] [--low 6] [--lift-m 0.03] [--seed 1] [--table PATH]
+        [--map-family pillars] [--low 6] [--soft-sofa] [--lift-m 0.03] [--seed 1]
+        [--table PATH]
 
 Prints, per --report-minutes of the robot's time: real contacts (the physics), contacts
 the readings showed (below the learner's collision_distance), falls, stalled strides (a
@@ -50,6 +51,8 @@ def main():
     p.add_argument('--report-minutes', type=float, default=10.0)
     p.add_argument('--map-family', choices=MAP_FAMILIES, default='pillars')
     p.add_argument('--low', type=int, default=6, help='low obstacles on the floor')
+    p.add_argument('--soft-sofa', action='store_true', help='the furniture family\'s '
+                   'sofa of fabric: no echo')
     p.add_argument('--lift-m', type=float, default=GaitConfig.lift_m)
     p.add_argument('--seed', type=int, default=1)
     p.add_argument('--table', type=Path, default=ROOT / 'params' / 'q_table_shapes.yaml')
@@ -62,11 +65,12 @@ def run(args):
     cal = load_calibration(args.calibration)
     q, meta = load_q_table(args.table)
     how = meta.get('run', {})
-    config = make_world('hc_sr04', 'continuous', map_family=args.map_family, cell_m=SHAPE_CELL_M)
+    config = make_world('hc_sr04', 'continuous', map_family=args.map_family, cell_m=SHAPE_CELL_M,
+                        soft_sofa=args.soft_sofa)
     world = ShapeWorld(config, robot_as_built(args.calibration), seed=args.seed)
     clock = [0.0]
     body = PhysicalRobot(cal, args.calibration, world, clock=lambda: clock[0], low=args.low,
-                         seed=args.seed)
+                         seed=args.seed, log=lambda line: None)  # counted, not told
     scene = body.scene
     print(f'{args.table.name} on the physics: {args.map_family} seed {args.seed}, '
           f'{len(scene.boxes)} tops and seats, {len(scene.low)} low obstacles, lift '

@@ -5,7 +5,7 @@ the worst corner of the sonar box (fql_sim.echoes.SONAR_BOX), as a markdown tabl
 
     source ros2_ws/env.sh && python tests/bench/bench_shape_world.py [--episodes 100]
         [--corner-episodes 20] [--steps 1000] [--table params/q_table.yaml]
-        [--families rooms pillars] [--no-box] [--look | --no-look]
+        [--families rooms pillars] [--no-box] [--look | --no-look] [--soft-sofa]
 
 Each family's episodes run on the same unseen maps and starts for every policy and
 corner. Prints env-steps/s of the whole run too.
@@ -43,6 +43,8 @@ def main():
     p.add_argument('--look', action=argparse.BooleanOptionalAction,
                    help='both policies with looks (fql_policy.roam; default: as the '
                    "table's run map says)")
+    p.add_argument('--soft-sofa', action='store_true',
+                   help='the furniture family\'s sofa of fabric: no echo (fql_sim.rooms)')
     args = p.parse_args()
     q, meta = load_q_table(args.table)
     looking = (meta.get('run') or {}).get('look', False) if args.look is None else args.look
@@ -59,12 +61,12 @@ def main():
 
     print(f'{args.table}, {args.episodes} episodes of {args.steps} steps a family '
           f'({args.corner_episodes} at each corner), filter {filt}, memory, committed '
-          f'turns{", looks" if look else ""}\n')
+          f'turns{", looks" if look else ""}{", soft sofas" if args.soft_sofa else ""}\n')
     print('| family | policy | nominal | worst corner | that corner |\n|---|---|---|---|---|')
     started, steps = time.perf_counter(), 0
     for family in args.families:
         config = make_world('hc_sr04', 'continuous', map_family=family, cell_m=SHAPE_CELL_M,
-                            steps_per_episode=args.steps)
+                            steps_per_episode=args.steps, soft_sofa=args.soft_sofa)
         seeds = [EVAL_SEED + k for k in range(args.episodes)]
         for name, policy in policies.items():
             def run(corners=None, policy=policy, config=config, seeds=seeds):

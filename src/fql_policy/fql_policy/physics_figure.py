@@ -60,7 +60,7 @@ def walk(q, fusion, args):
     world = ShapeWorld(config, robot_as_built(path), seed=args.seed)
     clock = [0.0]
     body = PhysicalRobot(cal, path, world, clock=lambda: clock[0], low=args.low,
-                         seed=args.seed)
+                         seed=args.seed, log=lambda line: None)
     gait = GaitConfig()
     cycles = {a: [pulses for pulses, _ in phases(cal, a, gait)] for a in range(3)}
     policy = committed(Greedy(q, fusion))

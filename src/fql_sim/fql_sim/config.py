@@ -22,6 +22,9 @@ class WorldConfig:
     map_path: str | None = None
     map_family: str = 'blobs'  # blobs (above) or an indoor family of fql_sim.rooms
     new_map_on_reset: bool = False
+    # The furniture family's sofa of fabric (fql_sim.rooms): the shape world and the physics
+    # hear none of it. Off, it is as hard as the rest, as the shipped tables were judged.
+    soft_sofa: bool = False
     sonar_angles_deg: tuple[float, ...] = (45.0, 0.0, -45.0)  # left, front, right
     # The sonar model; SONAR_PRESETS names sets of these (fql_sim.sonar).
     cone_deg: float = 0.0  # beam width: 0 casts one ray, else cone_rays across the cone

@@ -63,6 +63,8 @@ def parse_args(argv=None):
     p.add_argument('--low', type=int, default=0, metavar='N',
                    help='with --physics mujoco: N low obstacles on the floor, under the '
                    'sonars\' beam (4 cm threshold strips and 12 mm cables, by turns)')
+    p.add_argument('--soft-sofa', action='store_true', help='the furniture family\'s sofa '
+                   'of fabric: no echo (with --world shapes or --physics mujoco)')
     p.add_argument('--true-pose', action='store_true', help='publish the body\'s true pose '
                    '(nav_msgs/Odometry, map -> base_link) on `true_pose` with each sonar line')
     p.add_argument('--world', choices=('grid', 'shapes'),
@@ -206,6 +208,9 @@ def main(argv=None):
                              f'{args.map_family}, not both')
         if args.low and not physical:
             raise ValueError('--low lies on the physics\' floor: it needs --physics mujoco')
+        if args.soft_sofa and args.world != 'shapes':
+            raise ValueError('--soft-sofa is the shape world\'s: give --world shapes or '
+                             '--physics mujoco')
         if args.low < 0:
             raise ValueError(f'--low must be 0 or more, got {args.low}')
     except ValueError as err:
@@ -215,7 +220,8 @@ def main(argv=None):
         shapes = {'cell_m': SHAPE_CELL_M} if args.world == 'shapes' else {}
         room = {'map_path': str(args.map)} if args.map else \
             {'map_family': args.map_family or WorldConfig.map_family}
-        config = make_world(args.sonar_preset, args.motion, **room, **shapes, **effects)
+        config = make_world(args.sonar_preset, args.motion, **room, **shapes, **effects,
+                            soft_sofa=args.soft_sofa)
         world = ShapeWorld(config, robot_as_built(args.calibration), seed=args.seed) \
             if shapes else GridWorld(config, seed=args.seed)
     except ValueError as err:

@@ -8,6 +8,7 @@ from their mounts as the body carries them (fql_sim.sonar3d), with the pings' fa
 the world's sonar preset.
 """
 
+import functools
 import math
 import time
 
@@ -19,6 +20,7 @@ from fql_sim.scene import furnish
 from fql_sim.sonar3d import Sonar3d
 
 TOO_FAR_BEHIND_S = 0.5  # a busy machine: the physics skips what it cannot catch up
+TOLD = functools.partial(print, flush=True)  # the emulator's log, read as it runs
 START_CLEAR_M = 0.35  # no low obstacle under the robot where it starts: its reach and more
 
 
@@ -27,10 +29,11 @@ class PhysicalRobot:
     calibration_path are the robot's own, which the driver's may not match."""
 
     def __init__(self, cal, calibration_path, world, clock=time.monotonic, start=None,
-                 low=0, seed=0):
+                 low=0, seed=0, log=TOLD):
         """start: (x, y, heading) in the room; default: the world's own start. low: how
-        many low obstacles lie on the floor; seed: the furniture's heights and their places."""
-        self.world, self.clock = world, clock
+        many low obstacles lie on the floor; seed: the furniture's heights and their
+        places; log: where moves and contacts are told, as the emulator prints them."""
+        self.world, self.clock, self.log = world, clock, log
         world.reset()
         if start is not None:
             world.place(start)
@@ -57,8 +60,8 @@ class PhysicalRobot:
         self.blocked += self.touching  # a move made against something
         if not self.touching:  # as the geometric body says it, for the same readers
             x, y, heading = self.pose()
-            print(f'moved to cell {self.world.cell} ({x:.3f}, {y:.3f}) m, '
-                  f'{math.degrees(heading):.0f} deg', flush=True)
+            self.log(f'moved to cell {self.world.cell} ({x:.3f}, {y:.3f}) m, '
+                     f'{math.degrees(heading):.0f} deg')
 
     def advance(self):
         """Step the physics up to now; then place the room's robot at its pose."""
@@ -73,8 +76,8 @@ class PhysicalRobot:
         if touching:
             self.contacts += not self.touching
             if not self.touching:
-                print(f'contact {self.contacts} at cell {self.world.cell} ({x:.3f}, {y:.3f}) m',
-                      flush=True)
+                self.log(f'contact {self.contacts} at cell {self.world.cell} '
+                         f'({x:.3f}, {y:.3f}) m')
         self.touching = touching
         roll, pitch, _ = self.physics.tilt()
         fallen = max(abs(roll), abs(pitch)) > math.radians(45)

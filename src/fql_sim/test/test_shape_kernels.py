@@ -22,7 +22,7 @@ def robot():
 
 @pytest.mark.parametrize('family', ['blobs', 'pillars', 'furniture', 'slanted'])
 def test_kernels_agree_with_the_numpy_model_on_a_family_map(family, robot):
-    config = make_world('hc_sr04', 'continuous', map_family=family)
+    config = make_world('hc_sr04', 'continuous', map_family=family, soft_sofa=True)
     room = make_map(config, np.random.default_rng(5))
     scene = scene_from_grid(room.grid, config.cell_m, room.soft)
     assert scene.soft_segments.any() == (family == 'furniture')  # its sofa
