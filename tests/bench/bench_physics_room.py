@@ -53,6 +53,9 @@ def main():
     p.add_argument('--low', type=int, default=6, help='low obstacles on the floor')
     p.add_argument('--soft-sofa', action='store_true', help='the furniture family\'s '
                    'sofa of fabric: no echo')
+    p.add_argument('--decide-ms', type=int, default=SCAN_MS, help='the learner decides at '
+                   'most this often (a contact at once); default every scan, as the learner '
+                   'node does')
     p.add_argument('--lift-m', type=float, default=GaitConfig.lift_m)
     p.add_argument('--seed', type=int, default=1)
     p.add_argument('--table', type=Path, default=ROOT / 'params' / 'q_table_shapes.yaml')
@@ -96,8 +99,9 @@ def run(args):
             heard = np.array(body.sonar_cm()) / 100.0
             live = sonar_filter(heard, action == 0)
             ranges = memory([live], [odometry.pose], [heard])[0] if memory else live
-            latest = learner.on_scan(ranges.tolist(), config.min_range_m,
-                                     config.max_range_m, False, live.tolist()).action
+            if t_ms % args.decide_ms == 0 or min(live) < learner.config.collision_distance:
+                latest = learner.on_scan(ranges.tolist(), config.min_range_m,
+                                         config.max_range_m, False, live.tolist()).action
         if t_ms % gait.phase_ms == 0:
             if phase == 0:  # a cycle ends: the driver takes the latest command
                 if action == 0:
