@@ -337,8 +337,14 @@ def test_the_physics_publishes_its_true_pose_and_the_driver_odometry_follows_it(
     from fql_sonar.ros.odometry import ODOM_QOS, read_pose
 
     pytest.importorskip('mujoco')
-    room = tmp_path / 'hall.txt'
-    room.write_text('\n'.join(['0' * 60] * 60))  # 9 m square at 15 cm cells
+    # A 9 m square hall as a ROS map (map_server: 254 free, 0 occupied) whose origin is
+    # off the room's corner: the true pose is in the map's frame.
+    pixels = np.full((180, 180), 254, dtype=np.uint8)
+    pixels[[0, -1], :] = pixels[:, [0, -1]] = 0
+    (tmp_path / 'hall.pgm').write_bytes(b'P5\n180 180\n255\n' + pixels.tobytes())
+    room = tmp_path / 'hall.yaml'
+    room.write_text('image: hall.pgm\nresolution: 0.05\norigin: [-1.0, -2.0, 0.0]\n'
+                    'negate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n')
     emu, link = emulator(launch, tmp_path, '--physics', 'mujoco', '--map', room,
                          '--true-pose', '--seed', 1)
     launch('cr6_driver', 'driver', '-p', f'port:={link}')
@@ -346,7 +352,9 @@ def test_the_physics_publishes_its_true_pose_and_the_driver_odometry_follows_it(
     odom = probe.collect(Odometry, 'odom', ODOM_QOS)
     wait_for(lambda: true and odom, timeout=60, what='the true pose and the odometry')
     assert (true[0].header.frame_id, true[0].child_frame_id) == ('map', 'base_link')
+    stood = re.search(r'standing at \(([-\d.]+), ([-\d.]+)\) m', emu.output())
     x0, y0, h0 = read_pose(true[-1])
+    assert math.dist((x0, y0), (float(stood[1]) - 1.0, float(stood[2]) - 2.0)) < 0.03
     pub = drive(probe, Action.FORWARD, 6.0)
     pub.publish(Twist())
     count = len(true)

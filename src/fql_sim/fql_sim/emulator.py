@@ -33,6 +33,7 @@ from fql_sim.config import ROBOT_WORLD, WorldConfig, make_world
 from fql_sim.motion import MOTIONS
 from fql_sim.odometry import Slip
 from fql_sim.rooms import MAP_FAMILIES
+from fql_sim.ros_map import load_ros_map
 from fql_sim.shape_world import SHAPE_CELL_M, ShapeWorld, robot_as_built
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS
 from fql_sim.world import GridWorld
@@ -234,7 +235,7 @@ def main(argv=None):
     else:
         slip = None if args.exact_motion else Slip(config, np.random.default_rng([args.seed, 1]))
         robot = Robot(cal, world, slip)
-    true_pose = true_pose_publisher() if args.true_pose else None
+    true_pose = true_pose_publisher(args.map) if args.true_pose else None
     pty = Pty(args.link)
     started, lines, buffer = time.monotonic(), 0, b''
     next_scan = started
@@ -286,10 +287,13 @@ def main(argv=None):
                   f'{math.degrees(heading):.0f} deg', flush=True)
 
 
-def true_pose_publisher():
+def true_pose_publisher(room):
+    """The publisher, in the frame of the ROS map the room came from, if it did."""
     from fql_sim.true_pose import TruePose  # rclpy: only when asked
 
-    return TruePose()
+    if room is None or room.suffix not in ('.yaml', '.yml'):
+        return TruePose()
+    return TruePose(load_ros_map(room).origin[:2])
 
 
 def physical_robot(cal, calibration, world, low, seed):
