@@ -11,6 +11,9 @@
     stride_m: 0.04            # forward step of one push of the tripod gait
     turn_deg: 15.0            # yaw of one push when turning
     lift_m: 0.03              # how high the swinging tripod lifts its feet
+    swing: arc                # arc: a swing lifts as it moves (4 phases); lift: it lifts in
+                              # place first, crossing thresholds up to lift_m (6 phases;
+                              # with lift_m 0.05 a 4 cm strip, docs/results.md)
     phase_ms: 250             # duration of one gait phase (one SSC-32 group move)
     min_range_m: 0.02         # below this a reading is published as -inf (HC-SR04: 2 cm)
     max_range_m: 2.5          # above this a reading is published as +inf

@@ -58,8 +58,8 @@ class ServoLog:
         return self.moves
 
 
-def pulses_of(action):
-    return [{ch: round(us) for ch, us in p.items()} for p, _ in phases(CAL, action)]
+def pulses_of(action, gait=None):
+    return [{ch: round(us) for ch, us in p.items()} for p, _ in phases(CAL, action, gait)]
 
 
 def drive(probe, action, seconds):
@@ -269,24 +269,29 @@ def test_a_silent_sonar_on_a_shared_cable_leaves_the_board_answering(launch, tmp
     assert 'not answering' not in driver.output()
 
 
-def test_a_new_walk_waits_for_the_gait_cycle_under_way(launch, probe, pty):
+@pytest.mark.parametrize('swing', ['arc', 'lift'])
+def test_a_new_walk_waits_for_the_gait_cycle_under_way(launch, probe, pty, swing):
+    from cr6_driver.gait import GaitConfig
+
     master, path = pty
     launch('cr6_driver', 'driver', '-p', f'port:={path}', '-p', 'phase_ms:=500',
-           '-p', 'cmd_vel_timeout:=5.0')
+           '-p', 'cmd_vel_timeout:=5.0', '-p', f'swing:={swing}')
     log = ServoLog(master)
     pub = probe.node.create_publisher(Twist, 'cmd_vel', CMD_VEL_QOS)
     wait_for(lambda: pub.get_subscription_count() > 0, what='the driver on cmd_vel')
-    forward, left = pulses_of(Action.FORWARD), pulses_of(Action.TURN_LEFT)
+    gait = GaitConfig(swing=swing)
+    forward, left = pulses_of(Action.FORWARD, gait), pulses_of(Action.TURN_LEFT, gait)
+    assert len(forward) == {'arc': 4, 'lift': 6}[swing]
     pub.publish(action_to_twist(Action.FORWARD, 0.1, 0.8))
     wait_for(lambda: forward[0] in log.read(0.05), what='the first phase of forward')
     start = log.moves.index(forward[0])
-    pub.publish(action_to_twist(Action.TURN_LEFT, 0.1, 0.8))  # mid-cycle: phase 0 of 4
+    pub.publish(action_to_twist(Action.TURN_LEFT, 0.1, 0.8))  # mid-cycle: its phase 0
     wait_for(lambda: left[0] in log.read(0.05)[start:], what='the turn')
     turned = log.moves.index(left[0], start)
     assert log.moves[start:turned] == forward  # the cycle ended, then the turn began
     pub.publish(action_to_twist(None, 0.1, 0.8))  # a stop does not wait for the push
     wait_for(lambda: len(log.read(0.05)) > turned + 1, what='the move after the turn began')
-    assert log.moves[turned + 1] == pulses_of(None)[0]  # standing, not the turn's phase 1
+    assert log.moves[turned + 1] == pulses_of(None, gait)[0]  # standing, not the turn's phase 1
 
 
 def test_odometry_is_the_gait_it_sent(launch, tmp_path, probe):

@@ -6,7 +6,8 @@ by the driver's dead reckoning (cr6_driver.odometry), committed turns and looks,
 table's run map says. One decision a gait cycle, each cycle the driver's pulses.
 
     source ros2_ws/env.sh && python tests/bench/bench_physics_room.py [--minutes 60]
-        [--map-family pillars] [--low 6] [--soft-sofa] [--lift-m 0.03] [--seed 1]
+        [--map-family pillars] [--low 6] [--soft-sofa] [--lift-m 0.03] [--swing arc]
+        [--seed 1]
         [--table PATH]
 
 Prints, per --report-minutes of the robot's time: real contacts (the physics), contacts
@@ -57,6 +58,8 @@ def main():
                    'most this often (a contact at once); default every scan, as the learner '
                    'node does')
     p.add_argument('--lift-m', type=float, default=GaitConfig.lift_m)
+    p.add_argument('--swing', choices=('arc', 'lift'), default=GaitConfig.swing,
+                   help='the gait\'s swing (cr6_driver.gait.SWINGS)')
     p.add_argument('--seed', type=int, default=1)
     p.add_argument('--table', type=Path, default=ROOT / 'params' / 'q_table_shapes.yaml')
     p.add_argument('--calibration', type=Path, default=ROOT / 'params' / 'cr6_calibration.yaml')
@@ -77,8 +80,8 @@ def run(args):
     scene = body.scene
     print(f'{args.table.name} on the physics: {args.map_family} seed {args.seed}, '
           f'{len(scene.boxes)} tops and seats, {len(scene.low)} low obstacles, lift '
-          f'{args.lift_m * 100:.1f} cm; run {how}', flush=True)
-    gait = GaitConfig(lift_m=args.lift_m)
+          f'{args.lift_m * 100:.1f} cm, swing {args.swing}; run {how}', flush=True)
+    gait = GaitConfig(lift_m=args.lift_m, swing=args.swing)
     cycles = {a: [pulses for pulses, _ in phases(cal, a, gait)] for a in (0, 1, 2, None)}
     learner = OnlineLearner(OnlineConfig(
         learning=False, commit_turns=how.get('commit_turns', False),

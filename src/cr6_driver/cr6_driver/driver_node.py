@@ -48,6 +48,9 @@ PARAMS = [
     Param('stride_m', GAIT.stride_m, 'forward step of the gait', 0.0, 0.2),
     Param('turn_deg', GAIT.turn_deg, 'yaw of one turning step', 0.0, 45.0),
     Param('lift_m', GAIT.lift_m, 'foot lift of the swinging tripod', 0.0, 0.1),
+    Param('swing', GAIT.swing, 'arc: a swing lifts as it moves forward (4 phases a cycle); '
+          'lift: it lifts in place first and crosses at its full height (6 phases), for '
+          'thresholds up to lift_m'),
     Param('phase_ms', GAIT.phase_ms, 'duration of one gait phase (one SSC-32 move)', 20, 5000),
     Param('min_range_m', MIN_RANGE_M, 'sonar min range (HC-SR04: 2 cm)', 0.0, 10.0),
     Param('max_range_m', MAX_RANGE_M, 'sonar max range used by the learner', 0.01, 10.0),
@@ -64,7 +67,7 @@ class DriverNode(Node):
         self.settings = v
         self.cal = load_calibration(v.calibration_path or default_calibration())
         self.gait = GaitConfig(stride_m=v.stride_m, turn_deg=v.turn_deg, lift_m=v.lift_m,
-                               phase_ms=v.phase_ms)
+                               phase_ms=v.phase_ms, swing=v.swing)
         self.cycles = {a: phases(self.cal, a, self.gait) for a in (None, *Action)}
         for action, cycle in self.cycles.items():
             clamped = sorted({leg for _, legs in cycle for leg in legs})
@@ -172,8 +175,11 @@ class DriverNode(Node):
         # under way to end: the first push of a new gait undoes half of the last one, so a
         # learner that changes its mind every scan left the robot dithering in place,
         # drifting into walls (run_emulated_robot.sh: 1-2 collisions in 120 s, 0 since).
-        if action != self.action and (None in (action, self.action) or self.phase % 4 == 0):
+        if action != self.action and (None in (action, self.action) or self.cycle_ended()):
             self.switch(action)
+
+    def cycle_ended(self):
+        return self.phase % len(self.cycles[self.action]) == 0
 
     def switch(self, action):
         self.action, self.phase = action, 0
@@ -187,7 +193,7 @@ class DriverNode(Node):
             self.get_logger().warning('no cmd_vel: standing', throttle_duration_sec=5.0)
             self.set_action(None)
             return
-        if self.wanted != self.action and self.phase % 4 == 0:
+        if self.wanted != self.action and self.cycle_ended():
             self.switch(self.wanted)
         elif self.action is not None:
             self.send_phase()

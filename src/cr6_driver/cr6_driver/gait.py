@@ -17,6 +17,11 @@ TRIPOD = {'left_front': 'A', 'right_middle': 'A', 'left_rear': 'A',
           'right_front': 'B', 'left_middle': 'B', 'right_rear': 'B'}
 # (lifted tripod or None, step fraction of tripod A, step fraction of tripod B)
 PHASES = (('A', 0.5, -0.5), (None, 0.5, -0.5), ('B', -0.5, 0.5), (None, -0.5, 0.5))
+# The same, each swing lifting in place first: a foot then crosses at its full lift, so
+# a threshold below lift_m does not catch it (the physics: a 4 cm strip stops the arc).
+LIFT_FIRST = (('A', -0.5, 0.5), ('A', 0.5, -0.5), (None, 0.5, -0.5),
+              ('B', 0.5, -0.5), ('B', -0.5, 0.5), (None, -0.5, 0.5))
+SWINGS = {'arc': PHASES, 'lift': LIFT_FIRST}
 STAND = ((None, 0.0, 0.0),)
 
 
@@ -26,6 +31,11 @@ class GaitConfig:
     turn_deg: float = 15.0
     lift_m: float = 0.03
     phase_ms: int = 250
+    swing: str = 'arc'  # arc: a swing lifts as it moves; lift: it lifts first (SWINGS)
+
+    def __post_init__(self):
+        if self.swing not in SWINGS:
+            raise ValueError(f'swing must be {" or ".join(SWINGS)}, got {self.swing!r}')
 
 
 def _step(action, gait):
@@ -47,7 +57,7 @@ def phases(cal, action, gait=None):
     gait = gait or GaitConfig()
     dx, dyaw = (0.0, 0.0) if action is None else _step(Action(action), gait)
     out = []
-    for lifted, frac_a, frac_b in (STAND if action is None else PHASES):
+    for lifted, frac_a, frac_b in (STAND if action is None else SWINGS[gait.swing]):
         pulses, clamped = {}, []
         for leg in cal.legs:
             tripod = TRIPOD[leg.name]

@@ -7,7 +7,7 @@ import yaml
 from hypothesis import given
 from hypothesis import strategies as st
 
-from cr6_driver.gait import PHASES, TRIPOD, body_motion, phases
+from cr6_driver.gait import PHASES, TRIPOD, GaitConfig, body_motion, feet, phases
 from cr6_driver.kinematics import (
     LEGS,
     fk,
@@ -107,3 +107,36 @@ def test_bad_calibration_is_refused(tmp_path, edit, message):
     path.write_text(yaml.safe_dump(doc))
     with pytest.raises(ValueError, match=message):
         load_calibration(path)
+
+
+def test_a_lift_first_swing_rises_in_place_then_crosses_at_its_full_lift():
+    gait = GaitConfig(lift_m=0.05, swing='lift')
+    cycle = [feet(CAL, p) for p, _ in phases(CAL, Action.FORWARD, gait)]
+    assert len(cycle) == 6
+    a = [k for k, leg in enumerate(CAL.legs) if TRIPOD[leg.name] == 'A']
+    ground = -CAL.stand_height_m
+    back, up, over, down = cycle[5][a], cycle[0][a], cycle[1][a], cycle[2][a]
+    assert np.allclose(up[:, :2], back[:, :2], atol=1e-6)  # straight up first
+    assert np.allclose(up[:, 2], ground + 0.05, atol=1e-6)
+    assert np.allclose(over[:, 2], ground + 0.05, atol=1e-6)  # across at its full lift
+    assert np.allclose(over[:, 0] - up[:, 0], 0.04, atol=1e-6)
+    assert np.allclose(down[:, :2], over[:, :2], atol=1e-6) and np.allclose(down[:, 2], ground)
+
+
+@pytest.mark.parametrize('action', list(Action))
+def test_a_lift_first_cycle_moves_the_body_as_the_arc_does(action):
+    arc, lift = (phases(CAL, action, GaitConfig(lift_m=0.05, swing=s)) for s in ('arc', 'lift'))
+    for cycle in (arc, lift):
+        assert all(clamped == [] for _, clamped in cycle)
+
+    def pushes(cycle):
+        moves = [body_motion(CAL, cycle[k - 1][0], cycle[k][0]) for k in range(len(cycle))]
+        return np.array([m for m in moves if abs(m[0]) + abs(m[1]) > 1e-9])
+
+    assert len(pushes(lift)) == 2
+    assert np.allclose(pushes(lift), pushes(arc), atol=1e-9)
+
+
+def test_an_unknown_swing_is_refused():
+    with pytest.raises(ValueError, match="swing must be arc or lift, got 'hop'"):
+        GaitConfig(swing='hop')

@@ -175,19 +175,22 @@ def test_the_sonars_hear_the_room_from_their_mounts_at_the_physics_pose(cal):
     assert left == pytest.approx(60.0 - 2.0, abs=1.0)  # the leg's near side
 
 
-@pytest.mark.parametrize('height, crossed', [(0.012, True), (0.04, False)])
-def test_the_gait_walks_over_a_cable_and_a_4_cm_threshold_stops_it(cal, height, crossed):
+@pytest.mark.parametrize('height, gait, crossed', [
+    (0.012, GAIT, True), (0.04, GAIT, False),
+    (0.04, dataclasses.replace(GAIT, lift_m=0.05, swing='lift'), True)])
+def test_the_gait_walks_over_a_cable_and_a_4_cm_threshold_stops_it_unless_it_lifts_first(
+        cal, height, gait, crossed):
     from fql_sim.scene import Scene
 
     room = shapes(polygons=[[(-1, -2), (4, -2), (4, 2), (-1, 2)]])
     across = np.array([(0.6, 0.0, height / 2, 0.5, 0.025, height / 2, math.pi / 2)])
     scene = Scene(room, np.zeros(0), np.zeros((0, 7)), across)
     robot = Cr6Physics(cal, load_physics(CAL_PATH), scene.xml())
-    cycle = [pulses for pulses, _ in phases(cal, Action.FORWARD, GAIT)]
+    cycle = [pulses for pulses, _ in phases(cal, Action.FORWARD, gait)]
     for _ in range(20):  # 1.6 m claimed: every foot over the strip
         for pulses in cycle:
-            robot.move(pulses, GAIT.phase_ms)
-            robot.run(GAIT.phase_ms / 1000.0)
+            robot.move(pulses, gait.phase_ms)
+            robot.run(gait.phase_ms / 1000.0)
     walked = robot.pose()[0]
     assert (walked > 0.7 * 1.6) == crossed, walked
     assert not robot.touching()  # a low obstacle trips; it is not a contact
