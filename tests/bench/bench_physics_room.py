@@ -7,7 +7,7 @@ table's run map says. One decision a gait cycle, each cycle the driver's pulses.
 
     source ros2_ws/env.sh && python tests/bench/bench_physics_room.py [--minutes 60]
         [--map-family pillars] [--low 6] [--soft-sofa] [--lift-m 0.03] [--swing arc]
-        [--seed 1]
+        [--edge-m 0.5] [--seed 1]
         [--table PATH]
 
 Prints, per --report-minutes of the robot's time: real contacts (the physics), contacts
@@ -33,6 +33,7 @@ from fql_policy.online import OnlineConfig, OnlineLearner
 from fql_policy.qtable import load_q_table
 from fql_policy.roam import LookConfig
 from fql_sim.config import make_world
+from fql_sim.echoes import EchoModel
 from fql_sim.physical_robot import PhysicalRobot
 from fql_sim.rooms import MAP_FAMILIES
 from fql_sim.shape_world import SHAPE_CELL_M, ShapeWorld, robot_as_built
@@ -57,6 +58,8 @@ def main():
     p.add_argument('--decide-ms', type=int, default=SCAN_MS, help='the learner decides at '
                    'most this often (a contact at once); default every scan, as the learner '
                    'node does')
+    p.add_argument('--edge-m', type=float, default=EchoModel.edge_m,
+                   help='convex edges heard out to this, m (fql_sim.echoes.SONAR_BOX: 0-1)')
     p.add_argument('--lift-m', type=float, default=GaitConfig.lift_m)
     p.add_argument('--swing', choices=('arc', 'lift'), default=GaitConfig.swing,
                    help='the gait\'s swing (cr6_driver.gait.SWINGS)')
@@ -73,14 +76,16 @@ def run(args):
     how = meta.get('run', {})
     config = make_world('hc_sr04', 'continuous', map_family=args.map_family, cell_m=SHAPE_CELL_M,
                         soft_sofa=args.soft_sofa)
-    world = ShapeWorld(config, robot_as_built(args.calibration), seed=args.seed)
+    world = ShapeWorld(config, robot_as_built(args.calibration), seed=args.seed,
+                       echo_model=EchoModel(edge_m=args.edge_m))
     clock = [0.0]
     body = PhysicalRobot(cal, args.calibration, world, clock=lambda: clock[0], low=args.low,
                          seed=args.seed, log=lambda line: None)  # counted, not told
     scene = body.scene
     print(f'{args.table.name} on the physics: {args.map_family} seed {args.seed}, '
           f'{len(scene.boxes)} tops and seats, {len(scene.low)} low obstacles, lift '
-          f'{args.lift_m * 100:.1f} cm, swing {args.swing}; run {how}', flush=True)
+          f'{args.lift_m * 100:.1f} cm, swing {args.swing}, edges heard to {args.edge_m} m; '
+          f'run {how}', flush=True)
     gait = GaitConfig(lift_m=args.lift_m, swing=args.swing)
     cycles = {a: [pulses for pulses, _ in phases(cal, a, gait)] for a in (0, 1, 2, None)}
     learner = OnlineLearner(OnlineConfig(
