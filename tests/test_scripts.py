@@ -40,6 +40,14 @@ def test_a_number_that_is_not_one_is_refused_before_anything_starts(name, option
     assert 'stopping after' not in out.stdout and 'training' not in out.stdout
 
 
+def test_a_room_given_twice_is_refused_before_anything_starts(tmp_path):
+    out = script('run_emulated_robot.sh', '--map', tmp_path / 'room.yaml', '--map-family',
+                 'rooms')
+    assert out.returncode == 2, out.stdout + out.stderr
+    assert out.stderr.startswith('run_emulated_robot.sh: give --map or --map-family, not both')
+    assert 'stopping after' not in out.stdout
+
+
 def test_run_robot_exits_non_zero_naming_the_child_that_failed(tmp_path):
     bad = tmp_path / 'q.yaml'
     bad.write_text('learner:\n  ros__parameters:\n    q_table: [1, 2]\n')

@@ -218,6 +218,8 @@ def test_a_pulse_turns_its_joint_the_way_and_as_far_as_the_calibration_says(cal)
      '--map room.yaml is the room: give it or --map-family rooms, not both'),
     (['--low', '3'], '--low lies on the physics\' floor: it needs --physics mujoco'),
     (['--physics', 'mujoco', '--low', '-1'], '--low must be 0 or more, got -1'),
+    (['--physics', 'mujoco', '--map', 'nowhere.yaml'], 'cannot read map nowhere.yaml'),
+    (['--soft-sofa'], "--soft-sofa is the shape world's: give --world shapes or --physics"),
 ])
 def test_the_emulator_refuses_a_room_given_twice_or_a_floor_it_has_not(flags, message):
     from fql_sim import emulator
