@@ -59,9 +59,9 @@ class EchoModel:
                              f'{self.plane_max_deg}, below where it starts ({self.plane_deg})')
 
     def plane_limit_deg(self, r):
-        """The plane limit at range r m."""
-        rise = self.plane_slope_deg_per_m * max(r - self.plane_near_m, 0.0)
-        return min(self.plane_deg + rise, self.plane_max_deg)
+        """The plane limit at range r m (a number or an array of them)."""
+        rise = self.plane_slope_deg_per_m * np.maximum(r - self.plane_near_m, 0.0)
+        return np.minimum(self.plane_deg + rise, self.plane_max_deg)
 
 
 # (EchoModel field, type, lowest, highest, what it is): the tools' --echo options.
@@ -130,9 +130,10 @@ def echo(scene, model, x, y, heading):
     return math.inf, NONE
 
 
-def _within(axis, v, limit_deg):
-    """Whether each direction v (N, 2) lies within limit_deg (N,) of the axis."""
-    norm = np.hypot(v[:, 0], v[:, 1])
+def within(axis, v, limit_deg):
+    """Whether each direction v (N, 2) or (N, 3) lies within limit_deg (a number, or (N,))
+    of the axis, a unit vector of the same dimension."""
+    norm = np.linalg.norm(v, axis=1)
     cos = np.clip((v @ axis) / np.where(norm > 0, norm, 1.0), -1.0, 1.0)
     return np.degrees(np.arccos(cos)) <= limit_deg
 
@@ -152,11 +153,10 @@ def _planes(scene, model, p, axis):
     s = np.einsum('ij,ij->i', p - a, e) / np.einsum('ij,ij->i', e, e)
     foot = a + s[:, None] * e
     r = np.hypot(*(foot - p).T)
-    limit = np.minimum(model.plane_deg + model.plane_slope_deg_per_m *
-                       np.maximum(r - model.plane_near_m, 0.0), model.plane_max_deg)
+    limit = model.plane_limit_deg(r)
     # The normal path must meet the wall: otherwise only its ends may echo.
     keep = (s >= 0) & (s <= 1) & (r > 0) & (r <= model.max_range_m) & \
-        ~scene.soft_segments & _within(axis, foot - p, limit)
+        ~scene.soft_segments & within(axis, foot - p, limit)
     return _candidates(r, PLANE, foot, keep)
 
 
@@ -164,7 +164,7 @@ def _vertices(scene, model, p, axis):
     points, ways = scene.vertices
     r = np.hypot(*(points - p).T)
     seen = (r > 0) & (r <= model.max_range_m) & ~scene.soft_vertices & \
-        _within(axis, points - p, np.full(len(r), model.beam_deg))
+        within(axis, points - p, np.full(len(r), model.beam_deg))
     concave = np.zeros(len(r), dtype=bool)
     for k in np.nonzero(seen)[0]:  # only those in the beam are asked which they are
         concave[k] = is_concave(ways[k], (p - points[k]) / r[k])
@@ -179,7 +179,7 @@ def _cylinders(scene, model, p, axis):
     r = centre - scene.circles[:, 2]
     near = p + to * (r / np.where(centre > 0, centre, 1.0))[:, None]
     keep = (r > 0) & (r <= min(model.cylinder_m, model.max_range_m)) & \
-        ~scene.soft_circles & _within(axis, to, np.full(len(r), model.beam_deg))
+        ~scene.soft_circles & within(axis, to, np.full(len(r), model.beam_deg))
     return _candidates(r, CYLINDER, near, keep)
 
 

@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fql_sim.body import point_distances
+
 WALL_HEIGHT_M = 1.0
 WALL_THICKNESS_M = 0.004  # the 2-D walls are lines: a thin box, 2 mm either side
 SLAB_M = 0.03  # a top's or a seat's thickness
@@ -130,14 +132,10 @@ def clearance(shapes, points):
     """Each point's (N, 2) distance to the nearest segment or circle of the plan."""
     points = np.asarray(points, dtype=float).reshape(-1, 2)
     best = np.full(len(points), np.inf)
-    seg = shapes.segments
-    if len(seg):
-        a, e = seg[None, :, :2], seg[None, :, 2:] - seg[None, :, :2]
-        s = np.clip(((points[:, None] - a) * e).sum(-1) / (e * e).sum(-1), 0.0, 1.0)
-        best = np.minimum(best, np.hypot(*np.moveaxis(points[:, None] - a - s[..., None] * e,
-                                                      -1, 0)).min(axis=1))
+    if len(shapes.segments):
+        best = point_distances(points, shapes.segments).min(axis=1)
     c = shapes.circles
     if len(c):
-        best = np.minimum(best, (np.hypot(*np.moveaxis(points[:, None] - c[None, :, :2], -1, 0))
+        best = np.minimum(best, (np.linalg.norm(points[:, None] - c[None, :, :2], axis=-1)
                                  - c[None, :, 2]).min(axis=1))
     return best

@@ -23,7 +23,7 @@ import math
 import mujoco
 import numpy as np
 
-from fql_sim.echoes import CORNER, CYLINDER, EDGE, NONE, PLANE, is_concave
+from fql_sim.echoes import CORNER, CYLINDER, EDGE, NONE, PLANE, is_concave, within
 from fql_sim.scene import LOW_GROUP, SCENE_GROUP, WALL_HEIGHT_M, WALL_THICKNESS_M
 
 SIGHT_M = WALL_THICKNESS_M + 0.001  # a ray stopping this short of a target still sees it:
@@ -78,9 +78,8 @@ class Sonar3d:
         on = (np.abs((off * u).sum(1)) <= half[:, 0]) & (np.abs((off * v).sum(1)) <= half[:, 1])
         r = np.abs(d)
         m = self.echo_model
-        limit = np.minimum(m.plane_deg + m.plane_slope_deg_per_m *
-                           np.maximum(r - m.plane_near_m, 0.0), m.plane_max_deg)
-        keep = on & (r > 0) & (r <= m.max_range_m) & _within(axis, foot - p, limit)
+        keep = on & (r > 0) & (r <= m.max_range_m) & within(axis, foot - p,
+                                                           m.plane_limit_deg(r))
         return r[keep], np.full(int(keep.sum()), PLANE), foot[keep]
 
     def _vertical_edges(self, p, axis):
@@ -89,7 +88,7 @@ class Sonar3d:
         points = np.column_stack([self.vertices, np.full(len(self.vertices),
                                                          min(max(p[2], 0.0), WALL_HEIGHT_M))])
         r = np.linalg.norm(points - p, axis=1)
-        seen = (r > 0) & (r <= m.max_range_m) & _within(axis, points - p, m.beam_deg)
+        seen = (r > 0) & (r <= m.max_range_m) & within(axis, points - p, m.beam_deg)
         kind = np.full(len(r), EDGE)
         for k in np.nonzero(seen)[0]:
             flat = p[:2] - points[k, :2]
@@ -106,7 +105,7 @@ class Sonar3d:
         near = a + s[:, None] * e
         r = np.linalg.norm(near - p, axis=1)
         m = self.echo_model
-        keep = (r > 0) & (r <= m.edge_m) & _within(axis, near - p, m.beam_deg)
+        keep = (r > 0) & (r <= m.edge_m) & within(axis, near - p, m.beam_deg)
         return r[keep], np.full(int(keep.sum()), EDGE), near[keep]
 
     def _cylinders(self, p, axis):
@@ -119,14 +118,8 @@ class Sonar3d:
         r = np.linalg.norm(near - p, axis=1)
         m = self.echo_model
         keep = (centre > radius) & (r <= min(m.cylinder_m, m.max_range_m)) & \
-            _within(axis, near - p, m.beam_deg)
+            within(axis, near - p, m.beam_deg)
         return r[keep], np.full(int(keep.sum()), CYLINDER), near[keep]
-
-
-def _within(axis, v, limit_deg):
-    norm = np.linalg.norm(v, axis=1)
-    cos = np.clip((v @ axis) / np.where(norm > 0, norm, 1.0), -1.0, 1.0)
-    return np.degrees(np.arccos(cos)) <= limit_deg
 
 
 def _walls(shapes):
