@@ -214,7 +214,7 @@ def make_map(config, rng):
         grid = generate_map(rng, c.size, c.clusters, c.cluster_radius, c.density)
     else:
         grid, soft = indoor_room(c.map_family, rng, c.size)
-        return WorldMap(grid, config, soft & (grid == 1) if c.soft_sofa else None)
+        return WorldMap(grid, config, soft if c.soft_sofa else None)
     return WorldMap(grid, config)
 
 

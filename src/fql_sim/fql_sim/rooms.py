@@ -112,8 +112,8 @@ def legs(grid, rng, rows, cols):
 
 def furniture(rng, size):
     """Cabinets, beds and shelves against the walls, and one or two blocks in the middle
-    of the room: the first a sofa, of fabric (soft: no echo), the second a desk. Returns
-    (grid, soft cells)."""
+    of the room: the first a sofa, which WorldConfig.soft_sofa makes fabric (no echo), the
+    second a desk. Returns (grid, the sofa's cells)."""
     grid = np.zeros((size, size), dtype=np.uint8)
     for _ in range(int(rng.integers(3, 7))):
         depth, length = int(rng.integers(3, 7)), int(rng.integers(5, 16))
@@ -128,11 +128,11 @@ def furniture(rng, size):
         else:
             grid[at:at + length, size - 1 - depth:size - 1] = 1
     soft = np.zeros((size, size), dtype=bool)
-    for k in range(int(rng.integers(1, 3))):
+    for block in range(int(rng.integers(1, 3))):
         h, w = int(rng.integers(3, 7)), int(rng.integers(4, 10))
         i, j = (int(rng.integers(size // 4, size - size // 4 - k)) for k in (h, w))
         grid[i:i + h, j:j + w] = 1
-        soft[i:i + h, j:j + w] = k == 0
+        soft[i:i + h, j:j + w] = block == 0
     return grid, soft
 
 
@@ -189,7 +189,6 @@ def indoor_room(family, rng, size=40):
     drawn = draw(rng, size)
     grid, soft = drawn if isinstance(drawn, tuple) else (drawn, np.zeros(drawn.shape, bool))
     grid[0, :] = grid[-1, :] = grid[:, 0] = grid[:, -1] = 1
-    soft[0, :] = soft[-1, :] = soft[:, 0] = soft[:, -1] = False
     return connected(grid), soft
 
 
