@@ -229,6 +229,16 @@ def test_a_burst_of_save_calls_is_answered_every_one(launch, probe, tmp_path):
     launch('fql_policy', 'learner', *ROBOT, '-p', f'save_path:={tmp_path}/q.yaml')
     client = probe.node.create_client(Trigger, '/learner/save')
     assert client.wait_for_service(20)
+    # wait_for_service can return before the reply's reader is matched (rmw), and a
+    # reply sent then is lost: calls until one is answered, then the burst.
+    def answered():
+        call = client.call_async(Trigger.Request())
+        end = time.monotonic() + 1.0
+        while not call.done() and time.monotonic() < end:
+            time.sleep(0.02)
+        return call.done()
+
+    wait_for(answered, what='a first answer')
     futures = [client.call_async(Trigger.Request()) for _ in range(50)]
     wait_for(lambda: all(f.done() for f in futures), what='50 answers')
     assert all(f.result().success for f in futures)
