@@ -182,6 +182,18 @@ def _point_segment(px, py, x0, y0, x1, y1):
 
 
 @numba.njit(cache=True, nogil=True)
+def room(pk, m, x, y):
+    """The distance from (x, y) to the nearest shape of map m (inf if none)."""
+    best = math.inf
+    for k in range(pk.seg_first[m], pk.seg_first[m] + pk.seg_count[m]):
+        w = pk.seg[k]
+        best = min(best, _point_segment(x, y, w[0], w[1], w[2], w[3]))
+    for k in range(pk.circ_first[m], pk.circ_first[m] + pk.circ_count[m]):
+        best = min(best, math.hypot(pk.circ[k, 0] - x, pk.circ[k, 1] - y) - pk.circ[k, 2])
+    return best
+
+
+@numba.njit(cache=True, nogil=True)
 def _segments_apart(u, v):
     """fql_sim.body.segment_distances for one pair: 0 where they cross."""
     rx, ry = u[2] - u[0], u[3] - u[1]

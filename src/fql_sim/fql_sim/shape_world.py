@@ -23,7 +23,7 @@ from fql_sim.echoes import EchoModel, shifted
 from fql_sim.maps import make_map
 from fql_sim.motion import action_motion, cell_of, heading_index
 from fql_sim.rooms import regions
-from fql_sim.shape_kernels import echo, echo_row, pack, scratch_for, touches
+from fql_sim.shape_kernels import echo, echo_row, pack, room, scratch_for, touches
 from fql_sim.shapes import shapes
 from fql_sim.sonar import FaultDraws, add_faults
 from fql_sim.trace import wall_segments
@@ -61,7 +61,8 @@ class BatchedShapeWorld:
         """config: a WorldConfig in continuous motion (stride, turn, noise, loss, range
         limits, odometry; cell_m, the size of the cells counted as visited); scenes: a
         list of fql_sim.shapes.Shapes, starts: for each, the (K, 2) points an episode may
-        start from (a start whose footprint touches is drawn again); scene_index: each
+        start from (one without room to turn round and take a stride is drawn again,
+        `start_room_m`); scene_index: each
         world's scene (default: world n, scene n); echo_model: the nominal EchoModel; box:
         a sonar box ({name: (low, nominal, high, why)}, fql_sim.echoes.SONAR_BOX) to draw
         from each episode, or None for the nominal model throughout."""
@@ -90,6 +91,11 @@ class BatchedShapeWorld:
         self.w, self.h = (np.floor(top / config.cell_m).astype(int) + 1).tolist()
         fp = robot.footprint
         self._body = (fp.body, fp.legs, fp.leg_radius, fp.reach_m, scratch_for(fp))
+        # Set down where it can turn round in place and then take a stride any way, as a
+        # user puts a robot on the floor: a start nearer a wall than that (its feet a
+        # millimetre off it) dies at its first move whatever the table does, and such
+        # starts were most of the shape world's deaths.
+        self.start_room_m = fp.reach_m + config.stride_m
         self.mounts = np.ascontiguousarray(robot.mounts, dtype=float)
         self.params = np.tile(echo_row(self.echo_model), (self.n, 1))
         self.dropout = np.full(self.n, config.dropout)
@@ -159,20 +165,21 @@ class BatchedShapeWorld:
             self.contact_loss[n] = value.get('contact_loss', self.config.contact_loss)
 
     def _place(self, worlds):
-        """Each world at a random start (uniform over its scene's, heading uniform) that
-        leaves the footprint clear, TRIES_AT_ONCE draws from its generator at a time."""
+        """Each world at a random start (uniform over its scene's, heading uniform) with
+        start_room_m to every shape, TRIES_AT_ONCE draws from its generator at a time."""
         left = np.asarray(worlds, dtype=np.intp)
         for _ in range(0, START_TRIES, TRIES_AT_ONCE):
             if not len(left):
                 return
             draws = np.stack([self.rngs[n].random((TRIES_AT_ONCE, 2)) for n in left])
             placed = np.zeros(len(left), dtype=bool)
-            place(self.packed, self.map_index, left, self._starts, draws, self._body,
+            place(self.packed, self.map_index, left, self._starts, draws, self.start_room_m,
                   self.xy, self.theta, placed)
             left = left[~placed]
         m = self.map_index[left[0]]
-        raise ValueError(f'map {m}: no start of {START_TRIES} tried leaves the CR-6 clear '
-                         'of every shape (is the map drawn for its 44 cm?)')
+        raise ValueError(f'map {m}: no start of {START_TRIES} tried leaves the CR-6 '
+                         f'{self.start_room_m:.2f} m to every shape, to turn round in place '
+                         '(is the map drawn for its 44 cm?)')
 
     def observe(self, worlds):
         """What the sonars of these worlds (indices) hear now, faults and all."""
@@ -315,18 +322,17 @@ def _sense(pk, map_index, xy, theta, mounts, params, worlds, out):
 
 
 @numba.njit(cache=True, nogil=True)
-def place(pk, map_index, worlds, starts, draws, body, xy, theta, placed):
+def place(pk, map_index, worlds, starts, draws, clear_m, xy, theta, placed):
     """Each world of worlds at the first of its draws (tries, 2: the start, the heading,
-    uniform in [0, 1)) whose pose leaves the footprint clear; placed says which were."""
+    uniform in [0, 1)) whose start is clear_m from every shape; placed says which were."""
     points, first, count = starts
-    shape, legs, leg_radius, reach, scratch = body
     for row in range(worlds.shape[0]):
         n = worlds[row]
         m = map_index[n]
         for t in range(draws.shape[1]):
             k = first[m] + min(int(draws[row, t, 0] * count[m]), count[m] - 1)
             x, y, h = points[k, 0], points[k, 1], draws[row, t, 1] * 2 * math.pi
-            if not touches(pk, m, x, y, h, shape, legs, leg_radius, reach, scratch):
+            if room(pk, m, x, y) >= clear_m:
                 xy[n, 0], xy[n, 1], theta[n], placed[row] = x, y, h, True
                 break
 

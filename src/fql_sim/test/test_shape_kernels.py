@@ -10,7 +10,7 @@ from fql_sim import body, echoes
 from fql_sim.config import make_world
 from fql_sim.echoes import SONAR_BOX, EchoModel, shifted
 from fql_sim.maps import make_map
-from fql_sim.shape_kernels import echo, echo_row, nearest, pack, scratch_for, touches
+from fql_sim.shape_kernels import echo, echo_row, nearest, pack, room, scratch_for, touches
 from fql_sim.shape_world import robot_as_built, scene_from_grid, shape_worlds
 from fql_sim.shapes import cast, shapes
 
@@ -44,6 +44,15 @@ def test_kernels_agree_with_the_numpy_model_on_a_family_map(family, robot):
         heard += math.isfinite(echoes.echo(scene, model, x, y, h)[0])
         contacts += touching
     assert 0 < heard < 400 and 0 < contacts < 400  # both answers were asked of each
+
+
+def test_room_is_the_distance_to_the_nearest_wall_or_leg():
+    scene = shapes(segments=[(0.0, 0.0, 2.0, 0.0)], circles=[(1.0, 1.0, 0.1)])
+    packed = pack([shapes(circles=[(5.0, 5.0, 1.0)]), scene])
+    assert room(packed, 1, 1.0, 0.3) == pytest.approx(0.3, abs=1e-12)  # the wall's middle
+    assert room(packed, 1, 1.0, 0.7) == pytest.approx(0.2, abs=1e-12)  # the leg's side
+    assert room(packed, 1, 3.0, -1.0) == pytest.approx(math.sqrt(2.0), abs=1e-12)  # its end
+    assert room(pack([shapes()]), 0, 0.0, 0.0) == math.inf
 
 
 def test_a_ray_along_a_wall_and_through_a_vertex_stop_where_numpy_says():

@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 
 from cr6_driver.kinematics import default_calibration, load_calibration
+from fql_sim.body import point_distances
 from fql_sim.config import make_world
-from fql_sim.shape_world import ShapeWorld, robot_as_built, scene_from_grid
+from fql_sim.shape_world import ShapeWorld, robot_as_built, scene_from_grid, shape_worlds
 from fql_sim.shapes import CIRCLE, cast, shapes
 from fql_sonar.actions import FORWARD, TURN_LEFT
 
@@ -55,11 +56,36 @@ def test_a_turn_that_swings_a_leg_into_a_pillar_collides(robot):
         math.radians(45))])
     at = np.array([[math.cos(0.35), -math.sin(0.35)], [math.sin(0.35), math.cos(0.35)]]) @ foot
     pillar = shapes(circles=[(*at, 0.015)], segments=[(5.0, -1.0, 5.0, 1.0)])
-    world = ShapeWorld(EXACT, robot, pillar, [(0.0, 0.0)], seed=2)
+    world = ShapeWorld(EXACT, robot, pillar, [(2.0, 0.0)], seed=2)
     world.reset()
-    world.place([0.0, 0.0, 0.0])
+    world.place([0.0, 0.0, 0.0])  # nearer than a start may be
     hit = [world.step(TURN_LEFT)[2] for _ in range(2)]
     assert hit == [False, True] or hit == [True, True]
+
+
+def test_every_start_leaves_room_to_turn_round_and_take_a_stride(robot):
+    # Starts are drawn from cell centres: some of a corridor's lie a few cm off a wall.
+    config = make_world('hc_sr04', 'continuous', map_family='corridors', cell_m=0.15)
+    world = shape_worlds(config, list(range(40)), robot)
+    room = robot.footprint.reach_m + config.stride_m
+    for _ in range(5):
+        world.reset()
+        for n in range(world.n):
+            scene = world.scenes[world.map_index[n]]
+            walls = point_distances(world.xy[n:n + 1], scene.segments).min()
+            legs = (np.hypot(*(scene.circles[:, :2] - world.xy[n]).T) - scene.circles[:, 2]
+                    ).min(initial=np.inf)
+            assert min(walls, legs) >= room
+    near = [p for s in range(world.n) for p in world.starts_of(world.map_index[s])
+            if point_distances(np.array([p]), world.scenes[world.map_index[s]].segments
+                               ).min() < room]
+    assert near  # what the rule turns away
+
+
+def test_a_map_without_room_to_turn_round_is_refused_by_the_room_it_needs(robot):
+    narrow = shapes(segments=[(0.0, -0.2, 3.0, -0.2), (0.0, 0.2, 3.0, 0.2)])
+    with pytest.raises(ValueError, match=r'0\.27 m to every shape, to turn round'):
+        ShapeWorld(EXACT, robot, narrow, [(1.5, 0.0)], seed=1).reset()
 
 
 def test_an_episode_is_seeded_and_ends_at_its_step_limit(robot):
