@@ -191,6 +191,7 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memor
     curve, t = [], 0
     by_pose = PosePhi(world) if plain and compiled_grid(config) else None
     everyone = slice(None)
+    retire = getattr(world, 'retire', None)  # the shape world's: ended worlds step no more
     if by_pose and isinstance(policy, Greedy):
         tracks = Tracks(alive, steps, forward, collided, visited)
         _greedy_compiled(world, policy, by_pose, tracks, path)
@@ -217,6 +218,8 @@ def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memor
         if alive[0]:
             path.append((tuple(info['cells'][0]), int(info['headings'][0])))
         alive &= ~(terminated | truncated)
+        if retire:
+            retire(rows[~alive])
         t += 1
         if t in checkpoints:
             curve.append(coverage(visited, reach))

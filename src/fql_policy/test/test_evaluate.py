@@ -233,3 +233,28 @@ def test_a_table_runs_as_its_run_map_says_and_turning_a_part_off_is_reported(tmp
     bare, said = figures('--no-memory')
     assert (bare['memory'], bare['commit_turns']) == (False, True)
     assert '--no-memory as given: the table runs with sonar_memory (its run map)' in said
+
+
+def test_shape_world_episodes_end_as_they_would_with_ended_worlds_stepping_on():
+    from fql_policy.policies import committed
+    from fql_sim.config import make_world
+    from fql_sim.shape_world import robot_as_built, shape_worlds
+    from fql_sonar.sonar_memory import MemoryConfig
+    config = make_world('hc_sr04', 'continuous', map_family='pillars', cell_m=0.15,
+                        steps_per_episode=300)
+    q = np.random.default_rng(2).normal(size=(27, 3))
+    robot = robot_as_built()
+
+    def run(retiring):
+        def make(config, seeds, maps=None):
+            world = shape_worlds(config, seeds, robot, maps)
+            if not retiring:
+                world.retire = None  # the loop then steps and restarts ended worlds
+            return world
+        return run_episodes(committed(Greedy(q, 'fql')), config,
+                            [EVAL_SEED + k for k in range(24)], np.random.default_rng(0),
+                            memory=MemoryConfig(), make=make)[0]
+    retired, stepped = run(True), run(False)
+    assert retired['collided'].any() and not retired['collided'].all()
+    for key in ('steps', 'collided', 'forward', 'cells'):
+        assert np.array_equal(retired[key], stepped[key]), key

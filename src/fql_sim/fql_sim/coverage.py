@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 
+from fql_sim.rooms import regions
+
 
 def standing(grids, cell_m, radius_m):
     """(N, H, W) bool: the free cells whose centre is at least radius_m from every
@@ -40,19 +42,13 @@ def reachable(grids, starts, cell_m, radius_m):
     """(N, H, W) bool: the standing cells 4-connected to each start (N, 2) row, col; the
     start counts though the disc may not fit there (a footprint at its heading did)."""
     ok = standing(grids, cell_m, radius_m)
-    rows = np.arange(len(ok))
     starts = np.asarray(starts, dtype=int)
-    ok[rows, starts[:, 0], starts[:, 1]] = True
     seen = np.zeros_like(ok)
-    seen[rows, starts[:, 0], starts[:, 1]] = True
-    while True:
-        grown = seen.copy()
-        for di, dj in ((1, 0), (-1, 0), (0, 1), (0, -1)):
-            grown |= ~_shifted(~seen, di, dj)
-        grown &= ok
-        if (grown == seen).all():
-            return seen
-        seen = grown
+    for n, (i, j) in enumerate(starts):
+        ok[n, i, j] = True
+        labels = regions(~ok[n])
+        seen[n] = labels == labels[i, j]
+    return seen
 
 
 def coverage(visited, reach):

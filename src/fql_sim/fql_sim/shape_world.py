@@ -105,6 +105,14 @@ class BatchedShapeWorld:
         self._forward, self._turn = action_motion(config, [FORWARD_ID, LEFT_ID, RIGHT_ID])
         self.xy, self.theta = np.zeros((self.n, 2)), np.zeros(self.n)
         self.steps = np.zeros(self.n, dtype=int)
+        self.retired = np.zeros(self.n, dtype=bool)
+
+    def retire(self, worlds):
+        """These worlds (indices) step no more: their episodes are over for good (evaluate's
+        one episode a seed), and stepping them was most of an evaluation's work. A retired
+        world stands still, reads no echo (+inf) and neither ends nor restarts, until
+        reset or restarted."""
+        self.retired[worlds] = True
 
     def reseed(self, n, seed):
         """World n's generators anew from seed: its starts, its pings, its box draws."""
@@ -152,6 +160,7 @@ class BatchedShapeWorld:
             self._set_sonar(worlds, [self.draw(self.box_rngs[n]) for n in worlds])
         self._place(worlds)
         self.steps[worlds] = 0
+        self.retired[worlds] = False
 
     def draw(self, rng):
         """One episode's sonar numbers, each uniform between the box's low and high."""
@@ -205,19 +214,20 @@ class BatchedShapeWorld:
         if actions.min() < 0 or actions.max() > 2:
             raise ValueError(f'actions must be 0, 1 or 2 (forward, left, right): {actions}')
         forward, turn = self._forward[actions], self._turn[actions]
+        live = (~self.retired).nonzero()[0]
         collided = np.zeros(self.n, dtype=bool)
         move(self.packed, self.map_index, self.xy, self.theta, forward, turn, self._body,
-             collided)
-        self.steps += 1
-        everyone = np.arange(self.n)
-        final_obs = self.observe(everyone)
+             live, collided)
+        self.steps[live] += 1
+        final_obs = np.full((self.n, 3), np.inf)
+        final_obs[live] = self.observe(live)
         hit = collided.nonzero()[0]
         lost = np.array([self.rngs[n].random() < self.contact_loss[n] for n in hit], bool)
         final_obs[hit, 1] = np.where(lost, np.inf, 0.0)  # the front sonar at contact
         cfg = self.config
         sonar = sonar_reward(final_obs, cfg.min_range_m, cfg.max_range_m)
         reward = step_reward(sonar, collided, forward == 0, cfg.reward)
-        truncated = ~collided & (self.steps >= cfg.steps_per_episode)
+        truncated = ~collided & ~self.retired & (self.steps >= cfg.steps_per_episode)
         info = {'final_obs': final_obs, 'collision': collided, 'cells': self.cells,
                 'headings': self.headings, 'xy': self.xy.copy(), 'theta': self.theta.copy()}
         done = (collided | truncated).nonzero()[0] if restart else np.zeros(0, dtype=np.intp)
@@ -337,10 +347,12 @@ def place(pk, map_index, worlds, starts, draws, clear_m, xy, theta, placed):
                 break
 
 
-def _move(pk, map_index, xy, theta, forward, turn, body, collided):
-    """Turn, then stride, each world in place; a pose that would touch is not taken."""
+def _move(pk, map_index, xy, theta, forward, turn, body, worlds, collided):
+    """Turn, then stride, each of these worlds in place; a pose that would touch is not
+    taken."""
     shape, legs, leg_radius, reach, _ = body
-    for n in numba.prange(xy.shape[0]):
+    for row in numba.prange(worlds.shape[0]):
+        n = worlds[row]
         h = (theta[n] + turn[n]) % (2 * math.pi)
         x, y = xy[n, 0] + forward[n] * math.cos(h), xy[n, 1] + forward[n] * math.sin(h)
         scratch = (np.empty_like(shape), np.empty_like(legs), np.empty((shape.shape[0], 4)))
@@ -388,7 +400,7 @@ class ShapeWorld:
         b = self.batch
         collided = np.zeros(1, dtype=bool)
         move(b.packed, b.map_index, b.xy, b.theta, np.array([float(forward_m)]),
-             np.array([float(turn_rad)]), b._body, collided)
+             np.array([float(turn_rad)]), b._body, np.zeros(1, dtype=np.intp), collided)
         return self.observe(), bool(collided[0])
 
     @property
@@ -424,6 +436,6 @@ def sense(pk, map_index, xy, theta, mounts, params, worlds, out):
     kernels[_sense](pk, map_index, xy, theta, mounts, params, worlds, out)
 
 
-def move(pk, map_index, xy, theta, forward, turn, body, collided):
-    kernels = _PARALLEL if len(xy) >= PARALLEL_FROM else _SERIAL
-    kernels[_move](pk, map_index, xy, theta, forward, turn, body, collided)
+def move(pk, map_index, xy, theta, forward, turn, body, worlds, collided):
+    kernels = _PARALLEL if len(worlds) >= PARALLEL_FROM else _SERIAL
+    kernels[_move](pk, map_index, xy, theta, forward, turn, body, worlds, collided)

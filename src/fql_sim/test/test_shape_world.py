@@ -88,6 +88,24 @@ def test_a_map_without_room_to_turn_round_is_refused_by_the_room_it_needs(robot)
         ShapeWorld(EXACT, robot, narrow, [(1.5, 0.0)], seed=1).reset()
 
 
+def test_a_retired_world_stands_still_and_the_others_step_as_they_would(robot):
+    config = make_world('hc_sr04', 'continuous', map_family='rooms', cell_m=0.15)
+    twin, world = (shape_worlds(config, [3, 4], robot) for _ in range(2))
+    twin.reset(), world.reset()
+    world.retire([0])
+    pose = world.xy[0].copy(), world.theta[0]
+    for _ in range(30):
+        seen, *_ = twin.step([FORWARD, TURN_LEFT])
+        obs, _, ended, truncated, _ = world.step([FORWARD, TURN_LEFT])
+        assert np.array_equal(obs[1], seen[1]) and np.isinf(obs[0]).all()
+        assert not ended[0] and not truncated[0]
+    assert np.array_equal(world.xy[0], pose[0]) and world.theta[0] == pose[1]
+    assert world.steps[0] == 0 and world.steps[1] == 30
+    world.reset()
+    world.step([FORWARD, FORWARD])
+    assert world.steps[0] == 1  # a reset brings it back
+
+
 def test_an_episode_is_seeded_and_ends_at_its_step_limit(robot):
     grid = np.zeros((30, 30), dtype=np.uint8)
     grid[0, :] = grid[-1, :] = grid[:, 0] = grid[:, -1] = 1
