@@ -7,8 +7,9 @@
 #   shapes: the CR-6 as built across the sonar box, for params/q_table_shapes.yaml, with
 #   train_robot.yaml's learner settings, headless: eight agents at once in the batched
 #   world (train_batch), the best on 192 validation maps kept (on 64, the choice was
-#   within their noise and kept a table that survived 0.84 of rooms). One learner over ROS there
-#   learned a table that survived 0.60 by turning (docs/results.md, "The CR-6 as built").
+#   within their noise and kept a table that survived 0.84 of rooms). One learner over
+#   ROS there learned a table that survived 0.60 by turning (docs/results.md, "The CR-6
+#   as built").
 set -euo pipefail
 # shellcheck source=lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
