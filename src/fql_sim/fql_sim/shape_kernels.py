@@ -183,7 +183,8 @@ def _point_segment(px, py, x0, y0, x1, y1):
 
 @numba.njit(cache=True, nogil=True)
 def room(pk, m, x, y):
-    """The distance from (x, y) to the nearest shape of map m (inf if none)."""
+    """fql_sim.scene.clearance for one point: the distance from (x, y) to the nearest
+    shape of map m (inf if none)."""
     best = math.inf
     for k in range(pk.seg_first[m], pk.seg_first[m] + pk.seg_count[m]):
         w = pk.seg[k]

@@ -62,10 +62,10 @@ class BatchedShapeWorld:
         limits, odometry; cell_m, the size of the cells counted as visited); scenes: a
         list of fql_sim.shapes.Shapes, starts: for each, the (K, 2) points an episode may
         start from (one without room to turn round and take a stride is drawn again,
-        `start_room_m`); scene_index: each
-        world's scene (default: world n, scene n); echo_model: the nominal EchoModel; box:
-        a sonar box ({name: (low, nominal, high, why)}, fql_sim.echoes.SONAR_BOX) to draw
-        from each episode, or None for the nominal model throughout."""
+        `start_room_m`); scene_index: each world's scene (default: world n, scene n);
+        echo_model: the nominal EchoModel; box: a sonar box ({name: (low, nominal, high,
+        why)}, fql_sim.echoes.SONAR_BOX) to draw from each episode, or None for the
+        nominal model throughout."""
         if not config.continuous:
             raise ValueError('the shape world walks the gait (motion continuous)')
         self.config, self.robot, self.box = config, robot, box

@@ -10,6 +10,7 @@ from fql_sim import body, echoes
 from fql_sim.config import make_world
 from fql_sim.echoes import SONAR_BOX, EchoModel, shifted
 from fql_sim.maps import make_map
+from fql_sim.scene import clearance
 from fql_sim.shape_kernels import echo, echo_row, nearest, pack, room, scratch_for, touches
 from fql_sim.shape_world import robot_as_built, scene_from_grid, shape_worlds
 from fql_sim.shapes import cast, shapes
@@ -53,6 +54,9 @@ def test_room_is_the_distance_to_the_nearest_wall_or_leg():
     assert room(packed, 1, 1.0, 0.7) == pytest.approx(0.2, abs=1e-12)  # the leg's side
     assert room(packed, 1, 3.0, -1.0) == pytest.approx(math.sqrt(2.0), abs=1e-12)  # its end
     assert room(pack([shapes()]), 0, 0.0, 0.0) == math.inf
+    points = np.random.default_rng(3).uniform(-1.0, 3.0, (50, 2))
+    assert [room(packed, 1, x, y) for x, y in points] == pytest.approx(
+        clearance(scene, points).tolist(), abs=1e-12)  # its numpy twin
 
 
 def test_a_ray_along_a_wall_and_through_a_vertex_stop_where_numpy_says():

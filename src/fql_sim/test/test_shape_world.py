@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from cr6_driver.kinematics import default_calibration, load_calibration
-from fql_sim.body import point_distances
 from fql_sim.config import make_world
+from fql_sim.scene import clearance
 from fql_sim.shape_world import ShapeWorld, robot_as_built, scene_from_grid, shape_worlds
 from fql_sim.shapes import CIRCLE, cast, shapes
 from fql_sonar.actions import FORWARD, TURN_LEFT
@@ -71,14 +71,9 @@ def test_every_start_leaves_room_to_turn_round_and_take_a_stride(robot):
     for _ in range(5):
         world.reset()
         for n in range(world.n):
-            scene = world.scenes[world.map_index[n]]
-            walls = point_distances(world.xy[n:n + 1], scene.segments).min()
-            legs = (np.hypot(*(scene.circles[:, :2] - world.xy[n]).T) - scene.circles[:, 2]
-                    ).min(initial=np.inf)
-            assert min(walls, legs) >= room
-    near = [p for s in range(world.n) for p in world.starts_of(world.map_index[s])
-            if point_distances(np.array([p]), world.scenes[world.map_index[s]].segments
-                               ).min() < room]
+            assert clearance(world.scenes[world.map_index[n]], world.xy[n])[0] >= room
+    near = [n for n in range(world.n) if (clearance(
+        world.scenes[world.map_index[n]], world.starts_of(world.map_index[n])) < room).any()]
     assert near  # what the rule turns away
 
 
