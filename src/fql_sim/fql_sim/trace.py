@@ -5,6 +5,7 @@ becomes the one plane it is."""
 
 import math
 
+import numba
 import numpy as np
 
 # Turns tried at a corner where two boundaries touch (a saddle), left first: the loop
@@ -80,52 +81,103 @@ def _simplify(loop, tolerance):
     points = np.array(loop, dtype=float)
     if len(points) < 4:
         return points
+    return _corners(points, float(tolerance))
+
+
+@numba.njit(cache=True)
+def _corners(points, tolerance):
+    """_simplify's work, compiled: evaluation traces every new map, and in Python this
+    was half its time."""
+    n = len(points)
     # Anchored at two extreme points (kept whatever the tolerance), not at where the
     # walk began, which may lie in the middle of a wall.
-    a = int(np.argmax(np.hypot(*(points - points[0]).T)))
-    points = np.roll(points, -a, axis=0)
-    b = int(np.argmax(np.hypot(*(points - points[0]).T)))
-    closed = np.vstack([points, points[:1]])
-    kept = _rdp(closed, 0, b, tolerance)[:-1] + _rdp(closed, b, len(points), tolerance)[:-1]
-    if len(kept) < 3:
-        return points[kept]
-    lines = [_fit(closed[kept[k]:(kept[k + 1] if k + 1 < len(kept) else len(points)) + 1])
-             for k in range(len(kept))]
-    return np.array([_meet(lines[k - 1], lines[k], points[kept[k]], tolerance)
-                     for k in range(len(kept))])
+    a = _farthest(points, 0, n)
+    closed = np.empty((n + 1, 2))
+    closed[:n - a] = points[a:]
+    closed[n - a:n] = points[:a]
+    closed[n] = closed[0]
+    b = _farthest(closed, 0, n)
+    keep = np.zeros(n + 1, dtype=np.bool_)
+    _rdp(closed, 0, b, tolerance, keep)
+    _rdp(closed, b, n, tolerance, keep)
+    kept = np.flatnonzero(keep[:n])
+    m = len(kept)
+    if m < 3:
+        return closed[kept]
+    lines = np.empty((m, 4))  # centroid x, y and unit direction of each run's line
+    for k in range(m):
+        last = kept[k + 1] if k + 1 < m else n
+        lines[k] = _fit(closed[kept[k]:last + 1])
+    out = np.empty((m, 2))
+    for k in range(m):
+        out[k] = _meet(lines[k - 1], lines[k], closed[kept[k]], tolerance)
+    return out
 
 
-def _rdp(points, lo, hi, tolerance):
-    """Indices lo..hi of points that Ramer-Douglas-Peucker keeps."""
-    start, end = points[lo], points[hi]
-    chord = end - start
-    length = math.hypot(*chord)
-    rel = points[lo:hi + 1] - start
-    dist = (np.abs(chord[0] * rel[:, 1] - chord[1] * rel[:, 0]) / length if length
-            else np.hypot(rel[:, 0], rel[:, 1]))
-    k = lo + int(np.argmax(dist))
-    if hi - lo < 2 or dist[k - lo] <= tolerance:
-        return [lo, hi]
-    return _rdp(points, lo, k, tolerance)[:-1] + _rdp(points, k, hi, tolerance)
+@numba.njit(cache=True)
+def _farthest(points, lo, hi):
+    """The index in lo..hi-1 of the point farthest from points[lo] (the first of ties)."""
+    best, at = -1.0, lo
+    for k in range(lo, hi):
+        d = np.hypot(points[k, 0] - points[lo, 0], points[k, 1] - points[lo, 1])
+        if d > best:
+            best, at = d, k
+    return at
 
 
+@numba.njit(cache=True)
+def _rdp(points, lo, hi, tolerance, keep):
+    """Marks in keep the indices lo..hi of points that Ramer-Douglas-Peucker keeps."""
+    stack = [(lo, hi)]
+    while stack:
+        lo, hi = stack.pop()
+        cx, cy = points[hi, 0] - points[lo, 0], points[hi, 1] - points[lo, 1]
+        length = np.hypot(cx, cy)
+        best, k = -1.0, lo
+        for j in range(lo, hi + 1):
+            rx, ry = points[j, 0] - points[lo, 0], points[j, 1] - points[lo, 1]
+            d = abs(cx * ry - cy * rx) / length if length else np.hypot(rx, ry)
+            if d > best:
+                best, k = d, j
+        if hi - lo < 2 or best <= tolerance:
+            keep[lo] = keep[hi] = True
+        else:
+            stack.append((lo, k))
+            stack.append((k, hi))
+
+
+@numba.njit(cache=True)
 def _fit(run):
-    """(centroid, unit direction) of the least-squares line through a run's points."""
-    centre = run.mean(axis=0)
-    _, _, vt = np.linalg.svd(run - centre)
-    return centre, vt[0]
+    """(centroid x, y, unit direction x, y) of the least-squares line through a run's
+    points: the principal axis of their scatter. A run along a row or a column of the
+    grid, the most of them, gets its axis exactly."""
+    cx, cy = run[:, 0].sum() / len(run), run[:, 1].sum() / len(run)
+    sxx = syy = sxy = 0.0
+    for k in range(len(run)):
+        dx, dy = run[k, 0] - cx, run[k, 1] - cy
+        sxx += dx * dx
+        syy += dy * dy
+        sxy += dx * dy
+    if sxy == 0.0:
+        return np.array([cx, cy, 1.0, 0.0]) if sxx >= syy else np.array([cx, cy, 0.0, 1.0])
+    angle = 0.5 * math.atan2(2.0 * sxy, sxx - syy)
+    return np.array([cx, cy, math.cos(angle), math.sin(angle)])
 
 
+@numba.njit(cache=True)
 def _meet(first, second, fallback, tolerance):
     """Where two fitted lines cross, or fallback when they are near parallel or cross
     further from it than the tolerance allows."""
-    (p, u), (q, v) = first, second
-    denom = u[0] * v[1] - u[1] * v[0]
+    px, py, ux, uy = first
+    qx, qy, vx, vy = second
+    denom = ux * vy - uy * vx
     if abs(denom) < math.sin(math.radians(5.0)):
-        return fallback
-    t = ((q - p)[0] * v[1] - (q - p)[1] * v[0]) / denom
-    point = p + t * u
-    return point if math.hypot(*(point - fallback)) <= 2 * tolerance else fallback
+        return fallback.copy()
+    t = ((qx - px) * vy - (qy - py) * vx) / denom
+    x, y = px + t * ux, py + t * uy
+    if np.hypot(x - fallback[0], y - fallback[1]) <= 2 * tolerance:
+        return np.array([x, y])
+    return fallback.copy()
 
 
 def _pairs(corners):
