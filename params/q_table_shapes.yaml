@@ -57,6 +57,7 @@ learner:
       echo_edge_m: 0.5
       echo_cylinder_m: 2.3
       sonar_box: true
+      calibration_path: ''
       box_plane_deg: [18.0, 30.0]
       box_edge_m: [0.0, 1.0]
       box_cylinder_m: [1.6, 2.5]
@@ -89,4 +90,4 @@ learner:
       seed: 7
       version: 0.1.0
     run: {sonar_memory: true, commit_turns: true, look: true}
-    digest: 1cb56d68233f97c37aec896c6bc65dcdc4f89286dba571be055c69341b44d977
+    digest: 33086b229b4800386bd97575713ffd9437e0166da53076ddc6fce9340ee557cb

@@ -15,6 +15,9 @@
                               # cylinders, degrees
     echo_edge_m: 0.5          # shapes: convex edges heard out to this, m
     echo_cylinder_m: 2.3      # shapes: cylinders (legs) heard out to this, m
+    calibration_path: ''      # shapes: the robot's calibration (YAML; its legs give the
+                              # footprint, its sonar_mounts where the sonars sit); '': the
+                              # installed params/cr6_calibration.yaml, as the driver has it
     mode: lockstep            # lockstep (wait for each command) or realtime (step at
                               # rate_hz)
     rate_hz: 10.0             # realtime mode: steps per second

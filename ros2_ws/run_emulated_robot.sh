@@ -40,7 +40,9 @@ fi
 [[ -n ${opts[--record]} ]] && start_recorder "${opts[--record]}"
 
 link=$(mktemp -u /tmp/cr6-emulator.XXXXXX)
+# The calibration the driver and the memory read: the emulated CR-6 is built to it.
 start emulator "$(exe fql_sim emulator)" --link "$link" --true-pose \
+  --calibration "$root/params/cr6_calibration.yaml" \
   "${room[@]}" "${physics[@]}" "${extra[@]}"
 for _ in $(seq 50); do [[ -e $link ]] && break; sleep 0.1; done
 [[ -e $link ]] || { echo "$script: the emulator made no pty" >&2; exit 1; }

@@ -89,3 +89,11 @@ def test_the_shape_world_refuses_the_grid_motion_by_name(launch):
     sim = launch('fql_sim', 'sim', *SIM, '-p', 'world:=shapes')
     assert sim.wait(20) != 0
     assert "parameter motion must be continuous with world shapes" in sim.output()
+
+
+def test_the_shape_world_refuses_a_calibration_it_cannot_read_by_name(launch, tmp_path):
+    missing = tmp_path / 'mine.yaml'
+    sim = launch('fql_sim', 'sim', *SIM, '-p', 'world:=shapes', '-p', 'motion:=continuous',
+                 '-p', f'calibration_path:={missing}')
+    assert sim.wait(20) != 0
+    assert f'cannot read calibration {missing}' in sim.output()

@@ -1,6 +1,7 @@
 """Command-line options shared by `train` and `evaluate`."""
 
 import argparse
+import os
 
 from fql_policy.roam import LOOK_SETTINGS, ROAM_SETTINGS
 from fql_sim.config import PAPER_WORLD, ROBOT_WORLD, WorldConfig
@@ -42,6 +43,10 @@ def add_world_options(parser):
     for flag, field, kind, help_text in ECHO_OPTIONS:
         s.add_argument(flag, dest=field, type=kind, default=None,
                        help=f'shapes: {help_text} (default {getattr(EchoModel, field[5:])})')
+    s.add_argument('--calibration', dest='calibration_path', default='',
+                   help="shapes: the robot's calibration (cr6_driver's YAML: its legs give "
+                   'the footprint, its sonar_mounts where the sonars sit; default: the '
+                   'installed params/cr6_calibration.yaml)')
     g = parser.add_argument_group('map')
     g.add_argument('--map', dest='map_path', help='a fixed map: .npy, text of 0/1 rows, or '
                    'a ROS map (map_server YAML with its PGM or PNG)')
@@ -147,7 +152,9 @@ def shape_recipe(args, sonar_box=False):
         return {'world': args.world}
     model = echo_model(args)
     keys = {'world': 'shapes', **{f'echo_{f}': getattr(model, f) for f, *_ in ECHO_SETTINGS},
-            'sonar_box': sonar_box}
+            'sonar_box': sonar_box,  # the path from anywhere: evaluate runs from any folder
+            'calibration_path': os.path.abspath(args.calibration_path) if args.calibration_path
+            else ''}
     return {**keys, **box_recipe(keys)}
 
 
@@ -156,7 +163,7 @@ def batch_maker(args):
     if args.world == 'grid':
         from fql_sim.batched import BatchedGridWorld
         return lambda config, seeds, maps=None: BatchedGridWorld(config, seeds, maps=maps)
-    robot, model = robot_as_built(), echo_model(args)
+    robot, model = robot_as_built(args.calibration_path or None), echo_model(args)
     return lambda config, seeds, maps=None, **kw: shape_worlds(
         config, seeds, robot, maps, echo_model=model, **kw)
 
@@ -176,6 +183,7 @@ def positive_int(text):
 # these options' destinations.
 RECIPE_DESTS = {
     'world': 'world', **{field: field for _, field, _, _ in ECHO_OPTIONS},
+    'calibration_path': 'calibration_path',
     'sonar_preset': 'sonar_preset', 'motion': 'motion', 'map_family': 'map_family',
     'clusters': 'clusters', 'cluster_radius': 'cluster_radius', 'density': 'density',
     **{field: field for _, field, _, _ in SONAR_OPTIONS + MOTION_OPTIONS},
@@ -236,7 +244,8 @@ READERS = (
      lambda a: not a.map_path, _map),
     (tuple(f for _, f, _, _ in MEMORY_OPTIONS), '--memory', lambda a: a.memory,
      lambda a: 'no --memory'),
-    (tuple(f for _, f, _, _ in ECHO_OPTIONS) + ('sonar_box',), '--world shapes',
+    (tuple(f for _, f, _, _ in ECHO_OPTIONS) + ('sonar_box', 'calibration_path'),
+     '--world shapes',
      lambda a: a.world == 'shapes', lambda a: f'--world {a.world}'),
     (GRID_ONLY, '--world grid', lambda a: a.world == 'grid', lambda a: f'--world {a.world}'),
     (tuple(f'roam_{f}' for f, *_ in ROAM_SETTINGS), '--roam', lambda a: a.roam,

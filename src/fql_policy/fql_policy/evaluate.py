@@ -333,6 +333,7 @@ def main(argv=None):
         memory = memory_config(args)
         if memory and not config.continuous:
             raise ValueError('--memory needs --motion continuous')
+        make = batch_maker(args)  # reads the calibration
     except ValueError as err:  # QTableError is one
         print(f'evaluate: {err}', file=sys.stderr)
         sys.exit(2)
@@ -341,8 +342,6 @@ def main(argv=None):
     def run_policy():  # committed turns remember the last turn: a new one for each run
         policy = make_one()
         return committed(policy) if args.commit_turns else policy
-
-    make = batch_maker(args)
 
     def run(corners=None):  # every corner's episodes at once: one batch, the same starts
         runs, each = corner_runs(seeds, corners)

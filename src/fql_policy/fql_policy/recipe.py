@@ -23,7 +23,8 @@ from fql_sonar.sonar_memory import MEMORY_SETTINGS, MemoryConfig
 # table drew from, box_<number>: [low, high] (a ROS parameter file holds lists, not
 # mappings).
 ECHO_KEYS = tuple(f for f, *_ in ECHO_SETTINGS)
-SHAPE_KEYS = ('world', *(f'echo_{f}' for f in ECHO_KEYS), 'sonar_box')
+# calibration_path: the robot's (its footprint, its sonars' mounts); '': the installed one.
+SHAPE_KEYS = ('world', *(f'echo_{f}' for f in ECHO_KEYS), 'sonar_box', 'calibration_path')
 BOX_KEYS = tuple(f'box_{name}' for name in sorted(SONAR_BOX))
 # The sim's parameters that make the world a table learns in.
 WORLD_KEYS = (*SHAPE_KEYS, 'sonar_preset', *(f for f, *_ in SONAR_EFFECTS), 'motion',
@@ -61,6 +62,7 @@ def _kinds():
            'fuzzy_reward': bool, 'collision_distance': float, 'steps_per_episode': int,
            'seed': int}
     shapes = {'world': str, **{f'echo_{f}': float for f in ECHO_KEYS}, 'sonar_box': bool,
+              'calibration_path': str,
               **{k: list for k in BOX_KEYS}}
     return {**world, **shapes, **{k: own[k] for k in INPUT_KEYS + LEARNING_KEYS},
             'version': str}

@@ -93,10 +93,10 @@ def main(argv=None):
         sonar_filter, memory = filter_config(args), memory_config(args)
         if memory and not config.continuous:
             raise ValueError('--memory needs --motion continuous')
+        make = batch_maker(args)  # reads the calibration
     except ValueError as err:
         sys.exit(f'table_search: {err}')
     seeds = [SEARCH_SEED + k for k in range(args.episodes)]
-    make = batch_maker(args)
 
     def evaluate(rules):
         q = rule_table(rules)

@@ -96,9 +96,13 @@ def main(argv=None):
             raise ValueError('--fusion paper_probe probes a copy of the world, which pays no '
                              'new-ground reward and has no sonar filter: drop --new-cell-reward '
                              'and --hold-scans, or use another fusion')
+        world = ShapeWorld(world_cfg, robot_as_built(args.calibration_path or None),
+                           seed=args.seed, echo_model=echo_model(args),
+                           box=SONAR_BOX if args.sonar_box else None) \
+            if args.world == 'shapes' else GridWorld(world_cfg, seed=args.seed)
     except ValueError as err:
         sys.exit(f'train: {err}')
-    agent, rows = train(agent_cfg, world_cfg, args, sonar_filter)
+    agent, rows = train(agent_cfg, world_cfg, world, args, sonar_filter)
     print(f'train: wrote {args.out} after {len(rows)} episodes, {agent.steps} steps')
 
 
@@ -113,10 +117,7 @@ def train_recipe(agent_cfg, world_cfg, args):
             'seed': args.seed, 'version': VERSION}
 
 
-def train(agent_cfg, world_cfg, args, sonar_filter=None):
-    world = ShapeWorld(world_cfg, robot_as_built(), seed=args.seed, echo_model=echo_model(args),
-                       box=SONAR_BOX if args.sonar_box else None) \
-        if args.world == 'shapes' else GridWorld(world_cfg, seed=args.seed)
+def train(agent_cfg, world_cfg, world, args, sonar_filter=None):
     filt = SonarFilter(sonar_filter) if sonar_filter and sonar_filter.hold_scans else None
     agent = Agent(agent_cfg, seed=args.seed + 1)
     fuzzify = Fuzzifier(world_cfg.min_range_m, world_cfg.max_range_m, agent_cfg.active_threshold)

@@ -71,10 +71,10 @@ def main(argv=None):
         if not world_cfg.continuous:
             raise ValueError('validation runs a table as the robot does, with the memory on '
                              'odometry: it needs --motion continuous')
+        make = batch_maker(args)  # reads the calibration
     except ValueError as err:
         sys.exit(f'train_batch: {err}')
     seeds = [args.seed + k for k in range(args.agents)]
-    make = batch_maker(args)
     train_make = (lambda config, s: make(config, s, box=SONAR_BOX)) if args.sonar_box else make
     started = time.monotonic()
     print(f'train_batch: {args.agents} agents, {args.episodes} episodes of '

@@ -2,6 +2,7 @@
 the sonar box in training and in `evaluate --sonar-box`, and a recipe that records it."""
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,6 +24,7 @@ def run_evaluate(capsys, *argv):
     (['--echo-plane-deg', '25'], '--echo-plane-deg is read only with --world shapes'),
     (['--world', 'shapes', '--cone-deg', '20'], '--cone-deg is read only with --world grid'),
     (['--sonar-box'], '--sonar-box is read only with --world shapes'),
+    (['--calibration', 'mine.yaml'], '--calibration is read only with --world shapes'),
     (['--world', 'shapes', '--motion', 'grid'], 'walks the gait'),
     (['--world', 'shapes', '--echo-plane-deg', '200'], 'plane_deg must be in [0.0, 90.0]'),
     (['--world', 'shapes', '--echo-edge-m', '-1'], 'edge_m must be in [0.0, 10.0]'),
@@ -78,6 +80,37 @@ def test_a_table_trained_across_the_box_records_it_and_the_recipe_round_trips(tm
     for bad in ([30.0, 18.0], [1.0], ['a', 'b']):
         with pytest.raises(ValueError, match='box_plane_deg must be'):
             check_recipe({**recipe, 'box_plane_deg': bad})
+
+
+def test_a_calibration_of_ones_own_robot_is_trained_on_recorded_and_found_again(tmp_path,
+                                                                                capsys):
+    import yaml
+
+    from cr6_driver.kinematics import default_calibration
+    from fql_policy.cli import batch_maker
+    from fql_sim.config import make_world
+
+    doc = yaml.safe_load(Path(default_calibration()).read_text())
+    doc['sonar_mounts']['left']['yaw'], doc['sonar_mounts']['right']['yaw'] = 70.0, -70.0
+    mine = tmp_path / 'mine.yaml'
+    mine.write_text(yaml.safe_dump(doc))
+    args = evaluate.parse_args(['--baseline', 'fuzzy', '--world', 'shapes', '--calibration',
+                                str(mine)])
+    world = batch_maker(args)(make_world('hc_sr04', 'continuous', map_family='rooms'), [1])
+    assert world.mounts[:, 2].tolist() == [70.0, 0.0, -70.0]
+    out = tmp_path / 'q.yaml'
+    train(['--world', 'shapes', '--calibration', str(mine), '--map-family', 'rooms',
+           '--episodes', '2', '--steps-per-episode', '20', '--out', str(out), '--quiet'])
+    capsys.readouterr()
+    assert load_q_table(out)[1]['recipe']['calibration_path'] == str(mine)
+    _, err = run_evaluate(capsys, '--table', str(out))
+    assert f'calibration_path {mine}' in err  # taken from the recipe
+    mine.unlink()
+    with pytest.raises(SystemExit) as stop:
+        run_evaluate(capsys, '--table', str(out))
+    assert stop.value.code == 2 and f'cannot read calibration {mine}' in capsys.readouterr().err
+    with pytest.raises(SystemExit, match=f'train: cannot read calibration {mine}'):
+        train(['--world', 'shapes', '--calibration', str(mine), '--out', str(out)])
 
 
 def test_training_draws_each_episode_within_the_box():

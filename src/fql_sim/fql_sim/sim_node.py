@@ -45,6 +45,9 @@ PARAMS = [
           'measurement pins down from their box (fql_sim.echoes.SONAR_BOX)'),
     *[Param(f'echo_{f}', float(getattr(EchoModel, f)), f'shapes: {text}', low, high)
       for f, _, low, high, text in ECHO_SETTINGS],
+    Param('calibration_path', '', "shapes: the robot's calibration (YAML; its legs give the "
+          "footprint, its sonar_mounts where the sonars sit); '': the installed "
+          'params/cr6_calibration.yaml, as the driver has it'),
     Param('mode', 'lockstep', 'lockstep (wait for each command) or realtime (step at rate_hz)'),
     Param('rate_hz', 10.0, 'realtime mode: steps per second', 0.1, 1000.0),
     Param('lockstep_timeout', 0.2, 'lockstep: seconds before an unanswered scan is resent',
@@ -132,7 +135,8 @@ class SimNode(Node):
             raise ValueError(f"parameter mode must be lockstep or realtime, got {values['mode']!r}")
         if shapes:
             model = shifted(EchoModel(), {f: values[f'echo_{f}'] for f, *_ in ECHO_SETTINGS})
-            self.world = ShapeWorld(self.config, robot_as_built(), seed=self.settings.seed,
+            robot = robot_as_built(values['calibration_path'] or None)
+            self.world = ShapeWorld(self.config, robot, seed=self.settings.seed,
                                     echo_model=model,
                                     box=SONAR_BOX if values['sonar_box'] else None)
         else:
