@@ -28,6 +28,22 @@ from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds
 from fql_sonar.sonar_filter import FilterConfig
 from fql_sonar.sonar_memory import MemoryConfig
 
+ROBOT = robot_as_built()
+
+
+def as_the_robot_runs(table, look=None):
+    """({name: a maker of the policy}, the filter, the LookConfig or None) of the table and
+    the hand-written controller as the robot runs them: the recipe's filter, committed
+    turns, and looks as the table's run map says (or as `look` does, if not None)."""
+    q, meta = load_q_table(table)
+    looking = (meta.get('run') or {}).get('look', False) if look is None else look
+    recipe = meta.get('recipe') or {}
+    filt = FilterConfig(**{f.name: recipe[f'sonar_{f.name}'] for f in fields(FilterConfig)
+                           if f'sonar_{f.name}' in recipe})
+    policies = {'table': lambda: committed(Greedy(q, meta['fusion'])),
+                'hand-written': lambda: committed(fuzzy_baseline)}
+    return policies, filt, LookConfig() if looking else None
+
 
 def main():
     p = argparse.ArgumentParser(description=__doc__,
@@ -46,18 +62,10 @@ def main():
     p.add_argument('--soft-sofa', action='store_true',
                    help='the furniture family\'s sofa of fabric: no echo (fql_sim.rooms)')
     args = p.parse_args()
-    q, meta = load_q_table(args.table)
-    looking = (meta.get('run') or {}).get('look', False) if args.look is None else args.look
-    look = LookConfig() if looking else None
-    recipe = meta.get('recipe') or {}
-    filt = FilterConfig(**{f.name: recipe[f'sonar_{f.name}'] for f in fields(FilterConfig)
-                           if f'sonar_{f.name}' in recipe})
-    policies = {'table': lambda: committed(Greedy(q, meta['fusion'])),
-                'hand-written': lambda: committed(fuzzy_baseline)}
-    robot = robot_as_built()
+    policies, filt, look = as_the_robot_runs(args.table, args.look)
 
     def make(config, seeds, maps=None):
-        return shape_worlds(config, seeds, robot, maps)
+        return shape_worlds(config, seeds, ROBOT, maps)
 
     print(f'{args.table}, {args.episodes} episodes of {args.steps} steps a family '
           f'({args.corner_episodes} at each corner), filter {filt}, memory, committed '
