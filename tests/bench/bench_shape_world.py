@@ -23,6 +23,7 @@ from fql_policy.policies import Greedy, committed, fuzzy_baseline
 from fql_policy.qtable import load_q_table
 from fql_policy.roam import LookConfig
 from fql_sim.config import make_world
+from fql_sim.echoes import SONAR_BOX
 from fql_sim.rooms import BLOBS, FAMILIES
 from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds
 from fql_sonar.sonar_filter import FilterConfig
@@ -61,7 +62,13 @@ def main():
                    "table's run map says)")
     p.add_argument('--soft-sofa', action='store_true',
                    help='the furniture family\'s sofa of fabric: no echo (fql_sim.rooms)')
+    p.add_argument('--one-at-a-time', action='store_true',
+                   help='also each number of the box at its low and its high, the others '
+                   'nominal, on the nominal episodes\' maps and starts: what each one costs')
     args = p.parse_args()
+    singles = [{name: value} for name, (low, _, high, _) in sorted(SONAR_BOX.items())
+               for value in (low, high)]
+    alone = []
     policies, filt, look = as_the_robot_runs(args.table, args.look)
 
     def make(config, seeds, maps=None):
@@ -94,6 +101,19 @@ def main():
                     ) if worst else ' | '
             print(f"| {family} | {name} | {nominal['survival_rate']:.2f} / "
                   f"{nominal['forward_fraction']:.2f} | {cell} |", flush=True)
+            if args.one_at_a_time:
+                each = run(singles)[0]
+                cells = [summarise({k: v[j * len(seeds):(j + 1) * len(seeds)]
+                                    for k, v in each.items()}) for j in range(len(singles))]
+                alone.append(f'| {family} | {name} | ' + ' | '.join(
+                    f"{c['survival_rate']:.2f} / {c['forward_fraction']:.2f}" for c in cells)
+                    + ' |')
+    if alone:
+        print('\nEach number alone at its low, then its high, the others nominal:\n')
+        print('| family | policy | ' + ' | '.join(f'{k} {v:g}' for c in singles
+                                                  for k, v in c.items()) + ' |')
+        print('|---|---|' + '---|' * len(singles))
+        print('\n'.join(alone))
     print(f'\n{steps / (time.perf_counter() - started):,.0f} env-steps/s over the whole run')
 
 
