@@ -32,6 +32,17 @@ def test_the_params_files_are_real_files_under_share(plain_install, package, nam
     assert installed.read_text() == (ROOT / 'params' / name).read_text()
 
 
+def test_the_example_maps_are_real_files_under_share(plain_install):
+    from fql_sim.example_maps import MAPS
+
+    shipped = ROOT / 'src' / 'fql_sim' / 'maps'
+    for name in MAPS:
+        for suffix in ('.yaml', '.pgm'):
+            installed = plain_install / 'fql_sim' / 'share' / 'fql_sim' / 'maps' / (name + suffix)
+            assert installed.is_file() and not installed.is_symlink()
+            assert installed.read_bytes() == (shipped / (name + suffix)).read_bytes()
+
+
 def test_the_tools_find_the_shipped_table_from_another_folder(plain_install):
     cmd = (f'cd / && source {plain_install}/setup.bash && python3 -c "from '
            'fql_policy.installed import params_file; print(params_file(\'q_table.yaml\'))"')

@@ -1,3 +1,5 @@
+import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'fql_sim'
@@ -11,6 +13,7 @@ setup(
         ('share/' + package_name, ['package.xml']),
         ('share/' + package_name + '/rviz', ['rviz/fql_sim.rviz']),
         ('share/' + package_name + '/params', ['params/sim.yaml']),  # a link to the repo's
+        ('share/' + package_name + '/maps', sorted(glob.glob('maps/*'))),  # fql_sim.example_maps
     ],
     install_requires=['setuptools'],
     zip_safe=True,

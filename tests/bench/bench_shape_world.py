@@ -5,7 +5,8 @@ the worst corner of the sonar box (fql_sim.echoes.SONAR_BOX), as a markdown tabl
 
     source ros2_ws/env.sh && python tests/bench/bench_shape_world.py [--episodes 100]
         [--corner-episodes 20] [--steps 1000] [--table params/q_table.yaml]
-        [--families rooms pillars] [--no-box] [--look | --no-look] [--soft-sofa]
+        [--families rooms pillars] [--maps room.yaml ...] [--example-maps] [--no-box]
+        [--look | --no-look] [--soft-sofa] [--one-at-a-time]
 
 Each family's episodes run on the same unseen maps and starts for every policy and
 corner. Prints env-steps/s of the whole run too.
@@ -14,8 +15,10 @@ corner. Prints env-steps/s of the whole run too.
 import argparse
 import time
 from dataclasses import fields
+from pathlib import Path
 
 import numpy as np
+from ament_index_python.packages import get_package_share_directory
 
 from fql_policy.evaluate import EVAL_SEED, corner_runs, run_episodes, summarise, worst_corner
 from fql_policy.installed import params_file
@@ -24,6 +27,7 @@ from fql_policy.qtable import load_q_table
 from fql_policy.roam import LookConfig
 from fql_sim.config import make_world
 from fql_sim.echoes import SONAR_BOX
+from fql_sim.example_maps import MAPS as EXAMPLE_MAPS
 from fql_sim.rooms import BLOBS, FAMILIES
 from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds
 from fql_sonar.sonar_filter import FilterConfig
@@ -54,7 +58,11 @@ def main():
                    help='episodes at each of the 64 corners (the same first maps and starts)')
     p.add_argument('--steps', type=int, default=1000)
     p.add_argument('--table', default=str(params_file('q_table.yaml')))
-    p.add_argument('--families', nargs='+', default=[BLOBS, *sorted(FAMILIES)])
+    p.add_argument('--families', nargs='*', default=[BLOBS, *sorted(FAMILIES)])
+    p.add_argument('--maps', nargs='+', default=[],
+                   help='ROS maps (or text maps) to run too, each a row: random starts on it')
+    p.add_argument('--example-maps', action='store_true',
+                   help="also fql_sim's example maps (share/fql_sim/maps)")
     p.add_argument('--box', action=argparse.BooleanOptionalAction, default=True,
                    help='also the worst corner of the sonar box (64 runs a policy)')
     p.add_argument('--look', action=argparse.BooleanOptionalAction,
@@ -79,9 +87,15 @@ def main():
           f'turns{", looks" if look else ""}{", soft sofas" if args.soft_sofa else ""}\n')
     print('| family | policy | nominal | worst corner | that corner |\n|---|---|---|---|---|')
     started, steps = time.perf_counter(), 0
-    for family in args.families:
-        config = make_world('hc_sr04', 'continuous', map_family=family, cell_m=SHAPE_CELL_M,
-                            steps_per_episode=args.steps, soft_sofa=args.soft_sofa)
+    maps = list(args.maps)
+    if args.example_maps:
+        share = Path(get_package_share_directory('fql_sim')) / 'maps'
+        maps += [str(share / f'{name}.yaml') for name in EXAMPLE_MAPS]
+    rows = [(family, {'map_family': family}) for family in args.families] + \
+        [(Path(m).stem, {'map_path': m}) for m in maps]
+    for family, where in rows:
+        config = make_world('hc_sr04', 'continuous', cell_m=SHAPE_CELL_M,
+                            steps_per_episode=args.steps, soft_sofa=args.soft_sofa, **where)
         seeds = [EVAL_SEED + k for k in range(args.episodes)]
         for name, policy in policies.items():
             def run(corners=None, policy=policy, config=config, seeds=seeds):

@@ -63,6 +63,20 @@ def load_ros_map(path, max_side=None):
     return RosMap(blocked[::-1].copy(), resolution, tuple(float(v) for v in origin))
 
 
+def save_ros_map(path, blocked, resolution, origin=(0.0, 0.0, 0.0)):
+    """path (a .yaml) and its .pgm beside it, as map_server's saver writes them: blocked
+    (H, W) bool in RosMap's order, occupied 0 and free 254, map_server's thresholds."""
+    path = Path(path)
+    image = path.with_suffix('.pgm')
+    rows, cols = blocked.shape
+    pixels = np.where(np.asarray(blocked, dtype=bool)[::-1], 0, 254).astype(np.uint8)
+    image.write_bytes(b'P5\n%d %d\n255\n' % (cols, rows) + pixels.tobytes())
+    meta = {'image': image.name, 'mode': 'trinary', 'resolution': float(resolution),
+            'origin': [float(v) for v in origin], 'negate': 0, 'occupied_thresh': 0.65,
+            'free_thresh': 0.25}
+    path.write_text(yaml.safe_dump(meta, sort_keys=False))
+
+
 def _number(meta, key, where, default=None):
     value = meta.get(key, default)
     if isinstance(value, bool) or not isinstance(value, int | float) or not np.isfinite(value):
