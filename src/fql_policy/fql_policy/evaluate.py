@@ -351,7 +351,8 @@ def main(argv=None):
 
     result, path = run()
     figures = {'policy': name, 'world': args.world, 'steps_per_episode': args.steps_per_episode,
-               'sonar': args.sonar_preset, 'motion': args.motion, 'map_family': args.map_family,
+               'sonar': args.sonar_preset, 'motion': args.motion,
+               **({'map': args.map_path} if args.map_path else {'map_family': args.map_family}),
                'hold_scans': args.hold_scans, 'memory': args.memory,
                'commit_turns': args.commit_turns, 'roam': args.roam, 'look': args.look,
                **summarise(result)}

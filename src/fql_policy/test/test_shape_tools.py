@@ -126,3 +126,11 @@ def test_training_draws_each_episode_within_the_box():
     plane, loss = np.array(drawn).T
     assert 18.0 <= plane.min() < plane.max() <= 30.0 and len(set(plane)) == 20
     assert 0.0 <= loss.min() < loss.max() <= 0.1
+
+
+def test_an_example_ros_map_runs_in_the_shape_world_and_is_named_in_the_figures(capsys):
+    office = Path(__file__).resolve().parents[2] / 'fql_sim' / 'maps' / 'office.yaml'
+    figures, _ = run_evaluate(capsys, '--baseline', 'fuzzy', '--world', 'shapes', '--map',
+                              str(office))
+    assert figures['map'] == str(office) and 'map_family' not in figures
+    assert figures['episodes'] == 4
