@@ -148,7 +148,7 @@ def use_recipe(args, recipe, run):
               'the options and their defaults only', file=sys.stderr)
         return
     taken = apply_recipe(args, recipe, args.given)
-    shown = ', '.join(f'{k} {v}' for k, v in taken.items())
+    shown = ', '.join(f'{k} {v if v != "" else repr(v)}' for k, v in taken.items())
     print(f'evaluate: from the recipe of {args.table}: {shown}', file=sys.stderr)
     for flag, value, theirs in overridden(args, recipe):
         print(f'evaluate: {flag} {value} as given, not the recipe\'s {theirs}', file=sys.stderr)
