@@ -6,8 +6,10 @@
 #   for params/q_table.yaml; paper: the paper's ideal sonar and 45 degree grid;
 #   shapes: the CR-6 as built across the sonar box, for params/q_table_shapes.yaml, with
 #   train_robot.yaml's learner settings, headless: eight agents at once in the batched
-#   world (train_batch), the best on 192 validation maps kept (on 64, the choice was
-#   within their noise and kept a table that survived 0.84 of rooms). One learner over
+#   world (train_batch), the one that survives most of 192 validation maps while walking
+#   half its steps kept (on 64 maps the choice was within their noise and kept a table
+#   that survived 0.84 of rooms; walking 0.4, it kept timid tables for 3 seeds of 10,
+#   walking 0.45-0.56 of most families). One learner over
 #   ROS there learned a table that survived 0.60 by turning (docs/results.md, "The CR-6
 #   as built").
 set -euo pipefail
@@ -33,7 +35,7 @@ if [[ ${opts[--world]} == shapes ]]; then
     --motion continuous --map-family indoor --new-map-each-episode --sonar-box --agents 8 \
     --hold-scans 3 --contact-below 0.1 --collision-penalty -1000 --gamma 0.95 \
     --turn-cost 10 --new-cell-reward 10 --steps-per-episode 200 --episodes "$episodes" \
-    --validate-episodes 192 \
+    --validate-episodes 192 --min-forward 0.5 \
     --out "$out" "${extra[@]}"
 fi
 
