@@ -1,5 +1,7 @@
 """The Gymnasium environment: the checker, and the project's agent through its API."""
 
+from pathlib import Path
+
 import gymnasium
 import numpy as np
 import pytest
@@ -30,6 +32,24 @@ def test_the_shape_world_through_gymnasium_is_seeded_and_refuses_an_unknown_worl
     assert HexapodEnv(world='shapes').config.cell_m == 0.15
     with pytest.raises(ValueError, match='world must be grid or shapes'):
         HexapodEnv(world='cells')
+
+
+def test_a_calibration_of_ones_own_is_the_shape_worlds_robot(tmp_path):
+    import yaml
+
+    from cr6_driver.kinematics import default_calibration
+
+    doc = yaml.safe_load(Path(default_calibration()).read_text())
+    doc['sonar_mounts']['front']['x'] = 0.15
+    mine = tmp_path / 'mine.yaml'
+    mine.write_text(yaml.safe_dump(doc))
+    env = HexapodEnv(world='shapes', calibration=str(mine))
+    env.reset(seed=1)
+    assert env.world.batch.mounts[1, 0] == 0.15
+    with pytest.raises(ValueError, match='cannot read calibration'):
+        HexapodEnv(world='shapes', calibration=str(tmp_path / 'none.yaml'))
+    with pytest.raises(ValueError, match="give world='shapes'"):
+        HexapodEnv(calibration=str(mine))
 
 
 def episodes(reset, step, agent, fuzzify, count):

@@ -13,7 +13,9 @@ WorldConfig field. `reset(seed=s)` builds the map from s, so an episode sequence
 
 world='shapes' is the CR-6 as built (fql_sim.shape_world: its footprint and sonar mounts,
 the sonar per kind of target, family maps at 0.15 m a cell, the robot's sonar and gait
-unless given); sonar_box=True draws each episode's sonar numbers from their box.
+unless given); sonar_box=True draws each episode's sonar numbers from their box, and
+calibration a robot of one's own (a cr6_driver calibration file: its footprint and sonar
+mounts; default the installed one).
 """
 
 import gymnasium
@@ -31,15 +33,20 @@ ENV_ID = 'fql_sim/Hexapod-v0'
 class HexapodEnv(gymnasium.Env):
     metadata = {'render_modes': []}
 
-    def __init__(self, world='grid', sonar_box=False, **fields):
+    def __init__(self, world='grid', sonar_box=False, calibration=None, **fields):
         if world not in ('grid', 'shapes'):
             raise ValueError(f'world must be grid or shapes, got {world!r}')
         shapes = world == 'shapes'
+        if calibration and not shapes:
+            raise ValueError("calibration is the shape world's robot: give world='shapes'")
         defaults = {**ROBOT_WORLD, 'cell_m': SHAPE_CELL_M} if shapes else PAPER_WORLD
         self.config = make_world(**{**defaults, **fields})
-        self.make = (lambda seed: ShapeWorld(self.config, robot_as_built(), seed=seed,
-                                             box=SONAR_BOX if sonar_box else None)) \
-            if shapes else (lambda seed: GridWorld(self.config, seed=seed))
+        if shapes:
+            robot = robot_as_built(calibration)
+            self.make = lambda seed: ShapeWorld(self.config, robot, seed=seed,
+                                                box=SONAR_BOX if sonar_box else None)
+        else:
+            self.make = lambda seed: GridWorld(self.config, seed=seed)
         self.observation_space = spaces.Box(0.0, np.inf, shape=(3,), dtype=np.float64)
         self.action_space = spaces.Discrete(3)
         self.world = None
