@@ -1,6 +1,7 @@
 """The sim node's sonar and motion models, chosen by parameter, over real DDS."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -97,3 +98,20 @@ def test_the_shape_world_refuses_a_calibration_it_cannot_read_by_name(launch, tm
                  '-p', f'calibration_path:={missing}')
     assert sim.wait(20) != 0
     assert f'cannot read calibration {missing}' in sim.output()
+
+
+def test_a_relative_calibration_is_held_as_the_path_it_names(launch, probe, tmp_path):
+    from rclpy.parameter import parameter_value_to_python
+    from rclpy.parameter_client import AsyncParameterClient
+
+    from cr6_driver.kinematics import default_calibration
+
+    (tmp_path / 'mine.yaml').write_text(Path(default_calibration()).read_text())
+    launch('fql_sim', 'sim', *SIM, '-p', 'world:=shapes', '-p', 'motion:=continuous',
+           '-p', 'calibration_path:=mine.yaml')  # the process runs in tmp_path
+    client = AsyncParameterClient(probe.node, 'sim')
+    assert client.wait_for_services(20), 'the sim\'s parameter services'
+    future = client.get_parameters(['calibration_path'])
+    wait_for(future.done, what='the sim\'s calibration_path')
+    held = parameter_value_to_python(future.result().values[0])
+    assert held == str(tmp_path / 'mine.yaml')  # what a learner's recipe records

@@ -8,6 +8,7 @@ late learner never deadlocks it. realtime: step at `rate_hz` on the latest comma
 
 import dataclasses
 import math
+import os
 from collections import deque
 
 import numpy as np
@@ -33,7 +34,7 @@ from fql_sim.world import GridWorld
 from fql_sonar.ros import messages
 from fql_sonar.ros.lifecycle import run
 from fql_sonar.ros.odometry import ODOM_QOS, ODOM_TOPIC, odometry_message
-from fql_sonar.ros.params import Param, declare, refuse_changes
+from fql_sonar.ros.params import Param, declare, refuse_changes, settle
 
 WORLD = WorldConfig()
 MARKER_HZ = 10.0
@@ -128,6 +129,9 @@ class SimNode(Node):
         world_values['map_path'] = world_values['map_path'] or None
         world_values['sonar_angles_deg'] = tuple(world_values['sonar_angles_deg'])
         self.config = WorldConfig(**world_values)
+        if values['calibration_path']:  # a learner's recipe records it: found from anywhere
+            values['calibration_path'] = os.path.abspath(values['calibration_path'])
+            settle(self, {'calibration_path': values['calibration_path']})
         refuse_changes(self)  # the world is built once, from these
         self.settings = SimSettings(**{f.name: values[f.name]
                                        for f in dataclasses.fields(SimSettings)})
