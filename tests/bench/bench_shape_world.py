@@ -20,7 +20,14 @@ from pathlib import Path
 import numpy as np
 from ament_index_python.packages import get_package_share_directory
 
-from fql_policy.evaluate import EVAL_SEED, corner_runs, run_episodes, summarise, worst_corner
+from fql_policy.evaluate import (
+    EVAL_SEED,
+    corner_runs,
+    per_corner,
+    run_episodes,
+    summarise,
+    worst_corner,
+)
 from fql_policy.installed import params_file
 from fql_policy.policies import Greedy, committed, fuzzy_baseline
 from fql_policy.qtable import load_q_table
@@ -116,9 +123,7 @@ def main():
             print(f"| {family} | {name} | {nominal['survival_rate']:.2f} / "
                   f"{nominal['forward_fraction']:.2f} | {cell} |", flush=True)
             if args.one_at_a_time:
-                each = run(singles)[0]
-                cells = [summarise({k: v[j * len(seeds):(j + 1) * len(seeds)]
-                                    for k, v in each.items()}) for j in range(len(singles))]
+                cells = per_corner(run(singles)[0], len(singles))
                 alone.append(f'| {family} | {name} | ' + ' | '.join(
                     f"{c['survival_rate']:.2f} / {c['forward_fraction']:.2f}" for c in cells)
                     + ' |')

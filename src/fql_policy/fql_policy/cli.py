@@ -163,7 +163,7 @@ def batch_maker(args):
     if args.world == 'grid':
         from fql_sim.batched import BatchedGridWorld
         return lambda config, seeds, maps=None: BatchedGridWorld(config, seeds, maps=maps)
-    robot, model = robot_as_built(args.calibration_path or None), echo_model(args)
+    robot, model = robot_as_built(args.calibration_path), echo_model(args)
     return lambda config, seeds, maps=None, **kw: shape_worlds(
         config, seeds, robot, maps, echo_model=model, **kw)
 

@@ -293,17 +293,21 @@ def worst_corner(run):
     with its figures; a line per corner on stderr. run(corners) runs the episodes at each
     corner, all at once, corner after corner."""
     corners = box_corners()
-    result = run(corners)[0]
     worst = None
-    for k, (corner, rows) in enumerate(zip(corners, np.array_split(
-            np.arange(len(result['steps'])), len(corners)), strict=True), 1):
-        figures = summarise({key: value[rows] for key, value in result.items()})
+    for k, (corner, figures) in enumerate(zip(corners, per_corner(run(corners)[0],
+                                                                  len(corners)), strict=True), 1):
         key = (figures['survival_rate'], figures['forward_fraction'])
         print(f'evaluate: corner {k}/{len(corners)} {_named(corner)}: survival '
               f'{key[0]:.3f}, forward {key[1]:.3f}', file=sys.stderr, flush=True)
         if worst is None or key < worst[0]:
             worst = key, {'corner': corner, **figures}
     return worst[1]
+
+
+def per_corner(result, count):
+    """summarise() of each corner's episodes of a corner_runs batch, corner after corner."""
+    return [summarise({key: value[rows] for key, value in result.items()})
+            for rows in np.array_split(np.arange(len(result['steps'])), count)]
 
 
 def corner_runs(seeds, corners):

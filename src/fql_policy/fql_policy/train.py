@@ -96,7 +96,7 @@ def main(argv=None):
             raise ValueError('--fusion paper_probe probes a copy of the world, which pays no '
                              'new-ground reward and has no sonar filter: drop --new-cell-reward '
                              'and --hold-scans, or use another fusion')
-        world = ShapeWorld(world_cfg, robot_as_built(args.calibration_path or None),
+        world = ShapeWorld(world_cfg, robot_as_built(args.calibration_path),
                            seed=args.seed, echo_model=echo_model(args),
                            box=SONAR_BOX if args.sonar_box else None) \
             if args.world == 'shapes' else GridWorld(world_cfg, seed=args.seed)

@@ -3,7 +3,7 @@ as slam_toolbox and Nav2 write them, for the CR-6 (44 cm across its feet). The t
 one with `--map`, the sim as `map_path`; the as-built bench runs them beside the families.
 
 - pillar_lattice: a 6 m hall with legs on a 1.2 m lattice and a chair among them;
-- corridor_loop: a 1.2 m corridor round an 8 m block, with a dead end;
+- corridor_loop: a 1.15 m corridor round the block of an 8 m room, with a dead end;
 - office: four rooms behind 90 cm doors, with desks and chairs;
 - slanted_hall: a 6 m hall cut by walls at 20 and 35 degrees, with a few legs.
 

@@ -50,7 +50,7 @@ class Robot:
 
 
 def robot_as_built(calibration=None):
-    """The Robot of a cr6_driver calibration file (the shipped one by default)."""
+    """The Robot of a cr6_driver calibration file (the shipped one for None or '')."""
     cal = load_calibration(calibration or default_calibration())
     return Robot(footprint(cal), np.array(cal.sonar_mounts, dtype=float))
 

@@ -139,8 +139,8 @@ class SimNode(Node):
             raise ValueError(f"parameter mode must be lockstep or realtime, got {values['mode']!r}")
         if shapes:
             model = shifted(EchoModel(), {f: values[f'echo_{f}'] for f, *_ in ECHO_SETTINGS})
-            robot = robot_as_built(values['calibration_path'] or None)
-            self.world = ShapeWorld(self.config, robot, seed=self.settings.seed,
+            self.world = ShapeWorld(self.config, robot_as_built(values['calibration_path']),
+                                    seed=self.settings.seed,
                                     echo_model=model,
                                     box=SONAR_BOX if values['sonar_box'] else None)
         else:
