@@ -35,7 +35,7 @@ from fql_policy.roam import LookConfig
 from fql_sim.config import make_world
 from fql_sim.echoes import SONAR_BOX
 from fql_sim.example_maps import MAPS as EXAMPLE_MAPS
-from fql_sim.rooms import BLOBS, FAMILIES
+from fql_sim.rooms import BLOBS, FAMILIES, MIXED
 from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds
 from fql_sonar.sonar_filter import FilterConfig
 from fql_sonar.sonar_memory import MemoryConfig
@@ -81,6 +81,9 @@ def main():
                    help='also each number of the box at its low and its high, the others '
                    'nominal, on the nominal episodes\' maps and starts: what each one costs')
     args = p.parse_args()
+    if args.soft_sofa and not {'furniture', MIXED} & set(args.families):
+        p.error("--soft-sofa makes the furniture family's sofa fabric, and no family "
+                f"given has one: --families {' '.join(args.families)}")
     singles = [{name: value} for name, (low, _, high, _) in sorted(SONAR_BOX.items())
                for value in (low, high)]
     alone = []

@@ -15,7 +15,7 @@ import numpy as np
 
 from fql_sim import pcg64
 from fql_sim.config import WorldConfig
-from fql_sim.rooms import BLOBS, indoor_room
+from fql_sim.rooms import BLOBS, ON_AXES, indoor_room
 from fql_sim.ros_map import load_ros_map
 from fql_sim.tables import cell_tables, geometry
 from fql_sonar.reward import sonar_reward, step_reward
@@ -166,6 +166,10 @@ class WorldMap:
     grid: np.ndarray
     config: WorldConfig
     soft: np.ndarray | None = None  # blocked cells of fabric: the shape world hears none
+    # Every wall along a row or a column, as a family draws them: the shape world traces
+    # them exactly. Straightened within a cell, a wall's one-cell step (a desk against a
+    # shelf) would tilt both into one slanted face.
+    on_axes: bool = False
 
     def __post_init__(self):
         cfg = self.config
@@ -213,8 +217,8 @@ def make_map(config, rng):
     elif c.map_family == BLOBS:
         grid = generate_map(rng, c.size, c.clusters, c.cluster_radius, c.density)
     else:
-        grid, soft = indoor_room(c.map_family, rng, c.size)
-        return WorldMap(grid, config, soft if c.soft_sofa else None)
+        grid, soft, family = indoor_room(c.map_family, rng, c.size)
+        return WorldMap(grid, config, soft if c.soft_sofa else None, family in ON_AXES)
     return WorldMap(grid, config)
 
 

@@ -165,6 +165,7 @@ FAMILIES = {
     'furniture': furniture,
     'slanted': slanted,
 }
+ON_AXES = ('rooms', 'corridors', 'pillars', 'furniture')  # every wall along a row or column
 MIXED = 'indoor'  # each map drawn from one of FAMILIES, chosen at random
 BLOBS = 'blobs'  # fql_sim.maps.generate_map: the paper's random clusters
 MAP_FAMILIES = (BLOBS, *FAMILIES, MIXED)
@@ -176,7 +177,8 @@ def indoor_map(family, rng, size=40):
 
 
 def indoor_room(family, rng, size=40):
-    """(indoor_map's grid, its soft cells (size, size) bool: blocked cells of fabric)."""
+    """(indoor_map's grid, its soft cells (size, size) bool: blocked cells of fabric, the
+    family drawn)."""
     if size < 20:
         raise ValueError(f'indoor maps need a size of at least 20 cells, got {size}')
     if family == MIXED:
@@ -189,7 +191,7 @@ def indoor_room(family, rng, size=40):
     drawn = draw(rng, size)
     grid, soft = drawn if isinstance(drawn, tuple) else (drawn, np.zeros(drawn.shape, bool))
     grid[0, :] = grid[-1, :] = grid[:, 0] = grid[:, -1] = 1
-    return connected(grid), soft
+    return connected(grid), soft, family
 
 
 def connected(grid):

@@ -238,8 +238,9 @@ class BatchedShapeWorld:
         return obs, reward, collided, truncated, info
 
 
-def scene_from_grid(grid, cell_m, soft=None):
-    """Shapes of a 0/1 grid (row 0 at y = 0): walls traced around the free space, and
+def scene_from_grid(grid, cell_m, soft=None, tolerance=1.0):
+    """Shapes of a 0/1 grid (row 0 at y = 0): walls traced around the free space and
+    straightened within tolerance cells (fql_sim.trace; 0: exactly the cells' faces), and
     each blocked region of at most LEG_CELLS cells as a circle of its area. soft: the
     blocked cells of fabric; a wall is soft where the cell behind its middle is."""
     grid = np.asarray(grid)
@@ -253,7 +254,7 @@ def scene_from_grid(grid, cell_m, soft=None):
         solid[ii, jj] = False
         circles.append(((jj.mean() + 0.5) * cell_m, (ii.mean() + 0.5) * cell_m,
                         math.sqrt(len(ii) / math.pi) * cell_m))
-    segments = wall_segments(solid, cell_m)
+    segments = wall_segments(solid, cell_m, tolerance=tolerance)
     scene = shapes(segments=segments, circles=circles)
     if soft is None or not soft.any():
         return scene
@@ -299,8 +300,10 @@ def shape_worlds(config, seeds, robot, maps=None, **kwargs):
     unique = {id(m): m for m in maps + pool}
     order = {key: k for k, key in enumerate(unique)}
     c = config.cell_m
+    scenes = [scene_from_grid(m.grid, c, m.soft, 0.0 if m.on_axes else 1.0)
+              for m in unique.values()]
     world = BatchedShapeWorld(
-        config, seeds, robot, [scene_from_grid(m.grid, c, m.soft) for m in unique.values()],
+        config, seeds, robot, scenes,
         [(np.asarray(m.start_cells)[:, ::-1] + 0.5) * c for m in unique.values()],
         [order[id(m)] for m in maps], **kwargs)
     world.maps = maps

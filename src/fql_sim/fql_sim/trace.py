@@ -97,9 +97,12 @@ def _corners(points, tolerance):
     closed[n - a:n] = points[:a]
     closed[n] = closed[0]
     b = _farthest(closed, 0, n)
+    anchor = _wall_ends(closed[:n])
+    anchor[0] = anchor[b] = True
+    at = np.append(np.flatnonzero(anchor), n)
     keep = np.zeros(n + 1, dtype=np.bool_)
-    _rdp(closed, 0, b, tolerance, keep)
-    _rdp(closed, b, n, tolerance, keep)
+    for k in range(len(at) - 1):
+        _rdp(closed, at[k], at[k + 1], tolerance, keep)
     kept = np.flatnonzero(keep[:n])
     m = len(kept)
     if m < 3:
@@ -112,6 +115,28 @@ def _corners(points, tolerance):
     for k in range(m):
         out[k] = _meet(lines[k - 1], lines[k], closed[kept[k]], tolerance)
     return out
+
+
+@numba.njit(cache=True)
+def _wall_ends(points):
+    """(n,) bool: the two corners of each one-cell edge of the closed loop that it turns
+    the same way at either end of, between straight runs of two cells or more: the end
+    of a wall one cell thick, or a slot one cell wide. RDP at a tolerance of one cell
+    would cut across it and tilt the far face. A staircase's turns alternate, and a bump
+    in a slanted wall's raster has one-cell sides."""
+    n = len(points)
+    turn = np.empty(n)  # at each point: the cross product of the steps in and out
+    for k in range(n):
+        ax, ay = points[k, 0] - points[k - 1, 0], points[k, 1] - points[k - 1, 1]
+        bx, by = points[(k + 1) % n, 0] - points[k, 0], points[(k + 1) % n, 1] - points[k, 1]
+        turn[k] = ax * by - ay * bx
+    end = np.zeros(n, dtype=np.bool_)
+    for k in range(n):
+        k1 = (k + 1) % n
+        if turn[k] != 0.0 and turn[k] == turn[k1] and turn[k - 1] == 0.0 \
+                and turn[(k + 2) % n] == 0.0:
+            end[k] = end[k1] = True
+    return end
 
 
 @numba.njit(cache=True)

@@ -140,8 +140,33 @@ def test_the_furniture_familys_sofa_is_soft_and_its_draws_are_unchanged():
     from fql_sim.rooms import indoor_map, indoor_room
 
     for seed in range(5):
-        grid, soft = indoor_room('furniture', np.random.default_rng(seed))
+        grid, soft, _ = indoor_room('furniture', np.random.default_rng(seed))
         assert np.array_equal(grid, indoor_map('furniture', np.random.default_rng(seed)))
         assert soft.any() and (grid[soft] == 1).all()
-        _, none = indoor_room('rooms', np.random.default_rng(seed))
+        _, none, _ = indoor_room('rooms', np.random.default_rng(seed))
         assert not none.any()
+
+
+@pytest.mark.parametrize('family', ['rooms', 'furniture', 'corridors', 'indoor'])
+def test_a_family_that_draws_its_walls_on_the_axes_is_traced_on_them(family):
+    from fql_sim.maps import make_map
+
+    config = make_world('hc_sr04', 'continuous', map_family=family)
+    tilted = []
+    for seed in range(12):
+        m = make_map(config, np.random.default_rng(seed))
+        if not m.on_axes:
+            continue  # indoor's slanted maps
+        world = shape_worlds(config, [seed], robot_as_built(), maps=[m])
+        x0, y0, x1, y1 = world.scenes[0].segments.T
+        tilted.append(((np.abs(x1 - x0) > 1e-12) & (np.abs(y1 - y0) > 1e-12)).sum())
+    assert len(tilted) >= 8 and sum(tilted) == 0, tilted
+
+
+def test_the_slanted_familys_walls_are_straightened_into_slanted_planes():
+    config = make_world('hc_sr04', 'continuous', map_family='slanted')
+    for seed in range(5):
+        x0, y0, x1, y1 = shape_worlds(config, [seed], robot_as_built()).scenes[0].segments.T
+        off = np.degrees(np.arctan2(y1 - y0, x1 - x0)) % 90
+        slanted = np.minimum(off, 90 - off) > 5
+        assert (np.hypot(x1 - x0, y1 - y0)[slanted] > 1.0).any()  # not a staircase

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from fql_sim.trace import _fit, _meet, _rdp
+from fql_sim.trace import _fit, _meet, _rdp, _wall_ends, wall_segments
 
 
 def test_a_run_along_a_row_or_a_column_fits_its_axis_exactly():
@@ -44,3 +44,33 @@ def test_lines_meet_where_they_cross_and_not_when_near_parallel_or_far():
     nearly = np.array([0.0, 1.0, math.cos(0.05), math.sin(0.05)])
     assert _meet(across, nearly, np.array([9.0, 9.0]), 1.0).tolist() == [9.0, 9.0]
     assert _meet(across, up, np.array([6.0, 0.0]), 1.0).tolist() == [6.0, 0.0]  # 3 off
+
+
+@pytest.mark.parametrize('length', [3, 6, 20])
+def test_a_one_cell_wall_that_ends_keeps_its_faces_on_the_axis(length):
+    # A room's wall at a doorway: one cell thick, free round its end. Straightened across
+    # its end, its far face leaned 10.6 degrees for a 6-cell stub.
+    blocked = np.zeros((30, 30), bool)
+    blocked[:length, 12] = True  # from the room's bottom wall up into the room
+    segments = wall_segments(blocked)
+    assert sorted(segments.tolist()) == sorted([
+        [0.0, 0.0, 12.0, 0.0], [12.0, 0.0, 12.0, length], [12.0, length, 13.0, length],
+        [13.0, length, 13.0, 0.0], [13.0, 0.0, 30.0, 0.0], [30.0, 0.0, 30.0, 30.0],
+        [30.0, 30.0, 0.0, 30.0], [0.0, 30.0, 0.0, 0.0]])
+
+
+def test_the_ends_found_are_a_walls_and_a_slots_not_a_staircases_or_a_bumps():
+    # Corners of an open path, closed by the loop's wrap: a wall end (up 3, across 1,
+    # down 3) and, after it, a one-cell bump with one-cell sides.
+    path = [(0, 0), (0, 1), (0, 2), (0, 3), (1, 3), (1, 2), (1, 1), (1, 0), (2, 0), (3, 0),
+            (3, -1), (4, -1), (4, 0), (5, 0), (6, 0), (6, -4), (0, -4)]
+    closed = zip(path, path[1:] + path[:1], strict=True)
+    points = np.array([p for a, b in closed for p in _unit(a, b)], float)
+    ends = _wall_ends(points)
+    assert [tuple(p) for p in points[ends].astype(int).tolist()] == [(0, 3), (1, 3)]
+
+
+def _unit(a, b):
+    """The grid corners from a up to b, not b: a loop walks its boundary a cell a step."""
+    n = max(abs(b[0] - a[0]), abs(b[1] - a[1]))
+    return [(a[0] + k * (b[0] - a[0]) // n, a[1] + k * (b[1] - a[1]) // n) for k in range(n)]
