@@ -8,9 +8,6 @@ import math
 import numba
 import numpy as np
 
-# Turns tried at a corner where two boundaries touch (a saddle), left first: the loop
-# keeps to its own free cells, which a 4-connected step cannot leave diagonally.
-_TURNS = ((0, 1), (1, 0), (0, -1))  # (forward, left) steps: left, straight, right
 # A cell's four sides: (the neighbour beyond it, (di, dj)), and the edge's start and end
 # corners relative to the cell's (column, row), so that the cell lies on the edge's left.
 _SIDES = (((-1, 0), (0, 0), (1, 0)), ((1, 0), (1, 1), (0, 1)),
@@ -35,43 +32,68 @@ def wall_segments(blocked, resolution=1.0, origin=(0.0, 0.0, 0.0), tolerance=1.0
 
 def boundary_loops(blocked):
     """Closed loops of grid corners (x = column, y = row) around each free region, its
-    free cells on the left."""
+    free cells on the left: a list of (n, 2) float arrays."""
     pad = np.pad(blocked, 1, constant_values=True)
     free = ~pad[1:-1, 1:-1]
     # A free cell's side that faces a blocked one, cell by cell and side by side in
     # _SIDES' order: the boundary's edges, found by array shifts, not a loop over cells.
     faces = np.stack([free & pad[1 + di:pad.shape[0] - 1 + di, 1 + dj:pad.shape[1] - 1 + dj]
                       for (di, dj), _, _ in _SIDES], axis=-1)
-    edges = {}
-    for i, j, k in zip(*(a.tolist() for a in np.nonzero(faces)), strict=True):
-        _, (sx, sy), (ex, ey) = _SIDES[k]
-        edges.setdefault((j + sx, i + sy), []).append((j + ex, i + ey))
-    loops = []
-    while edges:
-        start = here = next(iter(edges))
-        loop, heading = [start], None
-        while True:
-            ends = edges[here]
-            end = _turn(here, heading, ends) if heading and len(ends) > 1 else ends[0]
-            ends.remove(end)
-            if not ends:
-                del edges[here]
-            heading, here = (end[0] - here[0], end[1] - here[1]), end
-            if here == start:
-                break
-            loop.append(here)
-        loops.append(loop)
-    return loops
+    i, j, k = np.nonzero(faces)
+    sides = np.array([(sx, sy, ex, ey) for _, (sx, sy), (ex, ey) in _SIDES])[k]
+    points, ends = _walk(j + sides[:, 0], i + sides[:, 1], j + sides[:, 2], i + sides[:, 3],
+                         free.shape[1] + 1, free.shape[0] + 1)
+    return np.split(points, ends[:-1]) if len(ends) else []
 
 
-def _turn(here, heading, ends):
-    """Where a loop goes on at a corner with two ways out."""
-    fx, fy = heading
-    for forward, left in _TURNS:
-        end = (here[0] + forward * fx - left * fy, here[1] + forward * fy + left * fx)
-        if end in ends:
-            return end
-    return ends[0]
+@numba.njit(cache=True)
+def _walk(x0, y0, x1, y1, width, height):
+    """The loops of boundary_loops, (points (P, 2), where each loop ends), from the unit
+    edges (x0, y0) -> (x1, y1) on a (width, height) lattice of corners: each loop from
+    the first corner, in the edges' order, that has an edge left (compiled: in Python
+    this was a quarter of a greedy evaluation's time on new maps)."""
+    n = len(x0)
+    out = np.full((width * height, 2), -1, dtype=np.int64)  # each corner's edges, in order
+    first = np.full(width * height, n, dtype=np.int64)  # where a corner's first edge is
+    for e in range(n):
+        c = y0[e] * width + x0[e]
+        out[c, 0 if out[c, 0] < 0 else 1] = e
+        first[c] = min(first[c], e)
+    order = np.argsort(first, kind='mergesort')[:np.sum(first < n)]
+    points = np.empty((n, 2))
+    ends = []
+    p = 0
+    for start in order:
+        while out[start, 0] >= 0 or out[start, 1] >= 0:
+            here, fx, fy = start, 0, 0
+            while True:
+                e = _next(out[here], x0, y0, x1, y1, fx, fy)
+                out[here, 0 if out[here, 0] == e else 1] = -1
+                points[p, 0], points[p, 1] = x0[e], y0[e]
+                p += 1
+                fx, fy = x1[e] - x0[e], y1[e] - y0[e]
+                here = y1[e] * width + x1[e]
+                if here == start:
+                    break
+            ends.append(p)
+    return points[:p], np.array(ends, dtype=np.int64)
+
+
+@numba.njit(cache=True)
+def _next(slots, x0, y0, x1, y1, fx, fy):
+    """The edge a loop goes on by from a corner: its only one, or at a corner with two
+    ways out (a saddle, where two boundaries touch) the first of left, straight and
+    right that it has, so that the loop keeps to its own free cells (a 4-connected step
+    cannot leave them diagonally)."""
+    a, b = slots[0], slots[1]
+    if a < 0 or b < 0:
+        return a if a >= 0 else b
+    for forward, left in ((0, 1), (1, 0), (0, -1)):
+        dx, dy = forward * fx - left * fy, forward * fy + left * fx
+        for e in (a, b):
+            if x1[e] - x0[e] == dx and y1[e] - y0[e] == dy:
+                return e
+    return a
 
 
 def _simplify(loop, tolerance):
