@@ -6,6 +6,7 @@ import os
 from fql_policy.roam import LOOK_SETTINGS, ROAM_SETTINGS
 from fql_sim.config import PAPER_WORLD, ROBOT_WORLD, WorldConfig
 from fql_sim.echoes import ECHO_SETTINGS, EchoModel, shifted
+from fql_sim.maps import load_map
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.rooms import BLOBS, MAP_FAMILIES
 from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds
@@ -124,7 +125,7 @@ def world_config(args, **overrides):
     sonar.update(motion(args.motion))
     sonar.update({field: getattr(args, field) for _, field, _, _ in SONAR_OPTIONS + MOTION_OPTIONS
                   if getattr(args, field) is not None})
-    return WorldConfig(
+    config = WorldConfig(
         map_path=args.map_path,
         map_family=args.map_family,
         clusters=args.clusters,
@@ -135,6 +136,9 @@ def world_config(args, **overrides):
         **sonar,
         **overrides,
     )
+    if config.map_path:  # read once now: a map that cannot be read is a usage error
+        load_map(config.map_path, config.cell_m)
+    return config
 
 
 def echo_model(args):

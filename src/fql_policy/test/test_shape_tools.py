@@ -134,3 +134,20 @@ def test_an_example_ros_map_runs_in_the_shape_world_and_is_named_in_the_figures(
                               str(office))
     assert figures['map'] == str(office) and 'map_family' not in figures
     assert figures['episodes'] == 4
+
+
+@pytest.mark.parametrize('tool', ['evaluate', 'train_batch', 'table_search'])
+def test_a_map_that_cannot_be_read_is_refused_before_any_work(tmp_path, capsys, tool):
+    import importlib
+
+    (tmp_path / 'room.yaml').write_text('image: gone.pgm\nresolution: 0.05\n'
+                                        'origin: [0.0, 0.0, 0.0]\n')
+    argv = ['--world', 'shapes', '--map', str(tmp_path / 'room.yaml')]
+    argv += ['--baseline', 'fuzzy'] if tool == 'evaluate' else ['--out', str(tmp_path / 'q.yaml')]
+    with pytest.raises(SystemExit) as stop:
+        importlib.import_module(f'fql_policy.{tool}').main(argv)
+    code = stop.value.code  # evaluate exits 2 and prints; the trainers exit with the message
+    said = code if isinstance(code, str) else capsys.readouterr().err
+    assert code not in (0, None)
+    assert f'cannot read map {tmp_path / "room.yaml"}: cannot read map image' in said
+    assert not (tmp_path / 'q.yaml').exists()
