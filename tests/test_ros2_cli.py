@@ -232,3 +232,21 @@ def test_list_and_echo_see_the_sim_on_a_loaded_machine(sim_20hz, two_busy_proces
     assert sum('/sonar/front' in r.stdout for r in lists) == 10, [r.stdout for r in lists]
     echoes = [ros2('topic', 'echo', '/sonar/front', '--once') for _ in range(10)]
     assert sum('radiation_type' in r.stdout for r in echoes) == 10, [r.stderr for r in echoes]
+
+
+def test_a_command_whose_spin_fails_after_ctrl_c_shut_rclpy_down_stops_cleanly():
+    # Ctrl-C mid-spin: rclpy's handler shuts the context down while a spin is past
+    # rclpy.ok(), which then fails. `topic echo` exited 1 with "failed to create timer:
+    # the given context is not valid" once in three runs of the suite.
+    import sys
+
+    import rclpy
+    sys.path.insert(0, str(ROOT / 'ros2_ws' / 'bin'))
+    from ros2lite.graph import command_node
+
+    with command_node('_test_stopped') as node:
+        rclpy.shutdown()
+        rclpy.spin_once(node, timeout_sec=0.01)  # fails: the context is gone
+    with pytest.raises(RuntimeError, match='an error of its own'), \
+            command_node('_test_failing'):
+        raise RuntimeError('an error of its own')

@@ -4,7 +4,6 @@ import contextlib
 import time
 
 import rclpy
-from rclpy.executors import ExternalShutdownException
 
 
 @contextlib.contextmanager
@@ -13,8 +12,12 @@ def command_node(name):
     node = rclpy.create_node(name, start_parameter_services=False)
     try:
         yield node
-    except ExternalShutdownException:
-        pass
+    except Exception:
+        # Ctrl-C: rclpy's handler shuts the context down, and a spin already past
+        # rclpy.ok() fails as it goes on (ExternalShutdownException, or an RCLError that
+        # the context is not valid). That is the stop asked for, not the command's error.
+        if rclpy.ok():
+            raise
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
