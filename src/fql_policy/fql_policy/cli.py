@@ -136,7 +136,7 @@ def world_config(args, **overrides):
         **sonar,
         **overrides,
     )
-    if config.map_path:  # read once now: a map that cannot be read is a usage error
+    if config.map_path:  # read here too (ms): a map that cannot be read is a usage error
         load_map(config.map_path, config.cell_m)
     return config
 
