@@ -9,6 +9,9 @@
     sonar_box: false          # shapes: each episode draws the sonar numbers that no
                               # measurement pins down from their box
                               # (fql_sim.echoes.SONAR_BOX)
+    sonar_box_path: ''        # sonar_box: the box with the numbers you measured narrowed
+                              # (YAML: name: {low, high, why};
+                              # fql_sim.echoes.load_sonar_box); '': SONAR_BOX
     echo_plane_deg: 20.0      # shapes: a plane heard within this of its normal near the
                               # sensor, degrees (the whole measured curve moves with it)
     echo_beam_deg: 20.0       # shapes: half-width of the beam for corners, edges and

@@ -115,3 +115,37 @@ def test_a_relative_calibration_is_held_as_the_path_it_names(launch, probe, tmp_
     wait_for(future.done, what='the sim\'s calibration_path')
     held = parameter_value_to_python(future.result().values[0])
     assert held == str(tmp_path / 'mine.yaml')  # what a learner's recipe records
+
+
+SHAPES = ('-p', 'world:=shapes', '-p', 'motion:=continuous', '-p', 'sonar_preset:=hc_sr04')
+
+
+@pytest.mark.parametrize('params, message', [
+    (['sonar_box_path:=box.yaml'], 'parameter sonar_box_path is read only with sonar_box true'),
+    (['sonar_box:=true', 'sonar_box_path:=none.yaml'], 'cannot read sonar box'),
+    (['sonar_box:=true', 'sonar_box_path:=box.yaml'],
+     "the nominal edge_m 0.5 lies outside the sonar box's [0.1, 0.3]"),
+])
+def test_the_shape_world_refuses_a_sonar_box_it_cannot_use_by_name(launch, tmp_path, params,
+                                                                    message):
+    (tmp_path / 'box.yaml').write_text('edge_m: {low: 0.1, high: 0.3, why: measured}\n')
+    sim = launch('fql_sim', 'sim', *SIM, *SHAPES, *(a for p in params for a in ('-p', p)))
+    assert sim.wait(20) != 0
+    assert message in sim.output()
+
+
+def test_a_learner_records_the_measured_box_its_sim_draws_from(launch, tmp_path):
+    from fql_policy.qtable import load_q_table
+
+    (tmp_path / 'box.yaml').write_text('edge_m: {low: 0.2, high: 0.6, why: measured}\n'
+                                       'dropout: {low: 0.02, high: 0.02, why: measured}\n')
+    launch('fql_sim', 'sim', *SIM, *SHAPES, '-p', 'sonar_box:=true',
+           '-p', 'sonar_box_path:=box.yaml', '-p', 'map_family:=rooms')
+    learner = launch('fql_policy', 'learner', '--params-file', PARAMS / 'learner.yaml',
+                     '-p', 'max_episodes:=2', '-p', 'steps_per_episode:=20',
+                     '-p', f'save_path:={tmp_path}/q.yaml')
+    assert learner.wait(90) == 0, learner.output()
+    recipe = load_q_table(tmp_path / 'q.yaml')[1]['recipe']
+    assert recipe['sonar_box_path'] == str(tmp_path / 'box.yaml')
+    assert (recipe['box_edge_m'], recipe['box_dropout']) == ([0.2, 0.6], [0.02, 0.02])
+    assert recipe['box_plane_deg'] == [18.0, 30.0]  # the numbers it leaves out: SONAR_BOX

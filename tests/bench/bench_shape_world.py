@@ -6,7 +6,7 @@ the worst corner of the sonar box (fql_sim.echoes.SONAR_BOX), as a markdown tabl
     source ros2_ws/env.sh && python tests/bench/bench_shape_world.py [--episodes 100]
         [--corner-episodes 20] [--steps 1000] [--table params/q_table.yaml]
         [--families rooms pillars] [--maps room.yaml ...] [--example-maps] [--no-box]
-        [--look | --no-look] [--soft-sofa] [--one-at-a-time]
+        [--look | --no-look] [--soft-sofa] [--one-at-a-time] [--policies table]
 
 Each family's episodes run on the same unseen maps and starts for every policy and
 corner. Prints env-steps/s of the whole run too.
@@ -80,6 +80,8 @@ def main():
     p.add_argument('--one-at-a-time', action='store_true',
                    help='also each number of the box at its low and its high, the others '
                    'nominal, on the nominal episodes\' maps and starts: what each one costs')
+    p.add_argument('--policies', nargs='+', choices=('table', 'hand-written'),
+                   default=['table', 'hand-written'], help='which to run (default both)')
     args = p.parse_args()
     if args.soft_sofa and not {'furniture', MIXED} & set(args.families):
         p.error("--soft-sofa makes the furniture family's sofa fabric, and no family "
@@ -107,7 +109,9 @@ def main():
         config = make_world('hc_sr04', 'continuous', cell_m=SHAPE_CELL_M,
                             steps_per_episode=args.steps, soft_sofa=args.soft_sofa, **where)
         seeds = [EVAL_SEED + k for k in range(args.episodes)]
-        for name, policy in policies.items():
+        for name in args.policies:
+            policy = policies[name]
+
             def run(corners=None, policy=policy, config=config, seeds=seeds):
                 nonlocal steps
                 runs, each = corner_runs(seeds, corners)

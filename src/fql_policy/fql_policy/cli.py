@@ -5,7 +5,14 @@ import os
 
 from fql_policy.roam import LOOK_SETTINGS, ROAM_SETTINGS
 from fql_sim.config import PAPER_WORLD, ROBOT_WORLD, WorldConfig
-from fql_sim.echoes import ECHO_SETTINGS, EchoModel, shifted
+from fql_sim.echoes import (
+    ECHO_SETTINGS,
+    SONAR_BOX,
+    EchoModel,
+    check_inside,
+    load_sonar_box,
+    shifted,
+)
 from fql_sim.maps import load_map
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
 from fql_sim.rooms import BLOBS, MAP_FAMILIES
@@ -44,6 +51,10 @@ def add_world_options(parser):
     for flag, field, kind, help_text in ECHO_OPTIONS:
         s.add_argument(flag, dest=field, type=kind, default=None,
                        help=f'shapes: {help_text} (default {getattr(EchoModel, field[5:])})')
+    s.add_argument('--sonar-box-file', dest='sonar_box_path', default='',
+                   help='shapes: the sonar box with the numbers you measured narrowed (YAML: '
+                   'name: {low, high, why}; the rest keep fql_sim.echoes.SONAR_BOX), for '
+                   '--sonar-box; the nominal model must lie inside it')
     s.add_argument('--calibration', dest='calibration_path', default='',
                    help="shapes: the robot's calibration (cr6_driver's YAML: its legs give "
                    'the footprint, its sonar_mounts where the sonars sit; default: the '
@@ -148,7 +159,20 @@ def echo_model(args):
                                  ECHO_OPTIONS if getattr(args, field) is not None})
 
 
-def shape_recipe(args, sonar_box=False):
+def sonar_box(args, box=None):
+    """box, or the sonar box of --sonar-box-file, or SONAR_BOX; ValueError if the file
+    cannot be read, or if the nominal model (the echo model, the preset's loss) lies
+    outside the box."""
+    if box is None:
+        box = load_sonar_box(args.sonar_box_path) if args.sonar_box_path else SONAR_BOX
+    sonar = preset(args.sonar_preset)
+    check_inside(box, echo_model(args), *(sonar[name] if getattr(args, name) is None else
+                                          getattr(args, name)
+                                          for name in ('dropout', 'contact_loss')))
+    return box
+
+
+def shape_recipe(args, box=None):
     """The recipe's world keys (fql_policy.recipe.SHAPE_KEYS), and the box if drawn from."""
     from fql_policy.recipe import box_recipe  # it imports the agent: only when asked
 
@@ -156,10 +180,12 @@ def shape_recipe(args, sonar_box=False):
         return {'world': args.world}
     model = echo_model(args)
     keys = {'world': 'shapes', **{f'echo_{f}': getattr(model, f) for f, *_ in ECHO_SETTINGS},
-            'sonar_box': sonar_box,  # the path from anywhere: evaluate runs from any folder
+            'sonar_box': box is not None,  # paths from anywhere: evaluate runs from any folder
+            'sonar_box_path': os.path.abspath(args.sonar_box_path) if args.sonar_box_path
+            else '',
             'calibration_path': os.path.abspath(args.calibration_path) if args.calibration_path
             else ''}
-    return {**keys, **box_recipe(keys)}
+    return {**keys, **box_recipe(keys, box)}
 
 
 def batch_maker(args):
@@ -248,9 +274,12 @@ READERS = (
      lambda a: not a.map_path, _map),
     (tuple(f for _, f, _, _ in MEMORY_OPTIONS), '--memory', lambda a: a.memory,
      lambda a: 'no --memory'),
-    (tuple(f for _, f, _, _ in ECHO_OPTIONS) + ('sonar_box', 'calibration_path'),
+    (tuple(f for _, f, _, _ in ECHO_OPTIONS) + ('sonar_box', 'sonar_box_path',
+                                                 'calibration_path'),
      '--world shapes',
      lambda a: a.world == 'shapes', lambda a: f'--world {a.world}'),
+    (('sonar_box_path',), '--sonar-box', lambda a: getattr(a, 'sonar_box', False),
+     lambda a: 'no --sonar-box'),
     (GRID_ONLY, '--world grid', lambda a: a.world == 'grid', lambda a: f'--world {a.world}'),
     (tuple(f'roam_{f}' for f, *_ in ROAM_SETTINGS), '--roam', lambda a: a.roam,
      lambda a: 'no --roam'),

@@ -36,6 +36,7 @@ from fql_policy.cli import (
     overridden,
     parse_world_args,
     positive_int,
+    sonar_box,
     world_config,
 )
 from fql_policy.fuzzify import PosePhi
@@ -43,7 +44,7 @@ from fql_policy.fuzzify import phi as fuzzify
 from fql_policy.plots import plot_trajectory
 from fql_policy.policies import BASELINES, Greedy, committed
 from fql_policy.qtable import load_q_table
-from fql_policy.recipe import RUN_KEYS
+from fql_policy.recipe import RUN_KEYS, recipe_box
 from fql_policy.remembered import Remembered
 from fql_policy.roam import LOOK_SETTINGS, ROAM_SETTINGS, Bounce, LookConfig, Roam, RoamConfig
 from fql_policy.runs import compiled_grid
@@ -83,9 +84,10 @@ def parse_args(argv=None):
                'strides straight, for smooth walls met at a glancing angle, as the learner '
                'runs a table with look:=true')
     p.add_argument('--sonar-box', action='store_true',
-                   help='shapes: also run every corner of the sonar box (fql_sim.echoes.'
-                   f'SONAR_BOX, {2 ** len(SONAR_BOX)} corners) on the same maps and starts, '
-                   'and report the worst')
+                   help='shapes: also run every corner of the sonar box on the same maps and '
+                   'starts, and report the worst: the box of --sonar-box-file, else the one '
+                   "the table's recipe drew from, else fql_sim.echoes.SONAR_BOX "
+                   f'({2 ** len(SONAR_BOX)} corners)')
     p.add_argument('--json', action='store_true', help='print the figures as one JSON object')
     p.add_argument('--plot', type=Path, help='draw the first episode as a PNG (as Fig. 6)')
     p.add_argument('--animate', type=Path, help='the first episode as an animated GIF')
@@ -147,6 +149,7 @@ def use_recipe(args, recipe, run):
         print(f'evaluate: {args.table} has no recipe (written before table_format 2): '
               'the options and their defaults only', file=sys.stderr)
         return
+    args.table_box = recipe_box(recipe)
     taken = apply_recipe(args, recipe, args.given)
     shown = ', '.join(f'{k} {v if v != "" else repr(v)}' for k, v in taken.items())
     print(f'evaluate: from the recipe of {args.table}: {shown}', file=sys.stderr)
@@ -154,6 +157,16 @@ def use_recipe(args, recipe, run):
         print(f'evaluate: {flag} {value} as given, not the recipe\'s {theirs}', file=sys.stderr)
     use_run(args, run)
     check_read(args, f'the recipe of {args.table}')
+
+
+def evaluation_box(args):
+    """The box whose corners --sonar-box runs: --sonar-box-file's, else the one the
+    table's recipe drew from (said on stderr), else SONAR_BOX."""
+    table_box = getattr(args, 'table_box', None)
+    if args.sonar_box_path or table_box is None:
+        return sonar_box(args)
+    print(f'evaluate: the sonar box of the recipe of {args.table}', file=sys.stderr)
+    return sonar_box(args, table_box)
 
 
 def run_episodes(policy, config, seeds, rng, maps=None, sonar_filter=None, memory=None,
@@ -288,11 +301,11 @@ def summarise(result):
     }
 
 
-def worst_corner(run):
+def worst_corner(run, box=SONAR_BOX):
     """The corner of the sonar box where the policy survives least (then walks least),
     with its figures; a line per corner on stderr. run(corners) runs the episodes at each
     corner, all at once, corner after corner."""
-    corners = box_corners()
+    corners = box_corners(box)
     worst = None
     for k, (corner, figures) in enumerate(zip(corners, per_corner(run(corners)[0],
                                                                   len(corners)), strict=True), 1):
@@ -338,6 +351,7 @@ def main(argv=None):
         if memory and not config.continuous:
             raise ValueError('--memory needs --motion continuous')
         make = batch_maker(args)  # reads the calibration
+        box = evaluation_box(args) if args.sonar_box else None
     except ValueError as err:  # QTableError is one
         print(f'evaluate: {err}', file=sys.stderr)
         sys.exit(2)
@@ -360,8 +374,8 @@ def main(argv=None):
                'hold_scans': args.hold_scans, 'memory': args.memory,
                'commit_turns': args.commit_turns, 'roam': args.roam, 'look': args.look,
                **summarise(result)}
-    if args.sonar_box:
-        figures['worst_corner'] = worst_corner(run)
+    if box:
+        figures['worst_corner'] = worst_corner(run, box)
     if args.plot:
         world_map = make_map(config, np.random.default_rng(seeds[0]))  # episode 0's map
         plot_trajectory(args.plot, world_map, path, bool(result['collided'][0]), name)

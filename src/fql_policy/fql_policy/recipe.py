@@ -12,7 +12,7 @@ from pathlib import Path
 
 from fql_policy.agent import AGENT_SETTINGS, AgentConfig
 from fql_sim.config import WorldConfig, make_world
-from fql_sim.echoes import ECHO_SETTINGS, SONAR_BOX, EchoModel, shifted
+from fql_sim.echoes import ECHO_SETTINGS, SONAR_BOX, EchoModel, load_sonar_box, shifted
 from fql_sim.motion import MOTION_SIZES
 from fql_sim.sonar import SONAR_EFFECTS
 from fql_sonar.reward import REWARD_SETTINGS, RewardConfig
@@ -24,7 +24,9 @@ from fql_sonar.sonar_memory import MEMORY_SETTINGS, MemoryConfig
 # mappings).
 ECHO_KEYS = tuple(f for f, *_ in ECHO_SETTINGS)
 # calibration_path: the robot's (its footprint, its sonars' mounts); '': the installed one.
-SHAPE_KEYS = ('world', *(f'echo_{f}' for f in ECHO_KEYS), 'sonar_box', 'calibration_path')
+# sonar_box_path: the file of a box narrowed by measurement; '': SONAR_BOX.
+SHAPE_KEYS = ('world', *(f'echo_{f}' for f in ECHO_KEYS), 'sonar_box', 'sonar_box_path',
+              'calibration_path')
 BOX_KEYS = tuple(f'box_{name}' for name in sorted(SONAR_BOX))
 # The sim's parameters that make the world a table learns in.
 WORLD_KEYS = (*SHAPE_KEYS, 'sonar_preset', *(f for f, *_ in SONAR_EFFECTS), 'motion',
@@ -62,7 +64,7 @@ def _kinds():
            'fuzzy_reward': bool, 'collision_distance': float, 'steps_per_episode': int,
            'seed': int}
     shapes = {'world': str, **{f'echo_{f}': float for f in ECHO_KEYS}, 'sonar_box': bool,
-              'calibration_path': str,
+              'sonar_box_path': str, 'calibration_path': str,
               **{k: list for k in BOX_KEYS}}
     return {**world, **shapes, **{k: own[k] for k in INPUT_KEYS + LEARNING_KEYS},
             'version': str}
@@ -122,11 +124,23 @@ def _check_shapes(recipe):
             raise ValueError(f'{key} must be [low, high], got {ends!r}')
 
 
-def box_recipe(world):
-    """The box_* keys of a world (the sim's parameters) that drew from the sonar box."""
+def box_recipe(world, box=None):
+    """The box_* keys of a world (the sim's parameters) that drew from the sonar box: box,
+    or the one its sonar_box_path names, or SONAR_BOX."""
     if not world.get('sonar_box'):
         return {}
-    return {f'box_{k}': [float(low), float(high)] for k, (low, _, high, _) in SONAR_BOX.items()}
+    if box is None:
+        path = world.get('sonar_box_path')
+        box = load_sonar_box(path) if path else SONAR_BOX
+    return {f'box_{k}': [float(low), float(high)] for k, (low, _, high, _) in box.items()}
+
+
+def recipe_box(recipe):
+    """The sonar box a table's recipe drew from (its box_* keys), or None."""
+    if not all(key in recipe for key in BOX_KEYS):
+        return None
+    return {name: (recipe[f'box_{name}'][0], None, recipe[f'box_{name}'][1],
+                   "the table's recipe") for name in SONAR_BOX}
 
 
 def _own(recipe, kind, prefix=''):
@@ -137,12 +151,14 @@ def _own(recipe, kind, prefix=''):
 
 def learner_recipe(settings, world=None):
     """The recipe of a learner's table: its settings (an object with the learner's
-    parameters as attributes) and the world it learned in (the sim's parameters)."""
+    parameters as attributes) and the world it learned in (the sim's parameters, and the
+    box_* keys of its sonar box: fql_policy.table_world)."""
     own = {k: getattr(settings, k) for k in INPUT_KEYS + LEARNING_KEYS}
     world = dict(world or {})
     if world.get('world') != 'shapes':  # the echo model and its box are the shape world's
-        world = {k: v for k, v in world.items() if k == 'world' or k not in SHAPE_KEYS}
-    return {**world, **box_recipe(world), **own, 'version': VERSION}
+        world = {k: v for k, v in world.items()
+                 if k == 'world' or k not in SHAPE_KEYS + BOX_KEYS}
+    return {**world, **own, 'version': VERSION}
 
 
 def world_recipe(config, sonar_preset, motion):

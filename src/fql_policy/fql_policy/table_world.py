@@ -5,7 +5,7 @@ an input unlike its recipe's."""
 from rclpy.parameter import parameter_value_to_python
 from rclpy.parameter_client import AsyncParameterClient
 
-from fql_policy.recipe import COMPARED, WORLD_KEYS, describe, mismatches
+from fql_policy.recipe import COMPARED, WORLD_KEYS, box_recipe, describe, mismatches
 from fql_sim.config import ROBOT_WORLD
 
 
@@ -32,6 +32,12 @@ class TableWorld:
             return
         values = [parameter_value_to_python(v) for v in future.result().values]
         self.world = {k: v for k, v in zip(WORLD_KEYS, values, strict=True) if v is not None}
+        try:  # read once, here: a table saved later must not fail on a file since moved
+            self.world.update(box_recipe(self.world) if self.world.get('world') == 'shapes'
+                              else {})
+        except ValueError as err:
+            self.node.get_logger().warning(f"the sim's sonar box: {err}; the table records "
+                                           'none')
         self.compare()
 
     def compare(self):

@@ -22,13 +22,13 @@ from fql_policy.cli import (
     parse_world_args,
     positive_int,
     shape_recipe,
+    sonar_box,
     world_config,
 )
 from fql_policy.fuzzify import Fuzzifier
 from fql_policy.qtable import save_q_table
 from fql_policy.recipe import VERSION, world_recipe
 from fql_sim.config import WorldConfig
-from fql_sim.echoes import SONAR_BOX
 from fql_sim.shape_world import ShapeWorld, robot_as_built
 from fql_sim.world import GridWorld
 from fql_sonar import Action
@@ -68,8 +68,8 @@ def parser(prog, doc):
     p.add_argument('--out', type=Path, default=Path('q_table.yaml'), help='Q-table file')
     p.add_argument('--sonar-box', action='store_true',
                    help='shapes: each episode draws the sonar numbers that no measurement '
-                   'pins down from their box (fql_sim.echoes.SONAR_BOX), and the recipe '
-                   'records the box')
+                   'pins down from their box (fql_sim.echoes.SONAR_BOX, or '
+                   '--sonar-box-file), and the recipe records the box')
     add_world_options(p)
     return p
 
@@ -96,28 +96,29 @@ def main(argv=None):
             raise ValueError('--fusion paper_probe probes a copy of the world, which pays no '
                              'new-ground reward and has no sonar filter: drop --new-cell-reward '
                              'and --hold-scans, or use another fusion')
+        box = sonar_box(args) if args.sonar_box else None
         world = ShapeWorld(world_cfg, robot_as_built(args.calibration_path),
-                           seed=args.seed, echo_model=echo_model(args),
-                           box=SONAR_BOX if args.sonar_box else None) \
+                           seed=args.seed, echo_model=echo_model(args), box=box) \
             if args.world == 'shapes' else GridWorld(world_cfg, seed=args.seed)
     except ValueError as err:
         sys.exit(f'train: {err}')
-    agent, rows = train(agent_cfg, world_cfg, world, args, sonar_filter)
+    agent, rows = train(agent_cfg, world_cfg, world, args, sonar_filter, box)
     print(f'train: wrote {args.out} after {len(rows)} episodes, {agent.steps} steps')
 
 
-def train_recipe(agent_cfg, world_cfg, args):
-    """The table's recipe, under the learner's and the sim's parameter names."""
+def train_recipe(agent_cfg, world_cfg, args, box=None):
+    """The table's recipe, under the learner's and the sim's parameter names; box: the
+    sonar box drawn from, if any."""
     reward = world_cfg.reward
     return {**world_recipe(world_cfg, args.sonar_preset, args.motion),
-            **shape_recipe(args, args.sonar_box), **input_recipe(args), 'fusion': agent_cfg.fusion,
+            **shape_recipe(args, box), **input_recipe(args), 'fusion': agent_cfg.fusion,
             'clock': agent_cfg.clock, **{f: getattr(agent_cfg, f) for f, *_ in AGENT_SETTINGS},
             'fuzzy_reward': reward.fuzzy, **{f: getattr(reward, f) for f, *_ in REWARD_SETTINGS},
             'steps_per_episode': world_cfg.steps_per_episode,
             'seed': args.seed, 'version': VERSION}
 
 
-def train(agent_cfg, world_cfg, world, args, sonar_filter=None):
+def train(agent_cfg, world_cfg, world, args, sonar_filter=None, box=None):
     filt = SonarFilter(sonar_filter) if sonar_filter and sonar_filter.hold_scans else None
     agent = Agent(agent_cfg, seed=args.seed + 1)
     fuzzify = Fuzzifier(world_cfg.min_range_m, world_cfg.max_range_m, agent_cfg.active_threshold)
@@ -128,7 +129,7 @@ def train(agent_cfg, world_cfg, world, args, sonar_filter=None):
     ground = NewGround(1)
     started = last_print = time.monotonic()
 
-    recipe = train_recipe(agent_cfg, world_cfg, args)
+    recipe = train_recipe(agent_cfg, world_cfg, args, box)
 
     def save():
         save_q_table(args.out, agent.q, recipe=recipe, fusion=agent_cfg.fusion,

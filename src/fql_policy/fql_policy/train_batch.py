@@ -25,6 +25,7 @@ from fql_policy.cli import (
     memory_config,
     parse_world_args,
     positive_int,
+    sonar_box,
     world_config,
 )
 from fql_policy.evaluate import LONG_EVAL_STEPS, run_episodes, summarise
@@ -33,7 +34,6 @@ from fql_policy.qtable import save_q_table
 from fql_policy.roam import LookConfig
 from fql_policy.runs import learn
 from fql_policy.train import parser, train_recipe
-from fql_sim.echoes import SONAR_BOX
 from fql_sonar.reward import REWARD_SETTINGS, RewardConfig
 from fql_sonar.sonar_memory import MemoryConfig
 
@@ -72,10 +72,11 @@ def main(argv=None):
             raise ValueError('validation runs a table as the robot does, with the memory on '
                              'odometry: it needs --motion continuous')
         make = batch_maker(args)  # reads the calibration
+        box = sonar_box(args) if args.sonar_box else None
     except ValueError as err:
         sys.exit(f'train_batch: {err}')
     seeds = [args.seed + k for k in range(args.agents)]
-    train_make = (lambda config, s: make(config, s, box=SONAR_BOX)) if args.sonar_box else make
+    train_make = (lambda config, s: make(config, s, box=box)) if box else make
     started = time.monotonic()
     print(f'train_batch: {args.agents} agents, {args.episodes} episodes of '
           f'{args.steps_per_episode} steps each, in the {args.world} world', flush=True)
@@ -88,7 +89,7 @@ def main(argv=None):
     for k, (survival, forward) in enumerate(scores):
         print(f'agent {k} (seed {seeds[k]}): survival {survival:.2f}, forward {forward:.2f}'
               f'{"  <- kept" if k == best else ""}')
-    recipe = {**train_recipe(agent_cfg, world_cfg, args), 'seed': seeds[best]}
+    recipe = {**train_recipe(agent_cfg, world_cfg, args, box), 'seed': seeds[best]}
     save_q_table(args.out, tables[best], recipe=recipe, fusion=agent_cfg.fusion,
                  run=RUN,
                  episodes=args.episodes, steps=args.episodes * args.steps_per_episode,

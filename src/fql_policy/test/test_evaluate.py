@@ -134,8 +134,9 @@ def test_every_setting_of_the_world_and_the_input_a_recipe_holds_has_an_evaluate
     from fql_policy.recipe import INPUT_KEYS, WORLD_KEYS
 
     args = vars(parse_args(['--baseline', 'fuzzy']))
-    # Evaluation runs one map an episode, at the nominal sonar (--sonar-box: and its corners).
-    evaluated = set(WORLD_KEYS + INPUT_KEYS) - {'new_map_on_reset', 'sonar_box'}
+    # Evaluation runs one map an episode, at the nominal sonar (--sonar-box: and its corners,
+    # the recipe's box_* keys, not the file it was read from, which may be gone).
+    evaluated = set(WORLD_KEYS + INPUT_KEYS) - {'new_map_on_reset', 'sonar_box', 'sonar_box_path'}
     assert evaluated <= set(RECIPE_DESTS)
     assert all(RECIPE_DESTS[k] in args for k in evaluated)
 

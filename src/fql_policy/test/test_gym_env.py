@@ -52,6 +52,25 @@ def test_a_calibration_of_ones_own_is_the_shape_worlds_robot(tmp_path):
         HexapodEnv(calibration=str(mine))
 
 
+def test_a_sonar_box_file_narrows_what_each_episode_draws(tmp_path):
+    box = tmp_path / 'box.yaml'
+    box.write_text('dropout: {low: 0.0, high: 0.02, why: measured}\n'
+                   'contact_loss: {low: 0.5, high: 0.5, why: measured}\n')
+    env = HexapodEnv(world='shapes', sonar_box=str(box))
+    drawn = []
+    for seed in range(6):
+        env.reset(seed=seed)
+        drawn.append((env.world.batch.dropout[0], env.world.batch.contact_loss[0]))
+    dropouts = {d for d, _ in drawn}
+    assert all(0.0 <= d <= 0.02 for d in dropouts) and len(dropouts) == 6
+    assert {c for _, c in drawn} == {0.5}
+    box.write_text('dropout: {low: 0.05, high: 0.1, why: measured}\n')
+    with pytest.raises(ValueError, match='nominal dropout 0.02 lies outside'):
+        HexapodEnv(world='shapes', sonar_box=str(box))
+    with pytest.raises(ValueError, match="sonar_box is the shape world's"):
+        HexapodEnv(sonar_box=True)
+
+
 def episodes(reset, step, agent, fuzzify, count):
     for _ in range(count):
         obs, _ = reset()

@@ -2,6 +2,7 @@
 the sonar box in training and in `evaluate --sonar-box`, and a recipe that records it."""
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -50,18 +51,64 @@ def test_the_shape_world_runs_the_robots_sonar_and_gait_and_reads_its_echo_optio
     assert wide.plane_limit_deg(3.0) == pytest.approx(33.5)  # the curve moved, not cut
 
 
-def test_sonar_box_names_the_corner_it_found_worst(capsys, monkeypatch):
-    box = {k: echoes.SONAR_BOX[k] for k in ('beam_deg', 'edge_m')}
-    monkeypatch.setattr(evaluate, 'box_corners', lambda: echoes.box_corners(box))
+# The box with all but the beam and edges measured to their nominal values: 4 corners.
+TWO_OPEN = ''.join(f'{name}: {{low: {value}, high: {value}, why: measured}}\n' for name, value in
+                   (('plane_deg', 20.0), ('cylinder_m', 2.3), ('dropout', 0.02),
+                    ('contact_loss', 0.5)))
+
+
+def test_sonar_box_names_the_corner_it_found_worst(tmp_path, capsys):
+    box = tmp_path / 'box.yaml'
+    box.write_text(TWO_OPEN)
     figures, err = run_evaluate(capsys, '--baseline', 'fuzzy', '--world', 'shapes',
-                                '--map-family', 'pillars', '--sonar-box')
+                                '--map-family', 'pillars', '--sonar-box', '--sonar-box-file',
+                                str(box))
     lines = [line for line in err.splitlines() if line.startswith('evaluate: corner')]
     assert len(lines) == 4
     survival = [float(line.split('survival ')[1].split(',')[0]) for line in lines]
     worst = figures['worst_corner']
     assert worst['survival_rate'] == pytest.approx(min(survival), abs=1e-3)
-    named = f"beam_deg {worst['corner']['beam_deg']:g} edge_m {worst['corner']['edge_m']:g}"
+    named = evaluate._named(worst['corner'])
     assert any(named in line and f'survival {min(survival):.3f}' in line for line in lines)
+    assert worst['corner']['plane_deg'] == 20.0  # the measured numbers stay put
+
+
+def test_a_table_trained_on_a_measured_box_records_it_and_is_judged_on_it(tmp_path, capsys):
+    box, out = tmp_path / 'box.yaml', tmp_path / 'q.yaml'
+    box.write_text(TWO_OPEN + 'edge_m: {low: 0.2, high: 0.6, why: measured on 3 boxes}\n')
+    train(['--world', 'shapes', '--sonar-box', '--sonar-box-file', str(box), '--map-family',
+           'rooms', '--episodes', '2', '--steps-per-episode', '20', '--out', str(out),
+           '--quiet'])
+    capsys.readouterr()
+    recipe = load_q_table(out)[1]['recipe']
+    assert recipe['sonar_box_path'] == str(box) and recipe['box_edge_m'] == [0.2, 0.6]
+    assert recipe['box_plane_deg'] == [20.0, 20.0] and recipe['box_beam_deg'] == [10.0, 25.0]
+    check_recipe(recipe)
+    box.unlink()  # judged on the ranges its recipe keeps, not on the file
+    figures, err = run_evaluate(capsys, '--table', str(out), '--sonar-box')
+    lines = [line for line in err.splitlines() if line.startswith('evaluate: corner')]
+    assert len(lines) == 4 and f'the sonar box of the recipe of {out}' in err
+    assert figures['worst_corner']['corner']['edge_m'] in (0.2, 0.6)
+
+
+@pytest.mark.parametrize('argv, says', [
+    (['--sonar-box-file', 'box.yaml'], '--sonar-box-file is read only with --sonar-box'),
+    (['--sonar-box', '--sonar-box-file', 'box.yaml'],
+     r"the nominal edge_m 0.5 lies outside the sonar box's \[0.1, 0.3\]"),
+    (['--sonar-box', '--sonar-box-file', 'none.yaml'], 'cannot read sonar box none.yaml'),
+])
+def test_a_box_file_the_run_cannot_use_is_refused(tmp_path, capsys, monkeypatch, argv, says):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / 'box.yaml').write_text('edge_m: {low: 0.1, high: 0.3, why: measured}\n')
+    for tool in (evaluate.main, train):
+        with pytest.raises(SystemExit) as stop:
+            tool(['--world', 'shapes', '--map-family', 'rooms', '--episodes', '2',
+                  '--steps-per-episode', '10', *argv] +
+                 (['--baseline', 'fuzzy'] if tool is evaluate.main else ['--out', 'q.yaml']))
+        assert stop.value.code != 0
+        err = capsys.readouterr().err + str(stop.value.code)
+        assert re.search(says, err), err
+    assert not (tmp_path / 'q.yaml').exists()
 
 
 def test_a_table_trained_across_the_box_records_it_and_the_recipe_round_trips(tmp_path,

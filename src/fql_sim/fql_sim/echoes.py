@@ -29,8 +29,10 @@ corners; EchoModel's defaults are the nominal values.
 import dataclasses
 import math
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
+import yaml
 
 from fql_sim.shapes import NOTHING, cast
 
@@ -75,7 +77,8 @@ ECHO_SETTINGS = [
 ]
 
 
-# The numbers no measurement pins down, each (low, nominal, high, why): training is to
+# The numbers no measurement pins down, each (low, nominal, high, why; a box loaded from
+# a file has nominal None, the model's): training is to
 # draw them per episode (domain randomisation, Tobin et al., IROS 2017), and a table is
 # judged at every corner of the box. dropout and contact_loss are the ping's faults
 # (fql_sim.sonar), the rest EchoModel's.
@@ -106,11 +109,64 @@ def shifted(model, value):
     return dataclasses.replace(model, **fields)
 
 
+# The values each number of the box may take: the --echo options' and the sonar's limits.
+BOX_LIMITS = {**{f: (low, high) for f, _, low, high, _ in ECHO_SETTINGS},
+              'dropout': (0.0, 1.0), 'contact_loss': (0.0, 1.0)}
+
+
 def box_corners(box=SONAR_BOX):
-    """Every corner of the box: [{name: low or high}], 2 ** len(box) of them."""
+    """Every corner of the box: [{name: low or high}], 2 ** k of them for the k numbers
+    whose low and high differ (a measured number, low == high, doubles none)."""
     names = sorted(box)
-    return [{n: box[n][2 if bits >> k & 1 else 0] for k, n in enumerate(names)}
-            for bits in range(2 ** len(names))]
+    spans = [n for n in names if box[n][0] < box[n][2]]
+    return [{n: box[n][2] if n in spans and bits >> spans.index(n) & 1 else box[n][0]
+             for n in names} for bits in range(2 ** len(spans))]
+
+
+def load_sonar_box(path):
+    """SONAR_BOX with the numbers that a YAML file narrows: `name: {low: L, high: H,
+    why: text}` each, low == high for a number measured to one value. Its nominal is the
+    model's (the --echo options, the preset), which must lie inside (check_inside).
+    ValueError names the file and what is wrong in it."""
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except OSError as err:
+        raise ValueError(f'cannot read sonar box {path}: {err.strerror or err}') from None
+    except yaml.YAMLError as err:
+        raise ValueError(f'sonar box {path} is not YAML: {err}') from None
+    if not isinstance(data, dict) or not data:
+        raise ValueError(f'sonar box {path}: need a mapping of numbers to {{low, high, why}}, '
+                         f'of {", ".join(sorted(SONAR_BOX))}')
+    box = dict(SONAR_BOX)
+    for name, entry in data.items():
+        if name not in SONAR_BOX:
+            raise ValueError(f'sonar box {path}: {name!r} is not a number of the box '
+                             f'({", ".join(sorted(SONAR_BOX))})')
+        if not isinstance(entry, dict) or set(entry) != {'low', 'high', 'why'}:
+            raise ValueError(f'sonar box {path}: {name} needs low, high and why, got {entry!r}')
+        low, high, why = entry['low'], entry['high'], entry['why']
+        lowest, highest = BOX_LIMITS[name]
+        if not all(type(v) in (int, float) and math.isfinite(v) for v in (low, high)) or \
+                not lowest <= low <= high <= highest:
+            raise ValueError(f'sonar box {path}: {name} needs {lowest} <= low <= high <= '
+                             f'{highest}, got low {low!r}, high {high!r}')
+        if not isinstance(why, str) or not why.strip():
+            raise ValueError(f'sonar box {path}: {name}: why is the source of its range, '
+                             f'as text, got {why!r}')
+        box[name] = (float(low), None, float(high), why)
+    return box
+
+
+def check_inside(box, model, dropout, contact_loss):
+    """ValueError naming the first nominal number (the EchoModel's, the sonar's loss)
+    that lies outside the box."""
+    nominal = {name: getattr(model, name) for name in box if hasattr(model, name)}
+    nominal.update(dropout=dropout, contact_loss=contact_loss)
+    for name, value in sorted(nominal.items()):
+        low, _, high, _ = box[name]
+        if not low <= value <= high:
+            raise ValueError(f'the nominal {name} {value:g} lies outside the sonar box\'s '
+                             f'[{low:g}, {high:g}]: give a nominal inside it')
 
 
 def echo(scene, model, x, y, heading):

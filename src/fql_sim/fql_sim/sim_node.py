@@ -22,7 +22,14 @@ from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
 from fql_sim.config import PAPER_WORLD, WorldConfig
-from fql_sim.echoes import ECHO_SETTINGS, SONAR_BOX, EchoModel, shifted
+from fql_sim.echoes import (
+    ECHO_SETTINGS,
+    SONAR_BOX,
+    EchoModel,
+    check_inside,
+    load_sonar_box,
+    shifted,
+)
 from fql_sim.maps import MAX_SIDE
 from fql_sim.markers import sim_markers
 from fql_sim.motion import MOTION_SIZES, MOTIONS, motion
@@ -44,6 +51,8 @@ PARAMS = [
           'footprint and sonar mounts among traced walls and circles, continuous motion)'),
     Param('sonar_box', False, 'shapes: each episode draws the sonar numbers that no '
           'measurement pins down from their box (fql_sim.echoes.SONAR_BOX)'),
+    Param('sonar_box_path', '', "sonar_box: the box with the numbers you measured narrowed "
+          "(YAML: name: {low, high, why}; fql_sim.echoes.load_sonar_box); '': SONAR_BOX"),
     *[Param(f'echo_{f}', float(getattr(EchoModel, f)), f'shapes: {text}', low, high)
       for f, _, low, high, text in ECHO_SETTINGS],
     Param('calibration_path', '', "shapes: the robot's calibration (YAML; its legs give the "
@@ -129,9 +138,12 @@ class SimNode(Node):
         world_values['map_path'] = world_values['map_path'] or None
         world_values['sonar_angles_deg'] = tuple(world_values['sonar_angles_deg'])
         self.config = WorldConfig(**world_values)
-        if values['calibration_path']:  # a learner's recipe records it: found from anywhere
-            values['calibration_path'] = os.path.abspath(values['calibration_path'])
-            settle(self, {'calibration_path': values['calibration_path']})
+        for key in ('calibration_path', 'sonar_box_path'):  # a learner's recipe records
+            if values[key]:  # them: found from anywhere
+                values[key] = os.path.abspath(values[key])
+                settle(self, {key: values[key]})
+        if values['sonar_box_path'] and not values['sonar_box']:
+            raise ValueError('parameter sonar_box_path is read only with sonar_box true')
         refuse_changes(self)  # the world is built once, from these
         self.settings = SimSettings(**{f.name: values[f.name]
                                        for f in dataclasses.fields(SimSettings)})
@@ -142,7 +154,8 @@ class SimNode(Node):
             self.world = ShapeWorld(self.config, robot_as_built(values['calibration_path']),
                                     seed=self.settings.seed,
                                     echo_model=model,
-                                    box=SONAR_BOX if values['sonar_box'] else None)
+                                    box=self.sonar_box(values, model) if values['sonar_box']
+                                    else None)
         else:
             self.world = GridWorld(self.config, seed=self.settings.seed)
         self.odometry = Odometry(self.config, [self.settings.seed])
@@ -246,6 +259,12 @@ class SimNode(Node):
             pub.publish(msg)
         self.fresh = True
         self.publish_pose(stamp)
+
+    def sonar_box(self, values, model):
+        box = load_sonar_box(values['sonar_box_path']) if values['sonar_box_path'] \
+            else SONAR_BOX
+        check_inside(box, model, self.config.dropout, self.config.contact_loss)
+        return box
 
     def publish_markers(self):
         if self.marker_pub.get_subscription_count() == 0:

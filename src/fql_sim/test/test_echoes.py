@@ -127,3 +127,66 @@ def test_a_soft_flag_for_each_shape_or_none():
 
     with pytest.raises(ValueError, match='soft_segments must say for each of the 1 segments'):
         Shapes(np.array([(0, 0, 1, 0)]), np.zeros((0, 3)), soft_segments=[True, False])
+
+
+def write_box(tmp_path, text):
+    path = tmp_path / 'box.yaml'
+    path.write_text(text)
+    return path
+
+
+def test_a_box_file_narrows_the_numbers_it_names_and_keeps_the_rest(tmp_path):
+    from fql_sim.echoes import SONAR_BOX, box_corners, load_sonar_box
+
+    box = load_sonar_box(write_box(tmp_path, 'edge_m: {low: 0.2, high: 0.4, why: "measured, '
+                                   '3 boxes"}\ndropout: {low: 0.01, high: 0.01, why: one ping '
+                                   'in 100}\n'))
+    assert box['edge_m'] == (0.2, None, 0.4, 'measured, 3 boxes')
+    assert box['dropout'][::2] == (0.01, 0.01)
+    assert {k: v for k, v in box.items() if k not in ('edge_m', 'dropout')} == \
+        {k: v for k, v in SONAR_BOX.items() if k not in ('edge_m', 'dropout')}
+    corners = box_corners(box)
+    # dropout measured to one value doubles no corner: 2 ** 5
+    assert len(corners) == 32 == len({tuple(sorted(c.items())) for c in corners})
+    assert {c['dropout'] for c in corners} == {0.01}
+    assert {c['edge_m'] for c in corners} == {0.2, 0.4}
+
+
+@pytest.mark.parametrize('text, match', [
+    ('edge_m: [0, 1]\n', 'needs low, high and why'),
+    ('edge_m: {low: 0.2, high: 0.4}\n', 'needs low, high and why'),
+    ('edge: {low: 0.2, high: 0.4, why: x}\n', "'edge' is not a number of the box"),
+    ('edge_m: {low: 0.5, high: 0.4, why: x}\n', 'low <= high'),
+    ('dropout: {low: 0.0, high: 1.5, why: x}\n', r'high <= 1\.0'),
+    ('edge_m: {low: .nan, high: 0.4, why: x}\n', 'low <= high'),
+    ('edge_m: {low: true, high: 0.4, why: x}\n', 'low <= high'),
+    ('edge_m: {low: 0.2, high: 0.4, why: ""}\n', 'why is the source'),
+    ('[1, 2]\n', 'need a mapping'),
+    ('', 'need a mapping'),
+    ('edge_m: {low: 0.2\n', 'is not YAML'),
+])
+def test_a_bad_box_file_is_refused_naming_the_file_and_the_fault(tmp_path, text, match):
+    from fql_sim.echoes import load_sonar_box
+
+    path = write_box(tmp_path, text)
+    with pytest.raises(ValueError, match=match) as err:
+        load_sonar_box(path)
+    assert str(path) in str(err.value)
+
+
+def test_a_missing_box_file_is_refused_by_name(tmp_path):
+    from fql_sim.echoes import load_sonar_box
+
+    with pytest.raises(ValueError, match=f'cannot read sonar box {tmp_path}/none.yaml'):
+        load_sonar_box(tmp_path / 'none.yaml')
+
+
+def test_a_nominal_outside_the_box_is_refused_naming_it():
+    from fql_sim.echoes import SONAR_BOX, EchoModel, check_inside
+
+    box = {**SONAR_BOX, 'edge_m': (0.1, None, 0.3, 'measured')}
+    check_inside(box, EchoModel(edge_m=0.2), 0.02, 0.5)
+    with pytest.raises(ValueError, match=r'nominal edge_m 0.5 lies outside .*\[0.1, 0.3\]'):
+        check_inside(box, EchoModel(), 0.02, 0.5)
+    with pytest.raises(ValueError, match='nominal dropout 0.2'):
+        check_inside(SONAR_BOX, EchoModel(), 0.2, 0.5)
