@@ -27,6 +27,7 @@ setup(
             'live_view = fql_sim.live_view:main',
             'emulator = fql_sim.emulator:main',
             'sonar_stats = fql_sim.sonar_stats:main',
+            'edge_reach = fql_sim.edge_reach:main',
         ],
     },
 )

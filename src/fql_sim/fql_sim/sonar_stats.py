@@ -78,7 +78,7 @@ def sensor_stats(t_s, r_m, still, stretch, outlier_m=0.1):
 
 
 def read_bag(path, prefix):
-    """{sensor: (times s, ranges m)}, and the cmd_vel times and whether each moved."""
+    """{sensor: (times s, ranges m)}, and cmd_vel's (times s, linear.x, angular.z)."""
     try:
         from rosbags.rosbag2 import Reader, ReaderError
         from rosbags.typesys import Stores, get_typestore
@@ -87,7 +87,7 @@ def read_bag(path, prefix):
     store = get_typestore(Stores.ROS2_JAZZY)
     topics = {f'{prefix}/{s}': s for s in SENSORS}
     ranges = {s: ([], []) for s in SENSORS}
-    cmd = ([], [])
+    cmd = ([], [], [])
     try:
         with Reader(Path(path)) as reader:
             for conn, stamp, data in reader.messages():
@@ -99,15 +99,17 @@ def read_bag(path, prefix):
                 elif conn.topic == '/cmd_vel':
                     msg = store.deserialize_cdr(data, conn.msgtype)
                     cmd[0].append(stamp / NS)
-                    cmd[1].append(bool(msg.linear.x or msg.angular.z))
+                    cmd[1].append(msg.linear.x)
+                    cmd[2].append(msg.angular.z)
     except (ReaderError, OSError) as err:
         raise RuntimeError(f"cannot read '{path}' as a rosbag2 bag: {err}") from None
     return ({s: (np.array(t), np.array(r, dtype=float)) for s, (t, r) in ranges.items()},
-            (np.array(cmd[0]), np.array(cmd[1], dtype=bool)))
+            tuple(np.array(c, dtype=float) for c in cmd))
 
 
 def report(path, prefix='/sonar', settle_s=1.0, outlier_m=0.1):
-    ranges, (cmd_t, cmd_moving) = read_bag(path, prefix)
+    ranges, (cmd_t, cmd_x, cmd_z) = read_bag(path, prefix)
+    cmd_moving = (cmd_x != 0) | (cmd_z != 0)
     figures = {}
     for sensor, (t, r) in ranges.items():
         if len(t) == 0:

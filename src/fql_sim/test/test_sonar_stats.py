@@ -73,29 +73,7 @@ def test_too_few_still_readings_give_no_noise_figure():
     assert f['noise_m'] is None
 
 
-def write_bag(path, ranges, twists=()):
-    """A rosbag2 (mcap) bag: ranges {sensor: [(t s, m)]}, twists [(t s, linear x)]."""
-    rosbag2 = pytest.importorskip('rosbags.rosbag2')
-    from rosbags.typesys import Stores, get_typestore
-
-    store = get_typestore(Stores.ROS2_JAZZY)
-    types = store.types
-    Range, Header, Time = (types['sensor_msgs/msg/Range'], types['std_msgs/msg/Header'],
-                           types['builtin_interfaces/msg/Time'])
-    Twist, Vector3 = types['geometry_msgs/msg/Twist'], types['geometry_msgs/msg/Vector3']
-    with rosbag2.Writer(path, version=9, storage_plugin=rosbag2.StoragePlugin.MCAP) as w:
-        for sensor, readings in ranges.items():
-            c = w.add_connection(f'/sonar/{sensor}', 'sensor_msgs/msg/Range', typestore=store)
-            for t, r in readings:
-                msg = Range(Header(Time(int(t), 0), sensor), 1, 0.26, 0.02, 4.0, r, 0.0)
-                w.write(c, int(t * 1e9), store.serialize_cdr(msg, 'sensor_msgs/msg/Range'))
-        c = w.add_connection('/cmd_vel', 'geometry_msgs/msg/Twist', typestore=store)
-        for t, x in twists:
-            msg = Twist(Vector3(x, 0.0, 0.0), Vector3(0.0, 0.0, 0.0))
-            w.write(c, int(t * 1e9), store.serialize_cdr(msg, 'geometry_msgs/msg/Twist'))
-
-
-def test_a_bag_is_read_per_sensor_with_the_stills_from_cmd_vel(tmp_path, capsys):
+def test_a_bag_is_read_per_sensor_with_the_stills_from_cmd_vel(tmp_path, capsys, write_bag):
     readings = {'left': [(k / 10, 1.0 + 0.02 * (k % 2)) for k in range(40)],
                 'front': [(k / 10, INF if k % 4 == 0 else 0.5) for k in range(40)],
                 'right': [(k / 10, 2.0) for k in range(40)]}
@@ -115,7 +93,7 @@ def test_a_folder_that_is_no_bag_is_a_clear_error(tmp_path):
         sonar_stats.main([str(tmp_path)])
 
 
-def test_a_bag_without_a_sensor_says_which(tmp_path):
+def test_a_bag_without_a_sensor_says_which(tmp_path, write_bag):
     write_bag(tmp_path / 'run', {'left': [(0.0, 1.0), (0.1, 1.0)],
                                  'front': [(0.0, 1.0), (0.1, 1.0)]})
     with pytest.raises(SystemExit, match='no messages on /sonar/right'):

@@ -1,0 +1,190 @@
+"""How far your sonars hear a convex edge (the sonar box's edge_m), from bags of the
+robot walking straight at a box's corner.
+
+Stand a hard box (cardboard or wood, 30 cm a side or more) with one vertical corner
+towards the robot, 1.5-2 m ahead, its faces 45 degrees off the robot's heading, and
+nothing else within 1 m behind or beside it. Walk the robot straight at the corner
+until it is about 20 cm away, and record it (bash ros2_ws/run_robot.sh --record, the
+robot driven forward by hand). The faces lie 45 degrees off the front sonar's axis,
+past the plane limit, so all the front sonar hears of the box is the corner's
+diffraction. Each stretch of forward commands (cmd_vel linear.x > 0, no turn) in a bag
+is one approach; a bag with no cmd_vel is one approach.
+
+    edge_reach runs/corner1 runs/corner2 runs/corner3
+    edge_reach runs/corner* --box box.yaml      (sets box.yaml's edge_m, keeps the rest)
+
+An approach's reach is the first reading of the steady run of front echoes that came
+nearest: in a run each reading is at most --step m a reading shorter than the one
+before and at most --noise m longer, with at most --gap readings between (lost or
+stray), and a run of fewer than --steady readings is no echo of the corner (crosstalk,
+a touch).
+Reading a bag needs the extras (rosbags): bash ros2_ws/setup.sh --extras.
+"""
+
+import argparse
+import json
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from fql_sim.echoes import load_sonar_box
+from fql_sim.sonar_stats import read_bag
+
+GAP = 2  # readings a run may skip: --gap
+
+
+def reach(r_m, **rule):
+    """The range (m) at which the steady run of echoes that came nearest began; None if
+    no run is steady (nearest_run)."""
+    run = nearest_run(r_m, **rule)
+    return None if run is None else float(np.asarray(r_m, dtype=float)[run[0]])
+
+
+def nearest_run(r_m, step_m=0.1, noise_m=0.03, gap=GAP, steady=5):
+    """The indices of the steady run of echoes that came nearest, or None. In a run each reading is at most step_m a reading shorter than the
+    one before and at most noise_m longer, with at most gap readings between (lost, or
+    stray); a reading that fits two runs joins the longer."""
+    r_m = np.asarray(r_m, dtype=float)
+    runs, open_runs = [], []
+    for k in np.flatnonzero(np.isfinite(r_m) & (r_m > 0)):
+        # A stray reading (crosstalk) between two of a run's is one it skips.
+        open_runs = [run for run in open_runs if k - run[-1] - 1 <= gap]
+        fits = [run for run in open_runs
+                if r_m[run[-1]] - step_m * (k - run[-1]) <= r_m[k] <= r_m[run[-1]] + noise_m]
+        if fits:
+            max(fits, key=len).append(k)
+        else:
+            runs.append([k])
+            open_runs.append(runs[-1])
+    steady_runs = [run for run in runs if len(run) >= steady]
+    if not steady_runs:
+        return None
+    return min(steady_runs, key=lambda run: r_m[run[-1]])
+
+
+def approaches(t_s, cmd_t_s, cmd_x, cmd_z):
+    """Index arrays of the readings (at times t_s) taken while the last command walked
+    straight forward, one per stretch of such commands; all of them if none came."""
+    if len(cmd_t_s) == 0:
+        return [np.arange(len(t_s))]
+    forward = (cmd_x > 0) & (cmd_z == 0)
+    last = np.searchsorted(cmd_t_s, t_s, side='right') - 1
+    # A stretch begins at a forward command that follows none.
+    begins = np.cumsum(forward & ~np.concatenate([[False], forward[:-1]]))
+    out = []
+    for stretch in np.unique(begins[forward]):
+        mine = (last >= 0) & forward[np.maximum(last, 0)] & \
+            (begins[np.maximum(last, 0)] == stretch)
+        if mine.any():
+            out.append(np.flatnonzero(mine))
+    return out
+
+
+def measure(bags, prefix='/sonar', **rule):
+    """[{bag, readings, reach_m (None: not heard), from_start}], one per approach in each
+    bag, front sonar. from_start: the run began with the approach (within gap readings
+    of its first), so the edge may be heard further than reach_m, or it is no edge but a
+    wall ahead."""
+    rows = []
+    for bag in bags:
+        ranges, cmd = read_bag(bag, prefix)
+        t, r = ranges['front']
+        if len(t) == 0:
+            raise RuntimeError(f"no messages on {prefix}/front in '{bag}'")
+        found = approaches(t, *cmd)
+        if not found:
+            raise RuntimeError(f"'{bag}' has cmd_vel but no forward stretch: no approach")
+        for k in found:
+            run = nearest_run(r[k], **rule)
+            rows.append({'bag': str(bag), 'readings': len(k),
+                         'reach_m': None if run is None else float(r[k][run[0]]),
+                         'from_start': run is not None and run[0] <= rule.get('gap', GAP)})
+    return rows
+
+
+def box_entry(rows):
+    """The box's edge_m {low, high, why} from the approaches; ValueError if none heard
+    the corner begin."""
+    begun = [row['reach_m'] for row in rows
+             if row['reach_m'] is not None and not row['from_start']]
+    if not begun:
+        raise ValueError(
+            f'in none of {len(rows)} approaches was the corner heard begin: ' +
+            ('an echo from the first reading on is a wall, or a start too near: start '
+             '1.5-2 m from the corner, its faces 45 degrees off the heading'
+             if any(row['from_start'] for row in rows) else
+             'walk nearer, or check that the corner lies on the front axis'))
+    silent = sum(row['reach_m'] is None for row in rows)
+    why = f'edge_reach: heard out to {min(begun):.2f}-{max(begun):.2f} m in ' \
+          f'{len(begun)} of {len(rows)} approaches at a box corner'
+    if silent:  # an edge unheard at one approach may be unheard anywhere short of it
+        why += f'; {silent} not heard, so low is 0'
+    if len(begun) + silent < len(rows):
+        why += f'; {len(rows) - len(begun) - silent} heard from the start, left out'
+    return {'low': 0.0 if silent else round(min(begun), 3),
+            'high': round(max(begun), 3), 'why': why}
+
+
+def write_box(path, entry):
+    """Set edge_m in the box file at path (made if missing), keep its other numbers, and
+    replace the file only once the new one loads as a sonar box."""
+    path = Path(path)
+    doc = {}
+    if path.exists():
+        load_sonar_box(path)  # a file that is no box is refused by its own name
+        doc = yaml.safe_load(path.read_text())
+    doc['edge_m'] = entry
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.')
+    try:
+        with os.fdopen(fd, 'w') as f:
+            yaml.safe_dump(doc, f, sort_keys=True)
+        load_sonar_box(tmp)
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog='edge_reach', description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument('bags', nargs='+', help='rosbag2 folders')
+    p.add_argument('--prefix', default='/sonar', help='the Range topics are PREFIX/front ...')
+    p.add_argument('--step', type=float, default=0.1, help='m, the most one reading may be '
+                   'longer than the next in a run')
+    p.add_argument('--noise', type=float, default=0.03, help='m, the most it may be shorter')
+    p.add_argument('--gap', type=int, default=GAP, help='readings a run may skip (lost or '
+                   'stray)')
+    p.add_argument('--steady', type=int, default=5, help='readings a run needs')
+    p.add_argument('--box', default='', help='a sonar box file to set edge_m in')
+    p.add_argument('--json', action='store_true')
+    args = p.parse_args(argv)
+    try:
+        rows = measure(args.bags, args.prefix, step_m=args.step, noise_m=args.noise,
+                       gap=args.gap, steady=args.steady)
+    except (RuntimeError, ValueError, OSError) as err:
+        sys.exit(f'edge_reach: {err}')
+    if args.json:
+        print(json.dumps(rows))
+    for k, row in enumerate([] if args.json else rows, 1):
+        heard = 'not heard' if row['reach_m'] is None else \
+            f'heard from {row["reach_m"]:.2f} m' + \
+            (' (from the start: left out)' if row['from_start'] else '')
+        print(f'approach {k}: {row["bag"]}, {row["readings"]} readings: {heard}')
+    try:
+        entry = box_entry(rows)
+        if args.box:
+            write_box(args.box, entry)
+    except (ValueError, OSError) as err:
+        sys.exit(f'edge_reach: {err}')
+    if not args.json:
+        print(f'edge_m: {{low: {entry["low"]}, high: {entry["high"]}, why: "{entry["why"]}"}}')
+    if args.box:
+        print(f'edge_reach: wrote edge_m into {args.box}', file=sys.stderr)
+
+if __name__ == '__main__':
+    main()
