@@ -34,3 +34,18 @@ def test_a_soft_sofa_without_furniture_is_refused_by_name():
     assert out.returncode == 2
     assert "--soft-sofa makes the furniture family's sofa fabric" in out.stderr
     assert '--families rooms pillars' in out.stderr
+
+
+def test_a_box_file_gives_the_corners_and_a_bad_one_is_refused(tmp_path):
+    box = tmp_path / 'box.yaml'
+    box.write_text('edge_m: {low: 0.3, high: 0.3, why: measured}\n'
+                   'dropout: {low: 0.01, high: 0.01, why: measured}\n')
+    out = bench('--table', str(ROOT / 'params' / 'q_table_shapes.yaml'), '--episodes', '1',
+                '--corner-episodes', '1', '--steps', '20', '--families', 'rooms',
+                '--policies', 'table', '--sonar-box-file', str(box))
+    assert out.returncode == 0, out.stdout + out.stderr
+    corner = re.search(r'^\| rooms \| table \| .* \| (.*) \|$', out.stdout, re.M).group(1)
+    assert 'dropout 0.01 edge_m 0.3' in corner
+    box.write_text('edge_m: {low: 0.3, high: 0.2, why: measured}\n')
+    out = bench('--sonar-box-file', str(box))
+    assert out.returncode == 2 and 'edge_m needs 0.0 <= low <= high' in out.stderr

@@ -7,9 +7,11 @@ the worst corner of the sonar box (fql_sim.echoes.SONAR_BOX), as a markdown tabl
         [--corner-episodes 20] [--steps 1000] [--table params/q_table.yaml]
         [--families rooms pillars] [--maps room.yaml ...] [--example-maps] [--no-box]
         [--look | --no-look] [--soft-sofa] [--one-at-a-time] [--policies table]
+        [--sonar-box-file box.yaml]
 
 Each family's episodes run on the same unseen maps and starts for every policy and
-corner. Prints env-steps/s of the whole run too.
+corner. --sonar-box-file judges on a narrowed box (fql_sim.echoes.load_sonar_box); the
+nominal column stays the default model. Prints env-steps/s of the whole run too.
 """
 
 import argparse
@@ -33,7 +35,7 @@ from fql_policy.policies import Greedy, committed, fuzzy_baseline
 from fql_policy.qtable import load_q_table
 from fql_policy.roam import LookConfig
 from fql_sim.config import make_world
-from fql_sim.echoes import SONAR_BOX
+from fql_sim.echoes import SONAR_BOX, load_sonar_box
 from fql_sim.example_maps import MAPS as EXAMPLE_MAPS
 from fql_sim.rooms import BLOBS, FAMILIES, MIXED
 from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds
@@ -82,11 +84,17 @@ def main():
                    'nominal, on the nominal episodes\' maps and starts: what each one costs')
     p.add_argument('--policies', nargs='+', choices=('table', 'hand-written'),
                    default=['table', 'hand-written'], help='which to run (default both)')
+    p.add_argument('--sonar-box-file', default='', help='the box of the corners (default '
+                   'SONAR_BOX)')
     args = p.parse_args()
+    try:
+        box = load_sonar_box(args.sonar_box_file) if args.sonar_box_file else SONAR_BOX
+    except ValueError as err:
+        p.error(str(err))
     if args.soft_sofa and not {'furniture', MIXED} & set(args.families):
         p.error("--soft-sofa makes the furniture family's sofa fabric, and no family "
                 f"given has one: --families {' '.join(args.families)}")
-    singles = [{name: value} for name, (low, _, high, _) in sorted(SONAR_BOX.items())
+    singles = [{name: value} for name, (low, _, high, _) in sorted(box.items())
                for value in (low, high)]
     alone = []
     policies, filt, look = as_the_robot_runs(args.table, args.look)
@@ -122,8 +130,8 @@ def main():
                 return result
             nominal = summarise(run()[0])
             few = seeds[:args.corner_episodes]
-            worst = worst_corner(lambda corners, run=run, few=few: run(corners, seeds=few)) \
-                if args.box else None
+            worst = worst_corner(lambda corners, run=run, few=few: run(corners, seeds=few),
+                                 box) if args.box else None
             cell = (f"{worst['survival_rate']:.2f} / {worst['forward_fraction']:.2f} | " +
                     ' '.join(f'{k} {v:g}' for k, v in sorted(worst['corner'].items()))
                     ) if worst else ' | '
