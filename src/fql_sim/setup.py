@@ -28,6 +28,7 @@ setup(
             'emulator = fql_sim.emulator:main',
             'sonar_stats = fql_sim.sonar_stats:main',
             'edge_reach = fql_sim.edge_reach:main',
+            'beam_width = fql_sim.beam_width:main',
         ],
     },
 )

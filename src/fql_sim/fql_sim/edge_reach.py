@@ -44,10 +44,18 @@ def reach(r_m, **rule):
     return None if run is None else float(np.asarray(r_m, dtype=float)[run[0]])
 
 
-def nearest_run(r_m, step_m=0.1, noise_m=0.03, gap=GAP, steady=5):
-    """The indices of the steady run of echoes that came nearest, or None. In a run each reading is at most step_m a reading shorter than the
-    one before and at most noise_m longer, with at most gap readings between (lost, or
-    stray); a reading that fits two runs joins the longer."""
+def nearest_run(r_m, **rule):
+    """The indices of the steady run of echoes that came nearest, or None (steady_runs)."""
+    r_m = np.asarray(r_m, dtype=float)
+    runs = steady_runs(r_m, **rule)
+    return min(runs, key=lambda run: r_m[run[-1]]) if runs else None
+
+
+def steady_runs(r_m, step_m=0.1, noise_m=0.03, gap=GAP, steady=5):
+    """The index lists of the runs of echoes of at least `steady` readings. In a run each
+    reading is at most step_m a reading shorter than the one before and at most noise_m
+    longer, with at most gap readings between (lost, or stray); a reading that fits two
+    runs joins the longer."""
     r_m = np.asarray(r_m, dtype=float)
     runs, open_runs = [], []
     for k in np.flatnonzero(np.isfinite(r_m) & (r_m > 0)):
@@ -60,10 +68,7 @@ def nearest_run(r_m, step_m=0.1, noise_m=0.03, gap=GAP, steady=5):
         else:
             runs.append([k])
             open_runs.append(runs[-1])
-    steady_runs = [run for run in runs if len(run) >= steady]
-    if not steady_runs:
-        return None
-    return min(steady_runs, key=lambda run: r_m[run[-1]])
+    return [run for run in runs if len(run) >= steady]
 
 
 def approaches(t_s, cmd_t_s, cmd_x, cmd_z):
@@ -84,12 +89,8 @@ def approaches(t_s, cmd_t_s, cmd_x, cmd_z):
     return out
 
 
-def measure(bags, prefix='/sonar', **rule):
-    """[{bag, readings, reach_m (None: not heard), from_start}], one per approach in each
-    bag, front sonar. from_start: the run began with the approach (within gap readings
-    of its first), so the edge may be heard further than reach_m, or it is no edge but a
-    wall ahead."""
-    rows = []
+def front_approaches(bags, prefix='/sonar'):
+    """(bag, front ranges m) for each approach in each bag."""
     for bag in bags:
         ranges, cmd = read_bag(bag, prefix)
         t, r = ranges['front']
@@ -99,10 +100,20 @@ def measure(bags, prefix='/sonar', **rule):
         if not found:
             raise RuntimeError(f"'{bag}' has cmd_vel but no forward stretch: no approach")
         for k in found:
-            run = nearest_run(r[k], **rule)
-            rows.append({'bag': str(bag), 'readings': len(k),
-                         'reach_m': None if run is None else float(r[k][run[0]]),
-                         'from_start': run is not None and run[0] <= rule.get('gap', GAP)})
+            yield str(bag), r[k]
+
+
+def measure(bags, prefix='/sonar', **rule):
+    """[{bag, readings, reach_m (None: not heard), from_start}], one per approach in each
+    bag, front sonar. from_start: the run began with the approach (within gap readings
+    of its first), so the edge may be heard further than reach_m, or it is no edge but a
+    wall ahead."""
+    rows = []
+    for bag, r in front_approaches(bags, prefix):
+        run = nearest_run(r, **rule)
+        rows.append({'bag': bag, 'readings': len(r),
+                     'reach_m': None if run is None else float(r[run[0]]),
+                     'from_start': run is not None and run[0] <= rule.get('gap', GAP)})
     return rows
 
 
@@ -129,15 +140,15 @@ def box_entry(rows):
             'high': round(max(begun), 3), 'why': why}
 
 
-def write_box(path, entry):
-    """Set edge_m in the box file at path (made if missing), keep its other numbers, and
+def write_box(path, name, entry):
+    """Set the number `name` in the box file at path (made if missing), keep its other numbers, and
     replace the file only once the new one loads as a sonar box."""
     path = Path(path)
     doc = {}
     if path.exists():
         load_sonar_box(path)  # a file that is no box is refused by its own name
         doc = yaml.safe_load(path.read_text())
-    doc['edge_m'] = entry
+    doc[name] = entry
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.')
     try:
         with os.fdopen(fd, 'w') as f:
@@ -149,9 +160,24 @@ def write_box(path, entry):
             os.unlink(tmp)
 
 
-def main(argv=None):
-    p = argparse.ArgumentParser(prog='edge_reach', description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
+def settle(prog, name, entry_of, rows, args):
+    """Print the box's entry for `name` that entry_of makes of the rows, and write it
+    into args.box; on a failure exit with its reason."""
+    try:
+        entry = entry_of(rows)
+        if args.box:
+            write_box(args.box, name, entry)
+    except (ValueError, OSError) as err:
+        sys.exit(f'{prog}: {err}')
+    if not args.json:
+        print(f'{name}: {{low: {entry["low"]}, high: {entry["high"]}, why: "{entry["why"]}"}}')
+    if args.box:
+        print(f'{prog}: wrote {name} into {args.box}', file=sys.stderr)
+
+
+def add_run_options(p, name):
+    """The options that say where the echoes are, what a run of them is (steady_runs),
+    and which box file gets the number `name`."""
     p.add_argument('bags', nargs='+', help='rosbag2 folders')
     p.add_argument('--prefix', default='/sonar', help='the Range topics are PREFIX/front ...')
     p.add_argument('--step', type=float, default=0.1, help='m, the most one reading may be '
@@ -160,12 +186,22 @@ def main(argv=None):
     p.add_argument('--gap', type=int, default=GAP, help='readings a run may skip (lost or '
                    'stray)')
     p.add_argument('--steady', type=int, default=5, help='readings a run needs')
-    p.add_argument('--box', default='', help='a sonar box file to set edge_m in')
-    p.add_argument('--json', action='store_true')
+    p.add_argument('--box', default='', help=f'a sonar box file to set {name} in')
+    p.add_argument('--json', action='store_true', help='print the approaches as JSON')
+
+
+def run_rule(args):
+    return {'step_m': args.step, 'noise_m': args.noise, 'gap': args.gap,
+            'steady': args.steady}
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog='edge_reach', description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_run_options(p, 'edge_m')
     args = p.parse_args(argv)
     try:
-        rows = measure(args.bags, args.prefix, step_m=args.step, noise_m=args.noise,
-                       gap=args.gap, steady=args.steady)
+        rows = measure(args.bags, args.prefix, **run_rule(args))
     except (RuntimeError, ValueError, OSError) as err:
         sys.exit(f'edge_reach: {err}')
     if args.json:
@@ -175,16 +211,8 @@ def main(argv=None):
             f'heard from {row["reach_m"]:.2f} m' + \
             (' (from the start: left out)' if row['from_start'] else '')
         print(f'approach {k}: {row["bag"]}, {row["readings"]} readings: {heard}')
-    try:
-        entry = box_entry(rows)
-        if args.box:
-            write_box(args.box, entry)
-    except (ValueError, OSError) as err:
-        sys.exit(f'edge_reach: {err}')
-    if not args.json:
-        print(f'edge_m: {{low: {entry["low"]}, high: {entry["high"]}, why: "{entry["why"]}"}}')
-    if args.box:
-        print(f'edge_reach: wrote edge_m into {args.box}', file=sys.stderr)
+    settle('edge_reach', 'edge_m', box_entry, rows, args)
+
 
 if __name__ == '__main__':
     main()
