@@ -79,6 +79,7 @@ def test_driver_and_emulator_run_from_another_folder_with_their_defaults(
                                            ('fql_sim', 'sonar_stats'),
                                            ('fql_sim', 'edge_reach'),
                                            ('fql_sim', 'beam_width'),
+                                           ('fql_sim', 'plane_limit'),
                                            ('fql_policy', 'table_search')])
 def test_the_tools_run_from_another_folder(plain_install, package, name):
     cmd = (f'cd / && source {plain_install}/setup.bash && '

@@ -29,6 +29,7 @@ setup(
             'sonar_stats = fql_sim.sonar_stats:main',
             'edge_reach = fql_sim.edge_reach:main',
             'beam_width = fql_sim.beam_width:main',
+            'plane_limit = fql_sim.plane_limit:main',
         ],
     },
 )

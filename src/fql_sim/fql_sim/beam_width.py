@@ -54,7 +54,7 @@ def measure(bags, offset_m, radius_m, prefix='/sonar', **rule):
     sonar; first_m and after it None where the pole was not heard, the reason in
     'why'."""
     rows = []
-    for bag, r in front_approaches(bags, prefix):
+    for bag, _, r in front_approaches(bags, prefix):
         row = {'bag': bag, 'readings': len(r), 'first_m': None, 'last_m': None,
                'beam_deg': None, 'why': 'not heard'}
         try:

@@ -71,36 +71,45 @@ def steady_runs(r_m, step_m=0.1, noise_m=0.03, gap=GAP, steady=5):
     return [run for run in runs if len(run) >= steady]
 
 
-def approaches(t_s, cmd_t_s, cmd_x, cmd_z):
-    """Index arrays of the readings (at times t_s) taken while the last command walked
-    straight forward, one per stretch of such commands; all of them if none came."""
+def forward(cmd_x, cmd_z):
+    return (cmd_x > 0) & (cmd_z == 0)
+
+
+def turning(cmd_x, cmd_z):
+    return (cmd_x == 0) & (cmd_z != 0)
+
+
+def approaches(t_s, cmd_t_s, cmd_x, cmd_z, moving=forward):
+    """Index arrays of the readings (at times t_s) taken while the last command moved
+    the robot as `moving` says (forward: straight on), one per stretch of such commands;
+    all of them if none came."""
     if len(cmd_t_s) == 0:
         return [np.arange(len(t_s))]
-    forward = (cmd_x > 0) & (cmd_z == 0)
+    wanted = moving(cmd_x, cmd_z)
     last = np.searchsorted(cmd_t_s, t_s, side='right') - 1
-    # A stretch begins at a forward command that follows none.
-    begins = np.cumsum(forward & ~np.concatenate([[False], forward[:-1]]))
+    # A stretch begins at a wanted command that follows none.
+    begins = np.cumsum(wanted & ~np.concatenate([[False], wanted[:-1]]))
     out = []
-    for stretch in np.unique(begins[forward]):
-        mine = (last >= 0) & forward[np.maximum(last, 0)] & \
+    for stretch in np.unique(begins[wanted]):
+        mine = (last >= 0) & wanted[np.maximum(last, 0)] & \
             (begins[np.maximum(last, 0)] == stretch)
         if mine.any():
             out.append(np.flatnonzero(mine))
     return out
 
 
-def front_approaches(bags, prefix='/sonar'):
-    """(bag, front ranges m) for each approach in each bag."""
+def front_approaches(bags, prefix='/sonar', moving=forward):
+    """(bag, front times s, front ranges m) for each approach in each bag (approaches)."""
     for bag in bags:
         ranges, cmd = read_bag(bag, prefix)
         t, r = ranges['front']
         if len(t) == 0:
             raise RuntimeError(f"no messages on {prefix}/front in '{bag}'")
-        found = approaches(t, *cmd)
+        found = approaches(t, *cmd, moving=moving)
         if not found:
-            raise RuntimeError(f"'{bag}' has cmd_vel but no forward stretch: no approach")
+            raise RuntimeError(f"'{bag}' has cmd_vel but no {moving.__name__} stretch")
         for k in found:
-            yield str(bag), r[k]
+            yield str(bag), t[k], r[k]
 
 
 def measure(bags, prefix='/sonar', **rule):
@@ -109,7 +118,7 @@ def measure(bags, prefix='/sonar', **rule):
     of its first), so the edge may be heard further than reach_m, or it is no edge but a
     wall ahead."""
     rows = []
-    for bag, r in front_approaches(bags, prefix):
+    for bag, _, r in front_approaches(bags, prefix):
         run = nearest_run(r, **rule)
         rows.append({'bag': bag, 'readings': len(r),
                      'reach_m': None if run is None else float(r[run[0]]),

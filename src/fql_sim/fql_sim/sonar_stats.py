@@ -14,6 +14,7 @@ Reading the bag needs the extras (rosbags): bash ros2_ws/setup.sh --extras.
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -77,8 +78,9 @@ def sensor_stats(t_s, r_m, still, stretch, outlier_m=0.1):
     }
 
 
-def read_bag(path, prefix):
-    """{sensor: (times s, ranges m)}, and cmd_vel's (times s, linear.x, angular.z)."""
+def read_bag(path, prefix, odom=False):
+    """{sensor: (times s, ranges m)}, and cmd_vel's (times s, linear.x, angular.z); with
+    odom, also /odom's (times s, yaw rad)."""
     try:
         from rosbags.rosbag2 import Reader, ReaderError
         from rosbags.typesys import Stores, get_typestore
@@ -87,7 +89,7 @@ def read_bag(path, prefix):
     store = get_typestore(Stores.ROS2_JAZZY)
     topics = {f'{prefix}/{s}': s for s in SENSORS}
     ranges = {s: ([], []) for s in SENSORS}
-    cmd = ([], [], [])
+    cmd, yaw = ([], [], []), ([], [])
     try:
         with Reader(Path(path)) as reader:
             for conn, stamp, data in reader.messages():
@@ -101,10 +103,16 @@ def read_bag(path, prefix):
                     cmd[0].append(stamp / NS)
                     cmd[1].append(msg.linear.x)
                     cmd[2].append(msg.angular.z)
+                elif odom and conn.topic == '/odom':
+                    q = store.deserialize_cdr(data, conn.msgtype).pose.pose.orientation
+                    yaw[0].append(stamp / NS)
+                    yaw[1].append(math.atan2(2 * (q.w * q.z + q.x * q.y),
+                                             1 - 2 * (q.y * q.y + q.z * q.z)))
     except (ReaderError, OSError) as err:
         raise RuntimeError(f"cannot read '{path}' as a rosbag2 bag: {err}") from None
-    return ({s: (np.array(t), np.array(r, dtype=float)) for s, (t, r) in ranges.items()},
-            tuple(np.array(c, dtype=float) for c in cmd))
+    out = ({s: (np.array(t), np.array(r, dtype=float)) for s, (t, r) in ranges.items()},
+           tuple(np.array(c, dtype=float) for c in cmd))
+    return (*out, tuple(np.array(v, dtype=float) for v in yaw)) if odom else out
 
 
 def report(path, prefix='/sonar', settle_s=1.0, outlier_m=0.1):

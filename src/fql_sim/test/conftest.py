@@ -1,11 +1,14 @@
 """What the sonar tools' tests share: bags written as the recorder writes them."""
 
+import math
+
+import numpy as np
 import pytest
 
 
-def _write_bag(path, ranges, twists=()):
+def _write_bag(path, ranges, twists=(), headings=()):
     """A rosbag2 (mcap) bag: ranges {sensor: [(t s, m)]}, twists [(t s, linear x)] or
-    [(t s, linear x, angular z)]."""
+    [(t s, linear x, angular z)], headings [(t s, yaw rad)] on /odom."""
     rosbag2 = pytest.importorskip('rosbags.rosbag2')
     from rosbags.typesys import Stores, get_typestore
 
@@ -24,6 +27,24 @@ def _write_bag(path, ranges, twists=()):
         for t, x, *z in twists:
             msg = Twist(Vector3(x, 0.0, 0.0), Vector3(0.0, 0.0, z[0] if z else 0.0))
             w.write(c, int(t * 1e9), store.serialize_cdr(msg, 'geometry_msgs/msg/Twist'))
+        if headings:
+            c = w.add_connection('/odom', 'nav_msgs/msg/Odometry', typestore=store)
+        for t, yaw in headings:
+            msg = odometry(types, Header(Time(int(t), 0), 'odom'), yaw)
+            w.write(c, int(t * 1e9), store.serialize_cdr(msg, 'nav_msgs/msg/Odometry'))
+
+
+def odometry(types, header, yaw):
+    Point, Quaternion, Vector3 = (types['geometry_msgs/msg/Point'],
+                                  types['geometry_msgs/msg/Quaternion'],
+                                  types['geometry_msgs/msg/Vector3'])
+    pose = types['geometry_msgs/msg/PoseWithCovariance'](
+        types['geometry_msgs/msg/Pose'](Point(0.0, 0.0, 0.0), Quaternion(
+            0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))), np.zeros(36))
+    twist = types['geometry_msgs/msg/TwistWithCovariance'](
+        types['geometry_msgs/msg/Twist'](Vector3(0.0, 0.0, 0.0), Vector3(0.0, 0.0, 0.0)),
+        np.zeros(36))
+    return types['nav_msgs/msg/Odometry'](header, 'base_link', pose, twist)
 
 
 @pytest.fixture
