@@ -26,13 +26,12 @@ Reading a bag needs the extras (rosbags): bash ros2_ws/setup.sh --extras.
 """
 
 import argparse
-import json
 import math
 import sys
 
 import numpy as np
 
-from fql_sim.edge_reach import GAP, add_run_options, front_approaches, run_rule, settle, steady_runs
+from fql_sim.edge_reach import GAP, add_run_options, front_approaches, report, run_rule, steady_runs
 
 
 def pole_run(r_m, gap=GAP, **rule):
@@ -50,19 +49,20 @@ def pole_run(r_m, gap=GAP, **rule):
 
 
 def measure(bags, offset_m, radius_m, prefix='/sonar', **rule):
-    """[{bag, readings, first_m, last_m, beam_deg}], one per approach in each bag, front
-    sonar; first_m and after it None where the pole was not heard, the reason in
-    'why'."""
+    """[{bag, readings, first_m, last_m, beam_deg, why, marks}], one per approach in
+    each bag, front sonar; first_m and after it None where the pole was not heard, the
+    reason in 'why'; marks the pole's run's indices."""
     rows = []
     for bag, _, r in front_approaches(bags, prefix):
         row = {'bag': bag, 'readings': len(r), 'first_m': None, 'last_m': None,
-               'beam_deg': None, 'why': 'not heard'}
+               'beam_deg': None, 'why': 'not heard', 'marks': []}
         try:
             run = pole_run(r, **rule)
         except ValueError as err:
             run, row['why'] = None, str(err)
         if run is not None:
-            row.update(first_m=float(r[run[0]]), last_m=float(r[run[-1]]))
+            row.update(first_m=float(r[run[0]]), last_m=float(r[run[-1]]),
+                       marks=[int(k) for k in run])
             row.update(edge(r, run, offset_m, radius_m))
         rows.append(row)
     return rows
@@ -110,15 +110,14 @@ def main(argv=None):
         rows = measure(args.bags, args.offset, args.radius, args.prefix, **run_rule(args))
     except (RuntimeError, ValueError, OSError) as err:
         sys.exit(f'beam_width: {err}')
-    if args.json:
-        print(json.dumps(rows))
-    for k, row in enumerate([] if args.json else rows, 1):
-        heard = row['why'] if row['beam_deg'] is None else \
-            f'heard from {row["first_m"]:.2f} m to {row["last_m"]:.2f} m: ' \
-            f'{row["beam_deg"]:.1f} degrees'
-        print(f'approach {k}: {row["bag"]}, {row["readings"]} readings: {heard}')
-    settle('beam_width', 'beam_deg', lambda rows: box_entry(rows, args.offset, args.radius),
-           rows, args)
+    report('beam_width', 'beam_deg', rows, describe,
+           lambda rows: box_entry(rows, args.offset, args.radius), args)
+
+
+def describe(row):
+    return row['why'] if row['beam_deg'] is None else \
+        f'heard from {row["first_m"]:.2f} m to {row["last_m"]:.2f} m: ' \
+        f'{row["beam_deg"]:.1f} degrees'
 
 
 if __name__ == '__main__':

@@ -113,16 +113,17 @@ def front_approaches(bags, prefix='/sonar', moving=forward):
 
 
 def measure(bags, prefix='/sonar', **rule):
-    """[{bag, readings, reach_m (None: not heard), from_start}], one per approach in each
-    bag, front sonar. from_start: the run began with the approach (within gap readings
-    of its first), so the edge may be heard further than reach_m, or it is no edge but a
-    wall ahead."""
+    """[{bag, readings, reach_m (None: not heard), from_start, marks}], one per approach
+    in each bag, front sonar. from_start: the run began with the approach (within gap
+    readings of its first), so the edge may be heard further than reach_m, or it is no
+    edge but a wall ahead. marks: the run's indices."""
     rows = []
     for bag, _, r in front_approaches(bags, prefix):
         run = nearest_run(r, **rule)
         rows.append({'bag': bag, 'readings': len(r),
                      'reach_m': None if run is None else float(r[run[0]]),
-                     'from_start': run is not None and run[0] <= rule.get('gap', GAP)})
+                     'from_start': run is not None and run[0] <= rule.get('gap', GAP),
+                     'marks': [] if run is None else [int(k) for k in run]})
     return rows
 
 
@@ -169,6 +170,29 @@ def write_box(path, name, entry):
             os.unlink(tmp)
 
 
+def report(prog, name, rows, describe, entry_of, args, moving=forward, what='approach'):
+    """Print each approach (describe(row) says what was heard), plot them if asked, and
+    settle the box's entry for `name`."""
+    if args.json:
+        print(json.dumps(rows))
+    lines = [f'{what} {k}: {row["bag"]}, {row["readings"]} readings: '
+             f'{describe(row)}' for k, row in enumerate(rows, 1)]
+    if not args.json:
+        print('\n'.join(lines))
+    if args.plot:
+        from fql_sim.bag_plot import plot_approaches
+
+        series = front_approaches(args.bags, args.prefix, moving)
+        try:
+            plot_approaches(args.plot, [(line, t, r, row['marks']) for line, row, (_, t, r)
+                                        in zip(lines, rows, series, strict=True)],
+                            f'measured ({name})')
+        except OSError as err:
+            sys.exit(f'{prog}: cannot write the plot {args.plot}: {err.strerror or err}')
+        print(f'{prog}: plotted the approaches in {args.plot}', file=sys.stderr)
+    settle(prog, name, entry_of, rows, args)
+
+
 def settle(prog, name, entry_of, rows, args):
     """Print the box's entry for `name` that entry_of makes of the rows, and write it
     into args.box; on a failure exit with its reason."""
@@ -197,6 +221,8 @@ def add_run_options(p, name):
     p.add_argument('--steady', type=int, default=5, help='readings a run needs')
     p.add_argument('--box', default='', help=f'a sonar box file to set {name} in')
     p.add_argument('--json', action='store_true', help='print the approaches as JSON')
+    p.add_argument('--plot', default='', help='a PNG of what the front sonar heard in each '
+                   'approach, the echoes measured marked')
 
 
 def run_rule(args):
@@ -213,14 +239,13 @@ def main(argv=None):
         rows = measure(args.bags, args.prefix, **run_rule(args))
     except (RuntimeError, ValueError, OSError) as err:
         sys.exit(f'edge_reach: {err}')
-    if args.json:
-        print(json.dumps(rows))
-    for k, row in enumerate([] if args.json else rows, 1):
-        heard = 'not heard' if row['reach_m'] is None else \
-            f'heard from {row["reach_m"]:.2f} m' + \
-            (' (from the start: left out)' if row['from_start'] else '')
-        print(f'approach {k}: {row["bag"]}, {row["readings"]} readings: {heard}')
-    settle('edge_reach', 'edge_m', box_entry, rows, args)
+    report('edge_reach', 'edge_m', rows, describe, box_entry, args)
+
+
+def describe(row):
+    return 'not heard' if row['reach_m'] is None else \
+        f'heard from {row["reach_m"]:.2f} m' + \
+        (' (from the start: left out)' if row['from_start'] else '')
 
 
 if __name__ == '__main__':

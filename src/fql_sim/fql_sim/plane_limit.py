@@ -24,7 +24,6 @@ Reading a bag needs the extras (rosbags): bash ros2_ws/setup.sh --extras.
 """
 
 import argparse
-import json
 import math
 import sys
 
@@ -34,8 +33,8 @@ from fql_sim.echoes import EchoModel
 from fql_sim.edge_reach import (
     add_run_options,
     front_approaches,
+    report,
     run_rule,
-    settle,
     steady_runs,
     turning,
 )
@@ -90,9 +89,9 @@ def whole(t_s, found):
 
 
 def measure(bags, prefix='/sonar', within_m=0.1, **rule):
-    """[{bag, readings, arcs, range_m, turn_s, how, limits_deg, why}], one per turn in
-    each bag, front sonar; limits_deg empty where the turn gave none, the reason in
-    'why'."""
+    """[{bag, readings, arcs, range_m, turn_s, how, limits_deg, why, marks}], one per
+    turn in each bag, front sonar; limits_deg empty where the turn gave none, the reason
+    in 'why'; marks the indices of the whole arcs' echoes."""
     rows, yaws = [], {}
     for bag, t, r in front_approaches(bags, prefix, moving=turning):
         if bag not in yaws:
@@ -100,9 +99,13 @@ def measure(bags, prefix='/sonar', within_m=0.1, **rule):
         t_yaw, yaw = yaws[bag]
         mine = (t_yaw >= t[0]) & (t_yaw <= t[-1])
         found = arcs(t, r, within_m, **rule)
-        row = {'bag': bag, 'readings': len(r), 'arcs': len(found), 'range_m': None,
-               'turn_s': None, 'how': '', 'limits_deg': [], 'why': ''}
         kept = whole(t, found) if len(r) > 1 else []
+        inside = np.zeros(len(t), dtype=bool)
+        for a, b, at in kept:
+            inside |= (t >= a) & (t <= b) & (np.abs(r - at) <= within_m)
+        row = {'bag': bag, 'readings': len(r), 'arcs': len(found), 'range_m': None,
+               'turn_s': None, 'how': '', 'limits_deg': [], 'why': '',
+               'marks': np.flatnonzero(inside).tolist()}
         if len(kept) < 2:
             row['why'] = f'{len(kept)} whole arcs of the wall ({len(found)} in all): turn ' \
                          'two full turns or more, in front of one wall, nothing else ' \
@@ -146,15 +149,14 @@ def main(argv=None):
         rows = measure(args.bags, args.prefix, args.within, **run_rule(args))
     except (RuntimeError, ValueError, OSError) as err:
         sys.exit(f'plane_limit: {err}')
-    if args.json:
-        print(json.dumps(rows))
-    for k, row in enumerate([] if args.json else rows, 1):
-        degrees = ', '.join(f'{v:.1f}' for v in row['limits_deg'])
-        heard = row['why'] or f'{row["arcs"]} arcs at {row["range_m"]:.2f} m, a turn in ' \
-            f'{row["turn_s"]:.1f} s ({row["how"]}): {degrees} degrees'
-        print(f'turn {k}: {row["bag"]}, {row["readings"]} readings: {heard}')
-    settle('plane_limit', 'plane_deg', box_entry, rows, args)
+    report('plane_limit', 'plane_deg', rows, describe, box_entry, args, moving=turning,
+           what='turn')
 
+
+def describe(row):
+    degrees = ', '.join(f'{v:.1f}' for v in row['limits_deg'])
+    return row['why'] or f'{row["arcs"]} arcs at {row["range_m"]:.2f} m, a turn in ' \
+        f'{row["turn_s"]:.1f} s ({row["how"]}): {degrees} degrees'
 
 if __name__ == '__main__':
     main()

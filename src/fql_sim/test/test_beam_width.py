@@ -86,7 +86,9 @@ def test_bags_of_walks_past_a_pole_set_the_boxs_beam_and_keep_the_rest(tmp_path,
     box = tmp_path / 'box.yaml'
     box.write_text('dropout: {low: 0.01, high: 0.01, why: "sonar_stats, 2 h"}\n')
     beam_width.main([str(tmp_path / 'a'), str(tmp_path / 'b'), '--offset', '0.3',
-                     '--radius', '0.0125', '--box', str(box)])
+                     '--radius', '0.0125', '--box', str(box), '--plot',
+                     str(tmp_path / 'pole.png')])
+    assert (tmp_path / 'pole.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     out = capsys.readouterr().out
     assert 'approach 1:' in out and 'heard from 2.2' in out and 'approach 2:' in out
     measured = load_sonar_box(box)

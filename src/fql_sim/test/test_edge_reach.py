@@ -122,7 +122,9 @@ def test_bags_of_walks_at_a_corner_set_the_boxs_edge_and_keep_the_rest(tmp_path,
                   [(0.5, 0.0), (1.0, 0.05), (times[-1] + 0.05, 0.0)])
     box = tmp_path / 'box.yaml'
     box.write_text('dropout: {low: 0.01, high: 0.01, why: "sonar_stats, 2 h"}\n')
-    edge_reach.main([str(tmp_path / 'a'), str(tmp_path / 'b'), '--box', str(box)])
+    edge_reach.main([str(tmp_path / 'a'), str(tmp_path / 'b'), '--box', str(box),
+                     '--plot', str(tmp_path / 'corner.png')])
+    assert (tmp_path / 'corner.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     out = capsys.readouterr().out
     assert 'approach 1:' in out and 'heard from 0.34 m' in out and 'approach 2:' in out
     measured = load_sonar_box(box)
@@ -156,3 +158,13 @@ def test_a_walk_at_a_wall_is_refused_with_how_to_set_the_corner_up(tmp_path, wri
     with pytest.raises(SystemExit, match='is a wall, or a start too near'):
         edge_reach.main([str(tmp_path / 'a')])
     assert 'heard from 2.00 m (from the start: left out)' in capsys.readouterr().out
+
+
+def test_a_plot_that_cannot_be_written_says_so_and_leaves_the_box(tmp_path, write_bag):
+    front = walk_at_a_corner(EchoModel(edge_m=0.5))
+    write_bag(tmp_path / 'a', {'front': [(k * 0.1, r) for k, r in enumerate(front)]})
+    box = tmp_path / 'box.yaml'
+    with pytest.raises(SystemExit, match='cannot write the plot .*/no/a.png'):
+        edge_reach.main([str(tmp_path / 'a'), '--box', str(box), '--plot',
+                         str(tmp_path / 'no' / 'a.png')])
+    assert not box.exists()

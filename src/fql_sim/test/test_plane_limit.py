@@ -84,7 +84,9 @@ def test_bags_of_turns_set_the_boxs_plane_deg_and_keep_the_rest(tmp_path, write_
     turn_bag(write_bag, tmp_path / 'b', 22.0)
     box = tmp_path / 'box.yaml'
     box.write_text('dropout: {low: 0.01, high: 0.01, why: "sonar_stats, 2 h"}\n')
-    plane_limit.main([str(tmp_path / 'a'), str(tmp_path / 'b'), '--box', str(box)])
+    plane_limit.main([str(tmp_path / 'a'), str(tmp_path / 'b'), '--box', str(box),
+                      '--plot', str(tmp_path / 'turns.png')])
+    assert (tmp_path / 'turns.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     assert 'turn 1:' in capsys.readouterr().out
     measured = load_sonar_box(box)
     assert measured['plane_deg'][0] == pytest.approx(19.0, abs=0.6)
