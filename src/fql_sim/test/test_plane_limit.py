@@ -134,3 +134,14 @@ def test_odometry_that_never_pairs_two_arcs_gives_the_turn_by_its_rate():
     assert (turn, how) == (pytest.approx(37.5), "/odom's turn rate")
     with pytest.raises(ValueError, match='did not turn'):
         turn_time([10.0, 40.0], (t, np.zeros_like(t)))
+
+
+def test_a_folder_that_is_no_bag_and_nan_ranges_are_told_apart(tmp_path, write_bag):
+    (tmp_path / 'junk').mkdir()
+    (tmp_path / 'junk' / 'metadata.yaml').write_text('{not: a bag')
+    with pytest.raises(SystemExit, match="cannot read '.*junk' as a rosbag2 bag"):
+        plane_limit.main([str(tmp_path / 'junk')])
+    # A NaN range (a driver's fault) is a reading lost, as inf is.
+    t, r, _ = turn_before_a_wall(20.0)
+    nan = np.where(np.isinf(r), np.nan, r)
+    assert whole(t, arcs(t, nan)) == whole(t, arcs(t, r))
