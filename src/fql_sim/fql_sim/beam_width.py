@@ -31,7 +31,15 @@ import sys
 
 import numpy as np
 
-from fql_sim.edge_reach import GAP, add_run_options, front_approaches, report, run_rule, steady_runs
+from fql_sim.edge_reach import (
+    GAP,
+    add_run_options,
+    front_approaches,
+    report,
+    run_rule,
+    settle,
+    steady_runs,
+)
 
 
 def pole_run(r_m, gap=GAP, **rule):
@@ -49,19 +57,21 @@ def pole_run(r_m, gap=GAP, **rule):
 
 
 def measure(bags, offset_m, radius_m, prefix='/sonar', **rule):
-    """[{bag, readings, first_m, last_m, beam_deg, why, marks}], one per approach in
-    each bag, front sonar; first_m and after it None where the pole was not heard, the
-    reason in 'why'; marks the pole's run's indices."""
+    """[{bag, readings, first_m, last_m, beam_deg, why, marks, from_start}], one per
+    approach in each bag, front sonar; first_m and after it None where the pole was not
+    heard, the reason in 'why'; marks the pole's run's indices; from_start: heard from
+    the approach's first readings on, so first_m is no reach."""
     rows = []
     for bag, _, r in front_approaches(bags, prefix):
         row = {'bag': bag, 'readings': len(r), 'first_m': None, 'last_m': None,
-               'beam_deg': None, 'why': 'not heard', 'marks': []}
+               'beam_deg': None, 'why': 'not heard', 'marks': [], 'from_start': False}
         try:
             run = pole_run(r, **rule)
         except ValueError as err:
             run, row['why'] = None, str(err)
         if run is not None:
             row.update(first_m=float(r[run[0]]), last_m=float(r[run[-1]]),
+                       from_start=bool(run[0] <= rule.get('gap', GAP)),
                        marks=[int(k) for k in run])
             row.update(edge(r, run, offset_m, radius_m))
         rows.append(row)
@@ -95,6 +105,20 @@ def box_entry(rows, offset_m, radius_m):
     return {'low': round(min(widths), 1), 'high': round(max(widths), 1), 'why': why}
 
 
+def cylinder_entry(rows, radius_m):
+    """The box's cylinder_m {low, high, why}: where the pole was first heard, in the
+    approaches begun out of its reach; ValueError if none was."""
+    begun = [row['first_m'] for row in rows if row['first_m'] is not None and
+             not row['from_start']]
+    if not begun:
+        raise ValueError(f'in none of {len(rows)} approaches was the pole first heard after '
+                         'the start: start further from it than it echoes (3 m)')
+    return {'low': round(min(begun), 2), 'high': round(max(begun), 2),
+            'why': f'beam_width: a pole {radius_m:g} m in radius first heard at '
+                   f'{min(begun):.2f}-{max(begun):.2f} m in {len(begun)} of {len(rows)} '
+                   'approaches'}
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog='beam_width', description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -102,6 +126,8 @@ def main(argv=None):
     p.add_argument('--offset', type=float, required=True,
                    help='m, from the front sonar\'s axis to the pole\'s centre')
     p.add_argument('--radius', type=float, required=True, help='m, the pole\'s radius')
+    p.add_argument('--cylinder', action='store_true', help='also set cylinder_m: where the '
+                   'pole was first heard (a pole as thick as your chair legs)')
     args = p.parse_args(argv)
     if not (args.offset > 0 and args.radius >= 0):
         p.error(f'need --offset > 0 and --radius >= 0, got {args.offset:g} and '
@@ -110,14 +136,20 @@ def main(argv=None):
         rows = measure(args.bags, args.offset, args.radius, args.prefix, **run_rule(args))
     except (RuntimeError, ValueError, OSError) as err:
         sys.exit(f'beam_width: {err}')
+    try:  # both numbers or neither
+        cylinder = cylinder_entry(rows, args.radius) if args.cylinder else None
+    except ValueError as err:
+        sys.exit(f'beam_width: {err}')
     report('beam_width', 'beam_deg', rows, describe,
            lambda rows: box_entry(rows, args.offset, args.radius), args)
+    if cylinder:
+        settle('beam_width', 'cylinder_m', lambda _: cylinder, rows, args)
 
 
 def describe(row):
     return row['why'] if row['beam_deg'] is None else \
         f'heard from {row["first_m"]:.2f} m to {row["last_m"]:.2f} m: ' \
-        f'{row["beam_deg"]:.1f} degrees'
+        f'{row["beam_deg"]:.1f} degrees' + (' (from the start)' if row['from_start'] else '')
 
 
 if __name__ == '__main__':

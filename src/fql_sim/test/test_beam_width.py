@@ -87,7 +87,7 @@ def test_bags_of_walks_past_a_pole_set_the_boxs_beam_and_keep_the_rest(tmp_path,
     box.write_text('dropout: {low: 0.01, high: 0.01, why: "sonar_stats, 2 h"}\n')
     beam_width.main([str(tmp_path / 'a'), str(tmp_path / 'b'), '--offset', '0.3',
                      '--radius', '0.0125', '--box', str(box), '--plot',
-                     str(tmp_path / 'pole.png')])
+                     str(tmp_path / 'pole.png'), '--cylinder'])
     assert (tmp_path / 'pole.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
     out = capsys.readouterr().out
     assert 'approach 1:' in out and 'heard from 2.2' in out and 'approach 2:' in out
@@ -95,6 +95,8 @@ def test_bags_of_walks_past_a_pole_set_the_boxs_beam_and_keep_the_rest(tmp_path,
     assert measured['beam_deg'][0] == pytest.approx(15.0, abs=0.5)
     assert measured['beam_deg'][2] == pytest.approx(18.0, abs=0.5)
     assert measured['dropout'][:1] == (0.01,)
+    assert measured['cylinder_m'][0] == measured['cylinder_m'][2] == pytest.approx(2.29,
+                                                                                   abs=0.01)
     assert 'left the beam at' in yaml.safe_load(box.read_text())['beam_deg']['why']
 
 
@@ -118,3 +120,15 @@ def test_a_negative_offset_is_a_usage_error(tmp_path, capsys):
     with pytest.raises(SystemExit):
         beam_width.main([str(tmp_path), '--offset', '-0.3', '--radius', '0.01'])
     assert 'need --offset > 0' in capsys.readouterr().err
+
+
+def test_a_pole_heard_from_the_start_gives_no_cylinder_range_and_no_box(tmp_path, write_bag,
+                                                                        capsys):
+    bag_of(write_bag, tmp_path / 'a', pass_a_pole(20.0, start=2.0))
+    box = tmp_path / 'box.yaml'
+    with pytest.raises(SystemExit, match='start further from it than it echoes'):
+        beam_width.main([str(tmp_path / 'a'), '--offset', '0.3', '--radius', '0.0125',
+                         '--box', str(box), '--cylinder'])
+    assert not box.exists()
+    beam_width.main([str(tmp_path / 'a'), '--offset', '0.3', '--radius', '0.0125'])
+    assert 'degrees (from the start)' in capsys.readouterr().out
