@@ -8,7 +8,8 @@ until it is about 20 cm away, and record it (bash ros2_ws/run_robot.sh --record,
 robot driven forward by hand). The faces lie 45 degrees off the front sonar's axis,
 past the plane limit, so all the front sonar hears of the box is the corner's
 diffraction. Each stretch of forward commands (cmd_vel linear.x > 0, no turn) in a bag
-is one approach; a bag with no cmd_vel is one approach.
+is one approach, to half a second after its last command (the driver's cmd_vel_timeout:
+then it stands); a bag with no cmd_vel is one approach.
 
     edge_reach runs/corner1 runs/corner2 runs/corner3
     edge_reach runs/corner* --box box.yaml      (sets box.yaml's edge_m, keeps the rest)
@@ -35,6 +36,7 @@ from fql_sim.echoes import load_sonar_box
 from fql_sim.sonar_stats import read_bag
 
 GAP = 2  # readings a run may skip: --gap
+HOLD_S = 0.5  # s a command moves the robot: the driver's cmd_vel_timeout, --hold
 
 
 def reach(r_m, **rule):
@@ -79,33 +81,34 @@ def turning(cmd_x, cmd_z):
     return (cmd_x == 0) & (cmd_z != 0)
 
 
-def approaches(t_s, cmd_t_s, cmd_x, cmd_z, moving=forward):
-    """Index arrays of the readings (at times t_s) taken while the last command moved
-    the robot as `moving` says (forward: straight on), one per stretch of such commands;
-    all of them if none came."""
+def approaches(t_s, cmd_t_s, cmd_x, cmd_z, moving=forward, hold_s=HOLD_S):
+    """Index arrays of the readings (at times t_s) taken while the last command, at
+    most hold_s before, moved the robot as `moving` says (forward: straight on), one per
+    stretch of such commands; all of them if none came."""
     if len(cmd_t_s) == 0:
         return [np.arange(len(t_s))]
     wanted = moving(cmd_x, cmd_z)
     last = np.searchsorted(cmd_t_s, t_s, side='right') - 1
+    # The driver stands once no command came for its cmd_vel_timeout.
+    held = (last >= 0) & (t_s - cmd_t_s[np.maximum(last, 0)] <= hold_s)
     # A stretch begins at a wanted command that follows none.
     begins = np.cumsum(wanted & ~np.concatenate([[False], wanted[:-1]]))
     out = []
     for stretch in np.unique(begins[wanted]):
-        mine = (last >= 0) & wanted[np.maximum(last, 0)] & \
-            (begins[np.maximum(last, 0)] == stretch)
+        mine = held & wanted[np.maximum(last, 0)] & (begins[np.maximum(last, 0)] == stretch)
         if mine.any():
             out.append(np.flatnonzero(mine))
     return out
 
 
-def front_approaches(bags, prefix='/sonar', moving=forward):
+def front_approaches(bags, prefix='/sonar', moving=forward, hold_s=HOLD_S):
     """(bag, front times s, front ranges m) for each approach in each bag (approaches)."""
     for bag in bags:
         ranges, cmd = read_bag(bag, prefix)
         t, r = ranges['front']
         if len(t) == 0:
             raise RuntimeError(f"no messages on {prefix}/front in '{bag}'")
-        found = approaches(t, *cmd, moving=moving)
+        found = approaches(t, *cmd, moving=moving, hold_s=hold_s)
         if not found:
             raise RuntimeError(f"'{bag}' has cmd_vel but no {moving.__name__} stretch")
         for k in found:

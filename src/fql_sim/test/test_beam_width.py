@@ -76,7 +76,8 @@ def bag_of(write_bag, path, front, walk_s=0.1):
     times = 1.0 + np.arange(len(front)) * walk_s
     still = [(t, 2.0) for t in times]
     write_bag(path, {'left': still, 'front': list(zip(times, front, strict=True)),
-                     'right': still}, [(0.5, 0.0), (1.0, 0.05), (times[-1] + 0.05, 0.0)])
+                     'right': still},
+              [(0.5, 0.0), *((t, 0.05) for t in times), (times[-1] + 0.05, 0.0)])
 
 
 def test_bags_of_walks_past_a_pole_set_the_boxs_beam_and_keep_the_rest(tmp_path, write_bag,

@@ -31,9 +31,12 @@ def test_each_stretch_of_forward_commands_is_one_approach():
     x = np.array([0.1, 0.0, 0.1, 0.1, 0.1, 0.0])
     z = np.array([0.0, 0.0, 0.5, 0.0, 0.0, 0.0])  # a turn at 4 s is no approach
     t = np.arange(0.5, 9.0, 0.5)
-    found = approaches(t, cmd_t, x, z)
+    found = approaches(t, cmd_t, x, z, hold_s=math.inf)
     assert [t[k].tolist() for k in found] == [[1.0, 1.5, 2.0, 2.5],
                                               [5.0, 5.5, 6.0, 6.5, 7.0, 7.5]]
+    # Half a second after its last command the driver stands: no more approach.
+    assert [t[k].tolist() for k in approaches(t, cmd_t, x, z)] == [[1.0, 1.5],
+                                                                   [5.0, 5.5, 6.0, 6.5]]
     assert [k.tolist() for k in approaches(t[:3], np.array([]), x[:0], z[:0])] == [[0, 1, 2]]
 
 
@@ -119,7 +122,7 @@ def test_bags_of_walks_at_a_corner_set_the_boxs_edge_and_keep_the_rest(tmp_path,
         still = [(t, 2.0) for t in times]
         write_bag(tmp_path / name, {'left': still, 'front': list(zip(times, front, strict=True)),
                                     'right': still},
-                  [(0.5, 0.0), (1.0, 0.05), (times[-1] + 0.05, 0.0)])
+                  [(0.5, 0.0), *((t, 0.05) for t in times), (times[-1] + 0.05, 0.0)])
     box = tmp_path / 'box.yaml'
     box.write_text('dropout: {low: 0.01, high: 0.01, why: "sonar_stats, 2 h"}\n')
     edge_reach.main([str(tmp_path / 'a'), str(tmp_path / 'b'), '--box', str(box),
@@ -154,7 +157,7 @@ def test_a_box_file_that_is_no_mapping_is_left_as_it_was(tmp_path, write_bag):
 def test_a_walk_at_a_wall_is_refused_with_how_to_set_the_corner_up(tmp_path, write_bag,
                                                                    capsys):
     write_bag(tmp_path / 'a', {'front': [(k * 0.1, 2.0 - 0.02 * k) for k in range(60)]},
-              [(0.0, 0.05)])
+              [(k * 0.1, 0.05) for k in range(60)])
     with pytest.raises(SystemExit, match='is a wall, or a start too near'):
         edge_reach.main([str(tmp_path / 'a')])
     assert 'heard from 2.00 m (from the start: left out)' in capsys.readouterr().out

@@ -74,7 +74,7 @@ def turn_bag(write_bag, path, limit_deg, odom=False, **kwargs):
     t = t + 1.0
     still = [(s, 2.0) for s in t]
     write_bag(path, {'left': still, 'front': list(zip(t, r, strict=True)), 'right': still},
-              [(0.5, 0.0), (1.0, 0.0, 0.2), (t[-1] + 0.05, 0.0)],
+              [(0.5, 0.0), *((s, 0.0, 0.2) for s in t), (t[-1] + 0.05, 0.0)],
               list(zip(t[::5], np.angle(np.exp(1j * heading[::5])), strict=True)) if odom
               else ())
 
