@@ -36,18 +36,12 @@ from fql_sim.echoes import load_sonar_box
 from fql_sim.sonar_stats import read_bag
 
 GAP = 2  # readings a run may skip: --gap
-HOLD_S = 0.5  # s a command moves the robot: the driver's cmd_vel_timeout, --hold
-
-
-def reach(r_m, **rule):
-    """The range (m) at which the steady run of echoes that came nearest began; None if
-    no run is steady (nearest_run)."""
-    run = nearest_run(r_m, **rule)
-    return None if run is None else float(np.asarray(r_m, dtype=float)[run[0]])
+HOLD_S = 0.5  # s a command moves the robot: the driver's cmd_vel_timeout
 
 
 def nearest_run(r_m, **rule):
-    """The indices of the steady run of echoes that came nearest, or None (steady_runs)."""
+    """The indices of the steady run of echoes that came nearest, or None (steady_runs):
+    the corner's, its first reading the reach."""
     r_m = np.asarray(r_m, dtype=float)
     runs = steady_runs(r_m, **rule)
     return min(runs, key=lambda run: r_m[run[-1]]) if runs else None

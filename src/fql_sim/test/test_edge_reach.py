@@ -6,10 +6,15 @@ import yaml
 
 from fql_sim import edge_reach
 from fql_sim.echoes import EchoModel, echo, load_sonar_box
-from fql_sim.edge_reach import approaches, box_entry, reach
+from fql_sim.edge_reach import approaches, box_entry, nearest_run
 from fql_sim.shapes import shapes
 
 INF = np.inf
+
+
+def reach(r, **rule):
+    run = nearest_run(r, **rule)
+    return None if run is None else float(np.asarray(r)[run[0]])
 
 
 def test_the_reach_is_where_the_nearest_steady_run_of_echoes_began():
