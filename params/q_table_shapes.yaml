@@ -57,6 +57,7 @@ learner:
       echo_edge_m: 0.5
       echo_cylinder_m: 2.3
       sonar_box: true
+      sonar_box_path: ''
       calibration_path: ''
       box_plane_deg: [18.0, 30.0]
       box_edge_m: [0.0, 1.0]
@@ -90,4 +91,4 @@ learner:
       seed: 0
       version: 0.1.0
     run: {sonar_memory: true, commit_turns: true, look: true}
-    digest: aaf8cca24e18af9b074da5b0b674b5033f40c63468938b790ed854ae42bfdc50
+    digest: 5fcf91bc998c28e75eda0852b65d717a93324e16a3b6f9bfb4d98da98c58e65f

@@ -23,6 +23,10 @@ else
   export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
   export FASTRTPS_DEFAULT_PROFILES_FILE=$_fql_ws/fastdds_loopback.xml
 fi
+# numpy's AVX-512 kernels (sin, cos, exp, ...) round some results in the last bit unlike
+# its AVX2 ones, and the main job's table follows: kept off, so a table trained on an
+# AVX-512 machine is the one trained on any other x86-64-v3 one, the shipped one.
+export NPY_DISABLE_CPU_FEATURES=${NPY_DISABLE_CPU_FEATURES-X86_V4 AVX512_ICL AVX512_SPR}
 # The start scripts use the same default, so a second terminal sees their topics.
 export ROS_DOMAIN_ID=${ROS_DOMAIN_ID:-37}
 unset _fql_ws _fql_u

@@ -107,3 +107,16 @@ def test_the_main_job_trains_with_the_filter_the_reports_judge_tables_with():
         if f'sonar_{field}' in learner:
             assert learner[f'sonar_{field}'] == getattr(ROBOT_FILTER, field), field
     assert learner['sonar_hold_scans'] == ROBOT_FILTER.hold_scans  # the filter is there
+
+
+def test_the_scripts_keep_numpys_avx512_kernels_off():
+    # They round sin and cos unlike the AVX2 ones, and the main job's table with them:
+    # on an AVX-512 machine it would not be the shipped one.
+    probe = ('from numpy._core._multiarray_umath import __cpu_features__ as f; '
+             'print(f["X86_V4"], f["AVX512_ICL"])')
+    out = subprocess.run(['bash', '-c', f'source {WS}/env.sh && python -c \'{probe}\''],
+                         capture_output=True, text=True, timeout=60,
+                         env={k: v for k, v in os.environ.items()
+                              if k != 'NPY_DISABLE_CPU_FEATURES'})
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ['False', 'False']
