@@ -62,7 +62,7 @@ def measure(bags, offset_m, radius_m, prefix='/sonar', **rule):
     heard, the reason in 'why'; marks the pole's run's indices; from_start: heard from
     the approach's first readings on, so first_m is no reach."""
     rows = []
-    for bag, _, r in front_approaches(bags, prefix):
+    for bag, _, r, _ in front_approaches(bags, prefix):
         row = {'bag': bag, 'readings': len(r), 'first_m': None, 'last_m': None,
                'beam_deg': None, 'why': 'not heard', 'marks': [], 'from_start': False}
         try:

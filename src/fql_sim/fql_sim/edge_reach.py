@@ -27,6 +27,7 @@ import json
 import os
 import sys
 import tempfile
+from collections import namedtuple
 from pathlib import Path
 
 import numpy as np
@@ -95,10 +96,14 @@ def approaches(t_s, cmd_t_s, cmd_x, cmd_z, moving=forward, hold_s=HOLD_S):
     return out
 
 
+Approach = namedtuple('Approach', 'bag t r yaw')  # yaw: /odom's (times s, yaw rad)
+
+
 def front_approaches(bags, prefix='/sonar', moving=forward, hold_s=HOLD_S):
-    """(bag, front times s, front ranges m) for each approach in each bag (approaches)."""
+    """An Approach (bag, front times s, front ranges m, the bag's /odom) for each
+    approach in each bag (approaches)."""
     for bag in bags:
-        ranges, cmd = read_bag(bag, prefix)
+        ranges, cmd, yaw = read_bag(bag, prefix, odom=True)
         t, r = ranges['front']
         if len(t) == 0:
             raise RuntimeError(f"no messages on {prefix}/front in '{bag}'")
@@ -106,7 +111,7 @@ def front_approaches(bags, prefix='/sonar', moving=forward, hold_s=HOLD_S):
         if not found:
             raise RuntimeError(f"'{bag}' has cmd_vel but no {moving.__name__} stretch")
         for k in found:
-            yield str(bag), t[k], r[k]
+            yield Approach(str(bag), t[k], r[k], yaw)
 
 
 def measure(bags, prefix='/sonar', **rule):
@@ -115,10 +120,10 @@ def measure(bags, prefix='/sonar', **rule):
     readings of its first), so the edge may be heard further than reach_m, or it is no
     edge but a wall ahead. marks: the run's indices."""
     rows = []
-    for bag, _, r in front_approaches(bags, prefix):
-        run = nearest_run(r, **rule)
-        rows.append({'bag': bag, 'readings': len(r),
-                     'reach_m': None if run is None else float(r[run[0]]),
+    for a in front_approaches(bags, prefix):
+        run = nearest_run(a.r, **rule)
+        rows.append({'bag': a.bag, 'readings': len(a.r),
+                     'reach_m': None if run is None else float(a.r[run[0]]),
                      'from_start': run is not None and run[0] <= rule.get('gap', GAP),
                      'marks': [] if run is None else [int(k) for k in run]})
     return rows
@@ -181,7 +186,7 @@ def report(prog, name, rows, describe, entry_of, args, moving=forward, what='app
 
         series = front_approaches(args.bags, args.prefix, moving)
         try:
-            plot_approaches(args.plot, [(line, t, r, row['marks']) for line, row, (_, t, r)
+            plot_approaches(args.plot, [(line, a.t, a.r, row['marks']) for line, row, a
                                         in zip(lines, rows, series, strict=True)],
                             f'measured ({name})')
         except OSError as err:

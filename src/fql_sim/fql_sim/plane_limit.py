@@ -38,7 +38,6 @@ from fql_sim.edge_reach import (
     steady_runs,
     turning,
 )
-from fql_sim.sonar_stats import read_bag
 
 
 def arcs(t_s, r_m, within_m=0.1, **rule):
@@ -92,11 +91,8 @@ def measure(bags, prefix='/sonar', within_m=0.1, **rule):
     """[{bag, readings, arcs, range_m, turn_s, how, limits_deg, why, marks}], one per
     turn in each bag, front sonar; limits_deg empty where the turn gave none, the reason
     in 'why'; marks the indices of the whole arcs' echoes."""
-    rows, yaws = [], {}
-    for bag, t, r in front_approaches(bags, prefix, moving=turning):
-        if bag not in yaws:
-            yaws[bag] = read_bag(bag, prefix, odom=True)[2]
-        t_yaw, yaw = yaws[bag]
+    rows = []
+    for bag, t, r, (t_yaw, yaw) in front_approaches(bags, prefix, moving=turning):
         mine = (t_yaw >= t[0]) & (t_yaw <= t[-1])
         found = arcs(t, r, within_m, **rule)
         kept = whole(t, found) if len(r) > 1 else []
