@@ -13,6 +13,8 @@ randomisation, Tobin et al., IROS 2017), or runs at one corner of it (`at_corner
 import dataclasses
 import functools
 import math
+import os
+import types
 
 import numba
 import numpy as np
@@ -23,7 +25,7 @@ from fql_sim.echoes import EchoModel, shifted
 from fql_sim.maps import make_map
 from fql_sim.motion import action_motion, cell_of, heading_index
 from fql_sim.rooms import regions
-from fql_sim.shape_kernels import echo, echo_row, pack, room, scratch_for, touches
+from fql_sim.shape_kernels import cones, echo_at, echo_row, pack, room, touches
 from fql_sim.shapes import shapes
 from fql_sim.sonar import FaultDraws, add_faults
 from fql_sim.trace import wall_segments
@@ -38,6 +40,7 @@ TRIES_AT_ONCE = 16
 SHAPE_CELL_M = 0.15
 MAP_POOL = 64  # new_map_on_reset: the maps that episodes draw from
 LEG_CELLS = 4  # a blocked region of at most this many cells is a leg: a circle
+MOVE_CHUNK = 64  # worlds a thread moves with one set of scratch arrays
 
 
 @dataclasses.dataclass(frozen=True)
@@ -90,7 +93,7 @@ class BatchedShapeWorld:
                       for s in scenes], axis=0)
         self.w, self.h = (np.floor(top / config.cell_m).astype(int) + 1).tolist()
         fp = robot.footprint
-        self._body = (fp.body, fp.legs, fp.leg_radius, fp.reach_m, scratch_for(fp))
+        self._body = (fp.body, fp.legs, fp.leg_radius, fp.reach_m)
         # Set down where it can turn round in place and then take a stride any way, as a
         # user puts a robot on the floor: a start nearer a wall than that (its feet a
         # millimetre off it) dies at its first move whatever the table does, and such
@@ -246,14 +249,14 @@ def scene_from_grid(grid, cell_m, soft=None, tolerance=1.0):
     grid = np.asarray(grid)
     labels = regions(1 - grid)  # the blocked regions, labelled
     counts = np.bincount(labels.ravel())
-    legs = [k for k in range(1, len(counts)) if counts[k] <= LEG_CELLS]
-    circles = []
-    solid = grid.astype(bool).copy()
-    for k in legs:
-        ii, jj = np.nonzero(labels == k)
-        solid[ii, jj] = False
-        circles.append(((jj.mean() + 0.5) * cell_m, (ii.mean() + 0.5) * cell_m,
-                        math.sqrt(len(ii) / math.pi) * cell_m))
+    leg = counts <= LEG_CELLS
+    leg[0] = False  # the free space
+    solid = grid.astype(bool) & ~leg[labels]
+    ii, jj = np.indices(grid.shape)
+    # Sums of whole cell indices are exact, so these are the legs' cells' means.
+    middle = [np.bincount(labels.ravel(), weights=a.ravel())[leg] / counts[leg] for a in (jj, ii)]
+    circles = np.column_stack([(middle[0] + 0.5) * cell_m, (middle[1] + 0.5) * cell_m,
+                               np.sqrt(counts[leg] / math.pi) * cell_m])
     segments = wall_segments(solid, cell_m, tolerance=tolerance)
     scene = shapes(segments=segments, circles=circles)
     if soft is None or not soft.any():
@@ -328,10 +331,11 @@ def _sense(pk, map_index, xy, theta, mounts, params, worlds, out):
         n = worlds[row]
         x, y, h = xy[n, 0], xy[n, 1], theta[n]
         c, s = math.cos(h), math.sin(h)
+        cone = cones(params[n])
         for k in range(3):
             mx, my = mounts[k, 0], mounts[k, 1]
-            out[row, k] = echo(pk, map_index[n], x + c * mx - s * my, y + s * mx + c * my,
-                               h + math.radians(mounts[k, 2]), params[n])
+            out[row, k] = echo_at(pk, map_index[n], x + c * mx - s * my, y + s * mx + c * my,
+                                  h + math.radians(mounts[k, 2]), params[n], cone)
 
 
 @numba.njit(cache=True, nogil=True)
@@ -352,17 +356,19 @@ def place(pk, map_index, worlds, starts, draws, clear_m, xy, theta, placed):
 
 def _move(pk, map_index, xy, theta, forward, turn, body, worlds, collided):
     """Turn, then stride, each of these worlds in place; a pose that would touch is not
-    taken."""
-    shape, legs, leg_radius, reach, _ = body
-    for row in numba.prange(worlds.shape[0]):
-        n = worlds[row]
-        h = (theta[n] + turn[n]) % (2 * math.pi)
-        x, y = xy[n, 0] + forward[n] * math.cos(h), xy[n, 1] + forward[n] * math.sin(h)
+    taken. The footprint's scratch arrays are a chunk's of worlds, not a world's."""
+    shape, legs, leg_radius, reach = body
+    chunks = (worlds.shape[0] + MOVE_CHUNK - 1) // MOVE_CHUNK
+    for chunk in numba.prange(chunks):
         scratch = (np.empty_like(shape), np.empty_like(legs), np.empty((shape.shape[0], 4)))
-        if touches(pk, map_index[n], x, y, h, shape, legs, leg_radius, reach, scratch):
-            collided[n] = True
-        else:
-            xy[n, 0], xy[n, 1], theta[n] = x, y, h
+        for row in range(chunk * MOVE_CHUNK, min((chunk + 1) * MOVE_CHUNK, worlds.shape[0])):
+            n = worlds[row]
+            h = (theta[n] + turn[n]) % (2 * math.pi)
+            x, y = xy[n, 0] + forward[n] * math.cos(h), xy[n, 1] + forward[n] * math.sin(h)
+            if touches(pk, map_index[n], x, y, h, shape, legs, leg_radius, reach, scratch):
+                collided[n] = True
+            else:
+                xy[n, 0], xy[n, 1], theta[n] = x, y, h
 
 
 class ShapeWorld:
@@ -427,11 +433,26 @@ class ShapeWorld:
             'collision': bool(info['collision'][0]), 'cell': self.cell}
 
 
+def _kernel(f, parallel):
+    """f compiled, under a name of its own: numba's cache keys a kernel by its name and
+    code, not by its options, so f's serial and parallel kernels would share one entry,
+    and a process that found it would run the first compiled for both."""
+    name = f'{f.__name__}_parallel' if parallel else f.__name__
+    g = types.FunctionType(f.__code__, f.__globals__, name)
+    g.__qualname__ = name
+    return numba.njit(cache=True, nogil=True, parallel=parallel)(g)
+
+
 # Each kernel twice: threads pay for a batch, and cost a lone world (the sim node's) a
 # millisecond a call to wake, more with the learner busy beside it.
 PARALLEL_FROM = 64  # worlds
-_SERIAL = {f: numba.njit(cache=True, nogil=True)(f) for f in (_sense, _move)}
-_PARALLEL = {f: numba.njit(cache=True, nogil=True, parallel=True)(f) for f in (_sense, _move)}
+# Between two kernel calls a step's Python runs for a millisecond, and OpenMP's threads
+# spin through it by default (300000 turns): beside two busy processes they took 1.6-1.8
+# times the CPU of one thread for less work. 2000 turns let them sleep; read by libgomp
+# when numba first loads it, so a user's own setting wins (docs/speed.md).
+os.environ.setdefault('GOMP_SPINCOUNT', '2000')
+_SERIAL = {f: _kernel(f, False) for f in (_sense, _move)}
+_PARALLEL = {f: _kernel(f, True) for f in (_sense, _move)}
 
 
 def sense(pk, map_index, xy, theta, mounts, params, worlds, out):

@@ -1,6 +1,7 @@
 """The compiled shape world against the numpy one it compiles (fql_sim.shapes,
 fql_sim.echoes, fql_sim.body): one answer for every ray, echo and pose."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -11,7 +12,16 @@ from fql_sim.config import make_world
 from fql_sim.echoes import SONAR_BOX, EchoModel, shifted
 from fql_sim.maps import make_map
 from fql_sim.scene import clearance
-from fql_sim.shape_kernels import echo, echo_row, nearest, pack, room, scratch_for, touches
+from fql_sim.shape_kernels import (
+    _in_sight,
+    echo,
+    echo_row,
+    nearest,
+    pack,
+    room,
+    scratch_for,
+    touches,
+)
 from fql_sim.shape_world import robot_as_built, scene_from_grid, shape_worlds
 from fql_sim.shapes import cast, shapes
 
@@ -45,6 +55,55 @@ def test_kernels_agree_with_the_numpy_model_on_a_family_map(family, robot):
         heard += math.isfinite(echoes.echo(scene, model, x, y, h)[0])
         contacts += touching
     assert 0 < heard < 400 and 0 < contacts < 400  # both answers were asked of each
+
+
+CORNERS = [{'beam_deg': 2.0, 'plane_deg': 2.0, 'plane_max_deg': 2.0, 'edge_m': 4.0},
+           {'beam_deg': 10.0, 'plane_deg': 18.0, 'edge_m': 0.0, 'cylinder_m': 1.6},
+           {'beam_deg': 25.0, 'plane_deg': 30.0, 'plane_max_deg': 33.5, 'edge_m': 1.0},
+           {'beam_deg': 90.0, 'plane_deg': 90.0, 'plane_max_deg': 90.0, 'edge_m': 4.0}]
+
+
+@pytest.mark.parametrize('corner', CORNERS)
+def test_the_kernels_screens_skip_no_echo_at_the_models_extremes(corner):
+    """The compiled echo screens targets (a plane's normal, a point's cone) before its
+    exact tests: at every extreme of the model, it still hears what numpy hears."""
+    config = make_world('hc_sr04', 'continuous', map_family='indoor')
+    scene = scene_from_grid(make_map(config, np.random.default_rng(11)).grid, config.cell_m)
+    packed, model = pack([scene]), dataclasses.replace(EchoModel(), **corner)
+    rng = np.random.default_rng(2)
+    heard = 0
+    for _ in range(300):
+        x, y, h = rng.uniform(0, 6), rng.uniform(0, 6), rng.uniform(-math.pi, math.pi)
+        expected = echoes.echo(scene, model, x, y, h)[0]
+        assert echo(packed, 0, x, y, h, echo_row(model)) == pytest.approx(expected, abs=1e-9)
+        heard += math.isfinite(expected)
+    assert 0 < heard < 300
+
+
+def test_a_target_is_in_sight_where_the_ray_to_it_stops_at_it():
+    """_in_sight against nearest's answer, for points on walls, at their corners and in
+    the open (where only a shape beyond the point, outside the sight line's box, says
+    that the ray meets anything at all)."""
+    scene = shapes(segments=[(0.0, 0.0, 3.0, 0.0), (3.0, 0.0, 3.0, 3.0), (1.0, 1.0, 2.0, 2.0)],
+                   circles=[(1.0, 2.5, 0.2)])
+    packed = pack([scene])
+    rng = np.random.default_rng(4)
+    targets = np.vstack([rng.uniform(-0.5, 3.5, (300, 2)), scene.vertices[0],
+                         [(1.5, 0.0), (3.0, 1.5), (1.5, 1.5), (1.0, 2.3)]])
+    seen = []
+    for _ in range(4):
+        px, py = rng.uniform(0.2, 2.8, 2)
+        for tx, ty in targets:
+            r = math.hypot(tx - px, ty - py)
+            t = nearest(packed, 0, px, py, (tx - px) / r, (ty - py) / r)
+            expected = math.isfinite(t) and t >= r - 1e-6
+            assert _in_sight(packed, 0, px, py, tx, ty, r) == expected
+            seen.append(expected)
+    assert 0 < sum(seen) < len(seen)
+    assert not _in_sight(packed, 0, 0.5, 0.5, 0.5, -1.0, 1.5)  # the wall hides it
+    assert _in_sight(packed, 0, 1.5, 0.5, 2.5, 0.5, 1.0)  # open air, the wall beyond
+    assert not _in_sight(pack([shapes(segments=[(0.0, 0.0, 1.0, 0.0)])]), 0,
+                         0.5, 0.5, 0.5, 1.0, 0.5)  # open air, nothing beyond
 
 
 def test_room_is_the_distance_to_the_nearest_wall_or_leg():

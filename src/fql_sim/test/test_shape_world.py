@@ -1,4 +1,7 @@
 import math
+import os
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -170,3 +173,43 @@ def test_the_slanted_familys_walls_are_straightened_into_slanted_planes():
         off = np.degrees(np.arctan2(y1 - y0, x1 - x0)) % 90
         slanted = np.minimum(off, 90 - off) > 5
         assert (np.hypot(x1 - x0, y1 - y0)[slanted] > 1.0).any()  # not a staircase
+
+
+_KERNELS = '''
+import sys
+import numba
+from fql_sim.config import make_world
+from fql_sim.shape_world import robot_as_built, shape_worlds
+for worlds in sys.argv[1:]:  # worlds of this many, in this order, each heard once
+    shape_worlds(make_world('hc_sr04', 'continuous'), list(range(int(worlds))),
+                 robot_as_built()).reset()
+try:
+    print(numba.threading_layer())
+except ValueError:  # no parallel kernel ran
+    print('none')
+'''
+
+
+def test_the_parallel_kernels_run_on_threads_when_loaded_from_the_cache(tmp_path):
+    """The serial and the parallel kernel of one function once shared numba's cache
+    entry, so later processes loaded one of them for both: the first compiled. A lone
+    world then woke threads, or a batch stepped on one thread."""
+    env = {**os.environ, 'NUMBA_CACHE_DIR': str(tmp_path)}
+
+    def layer(*worlds):
+        return subprocess.run([sys.executable, '-c', _KERNELS, *map(str, worlds)], env=env,
+                              capture_output=True, text=True, check=True).stdout.strip()
+    assert layer(64, 1) != 'none'  # compiles both, the parallel one first
+    assert layer(64) != 'none'  # both loaded from the cache
+    assert layer(1) == 'none'
+
+
+def test_openmp_threads_spin_briefly_unless_the_user_says_otherwise():
+    """The batch kernels' threads sleep between calls rather than spin through a step's
+    Python (docs/speed.md), and a user's own GOMP_SPINCOUNT is kept."""
+    code = 'import os, fql_sim.shape_world; print(os.environ["GOMP_SPINCOUNT"])'
+    env = {k: v for k, v in os.environ.items() if k != 'GOMP_SPINCOUNT'}
+    ran = [subprocess.run([sys.executable, '-c', code], env=e, capture_output=True, text=True,
+                          check=True).stdout.strip()
+           for e in (env, {**env, 'GOMP_SPINCOUNT': '50'})]
+    assert ran == ['2000', '50']
