@@ -19,18 +19,39 @@ import numpy as np
 class Odometry:
     """N robots' odometry poses (N, 3): x, y (m) and heading (rad) in their odom frame."""
 
+    BLOCK = 255  # standard normals drawn at a time from each robot's generator
+
     def __init__(self, config, seeds):
         self.config = config
         # Their own streams: the world's draws, and so its episodes, stay as they were.
         self.rngs = [np.random.default_rng([int(s), 0x0D0]) for s in seeds]
         self.poses = np.zeros((len(self.rngs), 3))
         self.scale = np.ones(len(self.rngs))
+        # Each generator's normals in the order it draws them one by one (numpy's normal
+        # is loc + scale * a standard normal): a call a robot a step cost more than the
+        # rest of the step for 200 robots.
+        self.normals = np.empty((len(self.rngs), self.BLOCK))
+        self.cursor = np.full(len(self.rngs), self.BLOCK)
+
+    def _draw(self, rows, k):
+        """(len(rows), k) of each row's next standard normals."""
+        rows = np.asarray(rows, dtype=np.intp)
+        for n in rows[self.cursor[rows] + k > self.BLOCK]:
+            left = self.normals[n, self.cursor[n]:].copy()
+            self.normals[n] = np.concatenate([left, self.rngs[n].standard_normal(
+                self.BLOCK - len(left))])
+            self.cursor[n] = 0
+        z = np.take_along_axis(self.normals[rows], self.cursor[rows, None] + np.arange(k), 1)
+        self.cursor[rows] += k
+        return z
 
     def reset(self, rows, xy, theta):
         """New episodes in rows, from their true poses xy (n, 2) and theta (n,)."""
         sd = self.config.odom_stride_sd
-        for n in rows:
-            self.scale[n] = 1.0 + (self.rngs[n].normal(0.0, sd) if sd else 0.0)
+        if sd:
+            self.scale[rows] = 1.0 + (0.0 + sd * self._draw(rows, 1)[:, 0])
+        else:
+            self.scale[rows] = 1.0
         self.poses[rows, :2] = xy
         self.poses[rows, 2] = theta
 
@@ -42,8 +63,7 @@ class Odometry:
         turn_sd, slip = np.radians(cfg.odom_turn_sd_deg), cfg.odom_slip_m
         noise = np.zeros((n, 3))
         if turn_sd or slip:
-            for k, rng in enumerate(self.rngs):
-                noise[k] = rng.normal(0.0, 1.0, 3) * (turn_sd, slip, slip)
+            noise = (0.0 + self._draw(np.arange(n), 3)) * (turn_sd, slip, slip)
         turned = turn_rad != 0
         strode = forward_m != 0
         theta = self.poses[:, 2] + turn_rad + np.where(turned, noise[:, 0], 0.0)

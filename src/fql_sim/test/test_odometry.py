@@ -56,3 +56,25 @@ def test_a_slipping_body_goes_where_its_pushes_and_the_errors_say():
     assert walked.mean() == pytest.approx(0.04, abs=0.001)
     assert walked.std() == pytest.approx(math.hypot(0.04 * 0.05, 0.005), rel=0.15)
     assert np.degrees(turned - math.radians(7.5)).std() == pytest.approx(1.0, rel=0.15)
+
+
+def test_the_errors_are_the_generators_normals_drawn_one_by_one():
+    """Odometry draws its normals a block at a time: the same numbers, in the same order,
+    as a draw a robot a step and one an episode, across a block's end and resets."""
+    cfg = WorldConfig()
+    odo = Odometry(cfg, seeds=[4, 9])
+    rngs = [np.random.default_rng([s, 0x0D0]) for s in (4, 9)]
+    turn_sd = math.radians(cfg.odom_turn_sd_deg)
+    theta = np.zeros(2)
+    for step in range(300):  # 900 normals a robot: past three blocks
+        if step % 37 == 0:
+            odo.reset([1], np.zeros((1, 2)), np.zeros(1))
+            scale = 1.0 + rngs[1].normal(0.0, cfg.odom_stride_sd)
+            assert odo.scale[1] == scale
+            theta[1] = 0.0
+        before = odo.poses.copy()
+        pose = odo.step(np.zeros(2), np.full(2, 0.25))
+        for n in range(2):
+            expected = theta[n] + 0.25 + rngs[n].normal(0.0, 1.0, 3)[0] * turn_sd
+            theta[n] = np.mod(expected, 2 * np.pi)
+            assert pose[n, 2] == theta[n] and (pose[n, :2] == before[n, :2]).all()
