@@ -133,6 +133,8 @@ def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan
     """One scan of each robot (row). Compiled: numpy's arrays of every point against
     every sensor cost 6 ms a step for 60 robots, a hundred times this loop."""
     slots = points.shape[1]
+    tan2 = _cone_tan2(sector, beam)
+    axes = np.empty((3, 2))
     for i in range(ranges.shape[0]):
         x, y, yaw = poses[i, 0], poses[i, 1], poses[i, 2]
         if np.isnan(x) or np.isnan(y) or np.isnan(yaw):  # no odometry: forget, pass
@@ -149,6 +151,7 @@ def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan
         for k in range(3):
             origin[k, 0] = x + mounts[k, 0] * c - mounts[k, 1] * s_
             origin[k, 1] = y + mounts[k, 0] * s_ + mounts[k, 1] * c
+            axes[k, 0], axes[k, 1] = np.cos(yaw + angles[k]), np.sin(yaw + angles[k])
         near = np.full(3, np.inf)
         for s in range(slots):
             if odometer[i] - walked_at[i, s] > keep_m:
@@ -156,8 +159,11 @@ def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan
                 continue
             for k in range(3):
                 if kept[i, s, k]:
-                    kept[i, s, k] = _look(points[i, s, k], x, y, yaw, origin, angles,
-                                          heard[i], sector, beam, margin, block, near)
+                    seen = _cones(points[i, s, k], x, y, origin, axes, tan2, block)
+                    if seen:
+                        kept[i, s, k] = _look(points[i, s, k], x, y, yaw, origin, angles,
+                                              heard[i], sector, beam, margin, block, near,
+                                              seen)
         for k in range(3):
             r = ranges[i, k]
             out[i, k] = near[k] if near[k] < r else r  # NaN, an invalid reading, stays
@@ -173,15 +179,48 @@ def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan
         scan[i] += 1
 
 
+@numba.njit(cache=True, nogil=True)
+def _cone_tan2(sector, beam):
+    """Each sensor's cone for _cones: a point further off its axis than its sector and
+    the clearing beam is neither counted nor cleared by it, so it is screened without a
+    square root or an angle (squared tangents, a margin of 1e-6 rad)."""
+    tan2 = np.empty(3)
+    for k in range(3):
+        widest = max(beam, sector[k]) + 1e-6
+        tan2[k] = np.tan(widest) ** 2 if widest < np.pi / 2 else np.inf
+    return tan2
+
+
 @numba.njit(cache=True, nogil=True, inline='always')
-def _look(point, x, y, yaw, origin, angles, heard, sector, beam, margin, block, near):
+def _cones(point, x, y, origin, axes, tan2, block):
+    """Which sensors' cones (axes (3, 2), unit; tan2 (3,), each cone's squared tangent)
+    may hold the point: bit j for sensor j, and bit 3 where it lies within block of the
+    centre on both axes. 0: it changes nothing."""
+    seen = 8 if abs(point[0] - x) <= block + 1e-9 and abs(point[1] - y) <= block + 1e-9 \
+        else 0
+    for j in range(3):
+        dx, dy = point[0] - origin[j, 0], point[1] - origin[j, 1]
+        along = dx * axes[j, 0] + dy * axes[j, 1]
+        side = dx * axes[j, 1] - dy * axes[j, 0]
+        # At the sensor (no bearing), a cone of 90 degrees or more, or inside the cone.
+        if along == 0.0 and side == 0.0 or tan2[j] == np.inf or \
+                along > 0.0 and side * side <= tan2[j] * along * along * (1.0 + 1e-6):
+            seen |= 1 << j
+    return seen
+
+
+@numba.njit(cache=True, nogil=True, inline='always')
+def _look(point, x, y, yaw, origin, angles, heard, sector, beam, margin, block, near, seen):
     """A remembered point against the three sensors, each seeing it from its place
     (origin (3, 2)): False if a finite reading's beam shows it is not there; else it
     counts in the sectors it lies in (near, updated): sector (3,) holds their
-    half-widths, and block the front's reach beside the robot, from its centre."""
+    half-widths, and block the front's reach beside the robot, from its centre. seen:
+    _cones' bits; a sensor whose cone cannot hold the point neither clears nor counts it."""
     inside = np.zeros(3, dtype=np.bool_)
     dist = np.empty(3)
     for j in range(3):
+        if not seen >> j & 1:
+            continue
         dx, dy = point[0] - origin[j, 0], point[1] - origin[j, 1]
         dist[j] = np.hypot(dx, dy)
         b = np.angle(np.exp(1j * (np.arctan2(dy, dx) - (yaw + angles[j]))))
@@ -189,9 +228,10 @@ def _look(point, x, y, yaw, origin, angles, heard, sector, beam, margin, block, 
             return False
         inside[j] = abs(b) < sector[j]
     dx, dy = point[0] - x, point[1] - y
-    if np.hypot(dx, dy) < block and abs(np.angle(np.exp(1j * (np.arctan2(dy, dx) - yaw)))) \
-            < np.pi / 2:
+    if seen & 8 and np.hypot(dx, dy) < block and \
+            abs(np.angle(np.exp(1j * (np.arctan2(dy, dx) - yaw)))) < np.pi / 2:
         inside[1] = True  # ahead of the side-to-side axis, and near: in a stride's way
+        dist[1] = np.hypot(point[0] - origin[1, 0], point[1] - origin[1, 1])
     for j in range(3):
         if inside[j] and dist[j] < near[j]:
             near[j] = dist[j]

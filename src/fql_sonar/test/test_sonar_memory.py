@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from fql_sonar.sonar_memory import CONTACT_M, MemoryConfig, SonarMemory
+from fql_sonar.sonar_memory import CONTACT_M, MemoryConfig, SonarMemory, _cone_tan2, _cones, _look
 
 INF = math.inf
 SILENT = [INF, INF, INF]
@@ -232,3 +232,38 @@ def test_echoes_are_placed_and_read_from_where_each_sonar_sits():
 def test_mounts_that_are_not_three_pairs_are_refused():
     with pytest.raises(ValueError, match='need three sonar mounts'):
         MemoryConfig(sonar_mounts_m=((0.1, 0.0),))
+
+
+@pytest.mark.parametrize('sector_deg, beam_deg', [(45.0, 15.0), (10.0, 30.0), (89.0, 5.0),
+                                                  (120.0, 15.0)])
+def test_a_point_the_screen_passes_over_is_one_that_no_sensor_would_clear_or_count(
+        sector_deg, beam_deg):
+    """_cones lets _look skip a sensor (or a point) only where looking would clear and
+    count nothing: over random points about a robot, the same answer and the same
+    nearest echoes as looking with every sensor."""
+    cfg = MemoryConfig(sector_deg=sector_deg, beam_deg=beam_deg,
+                       sonar_mounts_m=((0.08, 0.04), (0.1, 0.0), (0.08, -0.04)))
+    rng = np.random.default_rng(7)
+    angles = np.radians(cfg.sonar_angles_deg)
+    sector = np.radians([sector_deg, cfg.front_sector_deg, sector_deg])
+    beam, block = math.radians(beam_deg), cfg.block_m
+    skipped = 0
+    for _ in range(3000):
+        x, y, yaw = rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-4, 4)
+        mounts = np.asarray(cfg.sonar_mounts_m)
+        c, s = math.cos(yaw), math.sin(yaw)
+        origin = np.column_stack([x + mounts[:, 0] * c - mounts[:, 1] * s,
+                                  y + mounts[:, 0] * s + mounts[:, 1] * c])
+        axes = np.column_stack([np.cos(yaw + angles), np.sin(yaw + angles)])
+        tan2 = _cone_tan2(sector, beam)
+        point = np.array([x, y]) + rng.uniform(-0.3, 0.3, 2) * rng.choice([1, 4])
+        heard = np.where(rng.random(3) < 0.3, INF, rng.uniform(0.0, 1.5, 3))
+        seen = _cones(point, x, y, origin, axes, tan2, block)
+        near_all, near = np.full(3, INF), np.full(3, INF)
+        kept_all = _look(point, x, y, yaw, origin, angles, heard, sector, beam,
+                         cfg.clear_margin_m, block, near_all, 15)
+        kept = _look(point, x, y, yaw, origin, angles, heard, sector, beam,
+                     cfg.clear_margin_m, block, near, seen) if seen else True
+        assert kept == kept_all and near.tolist() == near_all.tolist()
+        skipped += 3 - bin(seen & 7).count('1')
+    assert skipped > 1000  # the screen did pass over sensors
