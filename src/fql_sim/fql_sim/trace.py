@@ -19,10 +19,10 @@ def wall_segments(blocked, resolution=1.0, origin=(0.0, 0.0, 0.0), tolerance=1.0
     the origin's y (fql_sim.ros_map.RosMap); outside the grid is blocked. A polyline
     is straightened wherever it stays within tolerance cells of a straight line."""
     loops = boundary_loops(np.asarray(blocked, dtype=bool))
-    segments = [s for loop in loops for s in _pairs(_simplify(loop, tolerance))]
+    segments = [_pairs(_simplify(loop, tolerance)) for loop in loops]
     if not segments:
         return np.zeros((0, 4))
-    cells = np.array(segments, dtype=float).reshape(-1, 2) * resolution
+    cells = np.concatenate(segments).reshape(-1, 2) * resolution
     x0, y0, yaw = origin
     c, s = math.cos(yaw), math.sin(yaw)
     xy = np.column_stack([x0 + c * cells[:, 0] - s * cells[:, 1],
@@ -228,7 +228,8 @@ def _meet(first, second, fallback, tolerance):
 
 
 def _pairs(corners):
-    """The closed polygon's edges as (x0, y0, x1, y1)."""
+    """The closed polygon's edges, (K, 4) x0, y0, x1, y1."""
+    corners = np.asarray(corners, dtype=float).reshape(-1, 2)
     if len(corners) < 2:
-        return []
-    return [(*corners[k], *corners[(k + 1) % len(corners)]) for k in range(len(corners))]
+        return np.zeros((0, 4))
+    return np.hstack([corners, np.roll(corners, -1, axis=0)])
