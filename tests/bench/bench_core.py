@@ -1,6 +1,9 @@
 """Core speed: one world + agent in a plain loop, the batched world, default training.
 
-    source ros2_ws/env.sh && python tests/bench/bench_core.py [--shapes-only]
+    source ros2_ws/env.sh && python tests/bench/bench_core.py [--shapes-only] [--busy N]
+
+--busy N runs N CPU-bound processes beside it (the robot's computer is busy too); the
+bare shape world's line then says how much CPU this process took for it.
 
 Not part of the test command: the machine is shared, so the figures are printed
 for a person to read, not asserted.
@@ -12,6 +15,7 @@ os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')  # "on one core"
 os.environ.setdefault('OMP_NUM_THREADS', '1')
 
 import dataclasses  # noqa: E402
+import subprocess  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 
@@ -150,8 +154,11 @@ def shape_figures():
 
     def make(config, seeds, maps=None):
         return shape_worlds(config, seeds, robot, maps)
+    cpu = os.times()
     bare_shapes = best(batched, 0.8, shapes, steps=200, make=make)
-    print(f'shape world, 1024 worlds, 80% forward: {bare_shapes:12,.0f} env-steps/s')
+    cpu = (os.times().user - cpu.user) / 3
+    print(f'shape world, 1024 worlds, 80% forward: {bare_shapes:12,.0f} env-steps/s '
+          f'({cpu:.2f} CPU-s a run of 200 steps)')
     learned = batched_learning(learn_stepped, cfg=shapes, make=make, episodes=5)
     print(f'shape world, 1024 worlds, learning (fql): {learned:12,.0f} env-steps/s '
           '(target 1,000,000)')
@@ -162,6 +169,12 @@ def shape_figures():
 
 
 if __name__ == '__main__':
-    if '--shapes-only' not in sys.argv:
-        grid_figures()
-    shape_figures()
+    n = int(sys.argv[sys.argv.index('--busy') + 1]) if '--busy' in sys.argv else 0
+    busy = [subprocess.Popen([sys.executable, '-c', 'while True: pass']) for _ in range(n)]
+    try:
+        if '--shapes-only' not in sys.argv:
+            grid_figures()
+        shape_figures()
+    finally:
+        for b in busy:
+            b.kill()

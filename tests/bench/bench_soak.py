@@ -47,9 +47,11 @@ def main(argv=None):
     p.add_argument('--robot', action='store_true',
                    help="the main job's robot world (params/train_robot.yaml on both nodes)")
     p.add_argument('--shapes', action='store_true',
-                   help='the robot world as built (params/train_shapes.yaml on top of --robot)')
+                   help='the robot world as built (params/train_shapes.yaml on top of --robot, '
+                   'which it implies: the shape world walks the gait)')
     args = p.parse_args(argv)
-    layer = ['--params-file', ROOT / 'params' / 'train_robot.yaml'] if args.robot else []
+    robot = args.robot or args.shapes
+    layer = ['--params-file', ROOT / 'params' / 'train_robot.yaml'] if robot else []
     if args.shapes:
         layer += ['--params-file', ROOT / 'params' / 'train_shapes.yaml']
     env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
