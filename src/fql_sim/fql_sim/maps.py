@@ -173,17 +173,20 @@ class WorldMap:
 
     def __post_init__(self):
         cfg = self.config
-        self.free_cells = np.argwhere(self.grid == 0)
+        self.free_cells = _cells(self.grid == 0)
         # Where episodes start. A disc on a cell centre touches its neighbours' faces, and
         # the gait's first push may shift it a little: continuous starts keep a free ring.
         self.start_cells = self.free_cells
         if cfg.continuous:
-            ring = np.pad(self.grid, 1, constant_values=1)
             h, w = self.grid.shape
-            clear = ~np.any([ring[1 + di:1 + di + h, 1 + dj:1 + dj + w] == 1
-                             for di in (-1, 0, 1) for dj in (-1, 0, 1)], axis=0)
-            if clear.any():
-                self.start_cells = np.argwhere(clear)
+            ring = np.ones((h + 2, w + 2), dtype=bool)
+            ring[1:-1, 1:-1] = self.grid == 1
+            near = np.zeros((h, w), dtype=bool)
+            for di in range(3):
+                for dj in range(3):
+                    near |= ring[di:di + h, dj:dj + w]
+            if not near.all():
+                self.start_cells = _cells(~near)
         # At contact the sonars that look along the heading read 0 (too close).
         self.contact = np.abs(np.asarray(cfg.sonar_angles_deg)) < 1e-9
 
@@ -208,6 +211,11 @@ class WorldMap:
         else:
             sonar = self.tables.rewards[heading, i, j]
         return step_reward(sonar, collided, turned, cfg.reward)
+
+
+def _cells(mask):
+    """np.argwhere(mask) of a 2-D mask, without its cost: (N, 2) row, column."""
+    return np.column_stack(np.nonzero(mask))
 
 
 def make_map(config, rng):

@@ -53,8 +53,11 @@ def pack(scenes):
 
     seg = flat([s.segments for s in scenes], 4)
     circ = flat([s.circles for s in scenes], 3)
-    vert = flat([s.vertices[0] for s in scenes], 2)
-    ways = flat([w for s in scenes for w in s.vertices[1]], 2)
+    vert = flat([s.ends[0] for s in scenes], 2)
+    ways = flat([s.ends[1] for s in scenes], 2)
+    # Each vertex's ways, not each scene's.
+    counts = np.concatenate([s.ends[2] for s in scenes] or [[]]).astype(np.int64)
+    ways = (ways[0], np.cumsum(counts) - counts, counts)
     soft = [np.concatenate([getattr(s, f) for s in scenes]).astype(np.bool_) if scenes else
             np.zeros(0, np.bool_) for f in ('soft_segments', 'soft_circles', 'soft_vertices')]
     ends = seg[0].reshape(-1, 2, 2)

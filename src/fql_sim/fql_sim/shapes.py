@@ -13,6 +13,7 @@ import functools
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 FACE, VERTEX, CIRCLE = 0, 1, 2
@@ -52,24 +53,61 @@ class Shapes:
     def vertices(self):
         """(points (V, 2), [the unit directions (K, 2) of the K segments that end there]),
         each segment end once: where walls meet, or where one ends."""
-        ways = {}
-        for x0, y0, x1, y1 in self.segments.tolist():
-            length = math.hypot(x1 - x0, y1 - y0)
-            for (vx, vy), (ux, uy) in (((x0, y0), (x1, y1)), ((x1, y1), (x0, y0))):
-                ways.setdefault((vx, vy), []).append(((ux - vx) / length, (uy - vy) / length))
-        return np.array(list(ways), dtype=float).reshape(-1, 2), \
-            [np.array(w) for w in ways.values()]
+        points, ways, counts, _ = self.ends
+        return points, np.split(ways, np.cumsum(counts)[:-1]) if len(counts) else []
 
     @functools.cached_property
     def soft_vertices(self):
         """(V,) in vertices' order: a soft segment ends there. A corner's echo is two
         reflections and an edge's a diffraction off its faces: fabric on either kills it."""
-        soft = {}
-        for (x0, y0, x1, y1), fabric in zip(self.segments.tolist(), self.soft_segments,
-                                            strict=True):
-            for end in ((x0, y0), (x1, y1)):
-                soft[end] = soft.get(end, False) or bool(fabric)
-        return np.array(list(soft.values()), dtype=bool)
+        points, _, _, vertex = self.ends
+        soft = np.zeros(len(points), dtype=bool)
+        soft[vertex[np.repeat(self.soft_segments, 2)]] = True
+        return soft
+
+    @functools.cached_property
+    def ends(self):
+        """The segment ends by vertex: (points (V, 2) in the order the segments first end
+        there, the unit directions (E, 2) of the segments from each vertex, vertex by
+        vertex in the segments' order, how many at each vertex (V,), and the vertex of
+        each end (E,), the segments' starts and ends in turn)."""
+        # math.hypot, not a compiled one: the two may differ in the last bit.
+        lengths = np.array([math.hypot(x1 - x0, y1 - y0)
+                            for x0, y0, x1, y1 in self.segments.tolist()])
+        return _ends(self.segments, lengths.reshape(-1))
+
+
+_POINT = numba.types.UniTuple(numba.float64, 2)
+
+
+@numba.njit(cache=True)
+def _ends(seg, lengths):
+    """Shapes.ends, compiled (as a Python dict it cost as much as tracing the map): a
+    vertex is a point, as floats compare (-0.0 is 0.0)."""
+    n = 2 * len(seg)
+    ends, ways = seg.copy().reshape(n, 2), np.empty((n, 2))
+    index = numba.typed.Dict.empty(_POINT, numba.int64)
+    vertex = np.empty(n, dtype=np.int64)
+    first = np.empty(n, dtype=np.int64)
+    for e in range(n):
+        k, other = e // 2, 2 * (1 - e % 2)  # the segment, and where its other end is
+        ways[e, 0] = (seg[k, other] - ends[e, 0]) / lengths[k]
+        ways[e, 1] = (seg[k, other + 1] - ends[e, 1]) / lengths[k]
+        key = (ends[e, 0] + 0.0, ends[e, 1] + 0.0)  # numba's dict tells -0.0 from 0.0
+        if key not in index:
+            first[len(index)] = e
+            index[key] = len(index)
+        vertex[e] = index[key]
+    v = len(index)
+    counts = np.zeros(v, dtype=np.int64)
+    for e in range(n):
+        counts[vertex[e]] += 1
+    at = np.cumsum(counts) - counts
+    grouped = np.empty((n, 2))
+    for e in range(n):  # each vertex's ways in the segments' order
+        grouped[at[vertex[e]]] = ways[e]
+        at[vertex[e]] += 1
+    return ends[first[:v]], grouped, counts, vertex
 
 
 def shapes(segments=(), circles=(), polygons=(), soft_polygons=()):

@@ -8,21 +8,21 @@ import math
 import numba
 import numpy as np
 
-# A cell's four sides: (the neighbour beyond it, (di, dj)), and the edge's start and end
-# corners relative to the cell's (column, row), so that the cell lies on the edge's left.
-_SIDES = (((-1, 0), (0, 0), (1, 0)), ((1, 0), (1, 1), (0, 1)),
-          ((0, -1), (0, 1), (0, 0)), ((0, 1), (1, 0), (1, 1)))
+# A cell's four sides, a row each: the neighbour beyond it (di, dj), and the edge's start
+# and end corners relative to the cell's (column, row), so that the cell lies on the
+# edge's left.
+_SIDES = np.array([(-1, 0, 0, 0, 1, 0), (1, 0, 1, 1, 0, 1), (0, -1, 0, 1, 0, 0),
+                   (0, 1, 1, 0, 1, 1)], dtype=np.int64)
 
 
 def wall_segments(blocked, resolution=1.0, origin=(0.0, 0.0, 0.0), tolerance=1.0):
     """(S, 4) x0, y0, x1, y1 in metres of the walls of blocked (H, W) bool, row 0 at
     the origin's y (fql_sim.ros_map.RosMap); outside the grid is blocked. A polyline
     is straightened wherever it stays within tolerance cells of a straight line."""
-    loops = boundary_loops(np.asarray(blocked, dtype=bool))
-    segments = [_pairs(_simplify(loop, tolerance)) for loop in loops]
-    if not segments:
+    points, ends = _loops(np.asarray(blocked, dtype=bool))
+    if not len(ends):
         return np.zeros((0, 4))
-    cells = np.concatenate(segments).reshape(-1, 2) * resolution
+    cells = _straightened(points, ends, float(tolerance)).reshape(-1, 2) * resolution
     x0, y0, yaw = origin
     c, s = math.cos(yaw), math.sin(yaw)
     xy = np.column_stack([x0 + c * cells[:, 0] - s * cells[:, 1],
@@ -30,25 +30,37 @@ def wall_segments(blocked, resolution=1.0, origin=(0.0, 0.0, 0.0), tolerance=1.0
     return xy.reshape(-1, 4)
 
 
-def boundary_loops(blocked):
+def _loops(blocked):
     """Closed loops of grid corners (x = column, y = row) around each free region, its
-    free cells on the left: a list of (n, 2) float arrays."""
-    pad = np.pad(blocked, 1, constant_values=True)
-    free = ~pad[1:-1, 1:-1]
-    # A free cell's side that faces a blocked one, cell by cell and side by side in
-    # _SIDES' order: the boundary's edges, found by array shifts, not a loop over cells.
-    faces = np.stack([free & pad[1 + di:pad.shape[0] - 1 + di, 1 + dj:pad.shape[1] - 1 + dj]
-                      for (di, dj), _, _ in _SIDES], axis=-1)
-    i, j, k = np.nonzero(faces)
-    sides = np.array([(sx, sy, ex, ey) for _, (sx, sy), (ex, ey) in _SIDES])[k]
-    points, ends = _walk(j + sides[:, 0], i + sides[:, 1], j + sides[:, 2], i + sides[:, 3],
-                         free.shape[1] + 1, free.shape[0] + 1)
-    return np.split(points, ends[:-1]) if len(ends) else []
+    free cells on the left: (points (P, 2), where each loop ends)."""
+    x0, y0, x1, y1 = _faces(np.ascontiguousarray(blocked))
+    return _walk(x0, y0, x1, y1, blocked.shape[1] + 1, blocked.shape[0] + 1)
+
+
+@numba.njit(cache=True)
+def _faces(blocked):
+    """The boundary's unit edges (x0, y0, x1, y1): each free cell's sides that face a
+    blocked cell (or the outside), cell by cell row by row and side by side in _SIDES'
+    order (compiled: as array shifts this was half of tracing a map)."""
+    h, w = blocked.shape
+    out = np.empty((4, 4 * h * w), dtype=np.int64)
+    n = 0
+    for i in range(h):
+        for j in range(w):
+            if blocked[i, j]:
+                continue
+            for k in range(4):
+                a, b = i + _SIDES[k, 0], j + _SIDES[k, 1]
+                if a < 0 or a >= h or b < 0 or b >= w or blocked[a, b]:
+                    out[0, n], out[1, n] = j + _SIDES[k, 2], i + _SIDES[k, 3]
+                    out[2, n], out[3, n] = j + _SIDES[k, 4], i + _SIDES[k, 5]
+                    n += 1
+    return out[0, :n], out[1, :n], out[2, :n], out[3, :n]
 
 
 @numba.njit(cache=True)
 def _walk(x0, y0, x1, y1, width, height):
-    """The loops of boundary_loops, (points (P, 2), where each loop ends), from the unit
+    """_loops' loops, (points (P, 2), where each loop ends), from the unit
     edges (x0, y0) -> (x1, y1) on a (width, height) lattice of corners: each loop from
     the first corner, in the edges' order, that has an edge left (compiled: in Python
     this was a quarter of a greedy evaluation's time on new maps)."""
@@ -59,24 +71,27 @@ def _walk(x0, y0, x1, y1, width, height):
         c = y0[e] * width + x0[e]
         out[c, 0 if out[c, 0] < 0 else 1] = e
         first[c] = min(first[c], e)
-    order = np.argsort(first, kind='mergesort')[:np.sum(first < n)]
     points = np.empty((n, 2))
-    ends = []
-    p = 0
-    for start in order:
+    ends = np.empty(n, dtype=np.int64)
+    p = loops = 0
+    for e in range(n):  # the corners in the order of their first edges
+        start = y0[e] * width + x0[e]
+        if first[start] != e:
+            continue
         while out[start, 0] >= 0 or out[start, 1] >= 0:
             here, fx, fy = start, 0, 0
             while True:
-                e = _next(out[here], x0, y0, x1, y1, fx, fy)
-                out[here, 0 if out[here, 0] == e else 1] = -1
-                points[p, 0], points[p, 1] = x0[e], y0[e]
+                k = _next(out[here], x0, y0, x1, y1, fx, fy)
+                out[here, 0 if out[here, 0] == k else 1] = -1
+                points[p, 0], points[p, 1] = x0[k], y0[k]
                 p += 1
-                fx, fy = x1[e] - x0[e], y1[e] - y0[e]
-                here = y1[e] * width + x1[e]
+                fx, fy = x1[k] - x0[k], y1[k] - y0[k]
+                here = y1[k] * width + x1[k]
                 if here == start:
                     break
-            ends.append(p)
-    return points[:p], np.array(ends, dtype=np.int64)
+            ends[loops] = p
+            loops += 1
+    return points[:p], ends[:loops]
 
 
 @numba.njit(cache=True)
@@ -96,20 +111,32 @@ def _next(slots, x0, y0, x1, y1, fx, fy):
     return a
 
 
-def _simplify(loop, tolerance):
-    """The closed loop's corners: Ramer-Douglas-Peucker keeps the runs that stay within
-    tolerance of a straight line, and each corner is then where the lines fitted to its
-    two runs meet (the staircase's own corners lie up to a cell off the wall)."""
-    points = np.array(loop, dtype=float)
-    if len(points) < 4:
-        return points
-    return _corners(points, float(tolerance))
+@numba.njit(cache=True)
+def _straightened(points, ends, tolerance):
+    """(S, 4) edges of every loop (points, each ends where ends says) straightened:
+    Ramer-Douglas-Peucker keeps the runs that stay within tolerance of a straight line,
+    and each corner is then where the lines fitted to its two runs meet (the
+    staircase's own corners lie up to a cell off the wall)."""
+    out = np.empty((len(points), 4))
+    s, start = 0, 0
+    for end in ends:
+        loop = points[start:end]
+        start = end
+        corners = loop.copy() if len(loop) < 4 else _corners(loop, tolerance)
+        m = len(corners)
+        if m < 2:
+            continue
+        for k in range(m):
+            out[s, 0], out[s, 1] = corners[k, 0], corners[k, 1]
+            out[s, 2], out[s, 3] = corners[(k + 1) % m, 0], corners[(k + 1) % m, 1]
+            s += 1
+    return out[:s]
 
 
 @numba.njit(cache=True)
 def _corners(points, tolerance):
-    """_simplify's work, compiled: evaluation traces every new map, and in Python this
-    was half its time."""
+    """The corners of one closed loop of 4 points or more, straightened (_straightened;
+    compiled: evaluation traces every new map, and in Python this was half its time)."""
     n = len(points)
     # Anchored at two extreme points (kept whatever the tolerance), not at where the
     # walk began, which may lie in the middle of a wall.
@@ -225,11 +252,3 @@ def _meet(first, second, fallback, tolerance):
     if np.hypot(x - fallback[0], y - fallback[1]) <= 2 * tolerance:
         return np.array([x, y])
     return fallback.copy()
-
-
-def _pairs(corners):
-    """The closed polygon's edges, (K, 4) x0, y0, x1, y1."""
-    corners = np.asarray(corners, dtype=float).reshape(-1, 2)
-    if len(corners) < 2:
-        return np.zeros((0, 4))
-    return np.hstack([corners, np.roll(corners, -1, axis=0)])

@@ -88,3 +88,25 @@ def test_bad_shapes_are_refused():
         shapes(polygons=[[(0.0, 0.0), (1.0, 0.0)]])
     with pytest.raises(ValueError, match='segments must be finite'):
         shapes(segments=[(0.0, 0.0, math.nan, 1.0)])
+
+
+def test_each_segment_end_is_one_vertex_in_the_order_segments_first_end_there():
+    # -0.0 and 0.0 are one point; the first end seen is kept as the vertex.
+    scene = shapes(segments=[(0.0, 0.0, 1.0, 0.0), (1.0, 0.0, 1.0, 2.0), (-0.0, 0.0, 0.0, 1.0)])
+    points, ways = scene.vertices
+    assert points.tolist() == [[0.0, 0.0], [1.0, 0.0], [1.0, 2.0], [0.0, 1.0]]
+    assert [w.tolist() for w in ways] == [[[1.0, 0.0], [0.0, 1.0]], [[-1.0, 0.0], [0.0, 1.0]],
+                                          [[0.0, -1.0]], [[0.0, -1.0]]]
+
+
+def test_a_vertex_is_soft_where_a_soft_segment_ends():
+    scene = shapes(segments=[(0.0, 0.0, 1.0, 0.0)],
+                   soft_polygons=[[(1.0, 0.0), (2.0, 0.0), (2.0, 1.0)]])
+    assert scene.vertices[0].tolist() == [[0.0, 0.0], [1.0, 0.0], [2.0, 0.0], [2.0, 1.0]]
+    assert scene.soft_vertices.tolist() == [False, True, True, True]
+
+
+def test_a_scene_of_circles_has_no_vertices():
+    scene = shapes(circles=[(1.0, 1.0, 0.1)])
+    assert scene.vertices[0].shape == (0, 2) and scene.vertices[1] == []
+    assert scene.soft_vertices.tolist() == []

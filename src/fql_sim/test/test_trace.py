@@ -74,3 +74,19 @@ def _unit(a, b):
     """The grid corners from a up to b, not b: a loop walks its boundary a cell a step."""
     n = max(abs(b[0] - a[0]), abs(b[1] - a[1]))
     return [(a[0] + k * (b[0] - a[0]) // n, a[1] + k * (b[1] - a[1]) // n) for k in range(n)]
+
+
+def test_a_room_with_a_block_traces_its_outer_walls_then_the_blocks_free_cells_on_the_left():
+    blocked = np.zeros((4, 5), bool)
+    blocked[1, 1] = True
+    assert wall_segments(blocked, tolerance=0.0).tolist() == [
+        [5, 4, 0, 4], [0, 4, 0, 0], [0, 0, 5, 0], [5, 0, 5, 4],
+        [1, 2, 2, 2], [2, 2, 2, 1], [2, 1, 1, 1], [1, 1, 1, 2]]
+
+
+def test_two_blocks_touching_at_a_corner_are_one_loop_that_keeps_to_its_free_cells():
+    blocked = np.zeros((4, 4), bool)
+    blocked[1, 1] = blocked[2, 2] = True
+    assert wall_segments(blocked, tolerance=0.0).tolist()[4:] == [
+        [3, 3, 3, 2], [3, 2, 2, 2], [2, 2, 2, 1], [2, 1, 1, 1],
+        [1, 1, 1, 2], [1, 2, 2, 2], [2, 2, 2, 3], [2, 3, 3, 3]]
