@@ -48,6 +48,8 @@
     look_turns: 1             # turns each way of a look (each turn_deg: 15 degrees on the
                               # robot)
     look_clear_m: 0.4         # m: a look turns only while every reading is beyond this
+    look_start: 2             # looks before the first stride of a run, and again after a
+                              # contact, an episode's end or a stale scan (2: one each way)
     max_episodes: 0           # save and exit after this many episodes; 0 runs until Ctrl-C
     sensor_timeout: 0.5       # s without a whole scan before the robot is stopped
     sonar_hold_scans: 0       # hold the last near reading over this many lost echoes

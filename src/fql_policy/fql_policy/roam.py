@@ -13,13 +13,15 @@ and one the other way ends the bout.
 
 Looks (a LookConfig), for safety: after the table has walked `every` strides
 straight, `turns` turns one way and as many back, each look the other way first, where
-every reading is beyond `clear_m`. Three sonars 45 degrees apart do not hear a smooth
-wall whose normal lies 65-90 degrees off the heading (past the plane limit of the side
-ones, fql_sim.echoes): a wall the robot walks along at a glancing angle is silent until
-a leg touches it. Turned 15 degrees towards it, the side sonar hears it, and the memory
-keeps it. In the shape world a look every 12 strides took a table trained there from
-0.89 to 0.94 survival in rooms, and from 0.82 to 0.87 among pillars (docs/results.md).
-A layer does either, or both.
+every reading is beyond `clear_m`; and `start` looks (2: one each way) before the first
+stride of a run, when nothing is remembered yet. Three sonars 45 degrees apart do not
+hear a smooth wall whose normal lies 65-90 degrees off the heading (past the plane limit
+of the side ones, fql_sim.echoes): a wall the robot walks along at a glancing angle is
+silent until a leg touches it. Turned 15 degrees towards it, the side sonar hears it,
+and the memory keeps it. In the shape world a look every 12 strides took a table trained
+there from 0.89 to 0.94 survival in rooms, and from 0.82 to 0.87 among pillars; the
+looks at the start took the as-built table from 0.85 to 0.97 in corridors
+(docs/results.md). A layer does either, or both.
 
 Also the random-bounce baseline (`evaluate --baseline bounce`): walk straight, and turn
 a random angle at each obstacle.
@@ -51,6 +53,8 @@ LOOK_SETTINGS = (
      'back, for smooth walls met at a glancing angle'),
     ('turns', int, 1, 6, 'turns each way of a look (each turn_deg: 15 degrees on the robot)'),
     ('clear_m', float, 0.0, 10.0, 'm: a look turns only while every reading is beyond this'),
+    ('start', int, 0, 2, 'looks before the first stride of a run, and again after a contact, '
+     "an episode's end or a stale scan (2: one each way)"),
 )
 
 
@@ -70,6 +74,10 @@ class LookConfig:
     every: int = 12
     turns: int = 1
     clear_m: float = 0.4
+    # Set down with a glancing wall beside it and nothing remembered yet, the robot
+    # walked 4-12 strides into it before its first look: in corridors 75-90 cm wide,
+    # most deaths (docs/results.md, "Corridors").
+    start: int = 2
 
     def __post_init__(self):
         check(self, LOOK_SETTINGS)
@@ -89,6 +97,7 @@ class Roam:
         self.looking = np.zeros(n, dtype=bool)
         self.strides = np.zeros(n, dtype=int)  # walked straight since the last turn
         self.look_side = np.full(n, TURN_LEFT)
+        self.due = np.full(n, look.start if look else 0)  # looks owed before striding on
 
     def __call__(self, actions, ranges_m):
         n = len(self.bout)
@@ -135,7 +144,8 @@ class Roam:
 
     def _looks(self, walking, nearest):
         look = (self.bout == 0) & (self.back == 0) & walking & \
-            (self.strides >= self.look.every) & (nearest > self.look.clear_m)
+            ((self.strides >= self.look.every) | (self.due > 0)) & (nearest > self.look.clear_m)
+        self.due[look & (self.due > 0)] -= 1
         self.look_side[look] = TURN_LEFT + TURN_RIGHT - self.look_side[look]
         self.side[look] = self.look_side[look]
         self.bout[look] = self.back[look] = self.look.turns
@@ -143,6 +153,7 @@ class Roam:
 
     def reset(self, robots=slice(None)):
         self.bout[robots] = self.back[robots] = self.strides[robots] = 0
+        self.due[robots] = self.look.start if self.look else 0
         self.looking[robots] = False
         self.turned[robots] = FORWARD
 

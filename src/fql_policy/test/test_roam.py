@@ -56,7 +56,7 @@ def test_roaming_only_turns_where_the_table_walks_and_never_near_anything(steps,
 
 
 def test_a_look_turns_each_way_and_back_after_look_every_strides_the_other_way_first():
-    roam = Roam(None, 1, 0, LookConfig(every=4, turns=2))
+    roam = Roam(None, 1, 0, LookConfig(every=4, turns=2, start=0))
     out = [int(roam([FORWARD_ID], [(2.0, 2.0, 2.0)])[0]) for _ in range(24)]
     f, left, right = FORWARD_ID, LEFT_ID, RIGHT_ID
     assert out == [f] * 4 + [right, right, left, left] + [f] * 4 + [left, left, right, right] + \
@@ -64,7 +64,7 @@ def test_a_look_turns_each_way_and_back_after_look_every_strides_the_other_way_f
 
 
 def test_a_look_gives_way_to_the_table_and_to_anything_near():
-    roam = Roam(None, 1, 0, LookConfig(every=2))
+    roam = Roam(None, 1, 0, LookConfig(every=2, start=0))
     far, near = (2.0, 2.0, 2.0), (2.0, 0.3, 2.0)
     assert [int(roam([FORWARD_ID], [far])[0]) for _ in range(3)] == [FORWARD_ID, FORWARD_ID,
                                                                      RIGHT_ID]
@@ -131,10 +131,40 @@ def test_a_learner_running_a_table_roams_as_seeded():
 def test_a_learner_running_a_table_looks_every_look_every_strides():
     q = np.zeros((27, 3))
     q[:, FORWARD_ID] = 1.0  # a table that only walks
-    learner = OnlineLearner(OnlineConfig(learning=False, look=LookConfig(every=3)), q=q, seed=0)
+    learner = OnlineLearner(OnlineConfig(learning=False, look=LookConfig(every=3, start=0)),
+                            q=q, seed=0)
     actions = [learner.on_scan((2.0, 2.5, 2.0), 0.02, 4.0, False).action for _ in range(10)]
     assert actions == [FORWARD_ID] * 3 + [RIGHT_ID, LEFT_ID] + [FORWARD_ID] * 3 + \
         [LEFT_ID, RIGHT_ID]
+
+
+def test_a_run_looks_both_ways_before_its_first_stride_and_again_after_a_reset():
+    roam = Roam(None, 2, 0, LookConfig(every=4))
+    far = [(2.0, 2.0, 2.0)] * 2
+    f, left, right = FORWARD_ID, LEFT_ID, RIGHT_ID
+    first = [roam([f, f], far).tolist() for _ in range(10)]
+    assert [a for a, _ in first] == [right, left, left, right] + [f] * 4 + [right, left]
+    roam.reset([1])  # robot 1's contact, say: it looks both ways again, robot 0 walks on
+    assert [roam([f, f], far).tolist() for _ in range(4)] == [[f, left], [f, right],
+                                                              [f, right], [f, left]]
+
+
+def test_a_learner_running_a_table_looks_both_ways_first_and_again_after_a_stale_scan():
+    q = np.zeros((27, 3))
+    q[:, FORWARD_ID] = 1.0
+    learner = OnlineLearner(OnlineConfig(learning=False, look=LookConfig(every=30)), q=q, seed=0)
+
+    def actions(k):
+        return [learner.on_scan((2.0, 2.5, 2.0), 0.02, 4.0, False).action for _ in range(k)]
+    both_ways = [RIGHT_ID, LEFT_ID, LEFT_ID, RIGHT_ID]
+    assert actions(6) == both_ways + [FORWARD_ID] * 2
+    assert learner.on_scan((2.0, math.nan, 2.0), 0.02, 4.0, False).action is None
+    assert actions(5) == both_ways + [FORWARD_ID]
+
+
+def test_no_look_is_owed_at_the_start_with_start_0():
+    roam = Roam(None, 1, 0, LookConfig(every=4, start=0))
+    assert [int(roam([FORWARD_ID], [(2.0, 2.0, 2.0)])[0]) for _ in range(4)] == [FORWARD_ID] * 4
 
 
 def test_the_bounce_walks_straight_and_turns_a_random_angle_at_each_obstacle():
