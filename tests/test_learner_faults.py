@@ -520,6 +520,27 @@ def test_the_table_for_the_robot_as_built_runs_with_looks_unless_turned_off(laun
     assert 'ignored' not in learner.output() + bare.output()
 
 
+def test_a_table_run_with_looks_looks_both_ways_before_its_first_stride(launch, probe,
+                                                                         tmp_path):
+    table = tmp_path / 'walk.yaml'
+    save_q_table(table, np.tile([1.0, 0.0, 0.0], (27, 1)), fusion='fql', episodes=1, steps=1)
+    launch('fql_policy', 'learner', *ROBOT, '--params-file', table, '-p', 'learning:=false',
+           '-p', 'look:=true', '-p', 'look_every:=50')
+    cmds = probe.collect(Twist, 'cmd_vel', CMD_VEL_QOS)
+    pubs = [probe.node.create_publisher(Range, t, SONAR_QOS) for t in SONAR_TOPICS]
+    wait_for(lambda: all(p.get_subscription_count() for p in pubs), what='the learner')
+
+    def send():
+        msgs = scan_ranges(probe.node.get_clock().now().to_msg(), [2.0, 2.5, 2.0], 0.02, 4.0)
+        for pub, msg in zip(pubs, msgs, strict=True):
+            pub.publish(msg)
+
+    def way():  # a turn's sign (+1 left, REP 103), or 0 for a stride
+        answered(cmds, send, every=5.0)
+        return 0 if cmds[-1].linear.x > 0 else int(math.copysign(1, cmds[-1].angular.z))
+    assert [way() for _ in range(6)] == [-1, 1, 1, -1, 0, 0]
+
+
 def test_a_setting_of_a_layer_that_is_off_is_named_as_ignored(launch):
     table = ('--params-file', PARAMS / 'q_table_shapes.yaml', '-p', 'learning:=false')
     learner = launch('fql_policy', 'learner', *ROBOT, *table, '-p', 'look:=false',
