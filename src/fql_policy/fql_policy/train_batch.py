@@ -113,19 +113,14 @@ class Progress:
 
 
 def validate(tables, config, args, fusion, make):
-    """(survival, forward) of each table on the validation maps, at the nominal sonar, as
-    the robot runs it but for the looks before the first stride: with them the eight
-    tables of a run survived 0.85-0.99 of these maps and which one was kept was luck (of
-    ten runs, four kept a table that missed a family other than corridors, against two
-    without them); a table's own turns at a glancing wall then decide, and the kept table
-    runs with them (docs/results.md, "Across seeds")."""
+    """(survival, forward) of each table on the validation maps, at the nominal sonar."""
     seeds = [VALIDATE_SEED + k for k in range(args.validate_episodes)]
     scores = []
     for q in tables:
         result, _ = run_episodes(committed(Greedy(q, fusion)), config, seeds,
                                  np.random.default_rng(VALIDATE_SEED),
                                  sonar_filter=filter_config(args), memory=MemoryConfig(),
-                                 make=make, look=LookConfig(start=0))
+                                 make=make, look=LookConfig())
         figures = summarise(result)
         scores.append((figures['survival_rate'], figures['forward_fraction']))
         print(f'  validated {len(scores)}/{len(tables)} tables', flush=True)
