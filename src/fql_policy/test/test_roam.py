@@ -112,6 +112,8 @@ def test_a_bad_roam_setting_is_refused_by_name():
         RoamConfig(turns_max=0)
     with pytest.raises(ValueError, match='RoamConfig: wander_p'):
         RoamConfig(wander_p=1.5)
+    with pytest.raises(ValueError, match=r'LookConfig: start must be in \[0, 2\]'):
+        LookConfig(start=3)
 
 
 def test_a_learner_running_a_table_roams_as_seeded():
