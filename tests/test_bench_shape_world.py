@@ -49,3 +49,9 @@ def test_a_box_file_gives_the_corners_and_a_bad_one_is_refused(tmp_path):
     box.write_text('edge_m: {low: 0.3, high: 0.2, why: measured}\n')
     out = bench('--sonar-box-file', str(box))
     assert out.returncode == 2 and 'edge_m needs 0.0 <= low <= high' in out.stderr
+
+
+def test_a_look_start_out_of_its_range_is_refused_by_name():
+    out = bench('--look-start', '5', '--no-box')
+    assert out.returncode == 2
+    assert 'LookConfig: start must be in [0, 2], got 5' in out.stderr

@@ -6,7 +6,8 @@ the worst corner of the sonar box (fql_sim.echoes.SONAR_BOX), as a markdown tabl
     source ros2_ws/env.sh && python tests/bench/bench_shape_world.py [--episodes 100]
         [--corner-episodes 20] [--steps 1000] [--table params/q_table.yaml]
         [--families rooms pillars] [--maps room.yaml ...] [--example-maps] [--no-box]
-        [--look | --no-look] [--soft-sofa] [--one-at-a-time] [--policies table]
+        [--look | --no-look] [--look-start 2] [--soft-sofa] [--one-at-a-time]
+        [--policies table]
         [--sonar-box-file box.yaml]
 
 Each family's episodes run on the same unseen maps and starts for every policy and
@@ -45,10 +46,11 @@ from fql_sonar.sonar_memory import MemoryConfig
 ROBOT = robot_as_built()
 
 
-def as_the_robot_runs(table, look=None):
+def as_the_robot_runs(table, look=None, look_start=LookConfig.start):
     """({name: a maker of the policy}, the filter, the LookConfig or None) of the table and
     the hand-written controller as the robot runs them: the recipe's filter, committed
-    turns, and looks as the table's run map says (or as `look` does, if not None)."""
+    turns, and looks as the table's run map says (or as `look` does, if not None), with
+    look_start looks before the first stride."""
     q, meta = load_q_table(table)
     looking = (meta.get('run') or {}).get('look', False) if look is None else look
     recipe = meta.get('recipe') or {}
@@ -56,7 +58,7 @@ def as_the_robot_runs(table, look=None):
                            if f'sonar_{f.name}' in recipe})
     policies = {'table': lambda: committed(Greedy(q, meta['fusion'])),
                 'hand-written': lambda: committed(fuzzy_baseline)}
-    return policies, filt, LookConfig() if looking else None
+    return policies, filt, LookConfig(start=look_start) if looking else None
 
 
 def main():
@@ -77,6 +79,9 @@ def main():
     p.add_argument('--look', action=argparse.BooleanOptionalAction,
                    help='both policies with looks (fql_policy.roam; default: as the '
                    "table's run map says)")
+    p.add_argument('--look-start', type=int, default=LookConfig.start,
+                   help='looks before the first stride (default %(default)s; 0: none, as '
+                   'before they were added)')
     p.add_argument('--soft-sofa', action='store_true',
                    help='the furniture family\'s sofa of fabric: no echo (fql_sim.rooms)')
     p.add_argument('--one-at-a-time', action='store_true',
@@ -89,6 +94,7 @@ def main():
     args = p.parse_args()
     try:
         box = load_sonar_box(args.sonar_box_file) if args.sonar_box_file else SONAR_BOX
+        LookConfig(start=args.look_start)
     except ValueError as err:
         p.error(str(err))
     if args.soft_sofa and not {'furniture', MIXED} & set(args.families):
@@ -97,7 +103,7 @@ def main():
     singles = [{name: value} for name, (low, _, high, _) in sorted(box.items())
                for value in (low, high)]
     alone = []
-    policies, filt, look = as_the_robot_runs(args.table, args.look)
+    policies, filt, look = as_the_robot_runs(args.table, args.look, args.look_start)
 
     def make(config, seeds, maps=None):
         return shape_worlds(config, seeds, ROBOT, maps)
