@@ -30,9 +30,9 @@ learner:
       map_family: corridors, clusters: 8, cluster_radius: 3.0, density: 0.7, new_map_on_reset: true, odom_stride_sd: 0.05,
       odom_turn_sd_deg: 2.0, odom_slip_m: 0.005, sonar_hold_scans: 3, sonar_hold_below_m: 1.0, sonar_contact_below_m: 0.1,
       sonar_memory: false, memory_keep_m: 1.0, memory_keep_scans: 100, memory_sector_deg: 45.0, memory_front_sector_deg: 15.0,
-      memory_block_m: 0.12, memory_beam_deg: 15.0, memory_below_m: 1.0, memory_clear_margin_m: 0.05, commit_turns: false,
-      fusion: fql, alpha0: 0.05, epsilon0: 0.02, gamma: 0.95, clock: episode, active_threshold: 0.001,
+      memory_block_m: 0.12, memory_path_m: 0.0, memory_beam_deg: 15.0, memory_below_m: 1.0, memory_clear_margin_m: 0.05,
+      commit_turns: false, fusion: fql, alpha0: 0.05, epsilon0: 0.02, gamma: 0.95, clock: episode, active_threshold: 0.001,
       fuzzy_reward: true, collision_penalty: -1000.0, turn_cost: 10.0, new_cell_reward: 10.0, collision_distance: 0.02,
       steps_per_episode: 200, seed: 0, version: 0.1.0}
     run: {sonar_memory: true, commit_turns: true, roam: true}
-    digest: 4c6d969fb702e1c5930ff1cfe91e7764879fd9d19a39f2a4084e9f04884ad448
+    digest: caa79440feea2483f3801df9dde707ecfd4d636885e1888cb52c66a03a7f44a6

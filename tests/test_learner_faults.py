@@ -520,6 +520,30 @@ def test_the_table_for_the_robot_as_built_runs_with_looks_unless_turned_off(laun
     assert 'ignored' not in learner.output() + bare.output()
 
 
+def test_a_table_trained_with_the_memory_runs_with_its_recipes_memory_unless_given(
+        launch, probe):
+    from rclpy.parameter import parameter_value_to_python
+    from rclpy.parameter_client import AsyncParameterClient
+
+    def path_m(*given, log):
+        learner = launch('fql_policy', 'learner', *ROBOT, '--params-file',
+                         PARAMS / 'q_table_shapes.yaml', *given, log=log)
+        learner.wait_output(' with fusion ')  # up: the one that answers is this one
+        client = AsyncParameterClient(probe.node, 'learner')
+        assert client.wait_for_services(20), f"the {log} learner's parameter services"
+        future = client.get_parameters(['memory_path_m'])
+        wait_for(future.done, what=f"the {log} learner's memory_path_m")
+        learner.stop()  # one learner at a time answers for /learner
+        return parameter_value_to_python(future.result().values[0])
+
+    recipe = load_q_table(PARAMS / 'q_table_shapes.yaml')[1]['recipe']
+    assert recipe['sonar_memory'] and recipe['memory_path_m'] == 0.45
+    assert path_m('-p', 'learning:=false', log='running') == 0.45
+    assert path_m('-p', 'learning:=false', '-p', 'memory_path_m:=0.2', log='given') == 0.2
+    # Learning from it, the memory is whatever this run sets: the defaults.
+    assert path_m('-p', 'sonar_memory:=true', log='learning') == 0.0
+
+
 def test_a_table_run_with_looks_looks_both_ways_before_its_first_stride(launch, probe,
                                                                          tmp_path):
     table = tmp_path / 'walk.yaml'

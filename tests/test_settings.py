@@ -35,9 +35,12 @@ def ids(case):
 @pytest.mark.parametrize('case', ROWS, ids=ids)
 def test_the_learner_declares_each_setting_as_its_table_says(case):
     config, (field, kind, low, high, text), prefix, _, _ = case
-    declared = {p.name: p for p in learner_node.PARAMS}
-    assert declared[prefix + field] == Param(prefix + field, getattr(config(), field), text,
-                                             low, high)
+    declared = {p.name: p for p in learner_node.PARAMS}[prefix + field]
+    # The memory's settings, unless given, are a table's recipe's when it learned with them.
+    running = prefix == 'memory_'
+    assert declared.description.startswith(text)
+    assert declared == Param(prefix + field, getattr(config(), field), declared.description,
+                             low, high, optional=running)
     assert type(getattr(config(), field)) is kind
 
 

@@ -22,7 +22,6 @@ from fql_policy.installed import params_file
 from fql_sim import rooms
 from fql_sim.config import make_world
 from fql_sim.shape_world import SHAPE_CELL_M, shape_worlds
-from fql_sonar.sonar_memory import MemoryConfig
 
 
 def main():
@@ -33,14 +32,14 @@ def main():
     p.add_argument('--table', default=str(params_file('q_table_shapes.yaml')))
     p.add_argument('--sectors', type=float, nargs='+', default=[15.0, 25.0, 35.0, 45.0, 60.0])
     args = p.parse_args()
-    policies, filt, look = as_the_robot_runs(args.table)
+    policies, filt, remembered, look = as_the_robot_runs(args.table)
     config = make_world('hc_sr04', 'continuous', map_family='corridors', cell_m=SHAPE_CELL_M,
                         steps_per_episode=args.steps)
     seeds = [EVAL_SEED + k for k in range(args.episodes)]
 
     def run(name, memory=None):
         result = run_episodes(policies[name](), config, seeds, np.random.default_rng(0),
-                              sonar_filter=filt, memory=memory or MemoryConfig(), make=make,
+                              sonar_filter=filt, memory=memory or remembered, make=make,
                               look=look)[0]
         figures = summarise(result)
         return f"{figures['survival_rate']:.2f} / {figures['forward_fraction']:.2f}"
@@ -61,7 +60,7 @@ def main():
         rooms.CORRIDOR_CELLS = family_widths
     print('\n| memory side sector | table | hand-written |\n|---|---|---|')
     for sector in args.sectors:
-        memory = dataclasses.replace(MemoryConfig(), sector_deg=sector)
+        memory = dataclasses.replace(remembered, sector_deg=sector)
         print(f'| {sector:g} degrees | {run("table", memory)} | '
               f'{run("hand-written", memory)} |', flush=True)
 

@@ -41,24 +41,26 @@ from fql_sim.example_maps import MAPS as EXAMPLE_MAPS
 from fql_sim.rooms import BLOBS, FAMILIES, MIXED
 from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds
 from fql_sonar.sonar_filter import FilterConfig
-from fql_sonar.sonar_memory import MemoryConfig
+from fql_sonar.sonar_memory import MEMORY_SETTINGS, MemoryConfig
 
 ROBOT = robot_as_built()
 
 
 def as_the_robot_runs(table, look=None, look_start=LookConfig.start):
-    """({name: a maker of the policy}, the filter, the LookConfig or None) of the table and
-    the hand-written controller as the robot runs them: the recipe's filter, committed
-    turns, and looks as the table's run map says (or as `look` does, if not None), with
-    look_start looks before the first stride."""
+    """({name: a maker of the policy}, the filter, the memory, the LookConfig or None) of
+    the table and the hand-written controller as the robot runs them: the recipe's filter
+    and memory settings, committed turns, and looks as the table's run map says (or as
+    `look` does, if not None), with look_start looks before the first stride."""
     q, meta = load_q_table(table)
     looking = (meta.get('run') or {}).get('look', False) if look is None else look
     recipe = meta.get('recipe') or {}
     filt = FilterConfig(**{f.name: recipe[f'sonar_{f.name}'] for f in fields(FilterConfig)
                            if f'sonar_{f.name}' in recipe})
+    memory = MemoryConfig(**{f: recipe[f'memory_{f}'] for f, *_ in MEMORY_SETTINGS
+                             if f'memory_{f}' in recipe})
     policies = {'table': lambda: committed(Greedy(q, meta['fusion'])),
                 'hand-written': lambda: committed(fuzzy_baseline)}
-    return policies, filt, LookConfig(start=look_start) if looking else None
+    return policies, filt, memory, LookConfig(start=look_start) if looking else None
 
 
 def main():
@@ -103,7 +105,7 @@ def main():
     singles = [{name: value} for name, (low, _, high, _) in sorted(box.items())
                for value in (low, high)]
     alone = []
-    policies, filt, look = as_the_robot_runs(args.table, args.look, args.look_start)
+    policies, filt, memory, look = as_the_robot_runs(args.table, args.look, args.look_start)
 
     def make(config, seeds, maps=None):
         return shape_worlds(config, seeds, ROBOT, maps)
@@ -130,7 +132,7 @@ def main():
                 nonlocal steps
                 runs, each = corner_runs(seeds, corners)
                 result = run_episodes(policy(), config, runs, np.random.default_rng(0),
-                                      sonar_filter=filt, memory=MemoryConfig(), make=make,
+                                      sonar_filter=filt, memory=memory, make=make,
                                       corner=each, look=look)
                 steps += int(result[0]['steps'].sum())
                 return result

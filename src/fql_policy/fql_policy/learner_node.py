@@ -122,7 +122,8 @@ PARAMS = [
           '(fql_sonar.sonar_memory): a wall that the heading has made silent stays near; '
           'without fresh odometry it falls back to the live readings; unless given: '
           'learning, off; running a table, as its run.sonar_memory says', optional=True),
-    *(Param(f'memory_{f}', getattr(MEMORY, f), text, low, high)
+    *(Param(f'memory_{f}', getattr(MEMORY, f), f'{text}; unless given: running a table '
+            'trained with the memory, its recipe\'s', low, high, optional=True)
       for f, _, low, high, text in MEMORY_SETTINGS),
     Param('memory_mounts_m', [0.0] * 6,
           'm: x, y (body frame, x forward) of the left, front and right sonars, where the '
@@ -171,12 +172,13 @@ class LearnerNode(Node):
         self.run_map = {name[4:]: value for name, value in run_params.items()
                         if value is not None}
         off = _as_run(values, self.run_map)
-        settle(self, {**{p.name: values[p.name] for p in PARAMS if p.optional},
-                      **{name: bool(value) for name, value in run_params.items()}})
-        v = LearnerSettings(**values)
         self.q_params = self._declare_table()
         loaded = bool(self.q_params['q_table'])
         source, section = self._table_source(argv if argv is not None else sys.argv, loaded)
+        _as_trained(values, section.get('recipe') or {})
+        settle(self, {**{p.name: values[p.name] for p in PARAMS if p.optional},
+                      **{name: bool(value) for name, value in run_params.items()}})
+        v = LearnerSettings(**values)
         if not v.learning and not loaded:
             raise QTableError(NO_TABLE)
         if v.fusion == Fusion.PAPER_PROBE:
@@ -683,6 +685,17 @@ def _as_run(values, run):
         elif running and run.get(key) and not values[key]:
             off.append(f'{key}:=false')
     return off
+
+
+def _as_trained(values, recipe):
+    """Set the memory's settings where not given: running a table whose recipe learned
+    with the memory, as it learned; else the defaults."""
+    trained = not values['learning'] and values['sonar_memory'] and recipe.get('sonar_memory')
+    for field, *_ in MEMORY_SETTINGS:
+        name = f'memory_{field}'
+        if values[name] is None:
+            default = getattr(MEMORY, field)
+            values[name] = type(default)(recipe.get(name, default)) if trained else default
 
 
 # Each layer of the input and the choice, and the prefix of its settings: a setting given

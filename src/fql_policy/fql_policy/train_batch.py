@@ -119,7 +119,8 @@ def validate(tables, config, args, fusion, make):
     for q in tables:
         result, _ = run_episodes(committed(Greedy(q, fusion)), config, seeds,
                                  np.random.default_rng(VALIDATE_SEED),
-                                 sonar_filter=filter_config(args), memory=MemoryConfig(),
+                                 sonar_filter=filter_config(args),
+                                 memory=memory_config(args) or MemoryConfig(),
                                  make=make, look=LookConfig())
         figures = summarise(result)
         scores.append((figures['survival_rate'], figures['forward_fraction']))

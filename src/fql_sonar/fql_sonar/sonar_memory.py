@@ -14,7 +14,10 @@ silent.
 - The front's sector is its sonar's beam; the sides' reach round to beside the robot.
   An echo nearer than `block_m` anywhere ahead of the robot's side-to-side axis is in
   the front's sector too, as the next stride would hit it: `near` spans 0-1 m, and a
-  chair leg 5 cm off the robot's flank reads as a wall 50 cm away would.
+  chair leg 5 cm off the robot's flank reads as a wall 50 cm away would. With `path_m`,
+  an echo ahead within that of the line the robot walks is in the front's sector too:
+  a corridor's wall that the robot closes on at a glancing angle, which no sonar hears
+  then, reads ahead, and one that it walks along does not.
 - Points age out after the robot has walked `keep_m` (odometry drifts with distance)
   or after `keep_scans` scans, whichever comes first.
 - Without odometry (a pose of NaN) the memory forgets everything and passes the live
@@ -46,6 +49,8 @@ MEMORY_SETTINGS = [
      "half-width of the front sensor's sector, degrees: its sonar's own beam"),
     ('block_m', float, 0.0, 1.0, 'm: an echo this near, anywhere ahead of the side-to-side '
      'axis, is in the front sector too: a stride would hit it'),
+    ('path_m', float, 0.0, 1.0, "m: an echo ahead within this of the robot's line of travel "
+     'is in the front sector too (0: off)'),
     ('beam_deg', float, 0.0, 90.0, 'half-width of the beam a finite reading clears, degrees'),
     ('below_m', float, 0.001, 100.0, 'm: only echoes nearer than this are remembered'),
     ('clear_margin_m', float, 0.0, 1.0,
@@ -69,6 +74,9 @@ class MemoryConfig:
     # point (at 10 cm one run in 300 among small blobs still touched). With the narrow
     # front, an echo beside the robot's nose is in no sector that says "ahead" but this.
     block_m: float = 0.12
+    # 0: off, as the disc's tables were trained. The as-built CR-6's (feet 22 cm out)
+    # learns and runs with 0.45 (docs/results.md, "The robot's way ahead").
+    path_m: float = 0.0
     beam_deg: float = 15.0
     below_m: float = 1.0
     clear_margin_m: float = 0.05
@@ -123,17 +131,19 @@ class SonarMemory:
         _scan(ranges, poses, heard.reshape(-1, 3), self.points, self.kept, self.walked_at,
               self.odometer, self.last_xy, self.scan, self.angles, self.mounts, cfg.keep_m,
               np.radians([cfg.sector_deg, cfg.front_sector_deg, cfg.sector_deg]),
-              np.radians(cfg.beam_deg), cfg.below_m, cfg.clear_margin_m, cfg.block_m, out)
+              np.radians(cfg.beam_deg), cfg.below_m, cfg.clear_margin_m, cfg.block_m, cfg.path_m,
+              out)
         return out
 
 
 @numba.njit(cache=True, nogil=True)
 def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan, angles,
-          mounts, keep_m, sector, beam, below, margin, block, out):
+          mounts, keep_m, sector, beam, below, margin, block, path, out):
     """One scan of each robot (row). Compiled: numpy's arrays of every point against
     every sensor cost 6 ms a step for 60 robots, a hundred times this loop."""
     slots = points.shape[1]
     tan2 = _cone_tan2(sector, beam)
+    box = _box(block, path)
     axes = np.empty((3, 2))
     for i in range(ranges.shape[0]):
         x, y, yaw = poses[i, 0], poses[i, 1], poses[i, 2]
@@ -159,11 +169,11 @@ def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan
                 continue
             for k in range(3):
                 if kept[i, s, k]:
-                    seen = _cones(points[i, s, k], x, y, origin, axes, tan2, block)
+                    seen = _cones(points[i, s, k], x, y, origin, axes, tan2, box)
                     if seen:
                         kept[i, s, k] = _look(points[i, s, k], x, y, yaw, origin, angles,
-                                              heard[i], sector, beam, margin, block, near,
-                                              seen)
+                                              heard[i], sector, beam, margin, block, path,
+                                              near, seen)
         for k in range(3):
             r = ranges[i, k]
             out[i, k] = near[k] if near[k] < r else r  # NaN, an invalid reading, stays
@@ -177,6 +187,14 @@ def _scan(ranges, poses, heard, points, kept, walked_at, odometer, last_xy, scan
             kept[i, slot, k] = keep
         walked_at[i, slot] = odometer[i]
         scan[i] += 1
+
+
+@numba.njit(cache=True, nogil=True)
+def _box(block, path):
+    """Half the side of the square about the robot's centre that _cones flags (bit 3) for
+    the front's own tests: within block, or anywhere with a path (a point the robot heard,
+    turned from and walked away from may lie ahead at any distance)."""
+    return np.inf if path > 0.0 else block
 
 
 @numba.njit(cache=True, nogil=True)
@@ -210,7 +228,8 @@ def _cones(point, x, y, origin, axes, tan2, block):
 
 
 @numba.njit(cache=True, nogil=True, inline='always')
-def _look(point, x, y, yaw, origin, angles, heard, sector, beam, margin, block, near, seen):
+def _look(point, x, y, yaw, origin, angles, heard, sector, beam, margin, block, path, near,
+          seen):
     """A remembered point against the three sensors, each seeing it from its place
     (origin (3, 2)): False if a finite reading's beam shows it is not there; else it
     counts in the sectors it lies in (near, updated): sector (3,) holds their
@@ -232,6 +251,11 @@ def _look(point, x, y, yaw, origin, angles, heard, sector, beam, margin, block, 
             abs(np.angle(np.exp(1j * (np.arctan2(dy, dx) - yaw)))) < np.pi / 2:
         inside[1] = True  # ahead of the side-to-side axis, and near: in a stride's way
         dist[1] = np.hypot(point[0] - origin[1, 0], point[1] - origin[1, 1])
+    if seen & 8 and path > 0.0:
+        c, s_ = np.cos(yaw), np.sin(yaw)
+        if dx * c + dy * s_ > 0.0 and abs(dy * c - dx * s_) < path:
+            inside[1] = True  # where the robot's width walks
+            dist[1] = np.hypot(point[0] - origin[1, 0], point[1] - origin[1, 1])
     for j in range(3):
         if inside[j] and dist[j] < near[j]:
             near[j] = dist[j]

@@ -3,7 +3,15 @@ import math
 import numpy as np
 import pytest
 
-from fql_sonar.sonar_memory import CONTACT_M, MemoryConfig, SonarMemory, _cone_tan2, _cones, _look
+from fql_sonar.sonar_memory import (
+    CONTACT_M,
+    MemoryConfig,
+    SonarMemory,
+    _box,
+    _cone_tan2,
+    _cones,
+    _look,
+)
 
 INF = math.inf
 SILENT = [INF, INF, INF]
@@ -60,6 +68,17 @@ def test_a_remembered_echo_moves_with_a_stride_and_with_a_turn():
     assert right == pytest.approx(0.26, abs=1e-12) and front == left == INF
     # Past the right sector's edge (-67.5 degrees from the heading): not in any sector.
     assert scan(m, SILENT, at(1.0, 2.04, 160)) == SILENT
+
+
+@pytest.mark.parametrize(('path_m', 'heading', 'front'),
+                         [(0.4, 0, 0.5), (0.3, 0, INF), (0.4, 180, INF), (0.0, 0, INF)])
+def test_an_echo_in_the_robots_way_reads_ahead(path_m, heading, front):
+    m = SonarMemory(MemoryConfig(path_m=path_m))
+    # The left sonar hears a wall 0.5 m out: 0.354 m ahead of the robot and 0.354 m left.
+    assert scan(m, [0.5, INF, INF], at(0, 0, 0)) == [0.5, INF, INF]
+    # Within path_m of the line the robot walks, it is ahead: the next strides would meet
+    # it. Behind the robot (turned round) it is not.
+    assert scan(m, SILENT, at(0, 0, heading))[1] == pytest.approx(front, abs=1e-15)
 
 
 def test_the_live_reading_wins_when_it_is_nearer():
@@ -176,6 +195,11 @@ class NumpyMemory(SonarMemory):
         inside = np.abs(bearing) < sectors
         ahead = np.abs(np.angle(np.exp(1j * (bearing[..., 1] + self.angles[1])))) < np.pi / 2
         inside[..., 1] |= ahead & (dist < cfg.block_m)
+        if cfg.path_m > 0:
+            # The bearing from the front's axis, which is the heading: the distance along
+            # it and across it.
+            along, across = dist * np.cos(bearing[..., 1]), dist * np.sin(bearing[..., 1])
+            inside[..., 1] |= (along > 0) & (np.abs(across) < cfg.path_m)
         inside &= self.kept[..., None] & see[:, None, None, None]
         near = np.where(inside, dist[..., None], np.inf)
         return near.min(axis=(1, 2))
@@ -194,9 +218,10 @@ class NumpyMemory(SonarMemory):
         self.scan += see
 
 
-def test_the_compiled_memory_gives_the_numpy_references_numbers():
+@pytest.mark.parametrize('path_m', [0.0, 0.45])
+def test_the_compiled_memory_gives_the_numpy_references_numbers(path_m):
     rng = np.random.default_rng(5)
-    cfg = MemoryConfig(keep_m=0.3, keep_scans=7)
+    cfg = MemoryConfig(keep_m=0.3, keep_scans=7, path_m=path_m)
     fast, slow = SonarMemory(cfg, robots=4), NumpyMemory(cfg, robots=4)
     poses = np.zeros((4, 3))
     for step in range(300):
@@ -234,10 +259,11 @@ def test_mounts_that_are_not_three_pairs_are_refused():
         MemoryConfig(sonar_mounts_m=((0.1, 0.0),))
 
 
-@pytest.mark.parametrize('sector_deg, beam_deg', [(45.0, 15.0), (10.0, 30.0), (89.0, 5.0),
-                                                  (120.0, 15.0)])
+@pytest.mark.parametrize('sector_deg, beam_deg, path_m', [
+    (45.0, 15.0, 0.0), (10.0, 30.0, 0.0), (89.0, 5.0, 0.0), (120.0, 15.0, 0.0),
+    (45.0, 15.0, 0.45), (10.0, 30.0, 0.2)])
 def test_a_point_the_screen_passes_over_is_one_that_no_sensor_would_clear_or_count(
-        sector_deg, beam_deg):
+        sector_deg, beam_deg, path_m):
     """_cones lets _look skip a sensor (or a point) only where looking would clear and
     count nothing: over random points about a robot, the same answer and the same
     nearest echoes as looking with every sensor."""
@@ -258,12 +284,12 @@ def test_a_point_the_screen_passes_over_is_one_that_no_sensor_would_clear_or_cou
         tan2 = _cone_tan2(sector, beam)
         point = np.array([x, y]) + rng.uniform(-0.3, 0.3, 2) * rng.choice([1, 4])
         heard = np.where(rng.random(3) < 0.3, INF, rng.uniform(0.0, 1.5, 3))
-        seen = _cones(point, x, y, origin, axes, tan2, block)
+        seen = _cones(point, x, y, origin, axes, tan2, _box(block, path_m))
         near_all, near = np.full(3, INF), np.full(3, INF)
         kept_all = _look(point, x, y, yaw, origin, angles, heard, sector, beam,
-                         cfg.clear_margin_m, block, near_all, 15)
+                         cfg.clear_margin_m, block, path_m, near_all, 15)
         kept = _look(point, x, y, yaw, origin, angles, heard, sector, beam,
-                     cfg.clear_margin_m, block, near, seen) if seen else True
+                     cfg.clear_margin_m, block, path_m, near, seen) if seen else True
         assert kept == kept_all and near.tolist() == near_all.tolist()
         skipped += 3 - bin(seen & 7).count('1')
     assert skipped > 1000  # the screen did pass over sensors
