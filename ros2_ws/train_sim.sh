@@ -9,10 +9,9 @@
 #   world (train_batch), the one that survives most of 192 validation maps while walking
 #   half its steps kept (on 64 maps the choice was within their noise and kept a table
 #   that survived 0.84 of rooms; walking 0.4, it kept timid tables for 3 seeds of 10,
-#   walking 0.45-0.56 of most families). It learns with the sonar memory that the robot
-#   runs it with, reading as ahead what lies within 45 cm of the robot's line of travel.
-#   One learner over ROS there learned a table that survived 0.60 by turning
-#   (docs/results.md, "The CR-6 as built").
+#   walking 0.45-0.56 of most families). One learner over
+#   ROS there learned a table that survived 0.60 by turning (docs/results.md, "The CR-6
+#   as built").
 set -euo pipefail
 # shellcheck source=lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
@@ -36,7 +35,7 @@ if [[ ${opts[--world]} == shapes ]]; then
     --motion continuous --map-family indoor --new-map-each-episode --sonar-box --agents 8 \
     --hold-scans 3 --contact-below 0.1 --collision-penalty -1000 --gamma 0.95 \
     --turn-cost 10 --new-cell-reward 10 --steps-per-episode 200 --episodes "$episodes" \
-    --validate-episodes 192 --min-forward 0.5 --memory --memory-path 0.45 \
+    --validate-episodes 192 --min-forward 0.5 \
     --out "$out" "${extra[@]}"
 fi
 

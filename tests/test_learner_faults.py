@@ -521,13 +521,18 @@ def test_the_table_for_the_robot_as_built_runs_with_looks_unless_turned_off(laun
 
 
 def test_a_table_trained_with_the_memory_runs_with_its_recipes_memory_unless_given(
-        launch, probe):
+        launch, probe, tmp_path):
     from rclpy.parameter import parameter_value_to_python
     from rclpy.parameter_client import AsyncParameterClient
 
+    q, meta = load_q_table(PARAMS / 'q_table_shapes.yaml')
+    table = tmp_path / 'remembering.yaml'  # as `train_batch --memory --memory-path 0.45` writes
+    save_q_table(table, q, fusion=meta['fusion'], episodes=1, steps=1, run=meta['run'],
+                 recipe={**meta['recipe'], 'sonar_memory': True, 'memory_path_m': 0.45})
+
     def path_m(*given, log):
-        learner = launch('fql_policy', 'learner', *ROBOT, '--params-file',
-                         PARAMS / 'q_table_shapes.yaml', *given, log=log)
+        learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', table, *given,
+                         log=log)
         learner.wait_output(' with fusion ')  # up: the one that answers is this one
         client = AsyncParameterClient(probe.node, 'learner')
         assert client.wait_for_services(20), f"the {log} learner's parameter services"
@@ -536,12 +541,12 @@ def test_a_table_trained_with_the_memory_runs_with_its_recipes_memory_unless_giv
         learner.stop()  # one learner at a time answers for /learner
         return parameter_value_to_python(future.result().values[0])
 
-    recipe = load_q_table(PARAMS / 'q_table_shapes.yaml')[1]['recipe']
-    assert recipe['sonar_memory'] and recipe['memory_path_m'] == 0.45
     assert path_m('-p', 'learning:=false', log='running') == 0.45
     assert path_m('-p', 'learning:=false', '-p', 'memory_path_m:=0.2', log='given') == 0.2
     # Learning from it, the memory is whatever this run sets: the defaults.
     assert path_m('-p', 'sonar_memory:=true', log='learning') == 0.0
+    # The shipped table learned without the memory: it runs with the defaults.
+    assert not meta['recipe']['sonar_memory']
 
 
 def test_a_table_run_with_looks_looks_both_ways_before_its_first_stride(launch, probe,

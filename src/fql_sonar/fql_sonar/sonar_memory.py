@@ -74,8 +74,9 @@ class MemoryConfig:
     # point (at 10 cm one run in 300 among small blobs still touched). With the narrow
     # front, an echo beside the robot's nose is in no sector that says "ahead" but this.
     block_m: float = 0.12
-    # 0: off, as the disc's tables were trained. The as-built CR-6's (feet 22 cm out)
-    # learns and runs with 0.45 (docs/results.md, "The robot's way ahead").
+    # 0: off, as both shipped tables run. Learning with it at 0.3-0.5 m, the as-built
+    # CR-6's tables walked corridors more but were fragile across seeds (docs/results.md,
+    # "Corridors").
     path_m: float = 0.0
     beam_deg: float = 15.0
     below_m: float = 1.0
