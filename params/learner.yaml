@@ -39,8 +39,9 @@
     roam_open_m: 1.0          # m: the open, where a wander bout may begin: every reading
                               # beyond this
     # look: false             # running a table (learning:=false): turns each way and back
-                              # after look_every strides straight, for smooth walls met at a
-                              # glancing angle, which three sonars 45 degrees apart miss
+                              # after look_every strides straight, and look_start times
+                              # before its first stride, for smooth walls met at a glancing
+                              # angle, which three sonars 45 degrees apart miss
                               # (fql_policy.roam); unless given, as the table's run.look
                               # says
     look_every: 12            # strides walked straight before a look: turns each way and

@@ -107,9 +107,9 @@ PARAMS = [
     *(Param(f'roam_{f}', getattr(ROAM, f), text, low, high)
       for f, _, low, high, text in ROAM_SETTINGS),
     Param('look', False, 'running a table (learning:=false): turns each way and back after '
-          'look_every strides straight, for smooth walls met at a glancing angle, which three '
-          'sonars 45 degrees apart miss (fql_policy.roam); unless given, as the table\'s '
-          'run.look says', optional=True),
+          'look_every strides straight, and look_start times before its first stride, for '
+          'smooth walls met at a glancing angle, which three sonars 45 degrees apart miss '
+          '(fql_policy.roam); unless given, as the table\'s run.look says', optional=True),
     *(Param(f'look_{f}', getattr(LOOK, f), text, low, high)
       for f, _, low, high, text in LOOK_SETTINGS),
     Param('max_episodes', 0, 'save and exit after this many episodes; 0 runs until Ctrl-C', 0,
