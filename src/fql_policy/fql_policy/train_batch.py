@@ -1,7 +1,8 @@
 """Many agents at once in the batched world (fql_policy.runs.learn), the best one kept:
 each agent's table runs greedily on validation maps, which neither training nor
 `evaluate` uses, as the robot runs a table (the memory on odometry, committed turns,
-looks), and the one that survives most while walking at least --min-forward is written.
+looks), and the one that survives most while walking at least --min-forward is written;
+on the indoor mix, survival is that of the table's worst family.
 
     train_batch --world shapes --sonar-box --map-family indoor --new-map-each-episode \\
         --agents 8 --out params/q_table_shapes.yaml
@@ -34,6 +35,7 @@ from fql_policy.qtable import save_q_table
 from fql_policy.roam import LookConfig
 from fql_policy.runs import learn
 from fql_policy.train import parser, train_recipe
+from fql_sim.rooms import FAMILIES, MIXED
 from fql_sonar.reward import REWARD_SETTINGS, RewardConfig
 from fql_sonar.sonar_memory import MemoryConfig
 
@@ -113,18 +115,29 @@ class Progress:
 
 
 def validate(tables, config, args, fusion, make):
-    """(survival, forward) of each table on the validation maps, at the nominal sonar."""
-    seeds = [VALIDATE_SEED + k for k in range(args.validate_episodes)]
+    """(survival, forward) of each table on the validation maps, at the nominal sonar.
+    On the indoor mix, the maps are split among its families and a table's survival is
+    its worst family's: the mix's mean hid a family that one agent in three fails."""
+    families = sorted(FAMILIES) if config.map_family == MIXED else [config.map_family]
+    each = max(1, args.validate_episodes // len(families))
     scores = []
     for q in tables:
-        result, _ = run_episodes(committed(Greedy(q, fusion)), config, seeds,
-                                 np.random.default_rng(VALIDATE_SEED),
-                                 sonar_filter=filter_config(args),
-                                 memory=memory_config(args) or MemoryConfig(),
-                                 make=make, look=LookConfig())
-        figures = summarise(result)
-        scores.append((figures['survival_rate'], figures['forward_fraction']))
-        print(f'  validated {len(scores)}/{len(tables)} tables', flush=True)
+        survival, forward = [], []
+        for j, family in enumerate(families):
+            seeds = [VALIDATE_SEED + j * 1000 + k for k in range(each)]  # a block a family
+            result, _ = run_episodes(committed(Greedy(q, fusion)),
+                                     dataclasses.replace(config, map_family=family), seeds,
+                                     np.random.default_rng(VALIDATE_SEED),
+                                     sonar_filter=filter_config(args),
+                                     memory=memory_config(args) or MemoryConfig(),
+                                     make=make, look=LookConfig())
+            figures = summarise(result)
+            survival.append(figures['survival_rate'])
+            forward.append(figures['forward_fraction'])
+        scores.append((min(survival), float(np.mean(forward))))
+        each_family = ', '.join(f'{f} {v:.2f}' for f, v in zip(families, survival, strict=True))
+        print(f'  validated {len(scores)}/{len(tables)} tables: survival {each_family}',
+              flush=True)
     return scores
 
 

@@ -24,7 +24,21 @@ def test_it_trains_several_agents_and_writes_the_kept_one_with_its_seed(tmp_path
     assert meta['recipe']['seed'] in (5, 6, 7)
     assert meta['recipe']['world'] == 'shapes' and meta['recipe']['sonar_box'] is True
     assert meta['run'] == {'sonar_memory': True, 'commit_turns': True, 'look': True}
-    assert printed.count('survival') == 3
+    assert sum(line.startswith('agent ') for line in printed.splitlines()) == 3
+
+
+def test_on_the_indoor_mix_a_table_is_judged_by_its_worst_family(tmp_path, capsys):
+    main([*SMALL, '--map-family', 'indoor', '--validate-episodes', '5', '--agents', '2',
+          '--out', str(tmp_path / 'q.yaml')])
+    lines = capsys.readouterr().out.splitlines()
+    validated = [line for line in lines if line.startswith('  validated')]
+    agents = [line for line in lines if line.startswith('agent ')]
+    assert len(validated) == len(agents) == 2
+    for each, agent in zip(validated, agents, strict=True):
+        families = dict(part.rsplit(' ', 1) for part in each.split('survival ')[1].split(', '))
+        assert sorted(families) == ['corridors', 'furniture', 'pillars', 'rooms', 'slanted']
+        worst = min(float(v) for v in families.values())
+        assert f'survival {worst:.2f},' in agent
 
 
 @pytest.mark.parametrize('extra, says', [
