@@ -6,10 +6,11 @@
 #   for params/q_table.yaml; paper: the paper's ideal sonar and 45 degree grid;
 #   shapes: the CR-6 as built across the sonar box, for params/q_table_shapes.yaml, with
 #   train_robot.yaml's learner settings, headless: eight agents at once in the batched
-#   world (train_batch), the one that survives most of 192 validation maps while walking
-#   half its steps kept (on 64 maps the choice was within their noise and kept a table
-#   that survived 0.84 of rooms; walking 0.4, it kept timid tables for 3 seeds of 10,
-#   walking 0.45-0.56 of most families). One learner over
+#   world (train_batch), the one whose worst family survives most of 190 validation maps
+#   (38 of each indoor family) while walking half its steps kept (on 64 maps of the mix
+#   the choice was within their noise and kept a table that survived 0.84 of rooms;
+#   walking 0.4, it kept timid tables for 3 seeds of 10, walking 0.45-0.56 of most
+#   families). One learner over
 #   ROS there learned a table that survived 0.60 by turning (docs/results.md, "The CR-6
 #   as built").
 set -euo pipefail
