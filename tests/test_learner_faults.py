@@ -530,10 +530,12 @@ def test_a_table_trained_with_the_memory_runs_with_its_recipes_memory_unless_giv
     save_q_table(table, q, fusion=meta['fusion'], episodes=1, steps=1, run=meta['run'],
                  recipe={**meta['recipe'], 'sonar_memory': True, 'memory_path_m': 0.45})
 
-    def path_m(*given, log):
+    def path_m(*given, log, says=None):
         learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', table, *given,
                          log=log)
         learner.wait_output(' with fusion ')  # up: the one that answers is this one
+        if says:
+            learner.wait_output(says)
         client = AsyncParameterClient(probe.node, 'learner')
         assert client.wait_for_services(20), f"the {log} learner's parameter services"
         future = client.get_parameters(['memory_path_m'])
@@ -541,7 +543,9 @@ def test_a_table_trained_with_the_memory_runs_with_its_recipes_memory_unless_giv
         learner.stop()  # one learner at a time answers for /learner
         return parameter_value_to_python(future.result().values[0])
 
-    assert path_m('-p', 'learning:=false', log='running') == 0.45
+    assert path_m('-p', 'learning:=false', log='running',
+                  says='the memory as the table learned with it (its recipe): '
+                       'memory_path_m 0.45') == 0.45
     assert path_m('-p', 'learning:=false', '-p', 'memory_path_m:=0.2', log='given') == 0.2
     # Learning from it, the memory is whatever this run sets: the defaults.
     assert path_m('-p', 'sonar_memory:=true', log='learning') == 0.0

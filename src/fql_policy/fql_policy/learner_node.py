@@ -175,7 +175,7 @@ class LearnerNode(Node):
         self.q_params = self._declare_table()
         loaded = bool(self.q_params['q_table'])
         source, section = self._table_source(argv if argv is not None else sys.argv, loaded)
-        _as_trained(values, section.get('recipe') or {})
+        trained = _as_trained(values, section.get('recipe') or {})
         settle(self, {**{p.name: values[p.name] for p in PARAMS if p.optional},
                       **{name: bool(value) for name, value in run_params.items()}})
         v = LearnerSettings(**values)
@@ -232,6 +232,9 @@ class LearnerNode(Node):
                 f'{", ".join(off)} turns off what the table runs with (its run map: '
                 f'{self.run_map}): it was judged with it (docs/usage.md, "What a table '
                 'file holds")')
+        if trained:
+            self.get_logger().info(f'the memory as the table learned with it (its recipe): '
+                                   f'{trained}')
         unread = _unread(v)
         if unread:
             self.get_logger().warning(f'{unread}: ignored')
@@ -689,13 +692,18 @@ def _as_run(values, run):
 
 def _as_trained(values, recipe):
     """Set the memory's settings where not given: running a table whose recipe learned
-    with the memory, as it learned; else the defaults."""
+    with the memory, as it learned; else the defaults. Returns 'NAME VALUE, ...' of those
+    taken from the recipe that are not the defaults, or ''."""
     trained = not values['learning'] and values['sonar_memory'] and recipe.get('sonar_memory')
+    taken = []
     for field, *_ in MEMORY_SETTINGS:
         name = f'memory_{field}'
         if values[name] is None:
             default = getattr(MEMORY, field)
             values[name] = type(default)(recipe.get(name, default)) if trained else default
+            if values[name] != default:
+                taken.append(f'{name} {values[name]}')
+    return ', '.join(taken)
 
 
 # Each layer of the input and the choice, and the prefix of its settings: a setting given
