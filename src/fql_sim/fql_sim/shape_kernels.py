@@ -83,18 +83,6 @@ def echo_row(model):
     return np.array([getattr(model, f) for f in ECHO_FIELDS], dtype=float)
 
 
-@numba.njit(cache=True, nogil=True)
-def nearest(pk, m, px, py, dx, dy):
-    """The distance along the unit ray (px, py) + t (dx, dy) to the first shape of map m
-    (inf if none), as fql_sim.shapes.cast measures it."""
-    best = math.inf
-    for k in range(pk.seg_first[m], pk.seg_first[m] + pk.seg_count[m]):
-        best = min(best, *_segment_hit(pk, k, px, py, dx, dy))
-    for k in range(pk.circ_first[m], pk.circ_first[m] + pk.circ_count[m]):
-        best = min(best, _circle_hit(pk, k, px, py, dx, dy))
-    return best
-
-
 @numba.njit(cache=True, nogil=True, inline='always')
 def _segment_hit(pk, k, px, py, dx, dy):
     """Where the unit ray meets segment k, (t, t') along it, inf for none: where it
@@ -137,8 +125,8 @@ def _within(ax, ay, vx, vy, norm, cos_limit):
 
 @numba.njit(cache=True, nogil=True)
 def _in_sight(pk, m, px, py, tx, ty, r):
-    """The target (tx, ty), r m away, is in sight: nearest's distance along the ray to it
-    is finite and at least r - _SEEN. Only a shape whose box meets the sight line's can
+    """The target (tx, ty), r m away, is in sight: the ray's first shape (fql_sim.shapes
+    .cast) lies at r - _SEEN or further. Only a shape whose box meets the sight line's can
     hide it; were none hit at all, every shape is asked whether the ray meets it further."""
     dx, dy = (tx - px) / r, (ty - py) / r
     box = (min(px, tx) - _MARGIN, min(py, ty) - _MARGIN, max(px, tx) + _MARGIN,
@@ -151,7 +139,7 @@ def _in_sight(pk, m, px, py, tx, ty, r):
 @numba.njit(cache=True, nogil=True)
 def _ray_hits(pk, m, px, py, dx, dy, r, box):
     """What the unit ray meets among map m's shapes whose boxes overlap box: -1 a shape
-    nearer than r - _SEEN, 1 only shapes further, 0 none (nearest's tests)."""
+    nearer than r - _SEEN, 1 only shapes further, 0 none."""
     hit = 0
     for k in range(pk.seg_first[m], pk.seg_first[m] + pk.seg_count[m]):
         if pk.seg_box[k, 0] > box[2] or pk.seg_box[k, 2] < box[0] or \
@@ -392,8 +380,3 @@ def _place(x, y, heading, body, legs, pb, pl, edges):
     for i in range(body.shape[0]):
         j = (i + 1) % body.shape[0]
         edges[i, 0], edges[i, 1], edges[i, 2], edges[i, 3] = pb[i, 0], pb[i, 1], pb[j, 0], pb[j, 1]
-
-
-def scratch_for(footprint):
-    return (np.empty_like(footprint.body), np.empty_like(footprint.legs),
-            np.empty((len(footprint.body), 4)))

@@ -4,6 +4,7 @@ fql_sim.echoes, fql_sim.body): one answer for every ray, echo and pose."""
 import dataclasses
 import math
 
+import numba
 import numpy as np
 import pytest
 
@@ -13,17 +14,34 @@ from fql_sim.echoes import SONAR_BOX, EchoModel, shifted
 from fql_sim.maps import make_map
 from fql_sim.scene import clearance
 from fql_sim.shape_kernels import (
+    _circle_hit,
     _in_sight,
+    _segment_hit,
     echo,
     echo_row,
-    nearest,
     pack,
     room,
-    scratch_for,
     touches,
 )
 from fql_sim.shape_world import robot_as_built, scene_from_grid, shape_worlds
 from fql_sim.shapes import cast, shapes
+
+
+@numba.njit
+def nearest(pk, m, px, py, dx, dy):
+    """The distance along the unit ray (px, py) + t (dx, dy) to map m's first shape (inf
+    if none), from the kernels' own hit tests: what _in_sight screens."""
+    best = math.inf
+    for k in range(pk.seg_first[m], pk.seg_first[m] + pk.seg_count[m]):
+        best = min(best, *_segment_hit(pk, k, px, py, dx, dy))
+    for k in range(pk.circ_first[m], pk.circ_first[m] + pk.circ_count[m]):
+        best = min(best, _circle_hit(pk, k, px, py, dx, dy))
+    return best
+
+
+def scratch_for(footprint):
+    return (np.empty_like(footprint.body), np.empty_like(footprint.legs),
+            np.empty((len(footprint.body), 4)))
 
 
 @pytest.fixture(scope='module')
