@@ -69,30 +69,27 @@
                               # to the live readings; unless given: learning, off; running a
                               # table, as its run.sonar_memory says
     # memory_keep_m: 1.0      # m walked before a remembered echo is forgotten; unless
-                              # given: running a table trained with the memory, its recipe's
+                              # given: running a table, its recipe's
     # memory_keep_scans: 100  # scans before a remembered echo is forgotten; unless given:
-                              # running a table trained with the memory, its recipe's
+                              # running a table, its recipe's
     # memory_sector_deg: 45.0 # half-width of a side sensor's sector, degrees (45: round to
-                              # beside the robot); unless given: running a table trained
-                              # with the memory, its recipe's
+                              # beside the robot); unless given: running a table, its
+                              # recipe's
     # memory_front_sector_deg: 15.0 # half-width of the front sensor's sector, degrees: its
-                              # sonar's own beam; unless given: running a table trained with
-                              # the memory, its recipe's
+                              # sonar's own beam; unless given: running a table, its
+                              # recipe's
     # memory_block_m: 0.12    # m: an echo this near, anywhere ahead of the side-to-side
                               # axis, is in the front sector too: a stride would hit it;
-                              # unless given: running a table trained with the memory, its
-                              # recipe's
+                              # unless given: running a table, its recipe's
     # memory_path_m: 0.0      # m: an echo ahead within this of the robot's line of travel
                               # is in the front sector too (0: off); unless given: running a
-                              # table trained with the memory, its recipe's
+                              # table, its recipe's
     # memory_beam_deg: 15.0   # half-width of the beam a finite reading clears, degrees;
-                              # unless given: running a table trained with the memory, its
-                              # recipe's
+                              # unless given: running a table, its recipe's
     # memory_below_m: 1.0     # m: only echoes nearer than this are remembered; unless
-                              # given: running a table trained with the memory, its recipe's
+                              # given: running a table, its recipe's
     # memory_clear_margin_m: 0.05 # m: a finite reading clears the echoes nearer than it by
-                              # more than this; unless given: running a table trained with
-                              # the memory, its recipe's
+                              # more than this; unless given: running a table, its recipe's
     memory_mounts_m: [0.0, 0.0, 0.0, 0.0, 0.0, 0.0] # m: x, y (body frame, x forward) of the
                               # left, front and right sonars, where the memory places and
                               # reads echoes from; run_robot.sh sets the calibration's

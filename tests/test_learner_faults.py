@@ -520,7 +520,7 @@ def test_the_table_for_the_robot_as_built_runs_with_looks_unless_turned_off(laun
     assert 'ignored' not in learner.output() + bare.output()
 
 
-def test_a_table_trained_with_the_memory_runs_with_its_recipes_memory_unless_given(
+def test_a_table_runs_with_its_recipes_memory_unless_given(
         launch, probe, tmp_path):
     from rclpy.parameter import parameter_value_to_python
     from rclpy.parameter_client import AsyncParameterClient
@@ -544,13 +544,13 @@ def test_a_table_trained_with_the_memory_runs_with_its_recipes_memory_unless_giv
         return parameter_value_to_python(future.result().values[0])
 
     assert path_m('-p', 'learning:=false', log='running',
-                  says='the memory as the table learned with it (its recipe): '
-                       'memory_path_m 0.45') == 0.45
+                  says="the memory as the table's recipe records it: memory_path_m 0.45"
+                  ) == 0.45
     assert path_m('-p', 'learning:=false', '-p', 'memory_path_m:=0.2', log='given') == 0.2
     # Learning from it, the memory is whatever this run sets: the defaults.
     assert path_m('-p', 'sonar_memory:=true', log='learning') == 0.0
-    # The shipped table learned without the memory: it runs with the defaults.
-    assert not meta['recipe']['sonar_memory']
+    # The shipped table's recipe records the defaults: it runs with them.
+    assert meta['recipe']['memory_path_m'] == 0.0
 
 
 def test_a_table_run_with_looks_looks_both_ways_before_its_first_stride(launch, probe,

@@ -122,8 +122,8 @@ PARAMS = [
           '(fql_sonar.sonar_memory): a wall that the heading has made silent stays near; '
           'without fresh odometry it falls back to the live readings; unless given: '
           'learning, off; running a table, as its run.sonar_memory says', optional=True),
-    *(Param(f'memory_{f}', getattr(MEMORY, f), f'{text}; unless given: running a table '
-            'trained with the memory, its recipe\'s', low, high, optional=True)
+    *(Param(f'memory_{f}', getattr(MEMORY, f), f'{text}; unless given: running a table, '
+            'its recipe\'s', low, high, optional=True)
       for f, _, low, high, text in MEMORY_SETTINGS),
     Param('memory_mounts_m', [0.0] * 6,
           'm: x, y (body frame, x forward) of the left, front and right sonars, where the '
@@ -233,8 +233,7 @@ class LearnerNode(Node):
                 f'{self.run_map}): it was judged with it (docs/usage.md, "What a table '
                 'file holds")')
         if trained:
-            self.get_logger().info(f'the memory as the table learned with it (its recipe): '
-                                   f'{trained}')
+            self.get_logger().info(f'the memory as the table\'s recipe records it: {trained}')
         unread = _unread(v)
         if unread:
             self.get_logger().warning(f'{unread}: ignored')
@@ -691,10 +690,11 @@ def _as_run(values, run):
 
 
 def _as_trained(values, recipe):
-    """Set the memory's settings where not given: running a table whose recipe learned
-    with the memory, as it learned; else the defaults. Returns 'NAME VALUE, ...' of those
-    taken from the recipe that are not the defaults, or ''."""
-    trained = not values['learning'] and values['sonar_memory'] and recipe.get('sonar_memory')
+    """Set the memory's settings where not given: running a table with the memory on, as
+    its recipe records them (as `evaluate --table` takes them); else the defaults.
+    Returns 'NAME VALUE, ...' of those taken from the recipe that are not the defaults,
+    or ''."""
+    trained = not values['learning'] and values['sonar_memory']
     taken = []
     for field, *_ in MEMORY_SETTINGS:
         name = f'memory_{field}'
