@@ -2,9 +2,12 @@
 the same rays, echoes and contacts (their tests hold both to one answer), a world a
 loop pass instead of numpy arrays a call.
 
-Scenes are packed into flat arrays (`pack`): map m owns segments seg_first[m] to
-seg_first[m] + seg_count[m], and likewise its circles and its vertices; the walls that
-end at vertex v are ways[way_first[v]:way_first[v] + way_count[v]].
+Scenes are packed into a few wide arrays (`pack`): numba counts a reference up and down,
+atomically, for every array a compiled function is handed, and with one array a field
+those counts were half of an echo's time. Map m owns segments index[m, 0] to index[m, 0]
++ index[m, 1], circles index[m, 2:4] and vertices index[m, 4:6] likewise; the walls that
+end at vertex v are way_angle[vert_ways[v, 0]:vert_ways[v, 0] + vert_ways[v, 1]]. The
+hot helpers take the shapes' numbers, not the arrays.
 """
 
 import math
@@ -19,27 +22,21 @@ _MARGIN = 1e-9  # m: a screen skips only what the exact test after it would
 # An EchoModel as a row of numbers, the box's draws per world (fql_sim.echoes).
 ECHO_FIELDS = ('plane_deg', 'plane_near_m', 'plane_slope_deg_per_m', 'plane_max_deg',
                'beam_deg', 'edge_m', 'cylinder_m', 'max_range_m')
+# Packed.seg's columns: the ends, the unit normal (0 for a point), the box (x low, y low,
+# x high, y high: for the screens of echo's tests), and 1 for fabric (no echo:
+# fql_sim.shapes.Shapes' soft_segments). Packed.circ's: x, y, radius, soft; Packed.vert's:
+# x, y, soft (where a soft segment ends).
+NX, NY, LOW_X, LOW_Y, HIGH_X, HIGH_Y, SOFT = range(4, 11)
+CIRCLE_SOFT, VERTEX_SOFT = 3, 2
 
 
 class Packed(NamedTuple):
-    seg: np.ndarray
-    seg_first: np.ndarray
-    seg_count: np.ndarray
-    circ: np.ndarray
-    circ_first: np.ndarray
-    circ_count: np.ndarray
-    vert: np.ndarray
-    vert_first: np.ndarray
-    vert_count: np.ndarray
-    ways: np.ndarray
-    way_first: np.ndarray
-    way_count: np.ndarray
-    seg_soft: np.ndarray  # fabric: no echo (fql_sim.shapes.Shapes' soft_segments), and
-    circ_soft: np.ndarray  # the same for circles, and vertices where a soft segment ends
-    vert_soft: np.ndarray
-    seg_normal: np.ndarray  # each segment's unit normal (0 for a point), and its box
-    seg_box: np.ndarray  # (x low, y low, x high, y high): for the screens of echo's tests
-    way_angle: np.ndarray  # each way's atan2, as _concave took it
+    seg: np.ndarray  # (S, 11)
+    circ: np.ndarray  # (C, 4)
+    vert: np.ndarray  # (V, 3)
+    way_angle: np.ndarray  # (W,): each way's atan2, as _concave took it
+    vert_ways: np.ndarray  # (V, 2): a vertex's first way, and their count
+    index: np.ndarray  # (M, 6): a map's first segment and count, circle, vertex
 
 
 def pack(scenes):
@@ -49,25 +46,32 @@ def pack(scenes):
         first = np.cumsum(counts) - counts
         rows = np.concatenate([np.asarray(p, float).reshape(-1, width) for p in parts]) \
             if parts else np.zeros((0, width))
-        return np.ascontiguousarray(rows), first, counts
+        return rows, first, counts
 
-    seg = flat([s.segments for s in scenes], 4)
-    circ = flat([s.circles for s in scenes], 3)
-    vert = flat([s.ends[0] for s in scenes], 2)
-    ways = flat([s.ends[1] for s in scenes], 2)
+    def soft(field):
+        return np.concatenate([getattr(s, field) for s in scenes]).astype(float) if scenes \
+            else np.zeros(0)
+
+    seg, seg_first, seg_count = flat([s.segments for s in scenes], 4)
+    circ, circ_first, circ_count = flat([s.circles for s in scenes], 3)
+    vert, vert_first, vert_count = flat([s.ends[0] for s in scenes], 2)
+    ways = flat([s.ends[1] for s in scenes], 2)[0]
     # Each vertex's ways, not each scene's.
     counts = np.concatenate([s.ends[2] for s in scenes] or [[]]).astype(np.int64)
-    ways = (ways[0], np.cumsum(counts) - counts, counts)
-    soft = [np.concatenate([getattr(s, f) for s in scenes]).astype(np.bool_) if scenes else
-            np.zeros(0, np.bool_) for f in ('soft_segments', 'soft_circles', 'soft_vertices')]
-    ends = seg[0].reshape(-1, 2, 2)
+    ends = seg.reshape(-1, 2, 2)
     along = ends[:, 1] - ends[:, 0]
     length = np.hypot(along[:, 0], along[:, 1])[:, None]
     normal = np.divide(along[:, ::-1] * (-1.0, 1.0), length, out=np.zeros_like(along),
                        where=length > 0)
     box = np.hstack([ends.min(axis=1), ends.max(axis=1)])
-    return Packed(*seg, *circ, *vert, *ways, *soft, np.ascontiguousarray(normal), box,
-                  _angles(ways[0]))
+    return Packed(
+        np.ascontiguousarray(np.column_stack([seg, normal, box, soft('soft_segments')])),
+        np.ascontiguousarray(np.column_stack([circ, soft('soft_circles')])),
+        np.ascontiguousarray(np.column_stack([vert, soft('soft_vertices')])),
+        _angles(np.ascontiguousarray(ways)),
+        np.column_stack([np.cumsum(counts) - counts, counts]),
+        np.column_stack([seg_first, seg_count, circ_first, circ_count, vert_first,
+                         vert_count]))
 
 
 @numba.njit(cache=True, nogil=True)
@@ -84,11 +88,11 @@ def echo_row(model):
 
 
 @numba.njit(cache=True, nogil=True, inline='always')
-def _segment_hit(pk, k, px, py, dx, dy):
-    """Where the unit ray meets segment k, (t, t') along it, inf for none: where it
+def _segment_hit(x0, y0, x1, y1, px, py, dx, dy):
+    """Where the unit ray meets the segment, (t, t') along it, inf for none: where it
     crosses it, or both of its ends where the ray runs along it."""
-    ax, ay = pk.seg[k, 0] - px, pk.seg[k, 1] - py
-    ex, ey = pk.seg[k, 2] - pk.seg[k, 0], pk.seg[k, 3] - pk.seg[k, 1]
+    ax, ay = x0 - px, y0 - py
+    ex, ey = x1 - x0, y1 - y0
     denom = dx * ey - dy * ex
     if denom != 0.0:
         t = (ax * ey - ay * ex) / denom
@@ -101,9 +105,9 @@ def _segment_hit(pk, k, px, py, dx, dy):
 
 
 @numba.njit(cache=True, nogil=True, inline='always')
-def _circle_hit(pk, k, px, py, dx, dy):
-    """Where the unit ray meets circle k (0 from inside it), inf for nowhere."""
-    fx, fy, r = px - pk.circ[k, 0], py - pk.circ[k, 1], pk.circ[k, 2]
+def _circle_hit(cx, cy, r, px, py, dx, dy):
+    """Where the unit ray meets the circle (0 from inside it), inf for nowhere."""
+    fx, fy = px - cx, py - cy
     b = fx * dx + fy * dy
     q = fx * fx + fy * fy - r * r
     if q <= 0.0:
@@ -124,36 +128,37 @@ def _within(ax, ay, vx, vy, norm, cos_limit):
 
 
 @numba.njit(cache=True, nogil=True)
-def _in_sight(pk, m, px, py, tx, ty, r):
+def _in_sight(seg, circ, bounds, px, py, tx, ty, r):
     """The target (tx, ty), r m away, is in sight: the ray's first shape (fql_sim.shapes
-    .cast) lies at r - _SEEN or further. Only a shape whose box meets the sight line's can
-    hide it; were none hit at all, every shape is asked whether the ray meets it further."""
+    .cast) lies at r - _SEEN or further. bounds: the map's segments' and circles' rows,
+    (first, end, first, end). Only a shape whose box meets the sight line's can hide it;
+    were none hit at all, every shape is asked whether the ray meets it further."""
     dx, dy = (tx - px) / r, (ty - py) / r
     box = (min(px, tx) - _MARGIN, min(py, ty) - _MARGIN, max(px, tx) + _MARGIN,
            max(py, ty) + _MARGIN)
-    hit = _ray_hits(pk, m, px, py, dx, dy, r, box)
-    return hit == 1 or hit == 0 and _ray_hits(pk, m, px, py, dx, dy, r, (
+    hit = _ray_hits(seg, circ, bounds, px, py, dx, dy, r, box)
+    return hit == 1 or hit == 0 and _ray_hits(seg, circ, bounds, px, py, dx, dy, r, (
         -math.inf, -math.inf, math.inf, math.inf)) == 1
 
 
 @numba.njit(cache=True, nogil=True)
-def _ray_hits(pk, m, px, py, dx, dy, r, box):
-    """What the unit ray meets among map m's shapes whose boxes overlap box: -1 a shape
-    nearer than r - _SEEN, 1 only shapes further, 0 none."""
+def _ray_hits(seg, circ, bounds, px, py, dx, dy, r, box):
+    """What the unit ray meets among the shapes of bounds whose boxes overlap box: -1 a
+    shape nearer than r - _SEEN, 1 only shapes further, 0 none."""
     hit = 0
-    for k in range(pk.seg_first[m], pk.seg_first[m] + pk.seg_count[m]):
-        if pk.seg_box[k, 0] > box[2] or pk.seg_box[k, 2] < box[0] or \
-                pk.seg_box[k, 1] > box[3] or pk.seg_box[k, 3] < box[1]:
+    for k in range(bounds[0], bounds[1]):
+        if seg[k, LOW_X] > box[2] or seg[k, HIGH_X] < box[0] or \
+                seg[k, LOW_Y] > box[3] or seg[k, HIGH_Y] < box[1]:
             continue
-        t = min(_segment_hit(pk, k, px, py, dx, dy))
+        t = min(_segment_hit(seg[k, 0], seg[k, 1], seg[k, 2], seg[k, 3], px, py, dx, dy))
         if t < r - _SEEN:
             return -1
         hit = max(hit, int(t < math.inf))
-    for k in range(pk.circ_first[m], pk.circ_first[m] + pk.circ_count[m]):
-        cx, cy, c = pk.circ[k, 0], pk.circ[k, 1], pk.circ[k, 2]
+    for k in range(bounds[2], bounds[3]):
+        cx, cy, c = circ[k, 0], circ[k, 1], circ[k, 2]
         if cx - c > box[2] or cx + c < box[0] or cy - c > box[3] or cy + c < box[1]:
             continue
-        t = _circle_hit(pk, k, px, py, dx, dy)
+        t = _circle_hit(cx, cy, c, px, py, dx, dy)
         if t < r - _SEEN:
             return -1
         hit = max(hit, int(t < math.inf))
@@ -161,17 +166,16 @@ def _ray_hits(pk, m, px, py, dx, dy, r, box):
 
 
 @numba.njit(cache=True, nogil=True)
-def _concave(pk, v, ux, uy):
-    """fql_sim.echoes.is_concave: the sector between vertex v's walls that holds the
-    direction (ux, uy) is under 180 degrees."""
-    first, count = pk.way_first[v], pk.way_count[v]
+def _concave(way_angle, first, count, ux, uy):
+    """fql_sim.echoes.is_concave: the sector between a vertex's walls (way_angle[first:
+    first + count]) that holds the direction (ux, uy) is under 180 degrees."""
     if count < 2:
         return False
     look = math.atan2(uy, ux)
     upper, lower = math.inf, -math.inf
     low_a, high_a = math.inf, -math.inf
     for k in range(first, first + count):
-        a = pk.way_angle[k]
+        a = way_angle[k]
         low_a, high_a = min(low_a, a), max(high_a, a)
         if a > look:
             upper = min(upper, a)
@@ -182,6 +186,12 @@ def _concave(pk, v, ux, uy):
     if lower == -math.inf:
         lower = high_a - 2 * math.pi
     return upper - lower < math.pi - 1e-9
+
+
+@numba.njit(cache=True, nogil=True, inline='always')
+def _bounds(index, m):
+    """Map m's segments' and circles' rows: (first, end, first, end)."""
+    return (index[m, 0], index[m, 0] + index[m, 1], index[m, 2], index[m, 2] + index[m, 3])
 
 
 @numba.njit(cache=True, nogil=True)
@@ -209,17 +219,20 @@ def echo_at(pk, m, px, py, heading, e, cone):
     ahead and inside the beam's cone) come before the exact tests, which decide."""
     plane, near, slope, top, edge_m, cyl_m, max_r = e[0], e[1], e[2], e[3], e[5], e[6], e[7]
     cos_beam, tan2_beam, cos_top = cone
+    seg, circ, vert, way_angle, vert_ways = pk.seg, pk.circ, pk.vert, pk.way_angle, \
+        pk.vert_ways
+    bounds = _bounds(pk.index, m)
     ax, ay = math.cos(heading), math.sin(heading)
     best = math.inf
-    for k in range(pk.seg_first[m], pk.seg_first[m] + pk.seg_count[m]):
-        x0, y0 = pk.seg[k, 0], pk.seg[k, 1]
-        d = (px - x0) * pk.seg_normal[k, 0] + (py - y0) * pk.seg_normal[k, 1]
-        along = -d * (pk.seg_normal[k, 0] * ax + pk.seg_normal[k, 1] * ay)
+    for k in range(bounds[0], bounds[1]):
+        x0, y0 = seg[k, 0], seg[k, 1]
+        d = (px - x0) * seg[k, NX] + (py - y0) * seg[k, NY]
+        along = -d * (seg[k, NX] * ax + seg[k, NY] * ay)
         if along < cos_top * abs(d) - _MARGIN or abs(d) - _MARGIN > min(max_r, best):
             continue
-        ex, ey = pk.seg[k, 2] - x0, pk.seg[k, 3] - y0
+        ex, ey = seg[k, 2] - x0, seg[k, 3] - y0
         s = ((px - x0) * ex + (py - y0) * ey) / (ex * ex + ey * ey)
-        if s < 0.0 or s > 1.0 or pk.seg_soft[k]:
+        if s < 0.0 or s > 1.0 or seg[k, SOFT]:
             continue
         fx, fy = x0 + s * ex, y0 + s * ey
         r = math.hypot(fx - px, fy - py)
@@ -227,30 +240,31 @@ def echo_at(pk, m, px, py, heading, e, cone):
             continue
         limit = math.radians(min(plane + slope * max(r - near, 0.0), top))
         if _within(ax, ay, fx - px, fy - py, r, math.cos(limit)) and \
-                _in_sight(pk, m, px, py, fx, fy, r):
+                _in_sight(seg, circ, bounds, px, py, fx, fy, r):
             best = r
-    for v in range(pk.vert_first[m], pk.vert_first[m] + pk.vert_count[m]):
-        vx, vy = pk.vert[v, 0] - px, pk.vert[v, 1] - py
+    for v in range(pk.index[m, 4], pk.index[m, 4] + pk.index[m, 5]):
+        vx, vy = vert[v, 0] - px, vert[v, 1] - py
         if not _ahead(ax, ay, vx, vy, 0.0, min(max_r, best), cos_beam, tan2_beam):
             continue
         r = math.hypot(vx, vy)
-        if r <= 0.0 or r > max_r or r >= best or pk.vert_soft[v] or \
+        if r <= 0.0 or r > max_r or r >= best or vert[v, VERTEX_SOFT] or \
                 not _within(ax, ay, vx, vy, r, cos_beam):
             continue
-        if (r <= edge_m or _concave(pk, v, -vx / r, -vy / r)) and \
-                _in_sight(pk, m, px, py, pk.vert[v, 0], pk.vert[v, 1], r):
+        if (r <= edge_m or _concave(way_angle, vert_ways[v, 0], vert_ways[v, 1], -vx / r,
+                                    -vy / r)) and \
+                _in_sight(seg, circ, bounds, px, py, vert[v, 0], vert[v, 1], r):
             best = r
-    for k in range(pk.circ_first[m], pk.circ_first[m] + pk.circ_count[m]):
-        cx, cy = pk.circ[k, 0] - px, pk.circ[k, 1] - py
-        if not _ahead(ax, ay, cx, cy, pk.circ[k, 2], min(cyl_m, max_r, best), cos_beam,
+    for k in range(bounds[2], bounds[3]):
+        cx, cy = circ[k, 0] - px, circ[k, 1] - py
+        if not _ahead(ax, ay, cx, cy, circ[k, 2], min(cyl_m, max_r, best), cos_beam,
                       tan2_beam):
             continue
         centre = math.hypot(cx, cy)
-        r = centre - pk.circ[k, 2]
-        if r <= 0.0 or r > min(cyl_m, max_r) or r >= best or pk.circ_soft[k] or \
+        r = centre - circ[k, 2]
+        if r <= 0.0 or r > min(cyl_m, max_r) or r >= best or circ[k, CIRCLE_SOFT] or \
                 not _within(ax, ay, cx, cy, centre, cos_beam):
             continue
-        if _in_sight(pk, m, px, py, px + cx * r / centre, py + cy * r / centre, r):
+        if _in_sight(seg, circ, bounds, px, py, px + cx * r / centre, py + cy * r / centre, r):
             best = r
     return best
 
@@ -280,31 +294,32 @@ def _point_segment(px, py, x0, y0, x1, y1):
 def room(pk, m, x, y):
     """fql_sim.scene.clearance for one point: the distance from (x, y) to the nearest
     shape of map m (inf if none)."""
+    seg, circ = pk.seg, pk.circ
+    bounds = _bounds(pk.index, m)
     best = math.inf
-    for k in range(pk.seg_first[m], pk.seg_first[m] + pk.seg_count[m]):
-        w = pk.seg[k]
-        best = min(best, _point_segment(x, y, w[0], w[1], w[2], w[3]))
-    for k in range(pk.circ_first[m], pk.circ_first[m] + pk.circ_count[m]):
-        best = min(best, math.hypot(pk.circ[k, 0] - x, pk.circ[k, 1] - y) - pk.circ[k, 2])
+    for k in range(bounds[0], bounds[1]):
+        best = min(best, _point_segment(x, y, seg[k, 0], seg[k, 1], seg[k, 2], seg[k, 3]))
+    for k in range(bounds[2], bounds[3]):
+        best = min(best, math.hypot(circ[k, 0] - x, circ[k, 1] - y) - circ[k, 2])
     return best
 
 
 @numba.njit(cache=True, nogil=True)
-def _segments_apart(u, v):
+def _segments_apart(ux0, uy0, ux1, uy1, vx0, vy0, vx1, vy1):
     """fql_sim.body.segment_distances for one pair: 0 where they cross."""
-    rx, ry = u[2] - u[0], u[3] - u[1]
-    sx, sy = v[2] - v[0], v[3] - v[1]
-    qx, qy = v[0] - u[0], v[1] - u[1]
+    rx, ry = ux1 - ux0, uy1 - uy0
+    sx, sy = vx1 - vx0, vy1 - vy0
+    qx, qy = vx0 - ux0, vy0 - uy0
     denom = rx * sy - ry * sx
     if denom != 0.0:
         t = (qx * sy - qy * sx) / denom
         w = (qx * ry - qy * rx) / denom
         if 0.0 <= t <= 1.0 and 0.0 <= w <= 1.0:
             return 0.0
-    return min(min(_point_segment(u[0], u[1], v[0], v[1], v[2], v[3]),
-                   _point_segment(u[2], u[3], v[0], v[1], v[2], v[3])),
-               min(_point_segment(v[0], v[1], u[0], u[1], u[2], u[3]),
-                   _point_segment(v[2], v[3], u[0], u[1], u[2], u[3])))
+    return min(min(_point_segment(ux0, uy0, vx0, vy0, vx1, vy1),
+                   _point_segment(ux1, uy1, vx0, vy0, vx1, vy1)),
+               min(_point_segment(vx0, vy0, ux0, uy0, ux1, uy1),
+                   _point_segment(vx1, vy1, ux0, uy0, ux1, uy1)))
 
 
 @numba.njit(cache=True, nogil=True)
@@ -327,28 +342,32 @@ def touches(pk, m, x, y, heading, body, legs, leg_radius, reach, scratch):
     the placed body, legs and body edges. Shapes beyond reach of the centre are skipped
     (a box's screen first), and the footprint is placed only once one is within it."""
     pb, pl, edges = scratch
+    seg, circ = pk.seg, pk.circ
+    bounds = _bounds(pk.index, m)
     placed = False
-    for k in range(pk.seg_first[m], pk.seg_first[m] + pk.seg_count[m]):
-        if x < pk.seg_box[k, 0] - reach - _MARGIN or x > pk.seg_box[k, 2] + reach + _MARGIN \
-                or y < pk.seg_box[k, 1] - reach - _MARGIN or \
-                y > pk.seg_box[k, 3] + reach + _MARGIN:
+    for k in range(bounds[0], bounds[1]):
+        if x < seg[k, LOW_X] - reach - _MARGIN or x > seg[k, HIGH_X] + reach + _MARGIN \
+                or y < seg[k, LOW_Y] - reach - _MARGIN or \
+                y > seg[k, HIGH_Y] + reach + _MARGIN:
             continue
-        w = pk.seg[k]
-        if _point_segment(x, y, w[0], w[1], w[2], w[3]) > reach:
+        x0, y0, x1, y1 = seg[k, 0], seg[k, 1], seg[k, 2], seg[k, 3]
+        if _point_segment(x, y, x0, y0, x1, y1) > reach:
             continue
         if not placed:
             _place(x, y, heading, body, legs, pb, pl, edges)
             placed = True
         for i in range(pl.shape[0]):
-            if _segments_apart(pl[i], w) <= leg_radius:
+            if _segments_apart(pl[i, 0], pl[i, 1], pl[i, 2], pl[i, 3], x0, y0, x1, y1) <= \
+                    leg_radius:
                 return True
         for i in range(edges.shape[0]):
-            if _segments_apart(edges[i], w) == 0.0:
+            if _segments_apart(edges[i, 0], edges[i, 1], edges[i, 2], edges[i, 3], x0, y0, x1,
+                               y1) == 0.0:
                 return True
-        if _inside(w[0], w[1], pb):
+        if _inside(x0, y0, pb):
             return True
-    for k in range(pk.circ_first[m], pk.circ_first[m] + pk.circ_count[m]):
-        cx, cy, r = pk.circ[k, 0], pk.circ[k, 1], pk.circ[k, 2]
+    for k in range(bounds[2], bounds[3]):
+        cx, cy, r = circ[k, 0], circ[k, 1], circ[k, 2]
         if abs(cx - x) > reach + r + _MARGIN or abs(cy - y) > reach + r + _MARGIN or \
                 math.hypot(cx - x, cy - y) > reach + r:
             continue

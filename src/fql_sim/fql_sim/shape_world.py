@@ -40,7 +40,7 @@ TRIES_AT_ONCE = 16
 SHAPE_CELL_M = 0.15
 MAP_POOL = 64  # new_map_on_reset: the maps that episodes draw from
 LEG_CELLS = 4  # a blocked region of at most this many cells is a leg: a circle
-MOVE_CHUNK = 64  # worlds a thread moves with one set of scratch arrays
+CHUNK = 64  # worlds a thread senses, or moves with one set of scratch arrays
 
 
 @dataclasses.dataclass(frozen=True)
@@ -326,8 +326,18 @@ def _another_map(world, worlds):
 
 
 def _sense(pk, map_index, xy, theta, mounts, params, worlds, out):
-    """The three sonars' ranges (len(worlds), 3) of these worlds, no faults."""
-    for row in numba.prange(worlds.shape[0]):
+    """The three sonars' ranges (len(worlds), 3) of these worlds, no faults. A thread
+    takes CHUNK worlds at a time to sense_rows: the same kernel as a lone world's, where
+    the loop's body compiled inside the parallel loop ran a quarter slower."""
+    for chunk in numba.prange((worlds.shape[0] + CHUNK - 1) // CHUNK):
+        sense_rows(pk, map_index, xy, theta, mounts, params, worlds, out, chunk * CHUNK,
+                   min((chunk + 1) * CHUNK, worlds.shape[0]))
+
+
+@numba.njit(cache=True, nogil=True)
+def sense_rows(pk, map_index, xy, theta, mounts, params, worlds, out, first, end):
+    """_sense for rows first to end of worlds."""
+    for row in range(first, end):
         n = worlds[row]
         x, y, h = xy[n, 0], xy[n, 1], theta[n]
         c, s = math.cos(h), math.sin(h)
@@ -358,10 +368,10 @@ def _move(pk, map_index, xy, theta, forward, turn, body, worlds, collided):
     """Turn, then stride, each of these worlds in place; a pose that would touch is not
     taken. The footprint's scratch arrays are a chunk's of worlds, not a world's."""
     shape, legs, leg_radius, reach = body
-    chunks = (worlds.shape[0] + MOVE_CHUNK - 1) // MOVE_CHUNK
+    chunks = (worlds.shape[0] + CHUNK - 1) // CHUNK
     for chunk in numba.prange(chunks):
         scratch = (np.empty_like(shape), np.empty_like(legs), np.empty((shape.shape[0], 4)))
-        for row in range(chunk * MOVE_CHUNK, min((chunk + 1) * MOVE_CHUNK, worlds.shape[0])):
+        for row in range(chunk * CHUNK, min((chunk + 1) * CHUNK, worlds.shape[0])):
             n = worlds[row]
             h = (theta[n] + turn[n]) % (2 * math.pi)
             x, y = xy[n, 0] + forward[n] * math.cos(h), xy[n, 1] + forward[n] * math.sin(h)

@@ -14,6 +14,7 @@ from fql_sim.echoes import SONAR_BOX, EchoModel, shifted
 from fql_sim.maps import make_map
 from fql_sim.scene import clearance
 from fql_sim.shape_kernels import (
+    _bounds,
     _circle_hit,
     _in_sight,
     _segment_hit,
@@ -31,12 +32,19 @@ from fql_sim.shapes import cast, shapes
 def nearest(pk, m, px, py, dx, dy):
     """The distance along the unit ray (px, py) + t (dx, dy) to map m's first shape (inf
     if none), from the kernels' own hit tests: what _in_sight screens."""
+    seg, circ = pk.seg, pk.circ
+    bounds = _bounds(pk.index, m)
     best = math.inf
-    for k in range(pk.seg_first[m], pk.seg_first[m] + pk.seg_count[m]):
-        best = min(best, *_segment_hit(pk, k, px, py, dx, dy))
-    for k in range(pk.circ_first[m], pk.circ_first[m] + pk.circ_count[m]):
-        best = min(best, _circle_hit(pk, k, px, py, dx, dy))
+    for k in range(bounds[0], bounds[1]):
+        best = min(best, *_segment_hit(seg[k, 0], seg[k, 1], seg[k, 2], seg[k, 3], px, py,
+                                       dx, dy))
+    for k in range(bounds[2], bounds[3]):
+        best = min(best, _circle_hit(circ[k, 0], circ[k, 1], circ[k, 2], px, py, dx, dy))
     return best
+
+
+def in_sight(pk, m, px, py, tx, ty, r):
+    return _in_sight(pk.seg, pk.circ, _bounds(pk.index, m), px, py, tx, ty, r)
 
 
 def scratch_for(footprint):
@@ -99,7 +107,7 @@ def test_the_kernels_screens_skip_no_echo_at_the_models_extremes(corner):
 
 
 def test_a_target_is_in_sight_where_the_ray_to_it_stops_at_it():
-    """_in_sight against nearest's answer, for points on walls, at their corners and in
+    """The sight test against nearest's answer, for points on walls, at their corners and in
     the open (where only a shape beyond the point, outside the sight line's box, says
     that the ray meets anything at all)."""
     scene = shapes(segments=[(0.0, 0.0, 3.0, 0.0), (3.0, 0.0, 3.0, 3.0), (1.0, 1.0, 2.0, 2.0)],
@@ -115,12 +123,12 @@ def test_a_target_is_in_sight_where_the_ray_to_it_stops_at_it():
             r = math.hypot(tx - px, ty - py)
             t = nearest(packed, 0, px, py, (tx - px) / r, (ty - py) / r)
             expected = math.isfinite(t) and t >= r - 1e-6
-            assert _in_sight(packed, 0, px, py, tx, ty, r) == expected
+            assert in_sight(packed, 0, px, py, tx, ty, r) == expected
             seen.append(expected)
     assert 0 < sum(seen) < len(seen)
-    assert not _in_sight(packed, 0, 0.5, 0.5, 0.5, -1.0, 1.5)  # the wall hides it
-    assert _in_sight(packed, 0, 1.5, 0.5, 2.5, 0.5, 1.0)  # open air, the wall beyond
-    assert not _in_sight(pack([shapes(segments=[(0.0, 0.0, 1.0, 0.0)])]), 0,
+    assert not in_sight(packed, 0, 0.5, 0.5, 0.5, -1.0, 1.5)  # the wall hides it
+    assert in_sight(packed, 0, 1.5, 0.5, 2.5, 0.5, 1.0)  # open air, the wall beyond
+    assert not in_sight(pack([shapes(segments=[(0.0, 0.0, 1.0, 0.0)])]), 0,
                          0.5, 0.5, 0.5, 1.0, 0.5)  # open air, nothing beyond
 
 

@@ -175,6 +175,39 @@ def test_the_slanted_familys_walls_are_straightened_into_slanted_planes():
         assert (np.hypot(x1 - x0, y1 - y0)[slanted] > 1.0).any()  # not a staircase
 
 
+def test_a_batch_hears_and_moves_as_each_of_its_worlds_alone():
+    """The batch kernels hand a thread CHUNK worlds at a time: every world of a batch
+    (any order, the last chunk part full) reads and moves as its lone kernel has it."""
+    from fql_sim.shape_world import CHUNK, PARALLEL_FROM, move, sense
+
+    config = make_world('hc_sr04', 'continuous', map_family='indoor')
+    world = shape_worlds(config, list(range(100)), robot_as_built())
+    world.reset()
+    worlds = np.random.default_rng(0).permutation(np.tile(np.arange(100), 2))[:2 * CHUNK + 9]
+    assert len(worlds) >= PARALLEL_FROM and len(worlds) % CHUNK
+    args = world.packed, world.map_index, world.xy, world.theta, world.mounts, world.params
+    batch = np.empty((len(worlds), 3))
+    sense(*args, worlds, batch)
+    alone = np.empty((1, 3))
+    for row, n in enumerate(worlds):
+        sense(*args, np.array([n]), alone)
+        assert np.array_equal(alone[0], batch[row])
+    assert np.isfinite(batch).any() and np.isinf(batch).any()
+    forward, turn = np.full(100, 0.3), np.full(100, 0.2)  # strides long enough to touch
+    unique = np.unique(worlds)[::-1]
+    assert len(unique) >= PARALLEL_FROM and len(unique) % CHUNK
+    batch_pose, batch_hit = (world.xy.copy(), world.theta.copy()), np.zeros(100, bool)
+    move(world.packed, world.map_index, *batch_pose, forward, turn, world._body, unique,
+         batch_hit)
+    for n in unique:
+        pose, hit = (world.xy.copy(), world.theta.copy()), np.zeros(100, bool)
+        move(world.packed, world.map_index, *pose, forward, turn, world._body, np.array([n]),
+             hit)
+        assert hit[n] == batch_hit[n] and (pose[0][n] == batch_pose[0][n]).all() and \
+            pose[1][n] == batch_pose[1][n]
+    assert 0 < batch_hit.sum() < len(unique)
+
+
 _KERNELS = '''
 import sys
 import numba
