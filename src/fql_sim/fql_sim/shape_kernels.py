@@ -88,15 +88,23 @@ def echo_row(model):
 
 
 @numba.njit(cache=True, nogil=True, inline='always')
+def _crossing(qx, qy, rx, ry, sx, sy):
+    """Where the lines t r and q + w s meet: (r x s, t, w), t and w inf where the lines
+    are parallel (r x s = 0)."""
+    denom = rx * sy - ry * sx
+    if denom == 0.0:
+        return denom, math.inf, math.inf
+    return denom, (qx * sy - qy * sx) / denom, (qx * ry - qy * rx) / denom
+
+
+@numba.njit(cache=True, nogil=True, inline='always')
 def _segment_hit(x0, y0, x1, y1, px, py, dx, dy):
     """Where the unit ray meets the segment, (t, t') along it, inf for none: where it
     crosses it, or both of its ends where the ray runs along it."""
     ax, ay = x0 - px, y0 - py
     ex, ey = x1 - x0, y1 - y0
-    denom = dx * ey - dy * ex
+    denom, t, s = _crossing(ax, ay, dx, dy, ex, ey)
     if denom != 0.0:
-        t = (ax * ey - ay * ex) / denom
-        s = (ax * dy - ay * dx) / denom
         return (t if t >= 0.0 and -_EPS <= s <= 1.0 + _EPS else math.inf), math.inf
     if abs(ax * dy - ay * dx) <= _EPS * math.hypot(ex, ey):  # along its line
         t, u = ax * dx + ay * dy, (ax + ex) * dx + (ay + ey) * dy
@@ -307,15 +315,9 @@ def room(pk, m, x, y):
 @numba.njit(cache=True, nogil=True)
 def _segments_apart(ux0, uy0, ux1, uy1, vx0, vy0, vx1, vy1):
     """fql_sim.body.segment_distances for one pair: 0 where they cross."""
-    rx, ry = ux1 - ux0, uy1 - uy0
-    sx, sy = vx1 - vx0, vy1 - vy0
-    qx, qy = vx0 - ux0, vy0 - uy0
-    denom = rx * sy - ry * sx
-    if denom != 0.0:
-        t = (qx * sy - qy * sx) / denom
-        w = (qx * ry - qy * rx) / denom
-        if 0.0 <= t <= 1.0 and 0.0 <= w <= 1.0:
-            return 0.0
+    denom, t, w = _crossing(vx0 - ux0, vy0 - uy0, ux1 - ux0, uy1 - uy0, vx1 - vx0, vy1 - vy0)
+    if denom != 0.0 and 0.0 <= t <= 1.0 and 0.0 <= w <= 1.0:
+        return 0.0
     return min(min(_point_segment(ux0, uy0, vx0, vy0, vx1, vy1),
                    _point_segment(ux1, uy1, vx0, vy0, vx1, vy1)),
                min(_point_segment(vx0, vy0, ux0, uy0, ux1, uy1),
