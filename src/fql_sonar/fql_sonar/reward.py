@@ -97,11 +97,15 @@ class NewGround:
         """cells (n, 2), walked (n,) -> (n,) bools: a stride onto an unvisited cell. A
         robot without a cell (None) enters none."""
         out = np.zeros(len(self.seen), dtype=bool)
-        for k, (cell, stride) in enumerate(zip(cells, walked, strict=True)):
+        # Python's ints from a batch's array at once: converting them one by one was
+        # a tenth of the shapes job's time.
+        rows = cells.tolist() if isinstance(cells, np.ndarray) else cells
+        for k, (cell, stride) in enumerate(zip(rows, np.asarray(walked).tolist(),
+                                               strict=True)):
             if cell is None:
                 continue
-            cell = tuple(int(c) for c in cell)
-            out[k] = bool(stride) and cell not in self.seen[k]
+            cell = tuple(cell)
+            out[k] = stride and cell not in self.seen[k]
             self.seen[k].add(cell)
         return out
 
