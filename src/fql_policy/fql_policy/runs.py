@@ -68,6 +68,8 @@ class Curves:
 
     def end(self, ended, collided):
         worlds = ended.nonzero()[0]
+        if not len(worlds):  # most steps of a few worlds: the indexing below cost 10 us
+            return
         counted = worlds[self.done[worlds] < self.episodes]
         e = self.done[counted]
         self.out['reward'][counted, e] = self.total[counted]
