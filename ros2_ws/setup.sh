@@ -87,4 +87,5 @@ if [[ ! -f install/setup.bash || $(cat "$stamps/build" 2>/dev/null) != "$want" ]
 else
   say "build up to date"
 fi
+"$ws/clear_stale_kernels.sh" ../src "$stamps/kernels"
 say "ready: source $ws/env.sh"

@@ -120,3 +120,41 @@ def test_the_scripts_keep_numpys_avx512_kernels_off():
                               if k != 'NPY_DISABLE_CPU_FEATURES'})
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ['False', 'False']
+
+
+_CALLER = 'import numba\nfrom callee import g\n\n\n@numba.njit(cache=True)\ndef f(x):\n' \
+    '    return g(x) * 10\n'
+_CALLEE = 'import numba\n\n\n@numba.njit(cache=True)\ndef g(x):\n    return x + {}\n'
+
+
+def test_a_kernel_calling_an_edited_file_runs_the_new_code_once_set_up(tmp_path):
+    """numba keys a cached kernel by its own file: a caller kept an edited callee's old
+    code. setup.sh drops the cached kernels when a source changed
+    (clear_stale_kernels.sh), as a user's edit or a pull changes one."""
+    src = tmp_path / 'src'
+    src.mkdir()
+    (src / 'caller.py').write_text(_CALLER)
+    env = {k: v for k, v in os.environ.items() if k != 'NUMBA_CACHE_DIR'}
+
+    def run(add, set_up):
+        (src / 'callee.py').write_text(_CALLEE.format(add))
+        if set_up:
+            subprocess.run(['bash', str(WS / 'clear_stale_kernels.sh'), str(src),
+                            str(tmp_path / 'stamp')], check=True, timeout=30)
+        return subprocess.run([sys.executable, '-c', 'from caller import f; print(f(1))'],
+                              cwd=src, env=env, capture_output=True, text=True, check=True,
+                              timeout=120).stdout.strip()
+    assert run(1, set_up=True) == '20'
+    assert run(2, set_up=False) == '20'  # numba's cache alone: the callee's old code
+    assert run(3, set_up=True) == '40'
+    kept = list((src / '__pycache__').glob('*.nbi'))
+    assert len(kept) == 2
+    subprocess.run(['bash', str(WS / 'clear_stale_kernels.sh'), str(src),
+                    str(tmp_path / 'stamp')], check=True, timeout=30)
+    assert sorted((src / '__pycache__').glob('*.nbi')) == sorted(kept)  # nothing changed
+
+
+def test_clearing_stale_kernels_refuses_a_missing_folder(tmp_path):
+    out = subprocess.run(['bash', str(WS / 'clear_stale_kernels.sh'), str(tmp_path / 'no'),
+                          str(tmp_path / 'stamp')], capture_output=True, text=True, timeout=30)
+    assert out.returncode == 2 and 'no folder' in out.stderr
