@@ -15,10 +15,11 @@ import argparse
 import dataclasses
 
 import numpy as np
-from bench_shape_world import ROBOT, as_the_robot_runs
+from bench_shape_world import ROBOT
 
 from fql_policy.evaluate import EVAL_SEED, run_episodes, summarise
 from fql_policy.installed import params_file
+from fql_policy.robot_run import as_the_robot_runs
 from fql_sim import rooms
 from fql_sim.config import make_world
 from fql_sim.shape_world import SHAPE_CELL_M, shape_worlds
