@@ -26,6 +26,7 @@ from matplotlib.patches import Arc, Circle, Polygon, Wedge  # noqa: E402
 from fql_policy.evaluate import EVAL_SEED, run_episodes  # noqa: E402
 from fql_policy.installed import params_file  # noqa: E402
 from fql_policy.robot_run import as_the_robot_runs  # noqa: E402
+from fql_sim.body import placed  # noqa: E402
 from fql_sim.config import make_world  # noqa: E402
 from fql_sim.echoes import EchoModel  # noqa: E402
 from fql_sim.rooms import FAMILIES  # noqa: E402
@@ -90,13 +91,10 @@ def typical(result):
 
 
 def _footprint(ax, pose, shade):
-    x, y, h = pose
-    turn = np.array([[math.cos(h), -math.sin(h)], [math.sin(h), math.cos(h)]])
-    fp = ROBOT.footprint
-    ax.add_patch(Polygon(fp.body @ turn.T + (x, y), closed=True, color=shade, alpha=0.8))
-    for leg in fp.legs.reshape(-1, 2, 2):
-        ends = leg @ turn.T + (x, y)
-        ax.plot(ends[:, 0], ends[:, 1], color=shade, lw=2, solid_capstyle='round')
+    body, legs = placed(ROBOT.footprint, *pose)
+    ax.add_patch(Polygon(body, closed=True, color=shade, alpha=0.8))
+    for x0, y0, x1, y1 in legs:
+        ax.plot([x0, x1], [y0, y1], color=shade, lw=2, solid_capstyle='round')
 
 
 def _beams(ax, pose, heard, beam_deg):
