@@ -25,6 +25,7 @@ from matplotlib.patches import Arc, Circle, Polygon, Wedge  # noqa: E402
 
 from fql_policy.evaluate import EVAL_SEED, run_episodes  # noqa: E402
 from fql_policy.installed import params_file  # noqa: E402
+from fql_policy.qtable import QTableError  # noqa: E402
 from fql_policy.robot_run import as_the_robot_runs  # noqa: E402
 from fql_sim.body import placed  # noqa: E402
 from fql_sim.config import make_world  # noqa: E402
@@ -63,10 +64,10 @@ class Recorded:
         return obs, reward, terminated, truncated, info
 
 
-def record(table, family, steps, episodes):
-    """(Recorded world, per-episode results) of the table as the robot runs it, on the
-    family's first unseen maps and starts (evaluate's)."""
-    policies, filt, memory, look = as_the_robot_runs(table)
+def record(run, family, steps, episodes):
+    """(Recorded world, per-episode results) of a table as the robot runs it (run: its
+    as_the_robot_runs), on the family's first unseen maps and starts (evaluate's)."""
+    policies, filt, memory, look = run
     config = make_world('hc_sr04', 'continuous', cell_m=SHAPE_CELL_M, map_family=family,
                         steps_per_episode=steps)
     kept = []
@@ -156,9 +157,13 @@ def main(argv=None):
     for name in ('steps', 'episodes'):
         if getattr(args, name) < 1:
             p.error(f'--{name} must be at least 1, not {getattr(args, name)}')
+    try:
+        run = as_the_robot_runs(args.table)
+    except QTableError as err:
+        p.error(str(err))
     fig, axes = plt.subplots(1, len(args.families), figsize=(5.6 * len(args.families), 5.4))
     for ax, family in zip(np.atleast_1d(axes), args.families, strict=True):
-        world, result = record(args.table, family, args.steps, args.episodes)
+        world, result = record(run, family, args.steps, args.episodes)
         k = typical(result)
         path = draw(ax, world, result, k, family, args.steps)
         print(f'{family}: survived {int((~result["collided"]).sum())} of '

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from fql_policy.installed import params_file
+from fql_policy.robot_run import as_the_robot_runs
 from fql_policy.shape_figure import main, record, typical
 
 
@@ -17,7 +18,8 @@ def test_the_median_survivor_is_drawn_or_the_median_of_all_where_none_survived()
 
 
 def test_the_recorded_path_is_each_episode_stride_by_stride_to_its_end():
-    world, result = record(params_file('q_table_shapes.yaml'), 'rooms', steps=60, episodes=4)
+    world, result = record(as_the_robot_runs(params_file('q_table_shapes.yaml')), 'rooms',
+                           steps=60, episodes=4)
     poses = np.array(world.poses)
     assert poses.shape == (61, 4, 3)
     moved = np.hypot(*np.diff(poses[:, :, :2], axis=0).transpose(2, 0, 1))
@@ -30,7 +32,7 @@ def test_the_recorded_path_is_each_episode_stride_by_stride_to_its_end():
     assert world.ended.all()
 
 
-def test_it_draws_a_family_and_refuses_no_steps(tmp_path, capsys):
+def test_it_draws_a_family_and_refuses_no_steps_or_a_corrupt_table(tmp_path, capsys):
     out = tmp_path / 'shapes.png'
     main([str(out), '--families', 'pillars', '--steps', '40', '--episodes', '3'])
     assert out.read_bytes()[:4] == b'\x89PNG'
@@ -38,3 +40,8 @@ def test_it_draws_a_family_and_refuses_no_steps(tmp_path, capsys):
     with pytest.raises(SystemExit) as err:
         main([str(out), '--steps', '0'])
     assert err.value.code == 2
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text('q_table: [\n')
+    with pytest.raises(SystemExit) as err:
+        main([str(out), '--table', str(bad)])
+    assert err.value.code == 2 and 'cannot read Q-table' in capsys.readouterr().err
