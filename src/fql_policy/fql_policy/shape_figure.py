@@ -7,7 +7,11 @@ last echoes (docs/results/shape_world.png).
 
     python -m fql_policy.shape_figure docs/results/shape_world.png
         [--table params/q_table_shapes.yaml] [--families rooms pillars corridors]
-        [--steps 1000] [--episodes 20]
+        [--steps 1000] [--episodes 20] [--sonar edge_m=0 ...]
+
+--sonar sets numbers of the sonar box that no measurement pins down (an edge heard out to
+edge_m, the beam's half-width, ...) to other values within it, to see what the table
+does there.
 """
 
 import argparse
@@ -29,7 +33,7 @@ from fql_policy.qtable import QTableError  # noqa: E402
 from fql_policy.robot_run import as_the_robot_runs  # noqa: E402
 from fql_sim.body import placed  # noqa: E402
 from fql_sim.config import make_world  # noqa: E402
-from fql_sim.echoes import EchoModel  # noqa: E402
+from fql_sim.echoes import SONAR_BOX, EchoModel  # noqa: E402
 from fql_sim.rooms import FAMILIES  # noqa: E402
 from fql_sim.shape_world import SHAPE_CELL_M, robot_as_built, shape_worlds  # noqa: E402
 
@@ -64,9 +68,10 @@ class Recorded:
         return obs, reward, terminated, truncated, info
 
 
-def record(run, family, steps, episodes):
+def record(run, family, steps, episodes, corner=None):
     """(Recorded world, per-episode results) of a table as the robot runs it (run: its
-    as_the_robot_runs), on the family's first unseen maps and starts (evaluate's)."""
+    as_the_robot_runs), on the family's first unseen maps and starts (evaluate's), at the
+    nominal sonar or with corner's numbers of the sonar box ({name: value})."""
     policies, filt, memory, look = run
     config = make_world('hc_sr04', 'continuous', cell_m=SHAPE_CELL_M, map_family=family,
                         steps_per_episode=steps)
@@ -78,7 +83,7 @@ def record(run, family, steps, episodes):
     result, _ = run_episodes(policies['table'](), config,
                              [EVAL_SEED + k for k in range(episodes)],
                              np.random.default_rng(0), sonar_filter=filt, memory=memory,
-                             make=make, look=look)
+                             make=make, look=look, corner=corner)
     return kept[0], result
 
 
@@ -115,7 +120,7 @@ def _beams(ax, pose, heard, beam_deg):
                              theta2=axis + beam_deg, color='tab:red', lw=1.5))
 
 
-def draw(ax, world, result, k, family, steps):
+def draw(ax, world, result, k, family, steps, beam_deg):
     scene = world.scenes[world.map_index[k]]
     for (x0, y0, x1, y1), soft in zip(scene.segments, scene.soft_segments, strict=True):
         ax.plot([x0, x1], [y0, y1], color='tan' if soft else 'k', lw=1.5,
@@ -130,7 +135,7 @@ def draw(ax, world, result, k, family, steps):
     ax.add_collection(path)
     _footprint(ax, poses[0], 'tab:blue')
     _footprint(ax, poses[-1], 'tab:red')
-    _beams(ax, poses[-1], world.heard[k], EchoModel().beam_deg)
+    _beams(ax, poses[-1], world.heard[k], beam_deg)
     n = len(result['steps'])
     survived = int((~result['collided']).sum())
     walked = result['forward'][k] / max(result['steps'][k], 1)
@@ -143,6 +148,26 @@ def draw(ax, world, result, k, family, steps):
     return path
 
 
+def _corner(p, pairs):
+    """{name: value} of NAME=VALUE pairs, each a number of the sonar box within its
+    range, or None for none."""
+    corner = {}
+    for pair in pairs:
+        name, _, text = pair.partition('=')
+        if name not in SONAR_BOX:
+            p.error(f'--sonar {pair}: {name!r} is no number of the sonar box '
+                    f'({", ".join(sorted(SONAR_BOX))})')
+        low, _, high, _ = SONAR_BOX[name]
+        try:
+            value = float(text)
+        except ValueError:
+            p.error(f'--sonar {pair}: {text!r} is not a number')
+        if not low <= value <= high:
+            p.error(f'--sonar {pair}: {name} must lie in the box, [{low:g}, {high:g}]')
+        corner[name] = value
+    return corner or None
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -153,7 +178,11 @@ def main(argv=None):
     p.add_argument('--steps', type=int, default=1000)
     p.add_argument('--episodes', type=int, default=20,
                    help='episodes a family, of which the median survivor is drawn')
+    p.add_argument('--sonar', nargs='+', default=[], metavar='NAME=VALUE',
+                   help='numbers of the sonar box in place of the nominal ones, each within '
+                   'its range (fql_sim.echoes.SONAR_BOX), as: edge_m=0 beam_deg=10')
     args = p.parse_args(argv)
+    corner = _corner(p, args.sonar)
     for name in ('steps', 'episodes'):
         if getattr(args, name) < 1:
             p.error(f'--{name} must be at least 1, not {getattr(args, name)}')
@@ -163,15 +192,18 @@ def main(argv=None):
         p.error(str(err))
     fig, axes = plt.subplots(1, len(args.families), figsize=(5.6 * len(args.families), 5.4))
     for ax, family in zip(np.atleast_1d(axes), args.families, strict=True):
-        world, result = record(run, family, args.steps, args.episodes)
+        world, result = record(run, family, args.steps, args.episodes, corner)
         k = typical(result)
-        path = draw(ax, world, result, k, family, args.steps)
+        path = draw(ax, world, result, k, family, args.steps,
+                    (corner or {}).get('beam_deg', EchoModel().beam_deg))
         print(f'{family}: survived {int((~result["collided"]).sum())} of '
               f'{len(result["steps"])}; drew episode {k}: {result["steps"][k]} steps, '
               f'{result["forward"][k]} strides')
     fig.colorbar(path, ax=axes, label='step', shrink=0.8)
-    fig.suptitle(f'{Path(args.table).name} as the robot runs it, unseen maps: the footprint '
-                 'at the start (blue) and the end (red), each beam out to its last echo')
+    sonar = ', '.join(args.sonar) if args.sonar else 'the nominal sonar'
+    fig.suptitle(f'{Path(args.table).name} as the robot runs it, unseen maps, {sonar}: the '
+                 'footprint at the start (blue) and the end (red), each beam out to its last '
+                 'echo')
     args.out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.out, dpi=110)
     plt.close(fig)

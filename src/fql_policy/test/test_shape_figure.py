@@ -45,3 +45,16 @@ def test_it_draws_a_family_and_refuses_no_steps_or_a_corrupt_table(tmp_path, cap
     with pytest.raises(SystemExit) as err:
         main([str(out), '--table', str(bad)])
     assert err.value.code == 2 and 'cannot read Q-table' in capsys.readouterr().err
+
+
+def test_a_number_of_the_sonar_box_is_run_where_given_and_refused_outside_it(tmp_path, capsys):
+    run = as_the_robot_runs(params_file('q_table_shapes.yaml'))
+    world, _ = record(run, 'rooms', steps=5, episodes=2, corner={'edge_m': 0.0})
+    assert (world.params[:, 5] == 0.0).all()  # ECHO_FIELDS' edge_m
+    nominal, _ = record(run, 'rooms', steps=5, episodes=2)
+    assert (nominal.params[:, 5] == 0.5).all()
+    for pair, said in (('edge_m=2', 'must lie in the box'), ('foo=1', 'no number of'),
+                       ('edge_m=x', 'not a number')):
+        with pytest.raises(SystemExit):
+            main([str(tmp_path / 'x.png'), '--sonar', pair])
+        assert said in capsys.readouterr().err
