@@ -2,7 +2,8 @@
 # that survive it (docs/results.md, "Robustness"). Layered over sim.yaml and learner.yaml:
 #   sim     --ros-args --params-file params/sim.yaml --params-file params/train_robot.yaml
 #   learner --ros-args --params-file params/learner.yaml --params-file params/train_robot.yaml
-# bash ros2_ws/train_sim.sh (the main job) trains this way; --world paper trains without it.
+# bash ros2_ws/train_sim.sh --world robot trains this way; --world paper trains without it;
+# the main job (--world shapes) spells its learner settings out for train_batch.
 /**/sim:
   ros__parameters:
     sonar_preset: hc_sr04     # cone, specular loss, noise, loss, crosstalk, whole cm

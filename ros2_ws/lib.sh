@@ -73,9 +73,13 @@ start() {  # start NAME CMD...: a child in the background, its output prefixed
   names[$!]=$name
 }
 
-wait_child() {  # wait_child PID: its status; non-zero exits the script naming it
-  local rc=0
-  wait "$1" || rc=$?
+wait_for_child() {  # wait_for_child PID: until it ends; a failure, or another child
+  local pid rc=0      # ending first (the learner would wait for it forever), exits naming it
+  wait -n -p pid "${children[@]}" || rc=$?
+  if [[ $pid != "$1" ]]; then
+    echo "$script: ${names[$pid]} exited (status $rc) before ${names[$1]} was done" >&2
+    exit $((rc == 0 ? 1 : rc))
+  fi
   if ((rc != 0)); then
     echo "$script: ${names[$1]} failed (exit status $rc)" >&2
     exit "$rc"

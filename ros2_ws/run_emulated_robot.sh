@@ -5,6 +5,8 @@
 #                                      [--physics none|mujoco] [-- extra emulator flags]
 # --map-family F: the emulated room (blobs, rooms, corridors, pillars, furniture,
 # slanted, indoor); --map FILE: a room of your own (a ROS map's YAML, or 0/1 text).
+# The emulated room is in the world the table's recipe names (the CR-6 as built for
+# params/q_table_shapes.yaml, the default) unless the extra flags give --world.
 # The emulator publishes the body's true pose on /true_pose (map -> base_link) beside
 # the driver's /odom; its --help has its other flags.
 # --record DIR: every topic into a rosbag2 bag (installs the extras it needs).
@@ -14,7 +16,7 @@ set -euo pipefail
 # shellcheck source=lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-opts=([--seconds]=30 [--table]=$root/params/q_table.yaml [--record]= [--map-family]= [--map]=
+opts=([--seconds]=30 [--table]=$root/params/q_table_shapes.yaml [--record]= [--map-family]= [--map]=
       [--log-every]=10 [--physics]=none)
 parse_options "$@"
 need_seconds --seconds
@@ -38,18 +40,25 @@ else
   setup_workspace
 fi
 [[ -n ${opts[--record]} ]] && start_recorder "${opts[--record]}"
+world=$(python -m fql_policy.recipe --sim "$table" | sed -n 's/^world:=//p')
+world=${world:-grid}
+[[ -n ${physics[*]} ]] && world=shapes  # the physics walks in the shape world
+for i in "${!extra[@]}"; do  # a --world among the extra flags wins
+  [[ ${extra[i]} == --world ]] && world=${extra[i + 1]:-}
+  [[ ${extra[i]} == --world=* ]] && world=${extra[i]#--world=}
+done
 
+echo "emulating the CR-6 in the $world world for ${opts[--seconds]} s with $table"
 link=$(mktemp -u /tmp/cr6-emulator.XXXXXX)
 # The calibration the driver and the memory read: the emulated CR-6 is built to it.
 start emulator "$(exe fql_sim emulator)" --link "$link" --true-pose \
   --calibration "$root/params/cr6_calibration.yaml" \
-  "${room[@]}" "${physics[@]}" "${extra[@]}"
+  --world "$world" "${room[@]}" "${physics[@]}" "${extra[@]}"
 for _ in $(seq 50); do [[ -e $link ]] && break; sleep 0.1; done
 [[ -e $link ]] || { echo "$script: the emulator made no pty" >&2; exit 1; }
 learner=(-p "log_every:=${opts[--log-every]}")
 # The shape world casts from the sonars' mounts: the memory places their echoes there too.
-[[ -n ${physics[*]} || " ${extra[*]} " == *" --world shapes "* ||
-   " ${extra[*]} " == *" --world=shapes "* ]] && learner+=(-p "$(mounts_arg)")
+[[ $world == shapes ]] && learner+=(-p "$(mounts_arg)")
 start_robot "$link" "$table" "${learner[@]}"
 run_for "${opts[--seconds]}"
 echo "stopping after ${opts[--seconds]} s"

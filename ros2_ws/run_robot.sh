@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The trained table on the CR-6: driver + learner, no exploration, no learning.
+# The trained table on the CR-6: driver + learner, no exploration, no learning. The
+# default table is the one trained for the CR-6 as built (params/q_table_shapes.yaml).
 #   bash ros2_ws/run_robot.sh [--port /dev/ttyUSB0] [--table PATH] [--record DIR]
 #                             [-- extra learner args]
 # --record DIR: every topic into a rosbag2 bag (needs the extras: setup.sh --extras).
@@ -7,7 +8,7 @@ set -euo pipefail
 # shellcheck source=lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-opts=([--port]=/dev/ttyUSB0 [--table]=$root/params/q_table.yaml [--record]=)
+opts=([--port]=/dev/ttyUSB0 [--table]=$root/params/q_table_shapes.yaml [--record]=)
 parse_options "$@"
 table=$(realpath -m "${opts[--table]}")
 [[ -f $table ]] || { echo "$script: no table at $table" >&2; exit 2; }

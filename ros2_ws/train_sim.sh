@@ -1,30 +1,31 @@
 #!/usr/bin/env bash
-# The main job: train the learner against the sim over ROS, save the table, print figures.
-#   bash ros2_ws/train_sim.sh [--world robot|shapes|paper] [--episodes N] [--out PATH]
-#                             [-- extra learner --ros-args, or train_batch options]
-# --world robot (default): the sim as the CR-6 hears and walks (params/train_robot.yaml),
-#   for params/q_table.yaml; paper: the paper's ideal sonar and 45 degree grid;
-#   shapes: the CR-6 as built across the sonar box, for params/q_table_shapes.yaml, with
-#   train_robot.yaml's learner settings, headless: eight agents at once in the batched
-#   world (train_batch), the one whose worst family survives most of 190 validation maps
-#   (38 of each indoor family) while walking half its steps kept (on 64 maps of the mix
-#   the choice was within their noise and kept a table that survived 0.84 of rooms;
-#   walking 0.4, it kept timid tables for 3 seeds of 10, walking 0.45-0.56 of most
-#   families). One learner over
-#   ROS there learned a table that survived 0.60 by turning (docs/results.md, "The CR-6
-#   as built").
+# The main job: train a table in the sim, save it, print how it does.
+#   bash ros2_ws/train_sim.sh [--world shapes|robot|paper] [--episodes N] [--out PATH]
+#                             [-- extra train_batch options, or learner --ros-args]
+# --world shapes (default): the CR-6 as built (its footprint and sonar mounts among traced
+#   walls and legs) across the sonar box, for params/q_table_shapes.yaml, the table the
+#   robot scripts run. Headless, with train_robot.yaml's learner settings: eight agents at
+#   once in the batched world (train_batch), the one whose worst family survives most of
+#   190 validation maps (38 of each indoor family) while walking half its steps kept (on
+#   64 maps of the mix the choice was within their noise and kept a table that survived
+#   0.84 of rooms; walking 0.4, it kept timid tables for 3 seeds of 10, walking 0.45-0.56
+#   of most families). One learner over ROS there learned a table that survived 0.60 by
+#   turning (docs/results.md, "The CR-6 as built").
+# --world robot: the learner against the grid sim over ROS, as the CR-6 hears and walks
+#   (params/train_robot.yaml), for params/q_table.yaml: a 10 cm disc among cells, whose
+#   table dies on the robot as built; paper: the paper's ideal sonar and 45 degree grid.
 set -euo pipefail
 # shellcheck source=lib.sh
 source "$(dirname "${BASH_SOURCE[0]}")/lib.sh"
 
-opts=([--world]=robot [--episodes]= [--out]=)
+opts=([--world]=shapes [--episodes]= [--out]=)
 parse_options "$@"
 case ${opts[--world]} in
   robot) layer=(--params-file "$root/params/train_robot.yaml") episodes=200
     table=q_table.yaml ;;
   shapes) layer=() episodes=1000 table=q_table_shapes.yaml ;;
   paper) layer=() episodes=300 table=q_table_paper.yaml ;;
-  *) die_usage "--world must be robot, shapes or paper, not ${opts[--world]}" ;;
+  *) die_usage "--world must be shapes, robot or paper, not ${opts[--world]}" ;;
 esac
 opts[--episodes]=${opts[--episodes]:-$episodes}
 need_count --episodes
@@ -45,7 +46,7 @@ echo "training $episodes episodes in the ${opts[--world]} sim (ROS_DOMAIN_ID=$RO
 start sim "$(exe fql_sim sim)" --ros-args --params-file "$root/params/sim.yaml" "${layer[@]}"
 start learner "$(exe fql_policy learner)" --ros-args --params-file "$root/params/learner.yaml" \
   "${layer[@]}" -p "max_episodes:=$episodes" -p "save_path:=$out" "${extra[@]}"
-wait_child "${children[1]}"
+wait_for_child "${children[1]}"
 stop_children
 # The table's recipe gives the world and the filter, and its run map how the robot runs it.
 echo "evaluating $out on 200 unseen maps (500 steps each):"

@@ -1,6 +1,7 @@
 """The start scripts as a user runs them: failures named, usage on bad options, clean stops."""
 
 import math
+import os
 import re
 import signal
 import subprocess
@@ -61,6 +62,9 @@ def test_the_emulated_robot_stops_cleanly():
     text = out.stdout + out.stderr
     assert out.returncode == 0, text
     assert 'stopping after 6 s' in text and '[emulator] contacts ' in text
+    # The default table is the CR-6 as built's, and its room the world it was trained in.
+    assert 'in the shapes world for 6 s with ' + str(ROOT / 'params' / 'q_table_shapes.yaml') \
+        in text, text
     for bad in ('Killed', 'Failed to publish', 'Traceback', 'closed by the other end',
                 'ignored SIG', '[ERROR]'):
         assert bad not in text
@@ -87,6 +91,61 @@ def test_an_emulated_robot_stopped_at_once_stops_at_once():
     text = out.stdout + out.stderr
     assert out.returncode == 0, text
     assert 'stopping after 0 s' in text and 'killing it' not in text, text
+
+
+@pytest.mark.parametrize(('table', 'world'), [('q_table_shapes.yaml', 'shapes'),
+                                               ('q_table.yaml', 'grid')])
+def test_a_table_runs_in_the_sim_of_the_world_it_was_trained_in(table, world):
+    args = ('--table', ROOT / 'params' / table) if table != 'q_table_shapes.yaml' else ()
+    out = script('run_sim.sh', '--episodes', 1, *args, timeout=300)
+    text = out.stdout + out.stderr
+    assert out.returncode == 0, text
+    assert f'{table} for 1 episodes of 500 steps in the {world} sim' in text
+    assert re.search(r'\[learner\] .*episodes 1  mean reward', text), text
+    # Its recipe's world and filter: nothing differs from where it was trained.
+    assert 'trained unlike where it runs' not in text, text
+
+
+def descendants(pid):
+    """Every process under pid, from /proc's children lists."""
+    found, todo = [], [pid]
+    while todo:
+        try:
+            with open(f'/proc/{todo[0]}/task/{todo[0]}/children') as f:
+                kids = [int(k) for k in f.read().split()]
+        except FileNotFoundError:
+            kids = []
+        found += kids
+        todo = todo[1:] + kids
+    return found
+
+
+def command_line(pid):
+    try:
+        with open(f'/proc/{pid}/cmdline', 'rb') as f:
+            return f.read().replace(b'\0', b' ').decode()
+    except FileNotFoundError:
+        return ''
+
+
+def test_a_sim_that_dies_under_the_learner_ends_the_run_naming_it(tmp_path):
+    # The learner waits for scans for ever: the script must not wait for it.
+    log = tmp_path / 'run.log'
+    with log.open('w') as f:
+        run = subprocess.Popen(['bash', str(WS / 'run_sim.sh'), '--episodes', '1000'],
+                               stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL)
+        try:
+            wait_for(lambda: 'lockstep sim on a' in log.read_text(), 120, 'the sim started')
+            [sim] = [p for p in descendants(run.pid) if 'lib/fql_sim/sim' in command_line(p)]
+            os.kill(sim, signal.SIGKILL)
+            assert run.wait(60) != 0
+        finally:
+            if run.poll() is None:
+                run.send_signal(signal.SIGTERM)
+                run.wait(30)
+    text = log.read_text()
+    assert 'run_sim.sh: sim exited (status 137) before learner was done' in text, text
+    assert 'episodes 1000' not in text
 
 
 def test_the_main_job_trains_the_cr6_as_built_on_request(tmp_path):

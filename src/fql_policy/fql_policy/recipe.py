@@ -32,6 +32,9 @@ BOX_KEYS = tuple(f'box_{name}' for name in sorted(SONAR_BOX))
 WORLD_KEYS = (*SHAPE_KEYS, 'sonar_preset', *(f for f, *_ in SONAR_EFFECTS), 'motion',
               *(f for f, *_ in MOTION_SIZES), 'map_family', 'clusters', 'cluster_radius',
               'density', 'new_map_on_reset', 'odom_stride_sd', 'odom_turn_sd_deg', 'odom_slip_m')
+# The sim's parameters among them: the preset and the motion set the others.
+SIM_KEYS = tuple(k for k in WORLD_KEYS
+                 if k not in {f for f, *_ in (*SONAR_EFFECTS, *MOTION_SIZES)})
 # The learner's parameters that shape its input, and those of its learning.
 INPUT_KEYS = (*(f'sonar_{f}' for f, *_ in FILTER_SETTINGS), 'sonar_memory',
               *(f'memory_{f}' for f, *_ in MEMORY_SETTINGS), 'commit_turns')
@@ -177,19 +180,37 @@ def describe(pairs):
     return ', '.join(f'{k} {table!r} (here {now!r})' for k, table, now in pairs)
 
 
-def robot_filter_args(path):
-    """The learner's `-p` arguments for the filter a table runs with on the robot: its
-    recipe's, or the robot's (ROBOT_FILTER) for a table that has none."""
+def _table_recipe(path):
     from fql_policy.qtable import QTableError, load_q_table  # it imports this module
 
     try:
-        recipe = load_q_table(path)[1].get('recipe') or {}
+        return load_q_table(path)[1].get('recipe') or {}
     except QTableError:
-        recipe = {}  # the learner refuses the table, and says why, in one line
+        return {}  # the learner refuses the table, and says why, in one line
+
+
+def robot_filter_args(path):
+    """The learner's `-p` arguments for the filter a table runs with on the robot: its
+    recipe's, or the robot's (ROBOT_FILTER) for a table that has none."""
+    recipe = _table_recipe(path)
     values = {'sonar_hold_scans': ROBOT_FILTER.hold_scans,
               'sonar_hold_below_m': ROBOT_FILTER.hold_below_m}
     values.update({k: recipe[k] for k in values if k in recipe})
     return [f'{k}:={v}' for k, v in values.items()]
+
+
+def sim_args(path):
+    """The sim's `-p` arguments for the world a table was trained in: its recipe's, at the
+    nominal sonar (a table is run there, not across the box it drew from)."""
+    recipe = _table_recipe(path)
+    return [f'{k}:={_ros_value(recipe[k])}' for k in SIM_KEYS
+            if k in recipe and k not in ('sonar_box', 'sonar_box_path')]
+
+
+def _ros_value(value):
+    if isinstance(value, bool):
+        return str(value).lower()
+    return value if value != '' else "''"
 
 
 def main(argv=None):
@@ -197,8 +218,11 @@ def main(argv=None):
                                 'The learner -p arguments of the filter a table runs with on '
                                 'the robot, one a line (the robot scripts read them).')
     p.add_argument('table', type=Path)
-    for arg in robot_filter_args(p.parse_args(argv).table):
-        print(arg)
+    p.add_argument('--sim', action='store_true',
+                   help="print the sim's -p arguments for the table's world instead")
+    args = p.parse_args(argv)
+    for line in (sim_args if args.sim else robot_filter_args)(args.table):
+        print(line)
 
 
 if __name__ == '__main__':
