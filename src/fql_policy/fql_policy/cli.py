@@ -1,6 +1,7 @@
 """Command-line options shared by `train` and `evaluate`."""
 
 import argparse
+import functools
 import os
 
 from fql_policy.roam import LOOK_SETTINGS, ROAM_SETTINGS
@@ -189,13 +190,17 @@ def shape_recipe(args, box=None):
 
 
 def batch_maker(args):
-    """make(config, seeds, maps=None) -> the batched world of args.world."""
+    """make(config, seeds, maps=None) -> the batched world of args.world; it pickles, so
+    runs in other processes (runs.in_parallel) can take it."""
     if args.world == 'grid':
         from fql_sim.batched import BatchedGridWorld
-        return lambda config, seeds, maps=None: BatchedGridWorld(config, seeds, maps=maps)
-    robot, model = robot_as_built(args.calibration_path), echo_model(args)
-    return lambda config, seeds, maps=None, **kw: shape_worlds(
-        config, seeds, robot, maps, echo_model=model, **kw)
+        return BatchedGridWorld
+    return functools.partial(_shape_worlds, robot_as_built(args.calibration_path),
+                             echo_model(args))
+
+
+def _shape_worlds(robot, model, config, seeds, maps=None, **kw):
+    return shape_worlds(config, seeds, robot, maps, echo_model=model, **kw)
 
 
 def filter_config(args):

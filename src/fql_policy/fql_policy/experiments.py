@@ -7,10 +7,19 @@ Each learning curve is the mean over seeds with a 95% band (1.96 standard errors
 Paper settings (fusion paper, eq. 8 with alpha0 0.05 and epsilon0 0.02, no turn
 cost) reproduce Figs. 5, 7 and 8; the product defaults (fql, turn cost 2) are
 compared in the baselines. Every figure is a PNG with its data in a CSV beside it.
+
+The world options (train's: --world, --map, --map-family, the sonar, the motion, the
+filter, the memory) set the world that fig5, fig7, fig8 and heatmap learn in, as each
+varies its own setting over it; by default the paper's. fig6, baselines and robustness
+keep worlds of their own (a grid path, the blob densities, the sonar faults one by one),
+and refuse those options rather than ignore them.
+
+    experiments fig5 --world shapes --map-family rooms --seeds 5 --episodes 200
 """
 
 import argparse
 import csv
+import dataclasses
 import functools
 import sys
 import time
@@ -20,7 +29,15 @@ import numpy as np
 
 from fql_policy import plots
 from fql_policy.agent import AgentConfig, Fusion
-from fql_policy.cli import positive_int
+from fql_policy.cli import (
+    add_world_options,
+    batch_maker,
+    filter_config,
+    memory_config,
+    parse_world_args,
+    positive_int,
+    world_config,
+)
 from fql_policy.evaluate import EVAL_SEED, EVAL_STEPS, LONG_EVAL_STEPS, run_episodes, summarise
 from fql_policy.policies import BASELINES, Greedy
 from fql_policy.qtable import QTableError
@@ -30,9 +47,11 @@ from fql_sim.config import WorldConfig
 from fql_sim.maps import make_map
 from fql_sonar.fuzzy import STATE_CODES
 from fql_sonar.reward import PAPER_REWARD, RewardConfig
+from fql_sonar.sonar_filter import FilterConfig
 
 PAPER = AgentConfig(Fusion.PAPER, alpha0=0.05, epsilon0=0.02)
-PAPER_CONFIG = WorldConfig(reward=PAPER_REWARD)
+# The experiments that learn in the world the options give, each varying its own setting.
+OVER_THE_WORLD = ('fig5', 'fig7', 'fig8', 'heatmap')
 DENSITIES = {'sparse': 4, 'medium': 8, 'dense': 14}  # obstacle blobs per map
 
 
@@ -51,7 +70,8 @@ def write_curves(path, curves):
 def curves_figure(name, args, run, configs, title):
     """configs: {label: (world_cfg, agent_cfg)}; one learning run per label, in parallel."""
     seeds = list(range(args.seeds))
-    jobs = [(learn, wc, ac, seeds, args.episodes, quiet) for wc, ac in configs.values()]
+    jobs = [(learn, wc, ac, seeds, args.episodes, quiet, *run.loop)
+            for wc, ac in configs.values()]
     results = in_parallel(jobs, run.finished(name, len(jobs)))
     curves = {label: data for label, (data, _) in zip(configs, results, strict=True)}
     write_curves(args.out / f'{name}.csv', curves)
@@ -61,21 +81,22 @@ def curves_figure(name, args, run, configs, title):
 
 
 def fig5(args, run):
-    no_fuzzy = WorldConfig(reward=RewardConfig(fuzzy=False, turn_cost=0.0))
-    configs = {'with fuzzy reward': (PAPER_CONFIG, PAPER),
+    no_fuzzy = run.world(reward=RewardConfig(fuzzy=False, turn_cost=0.0))
+    configs = {'with fuzzy reward': (run.world(reward=PAPER_REWARD), PAPER),
                'without fuzzy reward': (no_fuzzy, PAPER)}
     return curves_figure('fig5', args, run, configs, 'Fig. 5: with and without the fuzzy reward')
 
 
 def fig7(args, run):
-    configs = {f'{s} steps per episode': (WorldConfig(reward=PAPER_REWARD, steps_per_episode=s),
+    configs = {f'{s} steps per episode': (run.world(reward=PAPER_REWARD, steps_per_episode=s),
                                           PAPER)
                for s in (100, 500)}
     return curves_figure('fig7', args, run, configs, 'Fig. 7: 100 vs 500 steps per episode')
 
 
 def fig8(args, run):
-    configs = {f'alpha0 = {a}': (PAPER_CONFIG, AgentConfig(Fusion.PAPER, alpha0=a, epsilon0=0.02))
+    configs = {f'alpha0 = {a}': (run.world(reward=PAPER_REWARD),
+                                 AgentConfig(Fusion.PAPER, alpha0=a, epsilon0=0.02))
                for a in (0.01, 0.08, 0.20)}
     return curves_figure('fig8', args, run, configs, 'Fig. 8: learning rates')
 
@@ -110,7 +131,7 @@ def heatmap(args, run):
 
 
 BASELINE_ROWS = [
-    ('paper (paper settings)', PAPER_CONFIG, PAPER),
+    ('paper (paper settings)', WorldConfig(reward=PAPER_REWARD), PAPER),
     ('paper', WorldConfig(), AgentConfig(Fusion.PAPER)),
     ('fql (default)', WorldConfig(), AgentConfig(Fusion.FQL)),
     ('crisp', WorldConfig(), AgentConfig(Fusion.CRISP)),
@@ -207,7 +228,35 @@ def parse_args(argv=None):
                    help='robustness: a folder with the shipped q_table.yaml and '
                    'q_table_paper.yaml, to compare them too (the repository\'s params/)')
     p.add_argument('--quiet', action='store_true')
-    return p.parse_args(argv)
+    add_world_options(p)
+    args = parse_world_args(p, argv)
+    given = sorted(args.given & WORLD_DESTS)
+    if given:
+        own = [name for name in ([*EXPERIMENTS] if args.which == 'all' else [args.which])
+               if name not in OVER_THE_WORLD]
+        if own:
+            keeps = 'keeps a world of its' if len(own) == 1 else 'keep worlds of their'
+            p.error(f'{", ".join(args.flags[d] for d in given)}: {", ".join(own)} {keeps} '
+                    f'own and do not read it; the world options are for '
+                    f'{", ".join(OVER_THE_WORLD)}')
+    try:
+        args.base = world_config(args)
+        filter_config(args)
+    except ValueError as err:
+        p.error(str(err))
+    if args.memory and not args.base.continuous:
+        p.error('--memory moves what it heard with odometry: it needs continuous motion '
+                '(--motion continuous, or --world shapes)')
+    return args
+
+
+def _world_dests():
+    p = argparse.ArgumentParser()
+    add_world_options(p)
+    return {a.dest for a in p._actions if a.option_strings and a.dest != 'help'}
+
+
+WORLD_DESTS = _world_dests()
 
 
 class Run:
@@ -219,6 +268,15 @@ class Run:
         self.started = time.monotonic()
         self.last = 0.0
         self.table = None
+        # learn's sonar filter, memory and world maker: none, and the grid's, by default.
+        given = args.given & WORLD_DESTS
+        hold = filter_config(args) if given & {d for d in WORLD_DESTS
+                                                if hasattr(FilterConfig, d)} else None
+        self.loop = (hold, memory_config(args), False, batch_maker(args))
+
+    def world(self, **settings):
+        """The options' world (the paper's by default) with this experiment's settings."""
+        return dataclasses.replace(self.args.base, **settings)
 
     def progress(self, name, index, count):
         def report(done, total):
@@ -239,7 +297,8 @@ class Run:
 
     def default_table(self):
         if self.table is None:
-            _, q = learn(WorldConfig(), AgentConfig(), [0], self.args.episodes, lambda *_: None)
+            _, q = learn(self.world(), AgentConfig(), [0], self.args.episodes,
+                         lambda *_: None, *self.loop)
             self.table = q[0]
         return self.table
 

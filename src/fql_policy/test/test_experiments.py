@@ -1,6 +1,7 @@
 """A tiny configuration of every experiment: outputs, columns, and one property."""
 
 import csv
+import dataclasses
 
 import numpy as np
 import pytest
@@ -95,3 +96,39 @@ def test_robustness_refuses_a_missing_shipped_table_before_training(tmp_path, ca
     with pytest.raises(SystemExit, match='cannot read Q-table .*q_table.yaml'):
         experiments.main(['robustness', '--params', str(tmp_path), '--out', str(tmp_path),
                           '--quiet'])
+
+
+def test_the_world_options_set_the_world_that_fig5_learns_in(tmp_path):
+    from fql_policy.cli import batch_maker
+    from fql_sonar.reward import PAPER_REWARD
+
+    argv = ['fig5', '--seeds', '2', '--episodes', '4', '--quiet', '--world', 'shapes',
+            '--map-family', 'rooms', '--hold-scans', '3']
+    experiments.main([*argv, '--out', str(tmp_path / 'shapes')])
+    experiments.main(['fig5', '--seeds', '2', '--episodes', '4', '--quiet',
+                      '--out', str(tmp_path / 'paper')])
+    shapes = (tmp_path / 'shapes' / 'fig5.csv').read_text()
+    assert shapes != (tmp_path / 'paper' / 'fig5.csv').read_text()
+    # The same numbers as learning in that world by hand, the filter in the loop.
+    args = experiments.parse_args(argv)
+    assert (args.base.map_family, args.base.cell_m, args.base.motion) == ('rooms', 0.15,
+                                                                        'continuous')
+    world = dataclasses.replace(args.base, reward=PAPER_REWARD)
+    data, _ = learn(world, experiments.PAPER, [0, 1], 4, lambda *_: None,
+                    FilterConfig(hold_scans=3), None, False, batch_maker(args))
+    by_hand = tmp_path / 'by_hand.csv'
+    experiments.write_curves(by_hand, {'with fuzzy reward': data})
+    assert shapes.startswith(by_hand.read_text())
+
+
+@pytest.mark.parametrize(('argv', 'message'), [
+    (['fig6', '--world', 'shapes'], '--world: fig6 keeps a world of its own'),
+    (['all', '--map-family', 'rooms'], '--map-family: fig6, baselines, robustness keep'),
+    (['baselines', '--hold-scans', '3'], '--hold-scans: baselines keeps'),
+    (['fig5', '--memory'], '--memory moves what it heard with odometry'),
+    (['fig5', '--clusters', '3', '--map-family', 'rooms'], '--clusters is read only with'),
+])
+def test_a_world_option_an_experiment_would_ignore_is_refused(argv, message, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        experiments.parse_args(argv)
+    assert exit_.value.code == 2 and message in capsys.readouterr().err
