@@ -466,10 +466,15 @@ def test_a_flood_of_bad_ranges_stops_the_robot_without_a_stop_for_each(launch, p
 
 
 def test_a_learner_that_hears_two_robots_says_so(launch, tmp_path):
-    for name in ('robot_a', 'robot_b'):
-        launch('fql_sim', 'sim', *SIM, '-p', 'mode:=realtime', '-r', f'__node:={name}', log=name)
+    sims = [launch('fql_sim', 'sim', *SIM, '-p', 'mode:=realtime', '-r', f'__node:={name}',
+                   log=name) for name in ('robot_a', 'robot_b')]
     learner = launch('fql_policy', 'learner', *ROBOT, '-p', f'save_path:={tmp_path}/q.yaml')
-    learner.wait_output('2 publishers on /sonar/front (/robot_a, /robot_b): two robots', 60)
+    try:
+        learner.wait_output('2 publishers on /sonar/front (/robot_a, /robot_b): two robots', 60)
+    except AssertionError as err:  # it failed once in some thirty runs: say what ran
+        logs = '\n'.join(f'--- {p.log_path.name}:\n{p.output()[-3000:]}'
+                         for p in (*sims, learner))
+        raise AssertionError(f'{err}\n{logs}') from None
 
 
 def test_one_sim_is_not_two(launch, tmp_path):
