@@ -54,7 +54,13 @@ link=$(mktemp -u /tmp/cr6-emulator.XXXXXX)
 start emulator "$(exe fql_sim emulator)" --link "$link" --true-pose \
   --calibration "$root/params/cr6_calibration.yaml" \
   --world "$world" "${room[@]}" "${physics[@]}" "${extra[@]}"
-for _ in $(seq 50); do [[ -e $link ]] && break; sleep 0.1; done
+# A first run compiles the world's kernels (half a minute): wait while the emulator lives.
+emulator=${children[-1]}
+for i in $(seq 1200); do
+  [[ -e $link ]] || ! kill -0 "$emulator" 2>/dev/null && break
+  ((i == 50)) && echo "waiting for the emulator's pty (a first run compiles its kernels)"
+  sleep 0.1
+done
 [[ -e $link ]] || { echo "$script: the emulator made no pty" >&2; exit 1; }
 learner=(-p "log_every:=${opts[--log-every]}")
 # The shape world casts from the sonars' mounts: the memory places their echoes there too.

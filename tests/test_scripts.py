@@ -70,6 +70,17 @@ def test_the_emulated_robot_stops_cleanly():
         assert bad not in text
 
 
+def test_an_emulator_that_fails_to_start_is_named_at_once(tmp_path):
+    # The script waits for the pty as long as the emulator lives (a first run compiles
+    # for half a minute), and no longer.
+    started = time.monotonic()
+    out = script('run_emulated_robot.sh', '--map', tmp_path / 'none.yaml', '--seconds', 5)
+    assert out.returncode == 1, out.stdout + out.stderr
+    assert 'emulator: cannot read map' in out.stdout
+    assert 'run_emulated_robot.sh: the emulator made no pty' in out.stderr
+    assert time.monotonic() - started < 60 and '[learner]' not in out.stdout
+
+
 def test_a_signal_to_the_script_alone_stops_it_without_waiting_out_its_time(tmp_path):
     # A supervisor signals the script's PID, not its process group (as a terminal's
     # Ctrl-C does): its run_for timer, an hour's sleep, must not hold it.
