@@ -43,10 +43,12 @@
     new_map_on_reset: false   # ~/reset also draws a new random map
     sonar_angles_deg: [45.0, 0.0, -45.0] # left, front, right sonar directions (degrees,
                               # +left)
-    sonar_preset: ideal       # sonar model: one of ['hc_sr04', 'ideal']; the effect
+    # sonar_preset: ideal     # sonar model: one of ['hc_sr04', 'ideal'] (default ideal with
+                              # world grid, hc_sr04 with world shapes); the effect
                               # parameters (cone_deg, dropout, ...) default to its values
-    motion: grid              # motion: one of ['continuous', 'grid']; turn_deg and stride_m
-                              # default to its sizes
+    # motion: grid            # motion: one of ['continuous', 'grid'] (default grid with
+                              # world grid, continuous with world shapes); turn_deg and
+                              # stride_m default to its sizes
     # cell_m: m, the size of a map's cells; default 0.1, and 0.15 with world shapes (family
     # maps for the 44 cm CR-6)
     # field_of_view: rad, Range.field_of_view; default: the cone_deg, or an HC-SR04's 15

@@ -87,9 +87,24 @@ def test_the_shape_world_by_parameter_hears_with_its_echo_model(launch, probe):
 
 
 def test_the_shape_world_refuses_the_grid_motion_by_name(launch):
-    sim = launch('fql_sim', 'sim', *SIM, '-p', 'world:=shapes')
+    sim = launch('fql_sim', 'sim', *SIM, '-p', 'world:=shapes', '-p', 'motion:=grid')
     assert sim.wait(20) != 0
     assert "parameter motion must be continuous with world shapes" in sim.output()
+
+
+@pytest.mark.parametrize(('world', 'models'), [('shapes', ['hc_sr04', 'continuous']),
+                                               ('grid', ['ideal', 'grid'])])
+def test_each_world_has_its_own_sonar_and_motion_unless_given(launch, probe, world, models):
+    # As train's --world: the shape world is the CR-6's, with its sonar and its gait.
+    from rclpy.parameter import parameter_value_to_python
+    from rclpy.parameter_client import AsyncParameterClient
+
+    launch('fql_sim', 'sim', *SIM, '-p', f'world:={world}')
+    client = AsyncParameterClient(probe.node, 'sim')
+    assert client.wait_for_services(60), 'the sim\'s parameter services'
+    future = client.get_parameters(['sonar_preset', 'motion'])
+    wait_for(future.done, what='the sim\'s sonar_preset and motion')
+    assert [parameter_value_to_python(v) for v in future.result().values] == models
 
 
 def test_the_shape_world_refuses_a_calibration_it_cannot_read_by_name(launch, tmp_path):

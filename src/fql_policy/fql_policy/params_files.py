@@ -17,6 +17,7 @@ from fql_sim.config import WorldConfig
 from fql_sim.motion import MOTION_SIZES, MOTIONS
 from fql_sim.shape_world import SHAPE_CELL_M
 from fql_sim.sim_node import PARAMS as SIM
+from fql_sim.sim_node import model_params
 from fql_sim.sonar import SONAR_EFFECTS, SONAR_PRESETS
 
 WIDTH = 92
@@ -69,6 +70,9 @@ def sim_file():
             '# Written by python -m fql_policy.params_files from the node\'s declarations.',
             '/**/sim:', '  ros__parameters:']
     body = [line for p in SIM for line in entry(p.name, p.default, p.description, p.optional)]
+    # Commented out: a value in the file would hold for both worlds.
+    body += [line for p in model_params('grid')
+             for line in entry(p.name, p.default, p.description, optional=True)]
     return head + body + comment(
         f'cell_m: m, the size of a map\'s cells; default {WorldConfig.cell_m}, and '
         f'{SHAPE_CELL_M} with world shapes (family maps for the 44 cm CR-6)') + comment(

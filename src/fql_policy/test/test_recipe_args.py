@@ -1,14 +1,9 @@
 """The -p arguments that the start scripts take from a table's recipe."""
 
-from pathlib import Path
-
 import numpy as np
-import yaml
 
 from fql_policy.qtable import save_q_table
 from fql_policy.recipe import SIM_KEYS, main, robot_filter_args, sim_args
-
-SIM_PARAMS = Path(__file__).resolve().parents[3] / 'params' / 'sim.yaml'
 
 
 def table(path, **recipe):
@@ -36,8 +31,10 @@ def test_a_table_without_a_recipe_or_unreadable_gives_the_sim_nothing(tmp_path):
 
 
 def test_every_key_given_to_the_sim_is_one_it_declares():
-    declared = yaml.safe_load(SIM_PARAMS.read_text())['/**/sim']['ros__parameters']
-    assert set(SIM_KEYS) <= set(declared), set(SIM_KEYS) - set(declared)
+    from fql_sim.sim_node import PARAMS, model_params
+
+    declared = {p.name for p in PARAMS + model_params('shapes')}
+    assert set(SIM_KEYS) <= declared, set(SIM_KEYS) - declared
 
 
 def test_the_command_prints_one_argument_a_line(tmp_path, capsys):

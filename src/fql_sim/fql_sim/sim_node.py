@@ -21,7 +21,7 @@ from sensor_msgs.msg import Range
 from std_srvs.srv import Trigger
 from visualization_msgs.msg import MarkerArray
 
-from fql_sim.config import PAPER_WORLD, WorldConfig
+from fql_sim.config import PAPER_WORLD, ROBOT_WORLD, WorldConfig
 from fql_sim.echoes import (
     ECHO_SETTINGS,
     SONAR_BOX,
@@ -81,12 +81,27 @@ PARAMS = [
     Param('new_map_on_reset', False, '~/reset also draws a new random map'),
     Param('sonar_angles_deg', list(WORLD.sonar_angles_deg),
           'left, front, right sonar directions (degrees, +left)'),
-    Param('sonar_preset', PAPER_WORLD['sonar_preset'],
-          f'sonar model: one of {sorted(SONAR_PRESETS)}; the effect parameters (cone_deg, '
-          'dropout, ...) default to its values'),
-    Param('motion', PAPER_WORLD['motion'],
-          f'motion: one of {sorted(MOTIONS)}; turn_deg and stride_m default to its sizes'),
 ]
+# Each world's sonar and motion unless given (as train's --world): the paper's, the CR-6's.
+WORLD_MODELS = {'grid': PAPER_WORLD, 'shapes': ROBOT_WORLD}
+
+
+def model_params(world):
+    """The Params of the sonar preset and the motion, defaulting to the world's."""
+    models = WORLD_MODELS[world]
+    return [
+        Param('sonar_preset', models['sonar_preset'],
+              f'sonar model: one of {sorted(SONAR_PRESETS)} (default '
+              f'{_per_world("sonar_preset")}); the effect parameters (cone_deg, dropout, '
+              '...) default to its values'),
+        Param('motion', models['motion'],
+              f'motion: one of {sorted(MOTIONS)} (default {_per_world("motion")}); turn_deg '
+              'and stride_m default to its sizes'),
+    ]
+
+
+def _per_world(key):
+    return ', '.join(f'{m[key]} with world {w}' for w, m in WORLD_MODELS.items())
 
 
 def preset_params(values, table):
@@ -113,6 +128,9 @@ class SimNode(Node):
     def __init__(self):
         super().__init__('sim')
         values = declare(self, PARAMS)
+        if values['world'] not in WORLD_MODELS:
+            raise ValueError(f"parameter world must be grid or shapes, got {values['world']!r}")
+        values.update(declare(self, model_params(values['world'])))
         try:
             sonar, moves = preset(values['sonar_preset']), motion(values['motion'])
         except KeyError as err:
@@ -123,8 +141,6 @@ class SimNode(Node):
         values.update(declare(self, [Param('cell_m', SHAPE_CELL_M if shapes else WORLD.cell_m,
                                            f'cell size in metres (default {WORLD.cell_m}, '
                                            f'{SHAPE_CELL_M} with world shapes)', 0.001, 10.0)]))
-        if values['world'] not in ('grid', 'shapes'):
-            raise ValueError(f"parameter world must be grid or shapes, got {values['world']!r}")
         if shapes and values['motion'] != 'continuous':
             raise ValueError(f"parameter motion must be continuous with world shapes (the "
                              f"CR-6's gait), got {values['motion']!r}")
