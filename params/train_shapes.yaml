@@ -1,5 +1,7 @@
-# Training for the CR-6 as built (docs/usage.md, "The CR-6 as built"): layered over
-# sim.yaml, learner.yaml and train_robot.yaml by bash ros2_ws/train_sim.sh --world shapes.
+# The learner over ROS in the world of the CR-6 as built (docs/usage.md, "The CR-6 as
+# built"), layered over sim.yaml, learner.yaml and train_robot.yaml (as the shapes soak,
+# tests/bench/bench_soak.py --shapes, runs it). The main job trains its table headless:
+# bash ros2_ws/train_sim.sh.
 /**/sim:
   ros__parameters:
     world: shapes             # its footprint and sonar mounts among traced walls and legs,
