@@ -53,10 +53,12 @@
                               # contact, an episode's end or a stale scan (2: one each way)
     max_episodes: 0           # save and exit after this many episodes; 0 runs until Ctrl-C
     sensor_timeout: 0.5       # s without a whole scan before the robot is stopped
-    sonar_hold_scans: 0       # hold the last near reading over this many lost echoes
+    # sonar_hold_scans: 0     # hold the last near reading over this many lost echoes
                               # (+inf); 0: no filter (the ideal sonar loses none); the
-                              # robot's table uses 3 (docs/results.md, Robustness)
-    sonar_hold_below_m: 1.0   # m: only a lost echo after a reading nearer than this is held
+                              # robot's table uses 3 (docs/results.md, Robustness); unless
+                              # given: running a table, its recipe's
+    # sonar_hold_below_m: 1.0 # m: only a lost echo after a reading nearer than this is
+                              # held; unless given: running a table, its recipe's
     sonar_contact_below_m: 0.0 # m: walking forward, a front echo lost after a reading
                               # nearer than this is contact (a collision); 0: off. For the
                               # sim, whose HC-SR04 loses half its echoes at contact

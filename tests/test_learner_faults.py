@@ -525,7 +525,7 @@ def test_the_table_for_the_robot_as_built_runs_with_looks_unless_turned_off(laun
     assert 'ignored' not in learner.output() + bare.output()
 
 
-def test_a_table_runs_with_its_recipes_memory_unless_given(
+def test_a_table_runs_with_its_recipes_filter_and_memory_unless_given(
         launch, probe, tmp_path):
     from rclpy.parameter import parameter_value_to_python
     from rclpy.parameter_client import AsyncParameterClient
@@ -535,7 +535,7 @@ def test_a_table_runs_with_its_recipes_memory_unless_given(
     save_q_table(table, q, fusion=meta['fusion'], episodes=1, steps=1, run=meta['run'],
                  recipe={**meta['recipe'], 'sonar_memory': True, 'memory_path_m': 0.45})
 
-    def path_m(*given, log, says=None):
+    def held(*given, log, says=None):
         learner = launch('fql_policy', 'learner', *ROBOT, '--params-file', table, *given,
                          log=log)
         learner.wait_output(' with fusion ')  # up: the one that answers is this one
@@ -543,18 +543,19 @@ def test_a_table_runs_with_its_recipes_memory_unless_given(
             learner.wait_output(says)
         client = AsyncParameterClient(probe.node, 'learner')
         assert client.wait_for_services(20), f"the {log} learner's parameter services"
-        future = client.get_parameters(['memory_path_m'])
+        future = client.get_parameters(['memory_path_m', 'sonar_hold_scans'])
         wait_for(future.done, what=f"the {log} learner's memory_path_m")
         learner.stop()  # one learner at a time answers for /learner
-        return parameter_value_to_python(future.result().values[0])
+        return [parameter_value_to_python(v) for v in future.result().values]
 
-    assert path_m('-p', 'learning:=false', log='running',
-                  says="the memory as the table's recipe records it: memory_path_m 0.45"
-                  ) == 0.45
-    assert path_m('-p', 'learning:=false', '-p', 'memory_path_m:=0.2', log='given') == 0.2
-    # Learning from it, the memory is whatever this run sets: the defaults.
-    assert path_m('-p', 'sonar_memory:=true', log='learning') == 0.0
-    # The shipped table's recipe records the defaults: it runs with them.
+    assert held('-p', 'learning:=false', log='running',
+                says="the input as the table's recipe records it: sonar_hold_scans 3, "
+                "memory_path_m 0.45") == [0.45, 3]
+    assert held('-p', 'learning:=false', '-p', 'memory_path_m:=0.2', '-p',
+                'sonar_hold_scans:=1', log='given') == [0.2, 1]
+    # Learning from it, the filter and the memory are whatever this run sets: the defaults.
+    assert held('-p', 'sonar_memory:=true', log='learning') == [0.0, 0]
+    # The shipped table's recipe records the memory's defaults: it runs with them.
     assert meta['recipe']['memory_path_m'] == 0.0
 
 

@@ -61,6 +61,9 @@ AGENT = AgentConfig()
 ONLINE = OnlineConfig()
 REWARD = RewardConfig()
 FILTER = FilterConfig()
+# The filter a table runs with, as the robot scripts give it (fql_policy.recipe
+# .robot_filter_args): the contact rule stays off on the robot.
+HOLD = ('hold_scans', 'hold_below_m')
 MEMORY = MemoryConfig()
 ROAM = RoamConfig()
 LOOK = LookConfig()
@@ -115,7 +118,9 @@ PARAMS = [
     Param('max_episodes', 0, 'save and exit after this many episodes; 0 runs until Ctrl-C', 0,
           10**9),
     Param('sensor_timeout', 0.5, 's without a whole scan before the robot is stopped', 0.01, 60.0),
-    *(Param(f'sonar_{f}', getattr(FILTER, f), text, low, high)
+    *(Param(f'sonar_{f}', getattr(FILTER, f), text + (
+        "; unless given: running a table, its recipe's" if f in HOLD else ''), low, high,
+            optional=f in HOLD)
       for f, _, low, high, text in FILTER_SETTINGS),
     Param('sonar_memory', False,
           'remember where echoes came from, moved with the odometry on odom '
@@ -233,7 +238,7 @@ class LearnerNode(Node):
                 f'{self.run_map}): it was judged with it (docs/usage.md, "What a table '
                 'file holds")')
         if trained:
-            self.get_logger().info(f'the memory as the table\'s recipe records it: {trained}')
+            self.get_logger().info(f'the input as the table\'s recipe records it: {trained}')
         unread = _unread(v)
         if unread:
             self.get_logger().warning(f'{unread}: ignored')
@@ -690,16 +695,17 @@ def _as_run(values, run):
 
 
 def _as_trained(values, recipe):
-    """Set the memory's settings where not given: running a table with the memory on, as
-    its recipe records them (as `evaluate --table` takes them); else the defaults.
-    Returns 'NAME VALUE, ...' of those taken from the recipe that are not the defaults,
-    or ''."""
-    trained = not values['learning'] and values['sonar_memory']
+    """Set the filter's hold and the memory's settings where not given: running a table
+    (the memory's with the memory on), as its recipe records them (as `evaluate --table`
+    and the robot scripts take them); else the defaults. Returns 'NAME VALUE, ...' of
+    those taken from the recipe that are not the defaults, or ''."""
+    running = not values['learning']
+    layers = [(f'sonar_{f}', getattr(FILTER, f), running) for f in HOLD]
+    layers += [(f'memory_{f}', getattr(MEMORY, f), running and values['sonar_memory'])
+               for f, *_ in MEMORY_SETTINGS]
     taken = []
-    for field, *_ in MEMORY_SETTINGS:
-        name = f'memory_{field}'
+    for name, default, trained in layers:
         if values[name] is None:
-            default = getattr(MEMORY, field)
             values[name] = type(default)(recipe.get(name, default)) if trained else default
             if values[name] != default:
                 taken.append(f'{name} {values[name]}')
