@@ -162,8 +162,9 @@ start_robot() {  # start_robot PORT TABLE [learner args...]: driver + learner on
   # The filter is the table's recipe's (python -m fql_policy.recipe), and the sonar memory
   # and committed turns its run map's. The three readings of a scan are stamped when they
   # arrive.
-  local filter=() arg
-  for arg in $(python -m fql_policy.recipe "$table"); do filter+=(-p "$arg"); done
+  local filter=() arg args
+  mapfile -t args < <(python -m fql_policy.recipe "$table")
+  for arg in "${args[@]}"; do filter+=(-p "$arg"); done
   start learner "$(exe fql_policy learner)" --ros-args \
     --params-file "$root/params/learner.yaml" --params-file "$table" \
     -p learning:=false -p "reset_service:=''" -p stamp_tolerance:=0.01 "${filter[@]}" "$@"

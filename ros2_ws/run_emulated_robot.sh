@@ -41,7 +41,7 @@ else
 fi
 [[ -n ${opts[--record]} ]] && start_recorder "${opts[--record]}"
 world=$(python -m fql_policy.recipe --sim "$table" | sed -n 's/^world:=//p')
-world=${world:-grid}
+world=${world:-grid}  # a table without a recipe: the paper's
 [[ -n ${physics[*]} ]] && world=shapes  # the physics walks in the shape world
 for i in "${!extra[@]}"; do  # a --world among the extra flags wins
   [[ ${extra[i]} == --world ]] && world=${extra[i + 1]:-}

@@ -17,11 +17,10 @@ setup_workspace
 sim_args=() learner=()
 [[ -n ${flags[--realtime]} ]] && sim_args=(-p mode:=realtime)
 world=grid
-for arg in $(python -m fql_policy.recipe --sim "$table"); do sim_args+=(-p "$arg"); done
-# The filter is the recipe's, as on the robot (start_robot).
-for arg in $(python -m fql_policy.recipe "$table"); do learner+=(-p "$arg"); done
+mapfile -t recipe < <(python -m fql_policy.recipe --sim "$table")
+for arg in "${recipe[@]}"; do sim_args+=(-p "$arg"); done
 # The shape world casts from the sonars' mounts: the memory places their echoes there too.
-[[ " ${sim_args[*]} " == *" world:=shapes "* ]] && world=shapes learner+=(-p "$(mounts_arg)")
+[[ " ${recipe[*]} " == *" world:=shapes "* ]] && world=shapes learner=(-p "$(mounts_arg)")
 
 echo "running $table for ${opts[--episodes]} episodes of 500 steps in the $world sim" \
   "(ROS_DOMAIN_ID=$ROS_DOMAIN_ID)"
