@@ -4,6 +4,7 @@ import importlib.metadata
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -135,9 +136,15 @@ def test_a_kernel_calling_an_edited_file_runs_the_new_code_once_set_up(tmp_path)
     src.mkdir()
     (src / 'caller.py').write_text(_CALLER)
     env = {k: v for k, v in os.environ.items() if k != 'NUMBA_CACHE_DIR'}
+    started = int(time.time())
 
     def run(add, set_up):
-        (src / 'callee.py').write_text(_CALLEE.format(add))
+        callee = src / 'callee.py'
+        callee.write_text(_CALLEE.format(add))
+        # Each edit a second apart, as a user's are: Python's bytecode cache keys a source
+        # by its whole second and size, and took two edits in one second for one (seen
+        # once in a fresh clone, where bytecode is written).
+        os.utime(callee, (started + add, started + add))
         if set_up:
             subprocess.run(['bash', str(WS / 'clear_stale_kernels.sh'), str(src),
                             str(tmp_path / 'stamp')], check=True, timeout=30)
