@@ -268,11 +268,11 @@ class Run:
         self.started = time.monotonic()
         self.last = 0.0
         self.table = None
-        # learn's sonar filter, memory and world maker: none, and the grid's, by default.
-        given = args.given & WORLD_DESTS
-        hold = filter_config(args) if given & {d for d in WORLD_DESTS
-                                                if hasattr(FilterConfig, d)} else None
-        self.loop = (hold, memory_config(args), False, batch_maker(args))
+        # learn's arguments after the progress: the sonar filter, the memory, committed
+        # turns (never) and the world's maker. None and the grid's by default.
+        given = filter_config(args)
+        self.loop = (given if given != FilterConfig() else None, memory_config(args), False,
+                     batch_maker(args))
 
     def world(self, **settings):
         """The options' world (the paper's by default) with this experiment's settings."""
