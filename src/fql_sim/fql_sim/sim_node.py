@@ -166,6 +166,9 @@ class SimNode(Node):
         if self.settings.mode not in ('lockstep', 'realtime'):
             raise ValueError(f"parameter mode must be lockstep or realtime, got {values['mode']!r}")
         if shapes:
+            # Else a learner started beside it only says, every 5 s, that no scan came.
+            self.get_logger().info('building the shape world (the first run after an install '
+                                   'or an edit compiles its kernels: about half a minute)')
             model = shifted(EchoModel(), {f: values[f'echo_{f}'] for f, *_ in ECHO_SETTINGS})
             self.world = ShapeWorld(self.config, robot_as_built(values['calibration_path']),
                                     seed=self.settings.seed,
