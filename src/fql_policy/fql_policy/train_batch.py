@@ -10,10 +10,12 @@ on the indoor mix, survival is that of the table's worst family.
 One agent learns a table that survives 0.5 or 0.9 by the luck of its seed: in the shape
 world eight agents of one recipe survived 0.51-0.89 of 100 unseen rooms. The run takes
 all agents' steps in one batch, so eight cost little more than one (docs/speed.md). A
-run stopped before its end writes nothing: the tables are chosen at the end.
+run stopped before its end (Ctrl-C, kill) writes nothing, and says so: the tables are
+chosen at the end.
 """
 
 import dataclasses
+import signal
 import sys
 import time
 
@@ -84,9 +86,18 @@ def main(argv=None):
           f'{args.steps_per_episode} steps each, in the {args.world} world', flush=True)
     check = dataclasses.replace(world_cfg, steps_per_episode=args.validate_steps,
                                 new_map_on_reset=False)
-    _, tables = learn(world_cfg, agent_cfg, seeds, args.episodes, Progress(started),
-                      filter_config(args), memory_config(args), make=train_make)
-    scores = validate(tables, check, args, agent_cfg.fusion, make)
+    # Ctrl-C and kill stop it with a line that says what is kept, also under a shell's
+    # `&`, which starts us with SIGINT ignored.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    try:
+        _, tables = learn(world_cfg, agent_cfg, seeds, args.episodes, Progress(started),
+                          filter_config(args), memory_config(args), make=train_make)
+        scores = validate(tables, check, args, agent_cfg.fusion, make)
+    except KeyboardInterrupt:
+        kept = f'{args.out} is as it was' if args.out.exists() else f'no {args.out} written'
+        sys.exit(f'train_batch: stopped after {time.monotonic() - started:.0f} s, before the '
+                 f'tables were chosen: {kept}')
     best = choose(scores, args.min_forward)
     for k, (survival, forward) in enumerate(scores):
         print(f'agent {k} (seed {seeds[k]}): survival {survival:.2f}, forward {forward:.2f}'

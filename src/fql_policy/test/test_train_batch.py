@@ -1,3 +1,7 @@
+import signal
+import subprocess
+import sys
+
 import pytest
 
 from fql_policy.qtable import load_q_table
@@ -50,3 +54,20 @@ def test_what_it_cannot_do_is_refused_with_the_reason(tmp_path, capsys, extra, s
         main([*SMALL, *extra, '--out', str(tmp_path / 'q.yaml')])
     assert says in str(stop.value)
     assert not (tmp_path / 'q.yaml').exists()
+
+
+@pytest.mark.parametrize('sig', [signal.SIGINT, signal.SIGTERM])
+def test_a_run_stopped_early_says_so_and_leaves_the_table_it_had(tmp_path, sig):
+    out = tmp_path / 'q.yaml'
+    out.write_text('the table of an earlier run\n')
+    run = subprocess.Popen([sys.executable, '-m', 'fql_policy.train_batch', *SMALL,
+                            '--episodes', '100000', '--out', str(out)],
+                           stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert run.stdout.readline().startswith('train_batch: 8 agents, 100000 episodes')
+    assert run.stdout.readline().startswith('  episode ')  # learning, past the set-up
+    run.send_signal(sig)
+    _, err = run.communicate(timeout=60)
+    assert run.returncode == 1, err
+    assert err.startswith('train_batch: stopped after ') and err.endswith(
+        f'before the tables were chosen: {out} is as it was\n'), err
+    assert out.read_text() == 'the table of an earlier run\n'
