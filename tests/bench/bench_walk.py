@@ -100,14 +100,14 @@ class Diagnostics:
         self.rclpy.try_shutdown()
 
 
-def room(family, physics='none', seed=1):
-    """The emulator's room (its default seed): its grid and its config, and the reach
-    that coverage counts from (fql_sim.coverage): the shape world's with the physics."""
+def room(family, world='grid', seed=1):
+    """The emulator's room (its default seed) in its world: its grid and its config, and
+    the reach that coverage counts from (fql_sim.coverage)."""
     from fql_sim.config import WorldConfig
     from fql_sim.motion import motion
     from fql_sim.sonar import preset
     from fql_sim.world import GridWorld
-    if physics == 'mujoco':
+    if world == 'shapes':
         from fql_sim.shape_world import SHAPE_CELL_M, ShapeWorld, robot_as_built
         config = WorldConfig(**preset('hc_sr04'), **motion('continuous'), map_family=family,
                              cell_m=SHAPE_CELL_M)
@@ -115,6 +115,14 @@ def room(family, physics='none', seed=1):
         return world.grid, config, world.batch.reach_m
     config = WorldConfig(**preset('hc_sr04'), **motion('continuous'), map_family=family)
     return GridWorld(config, seed=seed).grid, config, config.body_radius_m
+
+
+def emulated_world(args):
+    """The world run_emulated_robot.sh puts the table in: its recipe's, shapes with the
+    physics."""
+    from fql_policy.recipe import sim_args
+    shapes = args.physics == 'mujoco' or 'world:=shapes' in sim_args(args.table)
+    return 'shapes' if shapes else 'grid'
 
 
 def coverage_curve(log, marks, grid, config, reach_m):
@@ -162,7 +170,7 @@ def report(log, samples, marks, diag, args, figure):
     detected = re.findall(r'contacts detected (\d+)', log)
     moves = MOVED.findall(log)
     cells = len(set(moves))
-    grid, config, reach_m = room(args.map_family, args.physics)
+    grid, config, reach_m = room(args.map_family, emulated_world(args))
     free = int((grid == 0).sum())
     p50 = [float(v) for v in re.findall(r'decision p50 ([\d.]+) ms', log)]
     p99 = [float(v) for v in re.findall(r'p99 ([\d.]+) ms', log)]
@@ -209,8 +217,9 @@ def main(argv=None):
     p.add_argument('--busy', type=int, default=0, help='CPU-bound processes beside it')
     p.add_argument('--warmup', type=float, default=60.0, help='s before RSS is fitted')
     p.add_argument('--every', type=float, default=5.0, help='s between RSS samples')
-    p.add_argument('--table', type=Path, default=ROOT / 'params' / 'q_table.yaml',
-                   help='the table to run (as its file says: run map)')
+    p.add_argument('--table', type=Path, default=ROOT / 'params' / 'q_table_shapes.yaml',
+                   help='the table to run (as its file says: its recipe\'s world, its run '
+                   'map)')
     p.add_argument('--physics', choices=('none', 'mujoco'), default='none',
                    help='mujoco: the legs walk in MuJoCo, in the shape world '
                    '(run_emulated_robot.sh --physics)')
