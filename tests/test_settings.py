@@ -36,8 +36,10 @@ def ids(case):
 def test_the_learner_declares_each_setting_as_its_table_says(case):
     config, (field, kind, low, high, text), prefix, _, _ = case
     declared = {p.name: p for p in learner_node.PARAMS}[prefix + field]
-    # The memory's settings, unless given, are a table's recipe's when it learned with them.
-    running = prefix == 'memory_'
+    # The memory's settings and the filter's hold, unless given, are a table's recipe's
+    # when it is run.
+    running = prefix == 'memory_' or prefix == 'sonar_' and field in ('hold_scans',
+                                                                      'hold_below_m')
     assert declared.description.startswith(text)
     assert declared == Param(prefix + field, getattr(config(), field), declared.description,
                              low, high, optional=running)
