@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The main job: train a table in the sim, save it, print how it does.
+# The main job: train a table in the sim, save it, print how it does (and, for the
+# shape world, draw it).
 #   bash ros2_ws/train_sim.sh [--world shapes|robot|paper] [--episodes N] [--out PATH]
 #                             [-- extra train_batch options, or learner --ros-args]
 # --world shapes (default): the CR-6 as built (its footprint and sonar mounts among traced
@@ -33,12 +34,17 @@ episodes=${opts[--episodes]}
 out=$(realpath -m "${opts[--out]:-$root/params/$table}")
 setup_workspace
 if [[ ${opts[--world]} == shapes ]]; then
-  exec "$(exe fql_policy train_batch)" --world shapes --sonar-preset hc_sr04 \
+  "$(exe fql_policy train_batch)" --world shapes --sonar-preset hc_sr04 \
     --motion continuous --map-family indoor --new-map-each-episode --sonar-box --agents 8 \
     --hold-scans 3 --contact-below 0.1 --collision-penalty -1000 --gamma 0.95 \
     --turn-cost 10 --new-cell-reward 10 --steps-per-episode 200 --episodes "$episodes" \
     --validate-episodes 192 --min-forward 0.5 \
     --out "$out" "${extra[@]}"
+  # What the new table does, to look at: 20 episodes a family as the robot runs it, the
+  # median survivor drawn with the footprint and the beams (3 s).
+  figure=$(mktemp -d /tmp/fql_main_job.XXXXXX)/shape_world.png
+  python -m fql_policy.shape_figure "$figure" --table "$out"
+  exit 0
 fi
 
 echo "training $episodes episodes in the ${opts[--world]} sim (ROS_DOMAIN_ID=$ROS_DOMAIN_ID)," \

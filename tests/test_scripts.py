@@ -6,6 +6,7 @@ import re
 import signal
 import subprocess
 import time
+from pathlib import Path
 
 import pytest
 from helpers import ROOT, wait_for
@@ -179,6 +180,11 @@ def test_the_main_job_trains_the_cr6_as_built_on_request(tmp_path):
         k: v for k, v in learner.items() if k != 'run'}
     assert meta['run'] == {'sonar_memory': True, 'commit_turns': True, 'look': True}
     assert run.stdout.count('<- kept') == 1 and f'wrote {out}' in run.stdout
+    # And a figure of it, outside the repository, for a look.
+    figure = re.search(r'^wrote (/tmp/fql_main_job\.\w+/shape_world\.png)$', run.stdout,
+                       re.M)
+    assert figure and Path(figure[1]).read_bytes()[:4] == b'\x89PNG', run.stdout
+    assert re.search(r'^corridors: survived \d+ of 20', run.stdout, re.M), run.stdout
 
 
 def test_the_emulated_robot_walks_on_the_physics_without_touching_anything():
