@@ -34,12 +34,15 @@ episodes=${opts[--episodes]}
 out=$(realpath -m "${opts[--out]:-$root/params/$table}")
 setup_workspace
 if [[ ${opts[--world]} == shapes ]]; then
-  "$(exe fql_policy train_batch)" --world shapes --sonar-preset hc_sr04 \
+  # A child as the nodes are, not exec'd: a kill of this script alone stops it too
+  # (stop_children), and the figure comes after it.
+  start train_batch "$(exe fql_policy train_batch)" --world shapes --sonar-preset hc_sr04 \
     --motion continuous --map-family indoor --new-map-each-episode --sonar-box --agents 8 \
     --hold-scans 3 --contact-below 0.1 --collision-penalty -1000 --gamma 0.95 \
     --turn-cost 10 --new-cell-reward 10 --steps-per-episode 200 --episodes "$episodes" \
     --validate-episodes 192 --min-forward 0.5 \
     --out "$out" "${extra[@]}"
+  wait_for_child "${children[-1]}"
   # What the new table does, to look at: 20 episodes a family as the robot runs it, the
   # median survivor drawn with the footprint and the beams (3 s).
   figure=$(mktemp -d /tmp/fql_main_job.XXXXXX)/shape_world.png

@@ -187,6 +187,23 @@ def test_the_main_job_trains_the_cr6_as_built_on_request(tmp_path):
     assert re.search(r'^corridors: survived \d+ of 20', run.stdout, re.M), run.stdout
 
 
+def test_the_main_job_killed_stops_its_training_and_keeps_the_table(tmp_path):
+    # A supervisor signals the script's PID alone: the training under it must stop too.
+    out = tmp_path / 'q.yaml'
+    out.write_text('the table of an earlier run\n')
+    log = tmp_path / 'run.log'
+    with log.open('w') as f:
+        run = subprocess.Popen(['bash', str(WS / 'train_sim.sh'), '--episodes', '100000',
+                                '--out', str(out)], stdout=f, stderr=subprocess.STDOUT,
+                               stdin=subprocess.DEVNULL)
+        wait_for(lambda: '  episode ' in log.read_text(), 120, 'the training under way')
+        run.send_signal(signal.SIGTERM)
+        assert run.wait(60) != 0
+    text = log.read_text()
+    assert 'before the tables were chosen: ' + f'{out} is as it was' in text, text
+    assert out.read_text() == 'the table of an earlier run\n'
+
+
 def test_the_emulated_robot_walks_on_the_physics_without_touching_anything():
     out = script('run_emulated_robot.sh', '--physics', 'mujoco', '--seconds', 60,
                  '--map-family', 'rooms', '--table', ROOT / 'params' / 'q_table_shapes.yaml',
