@@ -93,7 +93,7 @@ def main(argv=None):
     try:
         _, tables = learn(world_cfg, agent_cfg, seeds, args.episodes, Progress(started),
                           filter_config(args), memory_config(args), make=train_make)
-        scores = validate(tables, check, args, agent_cfg.fusion, make)
+        scores = validate(tables, check, args, agent_cfg.fusion, make, started)
     except KeyboardInterrupt:
         kept = f'{args.out} is as it was' if args.out.exists() else f'no {args.out} written'
         sys.exit(f'train_batch: stopped after {time.monotonic() - started:.0f} s, before the '
@@ -125,31 +125,36 @@ class Progress:
                   flush=True)
 
 
-def validate(tables, config, args, fusion, make):
+def validate(tables, config, args, fusion, make, started):
     """(survival, forward) of each table on the validation maps, at the nominal sonar.
     On the indoor mix, the maps are split among its families and a table's survival is
-    its worst family's: the mix's mean hid a family that one agent in three fails."""
+    its worst family's: the mix's mean hid a family that one agent in three fails. Every
+    table runs a family's maps in one batch, each world on its own table: a world's
+    episode does not depend on the others' (its own generators and memory), and a step's
+    Python costs the same for 8 tables as for one."""
     families = sorted(FAMILIES) if config.map_family == MIXED else [config.map_family]
     each = max(1, args.validate_episodes // len(families))
-    scores = []
-    for q in tables:
-        survival, forward = [], []
-        for j, family in enumerate(families):
-            seeds = [VALIDATE_SEED + j * 1000 + k for k in range(each)]  # a block a family
-            result, _ = run_episodes(committed(Greedy(q, fusion)),
-                                     dataclasses.replace(config, map_family=family), seeds,
-                                     np.random.default_rng(VALIDATE_SEED),
-                                     sonar_filter=filter_config(args),
-                                     memory=memory_config(args) or MemoryConfig(),
-                                     make=make, look=LookConfig())
-            figures = summarise(result)
-            survival.append(figures['survival_rate'])
-            forward.append(figures['forward_fraction'])
-        scores.append((min(survival), float(np.mean(forward))))
-        each_family = ', '.join(f'{f} {v:.2f}' for f, v in zip(families, survival, strict=True))
-        print(f'  validated {len(scores)}/{len(tables)} tables: survival {each_family}',
-              flush=True)
-    return scores
+    q = np.repeat(np.asarray(tables, dtype=float), each, axis=0)  # table t's worlds in a block
+    survival, forward = np.empty((2, len(tables), len(families)))
+    for j, family in enumerate(families):
+        seeds = [VALIDATE_SEED + j * 1000 + k for k in range(each)]  # a block a family
+        result, _ = run_episodes(committed(Greedy(q, fusion)),
+                                 dataclasses.replace(config, map_family=family),
+                                 seeds * len(tables), np.random.default_rng(VALIDATE_SEED),
+                                 sonar_filter=filter_config(args),
+                                 memory=memory_config(args) or MemoryConfig(),
+                                 make=make, look=LookConfig())
+        for t in range(len(tables)):
+            block = slice(t * each, (t + 1) * each)
+            figures = summarise({name: v[block] for name, v in result.items()})
+            survival[t, j], forward[t, j] = figures['survival_rate'], figures['forward_fraction']
+        print(f'  validation: {family} done ({j + 1}/{len(families)} families), '
+              f'{time.monotonic() - started:.0f} s', flush=True)
+    for t in range(len(tables)):
+        each_family = ', '.join(f'{f} {v:.2f}' for f, v in zip(families, survival[t],
+                                                              strict=True))
+        print(f'  validated {t + 1}/{len(tables)} tables: survival {each_family}')
+    return [(float(s.min()), float(f.mean())) for s, f in zip(survival, forward, strict=True)]
 
 
 def choose(scores, min_forward):
