@@ -21,6 +21,7 @@ import time
 
 import numpy as np
 
+from fql_policy import compile_ahead
 from fql_policy.agent import AGENT_SETTINGS, BATCHED_FUSIONS, AgentConfig
 from fql_policy.cli import (
     batch_maker,
@@ -61,24 +62,41 @@ def parse_args(argv=None):
     return parse_world_args(p, argv)
 
 
+def configs(args):
+    """(agent config, world config, make, sonar box or None) of the arguments; a
+    ValueError says what is wrong with them."""
+    agent_cfg = AgentConfig(fusion=args.fusion, clock=args.clock,
+                            **{f: getattr(args, f) for f, *_ in AGENT_SETTINGS})
+    if agent_cfg.fusion not in BATCHED_FUSIONS:
+        raise ValueError(f'--fusion {agent_cfg.fusion}: the batched agent runs '
+                         f'{", ".join(BATCHED_FUSIONS)}')
+    world_cfg = world_config(args, steps_per_episode=args.steps_per_episode,
+                             reward=RewardConfig(not args.no_fuzzy_reward, **{
+                                 f: getattr(args, f) for f, *_ in REWARD_SETTINGS}))
+    if not world_cfg.continuous:
+        raise ValueError('validation runs a table as the robot does, with the memory on '
+                         'odometry: it needs --motion continuous')
+    make = batch_maker(args)  # reads the calibration
+    return agent_cfg, world_cfg, make, sonar_box(args) if args.sonar_box else None
+
+
 def main(argv=None):
+    argv = sys.argv[1:] if argv is None else list(argv)
     args = parse_args(argv)
     try:
-        agent_cfg = AgentConfig(fusion=args.fusion, clock=args.clock,
-                                **{f: getattr(args, f) for f, *_ in AGENT_SETTINGS})
-        if agent_cfg.fusion not in BATCHED_FUSIONS:
-            raise ValueError(f'--fusion {agent_cfg.fusion}: the batched agent runs '
-                             f'{", ".join(BATCHED_FUSIONS)}')
-        world_cfg = world_config(args, steps_per_episode=args.steps_per_episode,
-                                 reward=RewardConfig(not args.no_fuzzy_reward, **{
-                                     f: getattr(args, f) for f, *_ in REWARD_SETTINGS}))
-        if not world_cfg.continuous:
-            raise ValueError('validation runs a table as the robot does, with the memory on '
-                             'odometry: it needs --motion continuous')
-        make = batch_maker(args)  # reads the calibration
-        box = sonar_box(args) if args.sonar_box else None
+        agent_cfg, world_cfg, make, box = configs(args)
     except ValueError as err:
         sys.exit(f'train_batch: {err}')
+    ahead = compile_ahead.start(argv) if args.world == 'shapes' else None
+    try:
+        train(args, agent_cfg, world_cfg, make, box)
+    finally:
+        if ahead:
+            ahead.kill()
+            ahead.wait()
+
+
+def train(args, agent_cfg, world_cfg, make, box):
     seeds = [args.seed + k for k in range(args.agents)]
     train_make = (lambda config, s: make(config, s, box=box)) if box else make
     started = time.monotonic()
