@@ -2,15 +2,18 @@
 its first call and caches it; on a first run (a fresh clone, or any source edited since
 the last) that is some 40 s of the main job's 90, one kernel after another on one core,
 while the other core idles. This process runs the job's own code on a hand-drawn room
-(no map to trace: the job compiles the tracing meanwhile), validation first, so the job
-finds most kernels already in numba's cache when it reaches them. With the cache warm it
-compiles nothing and ends within seconds. What it computes is thrown away: the job's
+(no map to trace: the job compiles the tracing meanwhile), learning then validation, so
+the job finds most kernels in numba's cache when it reaches them. It runs at the lowest
+priority, taking only a core that nothing else wants: at the normal one, beside two
+busy loops, it had taken the job's own CPU (a cold job 81 -> 100 s). With the cache warm
+it compiles nothing and ends within seconds. What it computes is thrown away: the job's
 numbers do not depend on it, only its time does.
 
     python -m fql_policy.compile_ahead [train_batch's options]
 """
 
 import dataclasses
+import os
 import subprocess
 import sys
 from types import SimpleNamespace
@@ -73,4 +76,5 @@ def main(argv=None):
                  make=make, look=LookConfig())
 
 if __name__ == '__main__':
+    os.nice(19)
     main()
