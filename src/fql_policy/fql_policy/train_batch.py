@@ -9,8 +9,10 @@ on the indoor mix, survival is that of the table's worst family.
 
 One agent learns a table that survives 0.5 or 0.9 by the luck of its seed: in the shape
 world eight agents of one recipe survived 0.51-0.89 of 100 unseen rooms. The run takes
-all agents' steps in one batch, so eight cost little more than one (docs/speed.md). A
-run stopped before its end (Ctrl-C, kill) writes nothing, and says so: the tables are
+all agents' steps in one batch, so eight cost little more than one, and validates every
+table in one batch a family; in the shape world a niced process beside it compiles its
+kernels ahead, on a first run most of its time (fql_policy.compile_ahead, docs/speed.md).
+A run stopped before its end (Ctrl-C, kill) writes nothing, and says so: the tables are
 chosen at the end.
 """
 
