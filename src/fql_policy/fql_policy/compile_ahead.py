@@ -28,10 +28,14 @@ WORLDS = 64  # the batched kernels run with threads from here (fql_sim.shape_wor
 
 
 def start(argv):
-    """This module run on train_batch's arguments, in the background, silent."""
-    return subprocess.Popen([sys.executable, '-m', 'fql_policy.compile_ahead', *argv],
-                            stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    """This module run on train_batch's arguments, in the background, silent; None if no
+    process could be started (no more processes, no memory): the job only runs slower."""
+    try:
+        return subprocess.Popen([sys.executable, '-m', 'fql_policy.compile_ahead', *argv],
+                                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                                stderr=subprocess.DEVNULL)
+    except OSError:
+        return None
 
 
 def room_maker(robot, model):

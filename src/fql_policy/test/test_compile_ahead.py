@@ -62,3 +62,11 @@ def test_train_batch_stops_it_when_done(tmp_path, monkeypatch):
     monkeypatch.setattr(compile_ahead, 'start', start)
     train_batch.main([*SMALL, '--out', str(tmp_path / 'q.yaml')])
     assert len(started) == 1 and started[0].poll() is not None
+
+
+def test_a_job_that_cannot_start_it_trains_all_the_same(tmp_path, monkeypatch):
+    monkeypatch.setattr(sys, 'executable', str(tmp_path / 'no-python'))
+    assert compile_ahead.start(SMALL) is None
+    out = tmp_path / 'q.yaml'
+    train_batch.main([*SMALL, '--out', str(out)])
+    assert out.exists()
