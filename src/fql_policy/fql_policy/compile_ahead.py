@@ -22,7 +22,6 @@ import numpy as np
 
 from fql_policy.agent import N_ACTIONS
 from fql_sonar.fuzzy import N_STATES
-from fql_sonar.sonar_memory import MemoryConfig
 
 WORLDS = 64  # the batched kernels run with threads from here (fql_sim.shape_world)
 
@@ -59,25 +58,21 @@ def room_maker(robot, model):
 
 def main(argv=None):
     from fql_policy.cli import echo_model, filter_config, memory_config
-    from fql_policy.evaluate import run_episodes
-    from fql_policy.policies import Greedy, committed
-    from fql_policy.roam import LookConfig
+    from fql_policy.policies import Greedy
     from fql_policy.runs import learn, quiet
-    from fql_policy.train_batch import configs, parse_args
+    from fql_policy.train_batch import configs, parse_args, run_as_validated
     from fql_sim.shape_world import robot_as_built
 
     args = parse_args(argv)
     agent_cfg, world_cfg, _, box = configs(args)
     make = room_maker(robot_as_built(args.calibration_path), echo_model(args))
-    check = dataclasses.replace(world_cfg, steps_per_episode=3, new_map_on_reset=False)
-    learn(dataclasses.replace(world_cfg, steps_per_episode=3), agent_cfg,
-          list(range(args.agents)), 2, quiet, filter_config(args), memory_config(args),
-          make=lambda config, seeds: make(config, seeds, box=box))
+    short = dataclasses.replace(world_cfg, steps_per_episode=3)
+    learn(short, agent_cfg, list(range(args.agents)), 2, quiet, filter_config(args),
+          memory_config(args), make=lambda config, seeds: make(config, seeds, box=box))
+    run_as_validated(Greedy(np.zeros((WORLDS, N_STATES, N_ACTIONS)), agent_cfg.fusion),
+                     dataclasses.replace(short, new_map_on_reset=False), list(range(WORLDS)),
+                     args, make)
 
-    run_episodes(committed(Greedy(np.zeros((WORLDS, N_STATES, N_ACTIONS)), agent_cfg.fusion)),
-                 check, list(range(WORLDS)), np.random.default_rng(0),
-                 sonar_filter=filter_config(args), memory=memory_config(args) or MemoryConfig(),
-                 make=make, look=LookConfig())
 
 if __name__ == '__main__':
     os.nice(19)

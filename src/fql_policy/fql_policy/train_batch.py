@@ -158,12 +158,9 @@ def validate(tables, config, args, fusion, make, started):
     survival, forward = np.empty((2, len(tables), len(families)))
     for j, family in enumerate(families):
         seeds = [VALIDATE_SEED + j * 1000 + k for k in range(each)]  # a block a family
-        result, _ = run_episodes(committed(Greedy(q, fusion)),
-                                 dataclasses.replace(config, map_family=family),
-                                 seeds * len(tables), np.random.default_rng(VALIDATE_SEED),
-                                 sonar_filter=filter_config(args),
-                                 memory=memory_config(args) or MemoryConfig(),
-                                 make=make, look=LookConfig())
+        result, _ = run_as_validated(Greedy(q, fusion),
+                                     dataclasses.replace(config, map_family=family),
+                                     seeds * len(tables), args, make)
         for t in range(len(tables)):
             block = slice(t * each, (t + 1) * each)
             figures = summarise({name: v[block] for name, v in result.items()})
@@ -175,6 +172,15 @@ def validate(tables, config, args, fusion, make, started):
                                                               strict=True))
         print(f'  validated {t + 1}/{len(tables)} tables: survival {each_family}')
     return [(float(s.min()), float(f.mean())) for s, f in zip(survival, forward, strict=True)]
+
+
+def run_as_validated(policy, config, seeds, args, make):
+    """run_episodes of policy as validation runs a table, as the robot does: the filter,
+    the memory on odometry, committed turns, looks."""
+    return run_episodes(committed(policy), config, seeds, np.random.default_rng(VALIDATE_SEED),
+                        sonar_filter=filter_config(args),
+                        memory=memory_config(args) or MemoryConfig(), make=make,
+                        look=LookConfig())
 
 
 def choose(scores, min_forward):
